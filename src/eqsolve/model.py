@@ -1,0 +1,114 @@
+"""Immutable model objects: what a problem file describes, after validation.
+
+All lengths in m, masses in kg, pressures in Pa (gauge for bags), moduli in Pa,
+points in the body frame (origin at the nose, x aft, y starboard, z up).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Environment:
+    water_density: float = 1025.0  # kg/m^3
+    gravity: float = 9.80665  # m/s^2
+    atmospheric_pressure: float = 101325.0  # Pa
+
+
+@dataclass(frozen=True)
+class Hull:
+    """The rigid closed surface of the body.
+
+    kind: "box" | "cylinder" | "sphere" | "mesh" | "fuselage".
+    box: center, size; cylinder: center, axis, radius, length; sphere: center, radius;
+    mesh: file (absolute Path), scale; fuselage: fuselage (FuselageParams).
+    """
+
+    kind: str
+    mesh_size: Optional[float] = None
+    center: Optional[Vec3] = None
+    size: Optional[Vec3] = None
+    axis: Optional[Vec3] = None
+    radius: Optional[float] = None
+    length: Optional[float] = None
+    file: Optional[Path] = None
+    scale: float = 1.0
+    fuselage: Optional[object] = None  # eqsolve.geometry.fuselage.FuselageParams
+
+
+@dataclass(frozen=True)
+class Body:
+    mass: float
+    center_of_gravity: Vec3
+    hull: Hull
+    inertia: Optional[tuple[Vec3, Vec3, Vec3]] = None  # kg m^2 about the body CG
+
+
+@dataclass(frozen=True)
+class Bag:
+    name: str
+    kind: str  # "cylinder" | "sphere"
+    center: Vec3
+    radius: float
+    pressure: float  # Pa gauge at the design (stress-free) shape
+    mass: float
+    mesh_size: float
+    axis: Optional[Vec3] = None  # cylinder only (unit vector)
+    length: Optional[float] = None  # cylinder only, overall, flat ends
+    rigid: bool = False
+    youngs_modulus: Optional[float] = None
+    poisson_ratio: Optional[float] = None
+    thickness: Optional[float] = None
+    gas: str = "isothermal"  # "isothermal" | "adiabatic"
+    heat_capacity_ratio: float = 1.4  # adiabatic only
+
+
+@dataclass(frozen=True)
+class Strap:
+    bag: str
+    anchor: Vec3
+    attach: Vec3
+    youngs_modulus: float
+    width: float
+    thickness: float
+    length: float  # rest length (defaults to |anchor - attach| when loading)
+    mass: float = 0.0
+
+
+@dataclass(frozen=True)
+class Problem:
+    name: str
+    body: Body
+    environment: Environment = field(default_factory=Environment)
+    bags: tuple[Bag, ...] = ()
+    straps: tuple[Strap, ...] = ()
+    description: str = ""
+    file: Optional[Path] = None  # the problem file, absolute
+    sha256: Optional[str] = None  # of the problem file's bytes
+
+    @property
+    def total_mass(self) -> float:
+        return self.body.mass + sum(b.mass for b in self.bags) + sum(s.mass for s in self.straps)
+
+    @property
+    def weight(self) -> float:
+        return self.total_mass * self.environment.gravity
+
+    def with_pressure(self, pressure: float) -> "Problem":
+        """Every bag's design gauge pressure replaced (the `--pressure` override)."""
+        bags = tuple(dataclasses.replace(b, pressure=float(pressure)) for b in self.bags)
+        return dataclasses.replace(self, bags=bags)
+
+    def with_rigid_bags(self) -> "Problem":
+        """Every bag rigid at its design shape (the `--rigid` switch)."""
+        bags = tuple(dataclasses.replace(b, rigid=True) for b in self.bags)
+        return dataclasses.replace(self, bags=bags)
+
+    def straps_of(self, bag_name: str) -> tuple[Strap, ...]:
+        return tuple(s for s in self.straps if s.bag == bag_name)
