@@ -21,3 +21,19 @@ class StateOutcome:
     record: dict
     meshes: dict = field(default_factory=dict)
     history: Optional[list] = None
+
+
+@dataclass
+class CurveOutcome:
+    """A whole run of one method over the heels asked for.
+
+    states            : StateOutcome per heel, ascending heel
+    settings          : solver settings to stamp into the results (JSON-ready dict;
+                        the CLI adds rigid, pressure_override_Pa, method options)
+    gm0_waterplane_m  : GM0 = Z_B + I_T / V - Z_G from the upright (0 deg)
+                        equilibrium's waterplane, or None when 0 deg was not solved
+    """
+
+    states: list
+    settings: dict = field(default_factory=dict)
+    gm0_waterplane_m: Optional[float] = None
