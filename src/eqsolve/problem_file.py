@@ -1,0 +1,534 @@
+"""Read a problem file (CONTRACT section 2) into eqsolve.model objects.
+
+load_problem(path) -> Problem validates every field and raises only
+InputError(file, field, message), FIELD being a dotted path into the file:
+`name`, `environment.gravity`, `body.hull.size`, `bag[2].radius`,
+`strap[0].bag`, `body.inertia[1][2]`. Array indices count from 0 (bag[0] is
+the first [[bag]] table in the file). The rules are written out in
+docs/file-format.md; this module and that page change together.
+
+Shape rules live here; rules that need geometry (a closed hull, bags clear of
+the hull and of each other, a system that floats) live in eqsolve.checks, which
+load_problem calls last.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .model import Bag, Body, Environment, Hull, Problem, Strap
+
+HULL_KINDS = ("box", "cylinder", "sphere", "mesh", "fuselage")
+BAG_KINDS = ("cylinder", "sphere")
+GAS_LAWS = ("isothermal", "adiabatic")
+
+TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap")
+ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
+BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
+HULL_KEYS = {
+    "box": ("kind", "center", "size", "mesh_size"),
+    "cylinder": ("kind", "center", "axis", "radius", "length", "mesh_size"),
+    "sphere": ("kind", "center", "radius", "mesh_size"),
+    "mesh": ("kind", "file", "scale"),
+    "fuselage": ("kind", "mesh_size"),  # + the fields of FuselageParams
+}
+_BAG_COMMON = (
+    "name", "kind", "center", "radius", "pressure", "mass", "rigid",
+    "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
+    "gas", "heat_capacity_ratio",
+)  # fmt: skip
+BAG_KEYS = {"cylinder": _BAG_COMMON + ("axis", "length"), "sphere": _BAG_COMMON}
+STRAP_KEYS = (
+    "bag", "anchor", "attach", "youngs_modulus", "width", "thickness", "length", "mass",
+)  # fmt: skip
+
+# Relative tolerance on the symmetry and the triangle inequality of an inertia
+# matrix: values typed from a CAD report carry about six significant digits.
+INERTIA_RTOL = 1e-6
+# Bag names become file names (meshes/heel_+030.0/<name>.ply, next to hull.ply).
+_RESERVED_BAG_NAMES = ("hull", ".", "..")
+
+_MISSING = object()
+
+
+def load_problem(path, *, check: bool = True) -> Problem:
+    """The validated problem in the TOML file at `path`.
+
+    path  : str or Path; made absolute. Paths inside the file are relative to
+            the file's directory.
+    check : run eqsolve.checks.check_physics on the result (default). The
+            command line passes False when it applies --rigid / --pressure
+            first and checks the overridden problem itself.
+    Raises InputError only.
+    """
+    path = Path(path).expanduser().resolve()
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise InputError(path, "file", f"cannot read the problem file: {err.strerror or err}")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise InputError(path, "<toml>", f"not UTF-8 text: {err}")
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(path, "<toml>", f"malformed TOML: {err}")
+
+    top = _Table(path, "", data)
+    top.check_keys(TOP_KEYS)
+    name = top.string("name")
+    description = top.string("description", default="", nonempty=False)
+    env_table = top.table("environment", required=False)
+    environment = _environment(env_table) if env_table is not None else Environment()
+    body = _body(top.table("body", required=True))
+    bags = tuple(_bag(t) for t in top.tables("bag"))
+    _check_bag_names(path, bags)
+    straps = tuple(_strap(t, bags) for t in top.tables("strap"))
+
+    problem = Problem(
+        name=name,
+        body=body,
+        environment=environment,
+        bags=bags,
+        straps=straps,
+        description=description,
+        file=path,
+        sha256=hashlib.sha256(raw).hexdigest(),
+    )
+    if check:
+        from .checks import check_physics
+
+        check_physics(problem)
+    return problem
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def _environment(t: "_Table") -> Environment:
+    t.check_keys(ENVIRONMENT_KEYS)
+    d = Environment()
+    return Environment(
+        water_density=t.number("water_density", default=d.water_density, gt=0.0),
+        gravity=t.number("gravity", default=d.gravity, gt=0.0),
+        atmospheric_pressure=t.number(
+            "atmospheric_pressure", default=d.atmospheric_pressure, gt=0.0
+        ),
+    )
+
+
+def _body(t: "_Table") -> Body:
+    t.check_keys(BODY_KEYS)
+    mass = t.number("mass", gt=0.0)
+    cog = t.vector("center_of_gravity")
+    inertia = _inertia(t) if "inertia" in t.data else None
+    hull = _hull(t.table("hull", required=True))
+    return Body(mass=mass, center_of_gravity=cog, hull=hull, inertia=inertia)
+
+
+def _inertia(t: "_Table"):
+    field = t.field("inertia")
+    rows = t.data["inertia"]
+    if not isinstance(rows, list) or len(rows) != 3:
+        raise t.error("inertia", f"must be a 3x3 array (three rows of three numbers), got {_describe(rows)}")
+    m = []
+    for i, row in enumerate(rows):
+        if not isinstance(row, list) or len(row) != 3:
+            raise InputError(t.file, f"{field}[{i}]", f"must be a row of three numbers, got {_describe(row)}")
+        m.append([_as_number(t.file, f"{field}[{i}][{j}]", v) for j, v in enumerate(row)])
+    a = np.array(m)
+    scale = float(np.abs(a).max())
+    if scale == 0.0:
+        raise InputError(t.file, field, "must be positive definite, got all zeros")
+    asym = float(np.abs(a - a.T).max())
+    if asym > INERTIA_RTOL * scale:
+        i, j = np.unravel_index(int(np.argmax(np.abs(a - a.T))), a.shape)
+        raise InputError(
+            t.file, field,
+            f"must be symmetric: [{i}][{j}] = {a[i, j]:g} but [{j}][{i}] = {a[j, i]:g}",
+        )  # fmt: skip
+    principal = np.linalg.eigvalsh(0.5 * (a + a.T))
+    if principal[0] <= 1e-12 * scale:
+        raise InputError(
+            t.file, field,
+            "must be positive definite (principal moments "
+            + ", ".join(f"{p:g}" for p in principal) + " kg m^2)",
+        )  # fmt: skip
+    # Every real mass distribution has I1 <= I2 + I3 (I1 = int y^2 + z^2 dm etc.).
+    if principal[2] > (principal[0] + principal[1]) * (1.0 + INERTIA_RTOL):
+        raise InputError(
+            t.file, field,
+            "is not the inertia of any real body: the largest principal moment "
+            f"{principal[2]:g} exceeds the sum of the other two "
+            f"{principal[0]:g} + {principal[1]:g} kg m^2",
+        )  # fmt: skip
+    return tuple(tuple(r) for r in m)
+
+
+def _hull(t: "_Table") -> Hull:
+    kind = _kind(t, HULL_KINDS, _hull_keys(), "hull")
+    allowed = _hull_keys()[kind]
+    t.check_keys(allowed, others=_hull_keys(), what=f"a {kind} hull")
+    if kind == "mesh":
+        file = _mesh_file(t)
+        return Hull(kind=kind, file=file, scale=t.number("scale", default=1.0, gt=0.0))
+    mesh_size = t.number("mesh_size", gt=0.0)
+    if kind == "fuselage":
+        return Hull(kind=kind, mesh_size=mesh_size, fuselage=_fuselage(t))
+    center = t.vector("center")
+    if kind == "box":
+        size = t.vector("size", gt=0.0)
+        _mesh_not_coarser(t, mesh_size, min(size), "the smallest side of the box")
+        return Hull(kind=kind, mesh_size=mesh_size, center=center, size=size)
+    radius = t.number("radius", gt=0.0)
+    _mesh_not_coarser(t, mesh_size, radius, "the radius")
+    if kind == "sphere":
+        return Hull(kind=kind, mesh_size=mesh_size, center=center, radius=radius)
+    axis = t.unit_vector("axis")
+    length = t.number("length", gt=0.0)
+    return Hull(
+        kind=kind, mesh_size=mesh_size, center=center, axis=axis, radius=radius, length=length
+    )
+
+
+def _hull_keys() -> dict:
+    keys = dict(HULL_KEYS)
+    params = _fuselage_params_class()
+    if params is not None:
+        keys["fuselage"] = HULL_KEYS["fuselage"] + tuple(f.name for f in dataclasses.fields(params))
+    return keys
+
+
+def _fuselage_params_class():
+    try:
+        from .geometry.fuselage import FuselageParams
+    except ImportError:
+        return None
+    return FuselageParams
+
+
+def _mesh_file(t: "_Table") -> Path:
+    import trimesh  # only a mesh hull needs the reader
+
+    name = t.string("file")
+    path = (t.file.parent / name).resolve()
+    if not path.is_file():
+        raise t.error("file", f"mesh file {name!r} not found (looked for {path})")
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as err:  # noqa: BLE001 - any reader failure is bad input
+        raise t.error("file", f"cannot read mesh file {path}: {err}")
+    if len(getattr(mesh, "faces", ())) == 0:
+        raise t.error("file", f"mesh file {path} holds no triangles")
+    return path
+
+
+def _fuselage(t: "_Table"):
+    params = _fuselage_params_class()
+    if params is None:
+        raise t.error("kind", "the fuselage hull is not available in this installation")
+    given = {}
+    for f in dataclasses.fields(params):
+        if f.name not in t.data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise t.error(f.name, "required key is missing")
+            continue
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            default = 0.0  # no default to copy the shape from: a number
+        given[f.name] = _like(t.file, t.field(f.name), t.data[f.name], default)
+    try:
+        return params(**given)
+    except (ValueError, TypeError) as err:
+        text = str(err)
+        named = [k for k in given if k in text]
+        field = t.field(max(named, key=len)) if named else t.field("kind")
+        raise InputError(t.file, field, f"invalid fuselage parameters: {text}")
+
+
+def _like(file, field, value, default):
+    """`value` checked against the type (and, for a tuple, the length) of `default`."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise InputError(file, field, f"must be true or false, got {_describe(value)}")
+        return value
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(file, field, f"must be an integer, got {_describe(value)}")
+        return value
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise InputError(file, field, f"must be a string, got {_describe(value)}")
+        return value
+    if isinstance(default, (tuple, list)):
+        if not isinstance(value, list) or len(value) != len(default):
+            raise InputError(
+                file, field, f"must be an array of {len(default)} values, got {_describe(value)}"
+            )
+        return tuple(_like(file, f"{field}[{i}]", v, d) for i, v, d in zip(range(len(value)), value, default))
+    return _as_number(file, field, value)
+
+
+def _bag(t: "_Table") -> Bag:
+    kind = _kind(t, BAG_KINDS, BAG_KEYS, "bag")
+    t.check_keys(BAG_KEYS[kind], others=BAG_KEYS, what=f"a {kind} bag")
+    name = t.string("name")
+    if "/" in name or "\\" in name or any(ord(c) < 32 for c in name) or (
+        name.strip().lower() in _RESERVED_BAG_NAMES
+    ):
+        raise t.error(
+            "name",
+            f"{name!r} cannot name a bag: bag names become mesh file names next to hull.ply, "
+            "so no '/', '\\', control characters, '.', '..' or 'hull'",
+        )
+    center = t.vector("center")
+    axis = t.unit_vector("axis") if kind == "cylinder" else None
+    radius = t.number("radius", gt=0.0)
+    length = t.number("length", gt=0.0) if kind == "cylinder" else None
+    pressure = t.number("pressure", gt=0.0, why="a bag at zero or negative gauge pressure is slack")
+    mass = t.number("mass", ge=0.0)
+    rigid = t.boolean("rigid", default=False)
+    # Material: needed by a flexible bag; checked but unused when rigid, so that
+    # one file serves flexible and rigid runs.
+    needed = _MISSING if not rigid else None
+    youngs = t.number("youngs_modulus", default=needed, gt=0.0)
+    poisson = t.number("poisson_ratio", default=needed, gt=-1.0, lt=0.5)
+    thickness = t.number("thickness", default=needed, gt=0.0)
+    mesh_size = t.number("mesh_size", gt=0.0)
+    _mesh_not_coarser(t, mesh_size, radius, "the radius")
+    gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
+    gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0)
+    return Bag(
+        name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
+        mesh_size=mesh_size, axis=axis, length=length, rigid=rigid,
+        youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
+        gas=gas, heat_capacity_ratio=gamma,
+    )  # fmt: skip
+
+
+def _check_bag_names(file, bags) -> None:
+    seen = {}
+    for i, bag in enumerate(bags):
+        # Case-insensitive: <name>.ply files must not collide on macOS or Windows.
+        key = bag.name.lower()
+        if key in seen:
+            j = seen[key]
+            same = "" if bags[j].name == bag.name else f" (as {bags[j].name!r}, names differ only in case)"
+            raise InputError(
+                file, f"bag[{i}].name", f"duplicate bag name {bag.name!r}: bag[{j}] has it already{same}"
+            )
+        seen[key] = i
+
+
+def _strap(t: "_Table", bags) -> Strap:
+    t.check_keys(STRAP_KEYS)
+    names = [b.name for b in bags]
+    bag = t.string("bag")
+    if bag not in names:
+        if not names:
+            raise t.error("bag", f"no bag named {bag!r}: the file defines no [[bag]]")
+        raise t.error(
+            "bag", f"no bag named {bag!r}{_suggest(bag, names)} (bags: {', '.join(names)})"
+        )
+    anchor = t.vector("anchor")
+    attach = t.vector("attach")
+    distance = math.dist(anchor, attach)
+    if "length" in t.data:
+        length = t.number("length", gt=0.0)
+    elif distance > 0.0:
+        length = distance
+    else:
+        raise t.error(
+            "length",
+            "anchor and attach coincide, so the default rest length |anchor - attach| is 0: "
+            "give a rest length > 0",
+        )
+    return Strap(
+        bag=bag,
+        anchor=anchor,
+        attach=attach,
+        youngs_modulus=t.number("youngs_modulus", gt=0.0),
+        width=t.number("width", gt=0.0),
+        thickness=t.number("thickness", gt=0.0),
+        length=length,
+        mass=t.number("mass", default=0.0, ge=0.0),
+    )
+
+
+def _kind(t: "_Table", kinds, keys_by_kind, what) -> str:
+    """The `kind` of a table, checked before its other keys (they depend on it)."""
+    if "kind" not in t.data or not isinstance(t.data["kind"], str) or t.data["kind"] not in kinds:
+        # A misspelt key (`knd`) is reported as such before a missing kind.
+        t.check_keys(tuple(dict.fromkeys(k for ks in keys_by_kind.values() for k in ks)))
+    kind = t.string("kind")
+    if kind not in kinds:
+        raise t.error("kind", f"unknown {what} kind {kind!r}{_suggest(kind, kinds)} (one of {', '.join(kinds)})")
+    return kind
+
+
+def _mesh_not_coarser(t: "_Table", mesh_size, limit, what) -> None:
+    if mesh_size > limit:
+        raise t.error(
+            "mesh_size",
+            f"{mesh_size:g} m is coarser than {what} ({limit:g} m): the mesh would not resolve the shape",
+        )
+
+
+# --------------------------------------------------------------------------- reading values
+
+
+class _Table:
+    """One TOML table being read: its dotted path in the file and its raw data."""
+
+    def __init__(self, file: Path, path: str, data):
+        self.file = file
+        self.path = path
+        self.data = data
+
+    def field(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def error(self, key: str, message: str) -> InputError:
+        return InputError(self.file, self.field(key), message)
+
+    def check_keys(self, allowed, others=None, what=None) -> None:
+        """Every key of the table is in `allowed`; else an error naming the first stray key.
+
+        others : {kind: keys} so that a key valid only for another kind says so.
+        """
+        for key in self.data:
+            if key in allowed:
+                continue
+            owners = [k for k, keys in (others or {}).items() if key in keys]
+            if owners:
+                raise self.error(
+                    key,
+                    f"not a key of {what} (it belongs to kind {' or '.join(owners)})",
+                )
+            raise self.error(key, f"unknown key {key!r}{_suggest(key, allowed)}")
+
+    def _get(self, key, default):
+        if key in self.data:
+            return self.data[key]
+        if default is _MISSING:
+            raise self.error(key, "required key is missing")
+        return default
+
+    def number(self, key, default=_MISSING, gt=None, ge=None, lt=None, why=None):
+        value = self._get(key, default)
+        if key not in self.data:
+            return value
+        value = _as_number(self.file, self.field(key), value)
+        bad = (
+            (gt is not None and not value > gt and f"> {gt:g}")
+            or (ge is not None and not value >= ge and f">= {ge:g}")
+            or (lt is not None and not value < lt and f"< {lt:g}")
+        )
+        if bad:
+            if gt is not None and lt is not None:
+                bad = f"in ({gt:g}, {lt:g})"
+            tail = f": {why}" if why else ""
+            raise self.error(key, f"must be {bad}, got {value:g}{tail}")
+        return value
+
+    def vector(self, key, n=3, gt=None):
+        value = self._get(key, _MISSING)
+        if not isinstance(value, list) or len(value) != n:
+            raise self.error(key, f"must be an array of {n} numbers, got {_describe(value)}")
+        out = tuple(
+            _as_number(self.file, f"{self.field(key)}[{i}]", v) for i, v in enumerate(value)
+        )
+        for i, v in enumerate(out):
+            if gt is not None and not v > gt:
+                raise InputError(self.file, f"{self.field(key)}[{i}]", f"must be > {gt:g}, got {v:g}")
+        return out
+
+    def unit_vector(self, key):
+        v = self.vector(key)
+        norm = math.sqrt(sum(c * c for c in v))
+        if not norm > 0.0:
+            raise self.error(key, "must be a nonzero direction, got [0, 0, 0]")
+        return tuple(c / norm for c in v)
+
+    def string(self, key, default=_MISSING, nonempty=True, choices=None):
+        value = self._get(key, default)
+        if key not in self.data:
+            return value
+        if not isinstance(value, str):
+            raise self.error(key, f"must be a string, got {_describe(value)}")
+        if nonempty and not value.strip():
+            raise self.error(key, "must not be empty")
+        if choices is not None and value not in choices:
+            raise self.error(
+                key, f"must be one of {', '.join(choices)}, got {value!r}{_suggest(value, choices)}"
+            )
+        return value
+
+    def boolean(self, key, default=_MISSING):
+        value = self._get(key, default)
+        if not isinstance(value, bool):
+            raise self.error(key, f"must be true or false, got {_describe(value)}")
+        return value
+
+    def table(self, key, required):
+        if key not in self.data:
+            if required:
+                raise self.error(key, f"required table [{self.field(key)}] is missing")
+            return None
+        value = self.data[key]
+        if not isinstance(value, dict):
+            raise self.error(key, f"must be a table [{self.field(key)}], got {_describe(value)}")
+        return _Table(self.file, self.field(key), value)
+
+    def tables(self, key):
+        value = self.data.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise self.error(
+                key, f"must be an array of tables, written [[{key}]], got {_describe(value)}"
+            )
+        return [_Table(self.file, f"{self.field(key)}[{i}]", v) for i, v in enumerate(value)]
+
+
+def _as_number(file, field, value) -> float:
+    # bool is an int in Python; `true` for a length is a mistake, not 1.0.
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(file, field, f"must be a number, got {_describe(value)}")
+    try:
+        out = float(value)
+    except OverflowError:
+        raise InputError(file, field, f"integer {value} is too large")
+    if not math.isfinite(out):
+        raise InputError(file, field, f"must be a finite number, got {value}")
+    return out
+
+
+def _describe(value) -> str:
+    """A TOML user's name for a value's type, with the value when short."""
+    if isinstance(value, bool):
+        return f"boolean {str(value).lower()}"
+    if isinstance(value, int):
+        return f"integer {value}"
+    if isinstance(value, float):
+        return f"float {value}"
+    if isinstance(value, str):
+        return f"string {value!r}"
+    if isinstance(value, list):
+        return f"an array of {len(value)} value{'s' if len(value) != 1 else ''}"
+    if isinstance(value, dict):
+        return "a table"
+    return f"{type(value).__name__} {value}"  # TOML dates and times
+
+
+def _suggest(word, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
