@@ -1,0 +1,161 @@
+"""Sums of small element functions as one CasADi NLP, with an assembled exact Hessian.
+
+A flat SX graph over tens of thousands of triangles takes minutes to build and its
+Hessian by CasADi's graph colouring is slow (DESIGN section 8). Here every term is an
+ElementGroup: one small SX kernel mapped over its elements. Values and first
+derivatives go through CasADi's `map`; the Hessian of the Lagrangian is assembled
+from the kernels' own small dense Hessians with one constant sparse matrix, and is
+handed to IPOPT as `hess_lag`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+
+
+@dataclass
+class ElementGroup:
+    """One term of the objective, or a part of some constraint rows.
+
+    kernel : casadi.Function (x (n_loc, 1), p (n_p, 1)) -> (1, 1), built from SX
+    index  : (n_e, n_loc) int, the global unknown of each local input
+    params : (n_e, n_p) float, the parameters of each element
+    rows   : None for an objective term; else (n_e,) int, the constraint row each
+             element's value is added to
+    p_map  : None, or (n_e, n_p) int: where >= 0, that parameter is taken from the
+             NLP parameter vector at this index instead of `params` (design
+             pressures, masses: what sensitivities are taken with respect to)
+    """
+
+    name: str
+    kernel: ca.Function
+    index: np.ndarray
+    params: np.ndarray
+    rows: Optional[np.ndarray] = None
+    p_map: Optional[np.ndarray] = None
+
+    @property
+    def n_elements(self) -> int:
+        return self.index.shape[0]
+
+    @property
+    def n_local(self) -> int:
+        return self.index.shape[1]
+
+    def local_inputs(self, x: ca.MX) -> ca.MX:
+        """(n_loc, n_e) MX: the element inputs gathered from the unknowns."""
+        flat = x[self.index.ravel().tolist()]
+        return ca.reshape(flat, self.n_local, self.n_elements)
+
+    def local_params(self, p: ca.MX):
+        """(n_p, n_e): the element parameters, constant or taken from the NLP's p."""
+        if self.p_map is None or not np.any(self.p_map >= 0):
+            return ca.DM(self.params.T)
+        const = np.where(self.p_map >= 0, 0.0, self.params).T  # (n_p, n_e)
+        slots = np.flatnonzero(self.p_map.T.ravel(order="F") >= 0)
+        src = self.p_map.T.ravel(order="F")[slots]
+        sel = sps.csc_matrix(
+            (np.ones(len(slots)), (slots, src)), shape=(const.size, p.numel())
+        )
+        flat = ca.DM(const.ravel(order="F")) + ca.mtimes(ca.DM(sel), p)
+        return ca.reshape(flat, const.shape[0], const.shape[1])
+
+    def values(self, x: ca.MX, p: ca.MX) -> ca.MX:
+        """(1, n_e) MX: every element's value."""
+        f = self.kernel.map(self.n_elements)
+        return f(self.local_inputs(x), self.local_params(p))
+
+    def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
+        """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
+        local (a, b) pair of every entry."""
+        n = self.n_local
+        xs = ca.SX.sym("x", n)
+        ps = ca.SX.sym("p", self.params.shape[1])
+        ws = ca.SX.sym("w")
+        H, _ = ca.hessian(self.kernel(xs, ps), xs)
+        a, b = np.triu_indices(n)
+        entries = ca.vertcat(*[H[int(i), int(j)] for i, j in zip(a, b)])
+        return ca.Function(self.name + "_hess", [xs, ps, ws], [ws * entries]), a, b
+
+
+def dense_rows_sum(group: ElementGroup, values: ca.MX, n_rows: int) -> ca.MX:
+    """(n_rows, 1): the element values summed into their constraint rows."""
+    S = sps.csc_matrix(
+        (np.ones(group.n_elements), (group.rows, np.arange(group.n_elements))),
+        shape=(n_rows, group.n_elements),
+    )
+    return ca.mtimes(ca.DM(S), values.T)
+
+
+class AssembledNLP:
+    """An NLP min f(x) s.t. lbg <= g(x) <= ubg from element groups.
+
+    f = sum of the objective groups; g = G_lin x + sum of the constraint groups'
+    elements in their rows (G_lin a constant sparse matrix for linear rows).
+    """
+
+    def __init__(self, n_x: int, groups, n_g: int, g_linear: sps.spmatrix, n_p: int = 0):
+        self.n_x, self.n_g = n_x, n_g
+        self.groups = list(groups)
+        self.x = ca.MX.sym("x", n_x)
+        self.p = ca.MX.sym("p", n_p)
+        f = 0
+        g = ca.mtimes(ca.DM(sps.csc_matrix(g_linear)), self.x) if n_g else ca.MX(0, 1)
+        for grp in self.groups:
+            vals = grp.values(self.x, self.p)
+            if grp.rows is None:
+                f = f + ca.sum2(vals)
+            else:
+                g = g + dense_rows_sum(grp, vals, n_g)
+        self.f, self.g = f, g
+        self.hess_lag = self._hessian_function()
+
+    def _hessian_function(self) -> ca.Function:
+        lam_f = ca.MX.sym("lam_f")
+        lam_g = ca.MX.sym("lam_g", self.n_g)
+        rows_all, cols_all, chunks = [], [], []
+        for grp in self.groups:
+            hk, a, b = grp.hessian_kernel()
+            gi, gj = grp.index[:, a], grp.index[:, b]  # (n_e, n_ut)
+            rows_all.append(np.minimum(gi, gj).ravel())
+            cols_all.append(np.maximum(gi, gj).ravel())
+            if grp.rows is None:
+                w = ca.repmat(lam_f, 1, grp.n_elements)
+            else:
+                w = lam_g[grp.rows.tolist()].T
+            ent = hk.map(grp.n_elements)(grp.local_inputs(self.x), grp.local_params(self.p), w)
+            chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
+        r = np.concatenate(rows_all + [np.arange(self.n_x)])
+        c = np.concatenate(cols_all + [np.arange(self.n_x)])
+        # Structure: the union of all entries and the diagonal. CSC order is the order
+        # of the key column * n + row, so each entry's nonzero slot is a searchsorted.
+        keys = c.astype(np.int64) * self.n_x + r
+        unique = np.unique(keys)
+        n_entries = len(r) - self.n_x
+        pos = np.searchsorted(unique, keys[:n_entries])
+        A = sps.csc_matrix(
+            (np.ones(n_entries), (pos, np.arange(n_entries))), shape=(len(unique), n_entries)
+        )
+        rows_u, cols_u = unique % self.n_x, unique // self.n_x
+        colind = np.searchsorted(cols_u, np.arange(self.n_x + 1))
+        nz = ca.mtimes(ca.DM(A), ca.vertcat(*chunks))
+        sp = ca.Sparsity(self.n_x, self.n_x, colind.tolist(), rows_u.tolist())
+        H = ca.MX(sp, nz)
+        return ca.Function(
+            "nlp_hess_l",
+            [self.x, self.p, lam_f, lam_g],
+            [H],
+            ["x", "p", "lam_f", "lam_g"],
+            ["triu_hess_gamma_x_x"],
+        )
+
+    def solver(self, options: dict) -> ca.Function:
+        nlp = {"x": self.x, "p": self.p, "f": self.f, "g": self.g}
+        opts = dict(options)
+        opts["hess_lag"] = self.hess_lag
+        return ca.nlpsol("equilibrium", "ipopt", nlp, opts)

@@ -1,0 +1,261 @@
+"""The equilibrium NLP of one system: unknowns, element groups, constraints.
+
+Unknowns x (all O(1)):
+  x[0] = h (m), x[1] = trim (rad), x[2] = heel (rad)   the rigid body's pose
+  then for every flexible bag, its node displacements in the body frame, in units
+  of DISPLACEMENT_SCALE (m), node-major [u1x, u1y, u1z, u2x, ...]
+  then for every flexible bag v = V / V0 (its volume over the design volume).
+Objective: total potential / W (m), W the total weight, so the heel multiplier is
+  -GZ and M = -W lam_heel (CasADi's Lagrangian is f + lam' g).
+Constraints (rows): 0 heel - target = 0; then per flexible bag v - Vol(x)/V0 = 0;
+  then per flexible-bag node phi_hull(X) >= 0 (contact with the hull's implicit).
+NLP parameters p: the design gauge pressure of every bag (Pa), then the body mass
+  (kg) and the height of the body's CG in the body frame (m), so that sensitivities
+  follow from the KKT system.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+
+from .energy.gas import gas_kernel
+from .energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
+from .energy.membrane import svk_triangle_kernel
+from .energy.strap import axial_stiffness, strap_kernel
+from .nlp_assembly import AssembledNLP, ElementGroup
+from .pose import rotation
+from .system import System
+
+DISPLACEMENT_SCALE = 0.01  # m: one unit of a node unknown
+
+
+def _world(pose, Xb, G):
+    """SX world coordinates (3, 1) of a body-frame point Xb (3, 1)."""
+    R = rotation(pose[2], pose[1], ca)
+    return ca.mtimes(R, Xb - G) + ca.vertcat(0, 0, pose[0])
+
+
+def _world_triangle(pose, X9, G):
+    return ca.vertcat(*[_world(pose, X9[3 * k : 3 * k + 3], G) for k in range(3)])
+
+
+def _kernels(W: float):
+    """The composed SX kernels of the NLP, energies divided by the weight W."""
+    hyd, vol = hydrostatic_triangle_kernel(), enclosed_volume_triangle_kernel()
+    svk, strap = svk_triangle_kernel(), strap_kernel()
+    pose = ca.SX.sym("pose", 3)
+    s = DISPLACEMENT_SCALE
+    k = {}
+    # Rigid triangle (hull or rigid bag): p = [X0 (9), G (3), rho g]
+    p = ca.SX.sym("p", 13)
+    k["rigid_hydro"] = ca.Function(
+        "rigid_hydro", [pose, p], [hyd(_world_triangle(pose, p[0:9], p[9:12]), p[12]) / W]
+    )
+    # Rigid point mass: p = [X (3), G (3), m (kg), g]
+    p = ca.SX.sym("p", 8)
+    k["rigid_gravity"] = ca.Function(
+        "rigid_gravity", [pose, p], [p[6] * p[7] * _world(pose, p[0:3], p[3:6])[2] / W]
+    )
+    # Flexible triangle, hydrostatics: x = [pose; u (9)], p = [X0 (9), G (3), rho g]
+    x = ca.SX.sym("x", 12)
+    p = ca.SX.sym("p", 13)
+    Xb = p[0:9] + s * x[3:12]
+    k["bag_hydro"] = ca.Function(
+        "bag_hydro", [x, p], [hyd(_world_triangle(x[0:3], Xb, p[9:12]), p[12]) / W]
+    )
+    # Flexible node, gravity: x = [pose; u (3)], p = [X0 (3), G (3), m g]
+    x = ca.SX.sym("x", 6)
+    p = ca.SX.sym("p", 7)
+    k["node_gravity"] = ca.Function(
+        "node_gravity", [x, p], [p[6] * _world(x[0:3], p[0:3] + s * x[3:6], p[3:6])[2] / W]
+    )
+    # Membrane: x = u (9), p = [X0 (9), E, nu, t]
+    x = ca.SX.sym("x", 9)
+    p = ca.SX.sym("p", 12)
+    k["membrane"] = ca.Function("membrane", [x, p], [svk(p[0:9] + s * x, p) / W])
+    # Volume, constraint part: x = u (9), p = [X0 (9), 1/V0]
+    p = ca.SX.sym("p", 10)
+    k["volume"] = ca.Function("volume", [x, p], [-vol(p[0:9] + s * x, ca.SX(0, 1)) * p[9]])
+    # Strap: x = u (3), p = [anchor (3), X0 (3), EA, L0]
+    x = ca.SX.sym("x", 3)
+    p = ca.SX.sym("p", 8)
+    k["strap"] = ca.Function(
+        "strap", [x, p], [strap(ca.vertcat(p[0:3], p[3:6] + s * x), p[6:8]) / W]
+    )
+    return k
+
+
+@dataclass
+class Layout:
+    """Where each flexible bag's unknowns and constraint rows are."""
+
+    bag: int  # index in Problem.bags
+    u0: int  # first node unknown
+    n_nodes: int
+    v: int  # index of its volume unknown
+    vol_row: int
+    contact_row0: int  # -1 when there is no contact
+
+
+class EquilibriumNLP:
+    """The NLP of one system (built once; solved at every heel)."""
+
+    def __init__(self, system: System, contact: bool = True):
+        self.system = system
+        prob = system.problem
+        env = prob.environment
+        self.g = env.gravity
+        self.rho_g = env.water_density * env.gravity
+        self.W = system.total_mass * env.gravity
+        self.G = np.asarray(system.G, float)
+        k = _kernels(self.W)
+        flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
+        self.phi = None
+        if flex and contact:
+            from .geometry import hull_implicit
+
+            self.phi = hull_implicit(prob.body.hull)
+
+        # Unknown and row layout.
+        n_x, n_row = 3, 1 + len(flex)
+        self.layout = []
+        for j, i in enumerate(flex):
+            n = len(system.bags[i].mesh.vertices)
+            self.layout.append(Layout(i, n_x, n, -1, 1 + j, -1))
+            n_x += 3 * n
+        for lay in self.layout:
+            lay.v = n_x
+            n_x += 1
+            if self.phi is not None:
+                lay.contact_row0 = n_row
+                n_row += lay.n_nodes
+        self.n_x, self.n_g = n_x, n_row
+        self.n_bags = len(prob.bags)
+        self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
+
+        groups = []
+        G = self.G
+        # Rigid surfaces: the hull and every rigid bag.
+        rigid_tri = [system.hull.triangles]
+        rigid_tri += [system.bags[i].mesh.triangles for i, b in enumerate(prob.bags) if b.rigid]
+        tri = np.concatenate(rigid_tri).reshape(-1, 9)
+        pose_idx = np.tile(np.arange(3), (len(tri), 1))
+        par = np.hstack([tri, np.tile(G, (len(tri), 1)), np.full((len(tri), 1), self.rho_g)])
+        groups.append(ElementGroup("rigid_hydro", k["rigid_hydro"], pose_idx, par))
+        # Rigid masses: the body (its mass and CG height are NLP parameters), rigid bags.
+        pts, masses, pmap = [np.asarray(prob.body.center_of_gravity, float)], [prob.body.mass], []
+        pmap.append([-1, -1, self.n_bags + 1, -1, -1, -1, self.n_bags, -1])
+        cg_strap = (system.body_mass * system.body_cg - prob.body.mass * G) 
+        strap_mass = system.body_mass - prob.body.mass
+        if strap_mass > 0:  # half of every strap, lumped on its anchor
+            pts.append(cg_strap / strap_mass)
+            masses.append(strap_mass)
+            pmap.append([-1] * 8)
+        for i, b in enumerate(prob.bags):
+            if b.rigid:
+                bs = system.bags[i]
+                pts.extend(bs.mesh.vertices)
+                masses.extend(bs.node_mass)
+                pmap.extend([[-1] * 8] * len(bs.node_mass))
+        pts = np.asarray(pts)
+        par = np.hstack(
+            [pts, np.tile(G, (len(pts), 1)), np.asarray(masses)[:, None],
+             np.full((len(pts), 1), self.g)]
+        )
+        groups.append(
+            ElementGroup("rigid_gravity", k["rigid_gravity"], np.tile(np.arange(3), (len(pts), 1)),
+                         par, p_map=np.asarray(pmap, int))
+        )
+        # Flexible bags.
+        lin_r, lin_c, lin_v = [0], [2], [1.0]
+        gas_idx, gas_par, gas_map, self.gas_law = [], [], [], []
+        for lay in self.layout:
+            bag, bs = prob.bags[lay.bag], system.bags[lay.bag]
+            X0, faces = bs.mesh.vertices, bs.mesh.faces
+            unode = lay.u0 + 3 * np.arange(lay.n_nodes)[:, None] + np.arange(3)  # (n, 3)
+            utri = unode[faces].reshape(-1, 9)
+            ptri = np.tile(np.arange(3), (len(faces), 1))
+            X0t = X0[faces].reshape(-1, 9)
+            nf = len(faces)
+            groups.append(ElementGroup(
+                f"{bag.name}_hydro", k["bag_hydro"], np.hstack([ptri, utri]),
+                np.hstack([X0t, np.tile(G, (nf, 1)), np.full((nf, 1), self.rho_g)])))
+            groups.append(ElementGroup(
+                f"{bag.name}_gravity", k["node_gravity"],
+                np.hstack([np.tile(np.arange(3), (lay.n_nodes, 1)), unode]),
+                np.hstack([X0, np.tile(G, (lay.n_nodes, 1)), (bs.node_mass * self.g)[:, None]])))
+            groups.append(ElementGroup(
+                f"{bag.name}_membrane", k["membrane"], utri,
+                np.hstack([X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio, bag.thickness],
+                                        (nf, 1))])))
+            groups.append(ElementGroup(
+                f"{bag.name}_volume", k["volume"], utri,
+                np.hstack([X0t, np.full((nf, 1), 1.0 / bs.design_volume)]),
+                rows=np.full(nf, lay.vol_row)))
+            lin_r.append(lay.vol_row), lin_c.append(lay.v), lin_v.append(1.0)
+            if len(bs.strap_nodes):
+                straps = [prob.straps[i] for i in bs.strap_index]
+                par = np.array([[*s.anchor, *X0[n], axial_stiffness(s.youngs_modulus, s.width,
+                                 s.thickness), s.length] for s, n in zip(straps, bs.strap_nodes)])
+                groups.append(ElementGroup(f"{bag.name}_straps", k["strap"],
+                                           unode[bs.strap_nodes], par))
+            if self.phi is not None:
+                groups.append(self._contact_group(bag.name, unode, X0, lay.contact_row0))
+            gas = gas_kernel(bag.gas)
+            V0 = bs.design_volume
+            xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
+            kern = ca.Function("gas", [xs, ps], [gas(V0 * xs, ps) / self.W])
+            groups.append(ElementGroup(
+                f"{bag.name}_gas", kern, np.array([[lay.v]]),
+                np.array([[bag.pressure, V0, prob.environment.atmospheric_pressure,
+                           bag.heat_capacity_ratio]]),
+                p_map=np.array([[lay.bag, -1, -1, -1]])))
+        G_lin = sps.csr_matrix((lin_v, (lin_r, lin_c)), shape=(self.n_g, self.n_x))
+        self.groups = groups
+        self.nlp = AssembledNLP(self.n_x, groups, self.n_g, G_lin, n_p=self.n_p)
+
+    def _contact_group(self, name, unode, X0, row0):
+        x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 3)
+        kern = ca.Function("contact", [x, p], [self.phi(p + DISPLACEMENT_SCALE * x)])
+        return ElementGroup(f"{name}_contact", kern, unode, X0,
+                            rows=row0 + np.arange(len(X0)))
+
+    # ---- numbers in and out -------------------------------------------------
+
+    def parameters(self) -> np.ndarray:
+        prob = self.system.problem
+        return np.array([b.pressure for b in prob.bags]
+                        + [prob.body.mass, prob.body.center_of_gravity[2]], float)
+
+    def bounds(self, heel: float):
+        lbg = np.zeros(self.n_g)
+        ubg = np.zeros(self.n_g)
+        lbg[0] = ubg[0] = heel
+        for lay in self.layout:
+            if lay.contact_row0 >= 0:
+                ubg[lay.contact_row0 : lay.contact_row0 + lay.n_nodes] = np.inf
+        return lbg, ubg
+
+    def initial_guess(self, h: float, trim: float, heel: float) -> np.ndarray:
+        x0 = np.zeros(self.n_x)
+        x0[:3] = h, trim, heel
+        for lay in self.layout:
+            x0[lay.v] = 1.0
+        return x0
+
+    def node_positions(self, x, lay: Layout) -> np.ndarray:
+        """(n, 3) body-frame node positions of a flexible bag, m."""
+        X0 = self.system.bags[lay.bag].mesh.vertices
+        u = np.asarray(x[lay.u0 : lay.u0 + 3 * lay.n_nodes]).reshape(-1, 3)
+        return X0 + DISPLACEMENT_SCALE * u
+
+    def bag_body_vertices(self, x) -> list:
+        """Body-frame vertices of every bag (design shape for rigid bags)."""
+        out = [b.mesh.vertices for b in self.system.bags]
+        for lay in self.layout:
+            out[lay.bag] = self.node_positions(x, lay)
+        return out
