@@ -253,7 +253,9 @@ def submerged_properties(triangles) -> Submerged:
     x0, y0 = wet[:, :, 0].mean(), wet[:, :, 1].mean()
     x, y, z = wet[:, :, 0] - x0, wet[:, :, 1] - y0, wet[:, :, 2]
     # z-component of the area vector; translation in x, y does not change it.
-    nz = 0.5 * ((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (y[:, 1] - y[:, 0]) * (x[:, 2] - x[:, 0]))
+    dx1, dy1 = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
+    dx2, dy2 = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
+    nz = 0.5 * (dx1 * dy2 - dy1 * dx2)
 
     vol = float(np.sum(nz * _mean1(z)))
     mx = float(np.sum(nz * _mean2(x, z)))
