@@ -350,8 +350,8 @@ def _strap(t: "_Table", bags) -> Strap:
     else:
         raise t.error(
             "length",
-            "anchor and attach coincide, so the default rest length |anchor - attach| is 0: "
-            "give a rest length > 0",
+            "must be given: anchor and attach coincide, so the default rest length "
+            "|anchor - attach| is 0",
         )
     return Strap(
         bag=bag,
