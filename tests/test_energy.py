@@ -378,6 +378,81 @@ def test_svk_mesh_forces_balance_and_match_element_sum():
     assert W == pytest.approx(membrane.svk_energy(X, F, X0, E_Y, NU, T), rel=1e-15)
 
 
+def test_tension_field_taut_wrinkled_slack():
+    """Relaxed energy (Pipkin, IMA J. Appl. Math. 36, 1986) on a right triangle with
+    F = diag(lambda1, lambda2) (principal Green strains e_i = (lambda_i^2 - 1)/2):
+    taut (e2 > -nu e1): = SVK; wrinkled: = A0 t E e1^2 / 2 (uniaxial stress), below
+    SVK, which carries the compression; slack (biaxial compression): 0 with zero
+    gradient while SVK > 0. At the reference (equal principal strains, guarded sqrt)
+    value, gradient and Hessian are finite and zero/finite; gradient = central
+    differences in a sheared wrinkled state; rigid-motion invariant."""
+    a, b = 0.3, 0.2
+    A0 = a * b / 2
+    X0 = np.array([[0, 0, 0], [a, 0, 0], [0, b, 0]], float)
+    p = np.r_[X0.ravel(), E_Y, NU, T]
+    relaxed = membrane.tension_field_triangle_kernel()
+    svk = membrane.svk_triangle_kernel()
+    Dr = with_derivatives(relaxed)
+
+    def both(l1, l2):
+        x = (X0 * [l1, l2, 1]).ravel()
+        return float(relaxed(x, p)), float(svk(x, p))
+
+    w_r, w_s = both(1.02, 1.01)  # taut
+    assert w_r == pytest.approx(w_s, rel=1e-14)
+    l1, l2 = 1.02, 0.99  # e2 = -0.00995 < -nu e1 = -0.00606: wrinkled
+    w_r, w_s = both(l1, l2)
+    e1 = (l1**2 - 1) / 2
+    assert w_r == pytest.approx(A0 * T * E_Y * e1**2 / 2, rel=1e-13)
+    assert w_s > w_r
+    w_r, w_s = both(0.98, 0.97)  # slack
+    assert w_r == 0.0 and w_s > 0
+    v, g, H = (np.asarray(o) for o in Dr((X0 * [0.98, 0.97, 1]).ravel(), p))
+    assert np.all(g == 0.0)
+    v, g, H = (np.asarray(o) for o in Dr(X0.ravel(), p))
+    assert v.item() == 0.0 and np.isfinite(g).all() and np.isfinite(H).all()
+    assert np.abs(g).max() < 1e-9 * E_Y * T
+
+    # sheared and rotated wrinkled state: derivatives and invariance
+    rng = np.random.default_rng(14)
+    R2 = Rotation.from_euler("z", 0.6).as_matrix()
+    X = (X0 @ R2.T) * [1.03, 0.98, 1] @ R2
+    assert float(relaxed(X.ravel(), p)) < float(svk(X.ravel(), p))
+    gr = np.asarray(Dr(X.ravel(), p)[1]).ravel()
+    fd = central_fd(lambda y: float(relaxed(y, p)), X.ravel(), 1e-7)
+    assert np.abs(gr - fd).max() < 1e-5 * np.abs(gr).max()
+    Q = Rotation.random(random_state=rng).as_matrix()
+    W = float(relaxed(X.ravel(), p))
+    assert float(relaxed((X @ Q.T + 1.0).ravel(), p)) == pytest.approx(W, rel=1e-12)
+    # the relaxed mesh helpers use the relaxed kernel
+    faces = np.array([[0, 1, 2]])
+    assert membrane.svk_energy(X, faces, X0, E_Y, NU, T, relaxed=True) == pytest.approx(W, rel=1e-14)
+
+
+def test_tension_field_is_c1_across_the_wrinkling_boundary():
+    """W and its gradient continuous where e2 = -nu e1 (taut meets wrinkled, S22 = 0
+    there): at +-1e-7 in lambda2 the slopes differ by no more than the step times
+    the taut side's second derivative (the Hessian jumps, the gradient does not)."""
+    a, b = 0.3, 0.2
+    X0 = np.array([[0, 0, 0], [a, 0, 0], [0, b, 0]], float)
+    p = np.r_[X0.ravel(), E_Y, NU, T]
+    k = membrane.tension_field_triangle_kernel()
+    D = with_derivatives(k)
+    l1 = 1.02
+    e1 = (l1**2 - 1) / 2
+    l2c = np.sqrt(1 - 2 * NU * e1)  # e2 = -nu e1
+    step = 1e-7
+    vals, slopes, curv = [], [], []
+    for l2 in (l2c - step, l2c + step):
+        v, g, H = D((X0 * [l1, l2, 1]).ravel(), p)
+        vals.append(float(v))
+        slopes.append(np.asarray(g).ravel()[7])  # y of vertex 3 = b lambda2
+        curv.append(abs(np.asarray(H)[7, 7]))
+    assert vals[0] == pytest.approx(vals[1], rel=1e-5)
+    assert abs(slopes[0] - slopes[1]) <= 1.01 * 2 * step * b * max(curv)
+    assert max(curv) > 0
+
+
 # --- strap -----------------------------------------------------------------------
 
 
@@ -460,6 +535,7 @@ BUILDERS = [
     (hydrostatic.enclosed_volume_triangle_kernel, []),
     (lambda: gas.gas_kernel.__wrapped__("adiabatic"), None),
     (membrane.svk_triangle_kernel, None),
+    (membrane.tension_field_triangle_kernel, None),
     (strap.strap_kernel, [1e5, 0.1]),
     (gravity.gravity_node_kernel, [7.0]),
     (bending.hinge_bending_kernel, [0.1, 0.0, 1.0, 1.0]),
@@ -480,7 +556,7 @@ def test_kernels_build_fast_and_map_over_many_elements(builder, p):
     rng = np.random.default_rng(13)
     nx, npar = k.size1_in(0), k.size1_in(1)
     xs = rng.uniform(-1, 1, size=(nx, n))
-    if k.name() == "svk_triangle":
+    if k.name() in ("svk_triangle", "tension_field_triangle"):
         ps = np.vstack([xs + 0.01 * rng.normal(size=xs.shape), np.tile([[E_Y], [NU], [T]], n)])
     elif k.name().startswith("gas"):
         xs = rng.uniform(0.02, 0.03, size=(1, n))
