@@ -1,0 +1,238 @@
+"""The parametric fuselage of the bundled helicopter model (1:5 AC313 reconstruction).
+
+The fuselage is one smooth implicit function phi(x, y, z) (body frame: origin
+at the nose, x aft, y starboard, z up; m): the smooth union (smin, blend
+`union_blend`) of five convex parts, each the smooth intersection (smax) of
+planes, cones or boxes, mirrored about y = 0 through a smoothed |y|:
+
+  body     boat-like hull and cabin: V bottom (deadrise), sides that lean in
+           (wider at the keel than at the roof), raked bow and windscreen
+           meeting at the nose, tapered in plan at the nose and the tail,
+           keel swept up aft, roof dropping aft into the boom
+  boom     tail boom, a cone frustum with flat ends
+  fairing  engine / rotor-pylon fairing on the roof (sets the overall height)
+  nacelle  front nacelles on the fuselage sides, a fairing whose underside
+           slopes down outboard: the front bags sit in the pocket between
+           that underside and the fuselage side
+  wing     stub wings (sponsons) aft of the cabin floor: the rear bags hang
+           below and outboard of their tips (the wing tips set the span)
+
+The same code builds the numpy function (meshing) and the CasADi SX
+expression (contact constraints), so mesh and implicit agree. Every field of
+FuselageParams is a float in m (angles in degrees) with the bundled
+reconstruction as default; docs/model.md gives the reason for each value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .implicit import NUMPY, smax, smax_all, smin_all, smooth_abs
+from .mesh import TriMesh
+
+
+@dataclass(frozen=True)
+class FuselageParams:
+    """Dimensions of the fuselage, m (angles in degrees). Defaults: the bundled model."""
+
+    # body: boat hull and cabin
+    keel_z: float = -0.08  # lowest point of the keel
+    roof_z: float = 0.34  # cabin roof
+    keel_half_width: float = 0.20  # half-width of the side planes at keel height
+    roof_half_width: float = 0.14  # half-width of the side planes at roof height
+    deadrise_deg: float = 8.0  # V-bottom angle from the horizontal
+    nose_x: float = -0.035  # where the bow rake and the windscreen lines meet
+    nose_z: float = 0.0  # height of that nose point
+    nose_half_width: float = 0.07  # plan half-width at nose_x
+    forefoot_x: float = 0.50  # the keel starts rising towards the nose here
+    windscreen_x: float = 0.62  # the roof starts dropping towards the nose here
+    nose_taper_x: float = 0.65  # full width reached here (plan view)
+    upsweep_x: float = 1.95  # the keel starts sweeping up towards the tail here
+    upsweep_deg: float = 17.0  # angle of the swept-up aft bottom
+    aft_taper_x: float = 1.95  # the plan starts narrowing towards the tail here
+    body_aft_x: float = 2.55  # aft end of the cabin body
+    body_aft_half_width: float = 0.11  # plan half-width at body_aft_x
+    roof_drop_x: float = 2.05  # the roof starts dropping towards the boom here
+    roof_aft_z: float = 0.30  # roof height at body_aft_x
+    body_blend: float = 0.06  # blend width of the body's edges (bilge, chines, nose)
+    centerline_blend: float = 0.02  # smoothing of |y| at the centre plane
+    # tail boom (cone frustum)
+    boom_x0: float = 2.25
+    boom_x1: float = 3.74  # aft end of the model
+    boom_axis_z: float = 0.22
+    boom_radius_fwd: float = 0.10
+    boom_radius_aft: float = 0.05
+    boom_blend: float = 0.02
+    # engine / rotor-pylon fairing on the roof
+    fairing_x0: float = 0.80
+    fairing_x1: float = 1.90
+    fairing_half_width: float = 0.13
+    fairing_top_z: float = 0.48  # top of the model: overall height = fairing_top_z - keel_z
+    fairing_blend: float = 0.04
+    # front nacelles (port and starboard)
+    nacelle_x0: float = 0.32
+    nacelle_x1: float = 0.96
+    nacelle_half_span: float = 0.44  # outboard face, |y|
+    nacelle_inner_half_span: float = 0.10  # inboard face, |y| (inside the body)
+    nacelle_underside_z: float = 0.16  # underside height at |y| = nacelle_underside_y
+    nacelle_underside_y: float = 0.34
+    nacelle_underside_slope_deg: float = 8.0  # underside slopes down outboard
+    nacelle_top_z: float = 0.24
+    nacelle_blend: float = 0.03
+    # stub wings / sponsons (port and starboard)
+    wing_x0: float = 1.72
+    wing_x1: float = 2.22
+    wing_tip_half_span: float = 0.46  # wing tip |y|: overall span = 2 x this
+    wing_bottom_z: float = 0.12
+    wing_top_z: float = 0.20
+    wing_blend: float = 0.03
+    # fillets where the parts meet
+    union_blend: float = 0.03
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"{f.name} must be a finite number, got {v!r}")
+        positive = [
+            "keel_half_width", "roof_half_width", "nose_half_width", "body_aft_half_width",
+            "boom_radius_fwd", "boom_radius_aft", "fairing_half_width", "nacelle_half_span",
+            "wing_tip_half_span", "body_blend", "centerline_blend", "boom_blend",
+            "fairing_blend", "nacelle_blend", "wing_blend", "union_blend",
+        ]  # fmt: skip
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        order = [
+            ("keel_z", "roof_z"), ("nose_z", "roof_z"), ("keel_z", "nose_z"),
+            ("nose_x", "forefoot_x"), ("nose_x", "windscreen_x"), ("nose_x", "nose_taper_x"),
+            ("upsweep_x", "body_aft_x"), ("aft_taper_x", "body_aft_x"),
+            ("roof_drop_x", "body_aft_x"), ("boom_x0", "boom_x1"), ("fairing_x0", "fairing_x1"),
+            ("roof_z", "fairing_top_z"), ("nacelle_x0", "nacelle_x1"),
+            ("nacelle_inner_half_span", "nacelle_half_span"),
+            ("nacelle_underside_z", "nacelle_top_z"), ("wing_x0", "wing_x1"),
+            ("wing_bottom_z", "wing_top_z"), ("roof_half_width", "keel_half_width"),
+        ]  # fmt: skip
+        for a, b in order:
+            if not getattr(self, a) < getattr(self, b):
+                raise ValueError(f"{a} ({getattr(self, a)!r}) must be < {b} ({getattr(self, b)!r})")
+        if not 0 <= self.deadrise_deg < 45 or not 0 < self.upsweep_deg < 80:
+            raise ValueError("deadrise_deg must be in [0, 45) and upsweep_deg in (0, 80)")
+        if not -45 < self.nacelle_underside_slope_deg < 45:
+            raise ValueError("nacelle_underside_slope_deg must be in (-45, 45)")
+        if not self.boom_radius_aft <= self.boom_radius_fwd:
+            raise ValueError("boom_radius_aft must be <= boom_radius_fwd")
+
+    def bounds(self):
+        """A box (lo, hi), m, that contains the fuselage with a margin."""
+        span = max(self.wing_tip_half_span, self.nacelle_half_span, self.keel_half_width)
+        lo = (min(self.nose_x, 0.0) - 0.05, -span - 0.05, self.keel_z - 0.05)
+        hi = (self.boom_x1 + 0.05, span + 0.05, self.fairing_top_z + 0.05)
+        return lo, hi
+
+
+def _line(p1, p2, inside):
+    """Plane through two points of a 2-D section, as (a, b, c): a u + b v - c,
+    unit normal, negative at `inside`."""
+    (u1, v1), (u2, v2) = p1, p2
+    tu, tv = u2 - u1, v2 - v1
+    n = math.hypot(tu, tv)
+    a, b = tv / n, -tu / n
+    c = a * u1 + b * v1
+    if a * inside[0] + b * inside[1] - c > 0:
+        a, b, c = -a, -b, -c
+    return a, b, c
+
+
+def _body(x, ay, z, P, B):
+    k = P.body_blend
+    H = P.roof_z - P.keel_z
+    lean = (P.keel_half_width - P.roof_half_width) / H
+    cl, sl = 1.0 / math.hypot(1.0, lean), lean / math.hypot(1.0, lean)
+    side = (ay - P.keel_half_width) * cl + (z - P.keel_z) * sl
+    dr = math.radians(P.deadrise_deg)
+    bottom = ay * math.sin(dr) - (z - P.keel_z) * math.cos(dr)
+    roof = z - P.roof_z
+    mid = (0.5 * (P.forefoot_x + P.upsweep_x), 0.5 * (P.keel_z + P.roof_z))
+    a, b, c = _line((P.nose_x, P.nose_z), (P.forefoot_x, P.keel_z), mid)
+    rake = a * x + b * z - c
+    a, b, c = _line((P.nose_x, P.nose_z), (P.windscreen_x, P.roof_z), mid)
+    windscreen = a * x + b * z - c
+    a, b, c = _line((P.nose_x, P.nose_half_width), (P.nose_taper_x, P.keel_half_width), (1.0, 0))
+    plan_nose = a * x + b * ay - c
+    e = math.radians(P.upsweep_deg)
+    upsweep = (x - P.upsweep_x) * math.sin(e) - (z - P.keel_z) * math.cos(e)
+    a, b, c = _line(
+        (P.aft_taper_x, P.keel_half_width), (P.body_aft_x, P.body_aft_half_width), (1.0, 0.0)
+    )
+    plan_aft = a * x + b * ay - c
+    a, b, c = _line((P.roof_drop_x, P.roof_z), (P.body_aft_x, P.roof_aft_z), mid)
+    roof_aft = a * x + b * z - c
+    aft = x - P.body_aft_x
+    terms = [bottom, side, roof, rake, windscreen, plan_nose, upsweep, plan_aft, roof_aft, aft]
+    return smax_all(terms, k, B)
+
+
+def _boom(x, y, z, P, B):
+    k = P.boom_blend
+    L = P.boom_x1 - P.boom_x0
+    s = (P.boom_radius_fwd - P.boom_radius_aft) / L
+    rho = B.sqrt(y * y + (z - P.boom_axis_z) ** 2 + 1e-18)
+    r = P.boom_radius_fwd - s * (x - P.boom_x0)
+    radial = (rho - r) / math.hypot(1.0, s)
+    return smax(smax(radial, x - P.boom_x1, k, B), P.boom_x0 - x, k, B)
+
+
+def _box(x, ay, z, x0, x1, y1, z0, z1, k, B):
+    return smax_all([ay - y1, x0 - x, x - x1, z0 - z, z - z1], k, B)
+
+
+def _nacelle(x, ay, z, P, B):
+    k = P.nacelle_blend
+    sg = math.radians(P.nacelle_underside_slope_deg)
+    under = -(ay - P.nacelle_underside_y) * math.sin(sg) - (z - P.nacelle_underside_z) * math.cos(
+        sg
+    )
+    terms = [
+        under, z - P.nacelle_top_z, P.nacelle_x0 - x, x - P.nacelle_x1,
+        ay - P.nacelle_half_span, P.nacelle_inner_half_span - ay,
+    ]  # fmt: skip
+    return smax_all(terms, k, B)
+
+
+def fuselage_phi(p, P: FuselageParams, B=NUMPY):
+    """phi at p = (x, y, z) (numpy arrays or SX), m; negative inside."""
+    x, y, z = p
+    ay = smooth_abs(y, P.centerline_blend, B)
+    parts = [
+        _body(x, ay, z, P, B),
+        _boom(x, y, z, P, B),
+        _box(
+            x, ay, z, P.fairing_x0, P.fairing_x1, P.fairing_half_width,
+            P.roof_z - 0.1, P.fairing_top_z, P.fairing_blend, B,
+        ),  # fmt: skip
+        _nacelle(x, ay, z, P, B),
+        _box(
+            x, ay, z, P.wing_x0, P.wing_x1, P.wing_tip_half_span,
+            P.wing_bottom_z, P.wing_top_z, P.wing_blend, B,
+        ),  # fmt: skip
+    ]
+    return smin_all(parts, P.union_blend, B)
+
+
+def fuselage_phi_numpy(points, P: FuselageParams) -> np.ndarray:
+    """phi at points (n, 3), m -> (n,), m."""
+    pts = np.asarray(points, float).reshape(-1, 3)
+    return np.asarray(fuselage_phi((pts[:, 0], pts[:, 1], pts[:, 2]), P, NUMPY), float)
+
+
+def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
+    """Closed outward mesh of the fuselage's zero set, edge ~ h (m)."""
+    from .marching import contour
+
+    lo, hi = P.bounds()
+    return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, float(h))
