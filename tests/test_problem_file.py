@@ -278,6 +278,11 @@ def test_fuselage_hull_fields_are_those_of_fuselage_params(tmp_path):
     err = error_of(tmp_path, edited(lambda d: d["body"].update(hull=dict(hull, size=[1, 1, 1]))),
                    "body.hull.size")  # fmt: skip
     assert "box" in err.message
+    # FuselageParams' own range checks are blamed on the key the file gives
+    if "roof_z" in {f.name for f in fields} and "keel_z" in {f.name for f in fields}:
+        err = error_of(tmp_path, edited(lambda d: d["body"].update(hull=dict(hull, roof_z=-9.0))),
+                       "body.hull.roof_z", check=False)  # fmt: skip
+        assert "keel_z" in err.message
 
 
 # --------------------------------------------------------------------------- reading
@@ -568,3 +573,60 @@ def test_problem_dataclass_roundtrip_shape(tmp_path):
     p = load_problem(write(tmp_path, barge()))
     assert isinstance(p, Problem)
     assert p.straps_of("port") == p.straps[:2]
+
+
+def test_docs_example_loads(tmp_path):
+    """The example of docs/file-format.md loads; it pins the total mass, 2010.01 kg."""
+    text = (REPO / "docs" / "file-format.md").read_text(encoding="utf-8")
+    example = text.split("## Example")[1].split("```toml\n")[1].split("```")[0]
+    p = load_problem(write(tmp_path, example))
+    assert p.total_mass == pytest.approx(2010.01, abs=1e-9)
+    assert p.bags[1].rigid and p.straps[0].length == pytest.approx(0.05, abs=1e-12)
+
+
+# --------------------------------------------------------------------------- docs in sync
+
+_TABLE_BEGIN = "<!-- fuselage-keys:begin"
+_TABLE_END = "<!-- fuselage-keys:end -->"
+
+
+def fuselage_keys_table() -> str:
+    """The markdown table of the fuselage keys in docs/file-format.md, from FuselageParams.
+
+    Regenerate after a change of FuselageParams:
+        python tests/test_problem_file.py > /tmp/table.md   (then paste it in)
+    """
+    import inspect
+    import re
+
+    from eqsolve.geometry import fuselage
+
+    notes = {}
+    group = ""
+    for line in inspect.getsource(fuselage.FuselageParams).splitlines():
+        heading = re.match(r"\s+# (.*)", line)
+        if heading:
+            group = heading.group(1).split(" (")[0]
+        field = re.match(r"\s+(\w+): \w+ = [^#]*(?:#\s*(.*))?$", line)
+        if field:
+            notes[field.group(1)] = (group, (field.group(2) or "").strip())
+    rows = ["| key | default | unit | part | note |", "|---|---|---|---|---|"]
+    for f in dataclasses.fields(fuselage.FuselageParams):
+        unit = "degree" if f.name.endswith("_deg") else "m"
+        group, note = notes.get(f.name, ("", ""))
+        note = note.replace("|", "\\|")  # a literal |y| inside a table cell
+        rows.append(f"| `{f.name}` | {f.default!r} | {unit} | {group} | {note} |")
+    return "\n".join(rows)
+
+
+@pytest.mark.skipif(_fuselage_params() is None, reason="eqsolve.geometry.fuselage not written yet")
+def test_docs_list_every_fuselage_key_with_its_default():
+    text = (REPO / "docs" / "file-format.md").read_text(encoding="utf-8")
+    table = text.split(_TABLE_BEGIN)[1].split("-->", 1)[1].split(_TABLE_END)[0].strip()
+    documented = [tuple(c.strip() for c in row.split("|")[1:3]) for row in table.splitlines()[2:]]
+    expected = [(f"`{f.name}`", repr(f.default)) for f in dataclasses.fields(_fuselage_params())]
+    assert documented == expected, "regenerate the table: python tests/test_problem_file.py"
+
+
+if __name__ == "__main__":
+    print(fuselage_keys_table())

@@ -37,7 +37,7 @@ _BLOCK = 500_000
 
 def check_physics(problem) -> None:
     """Raise InputError for the first physical impossibility in `problem`."""
-    from .geometry import bag_mesh, hull_implicit, hull_mesh
+    from .geometry import bag_mesh, hull_mesh
 
     file = problem.file if problem.file is not None else "problem"
     bags = problem.bags
@@ -65,7 +65,7 @@ def check_physics(problem) -> None:
         field = "body.hull.file" if hull.kind == "mesh" else "body.hull"
         raise InputError(file, field, f"hull mesh: {err}")
     hull_volume = _check_closed(file, "body.hull", "the hull mesh", hmesh)
-    depth_in_hull = _hull_depth_function(hull, hmesh, hull_implicit)
+    depth_in_hull = _hull_depth_function(hull, hmesh)
 
     meshes = []
     bag_volumes = []
@@ -181,12 +181,15 @@ def _check_closed(file, field, what, mesh) -> float:
     return volume
 
 
-def _hull_depth_function(hull, hmesh, hull_implicit):
+def _hull_depth_function(hull, hmesh):
     """points (n, 3) body frame -> (n,) m: how deep each point is inside the hull (<= 0 outside).
 
-    Box, cylinder and sphere: the exact signed distance of the design shape.
-    Fuselage: hull_implicit decides inside, the mesh gives the depth.
-    Mesh: the winding number decides inside, the mesh gives the depth.
+    Box, cylinder and sphere: the exact signed distance of the sharp design
+    shape (stricter at edges than the rounded implicit the solvers use).
+    Fuselage: minus the hull implicit, a signed distance near the surface and
+    the very function the contact constraints use.
+    Mesh: the winding number of its triangles decides inside, the distance to
+    the nearest triangle is the depth.
     """
     if hull.kind == "box":
         return lambda p: -_box_sd(p, hull.center, hull.size)
@@ -194,10 +197,13 @@ def _hull_depth_function(hull, hmesh, hull_implicit):
         return lambda p: -_sphere_sd(p, hull.center, hull.radius)
     if hull.kind == "cylinder":
         return lambda p: -_cylinder_sd(p, hull.center, hull.axis, hull.radius, hull.length)
+    if hull.kind == "fuselage":
+        from .geometry import hull_phi_numpy
+
+        return lambda p: -hull_phi_numpy(hull, p)
 
     tri = np.asarray(hmesh.triangles, float)
     lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
-    phi = hull_implicit(hull)
 
     def depth(points):
         points = np.asarray(points, float).reshape(-1, 3)
@@ -206,11 +212,7 @@ def _hull_depth_function(hull, hmesh, hull_implicit):
         idx = np.flatnonzero(near)
         if len(idx) == 0:
             return out
-        if phi is not None:
-            values = np.asarray(phi.map(len(idx))(points[idx].T)).ravel()
-            inside = values < 0.0
-        else:
-            inside = winding_number(tri, points[idx]) > 0.5
+        inside = winding_number(tri, points[idx]) > 0.5
         for k in idx[inside]:
             out[k] = _distance_to_triangles(tri, points[k])
         return out

@@ -18,6 +18,7 @@ import dataclasses
 import difflib
 import hashlib
 import math
+import re
 import tomllib
 from pathlib import Path
 
@@ -137,11 +138,15 @@ def _inertia(t: "_Table"):
     field = t.field("inertia")
     rows = t.data["inertia"]
     if not isinstance(rows, list) or len(rows) != 3:
-        raise t.error("inertia", f"must be a 3x3 array (three rows of three numbers), got {_describe(rows)}")
+        raise t.error(
+            "inertia", f"must be a 3x3 array (three rows of three numbers), got {_describe(rows)}"
+        )
     m = []
     for i, row in enumerate(rows):
         if not isinstance(row, list) or len(row) != 3:
-            raise InputError(t.file, f"{field}[{i}]", f"must be a row of three numbers, got {_describe(row)}")
+            raise InputError(
+                t.file, f"{field}[{i}]", f"must be a row of three numbers, got {_describe(row)}"
+            )
         m.append([_as_number(t.file, f"{field}[{i}][{j}]", v) for j, v in enumerate(row)])
     a = np.array(m)
     scale = float(np.abs(a).max())
@@ -250,9 +255,10 @@ def _fuselage(t: "_Table"):
     try:
         return params(**given)
     except (ValueError, TypeError) as err:
+        # Blame the first key the message names among those the file gives.
         text = str(err)
-        named = [k for k in given if k in text]
-        field = t.field(max(named, key=len)) if named else t.field("kind")
+        named = [(m.start(), k) for k in given if (m := re.search(rf"\b{k}\b", text))]
+        field = t.field(min(named)[1]) if named else t.path
         raise InputError(t.file, field, f"invalid fuselage parameters: {text}")
 
 
@@ -275,7 +281,9 @@ def _like(file, field, value, default):
             raise InputError(
                 file, field, f"must be an array of {len(default)} values, got {_describe(value)}"
             )
-        return tuple(_like(file, f"{field}[{i}]", v, d) for i, v, d in zip(range(len(value)), value, default))
+        return tuple(
+            _like(file, f"{field}[{i}]", v, d) for i, (v, d) in enumerate(zip(value, default))
+        )
     return _as_number(file, field, value)
 
 
@@ -323,9 +331,15 @@ def _check_bag_names(file, bags) -> None:
         key = bag.name.lower()
         if key in seen:
             j = seen[key]
-            same = "" if bags[j].name == bag.name else f" (as {bags[j].name!r}, names differ only in case)"
+            same = (
+                ""
+                if bags[j].name == bag.name
+                else f" (as {bags[j].name!r}: names that differ only in case collide as files)"
+            )
             raise InputError(
-                file, f"bag[{i}].name", f"duplicate bag name {bag.name!r}: bag[{j}] has it already{same}"
+                file,
+                f"bag[{i}].name",
+                f"duplicate bag name {bag.name!r}: bag[{j}] has it already{same}",
             )
         seen[key] = i
 
@@ -372,7 +386,10 @@ def _kind(t: "_Table", kinds, keys_by_kind, what) -> str:
         t.check_keys(tuple(dict.fromkeys(k for ks in keys_by_kind.values() for k in ks)))
     kind = t.string("kind")
     if kind not in kinds:
-        raise t.error("kind", f"unknown {what} kind {kind!r}{_suggest(kind, kinds)} (one of {', '.join(kinds)})")
+        raise t.error(
+            "kind",
+            f"unknown {what} kind {kind!r}{_suggest(kind, kinds)} (one of {', '.join(kinds)})",
+        )
     return kind
 
 
@@ -380,7 +397,8 @@ def _mesh_not_coarser(t: "_Table", mesh_size, limit, what) -> None:
     if mesh_size > limit:
         raise t.error(
             "mesh_size",
-            f"{mesh_size:g} m is coarser than {what} ({limit:g} m): the mesh would not resolve the shape",
+            f"{mesh_size:g} m is coarser than {what} ({limit:g} m): "
+            "the mesh would not resolve the shape",
         )
 
 
@@ -450,7 +468,9 @@ class _Table:
         )
         for i, v in enumerate(out):
             if gt is not None and not v > gt:
-                raise InputError(self.file, f"{self.field(key)}[{i}]", f"must be > {gt:g}, got {v:g}")
+                raise InputError(
+                    self.file, f"{self.field(key)}[{i}]", f"must be > {gt:g}, got {v:g}"
+                )
         return out
 
     def unit_vector(self, key):
