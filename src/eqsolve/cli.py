@@ -224,7 +224,12 @@ def load(path):
 
 
 def _f(v, fmt, none="-"):
-    return none if v is None else format(v, fmt)
+    if v is None:
+        return none
+    text = format(v, fmt)
+    if "e" not in text and float(text) == 0.0:
+        text = text.replace("-", " ")  # -0.00000 is noise around zero
+    return text
 
 
 def format_table(document, bags_text) -> str:

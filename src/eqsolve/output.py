@@ -18,6 +18,7 @@ import csv
 import io
 import os
 import tempfile
+from collections import Counter
 from pathlib import Path
 
 from .document import dumps, jsonable, sorted_states
@@ -52,10 +53,10 @@ def heel_label(heel_deg) -> str:
 def _unique_labels(heels):
     """heel_label of each heel; heels that round to the same label get more digits."""
     labels = [heel_label(h) for h in heels]
-    for i, lab in enumerate(labels):
-        if labels.count(lab) > 1:
-            labels[i] = f"heel_{float(heels[i]) + 0.0:+.6f}"
-    return labels
+    counts = Counter(labels)
+    return [
+        f"heel_{float(h) + 0.0:+.6f}" if counts[lab] > 1 else lab for h, lab in zip(heels, labels)
+    ]
 
 
 def safe_name(name) -> str:
@@ -81,6 +82,7 @@ FIXED_COLUMNS = [
     "wall_s",
 ]
 BAG_FIRST = ["volume_m3", "pressure_gauge_Pa", "submerged_volume_m3", "contact_force_N"]
+BAG_LISTS = {"strap_tension_N"}  # lists (or null): in curve.json only
 
 
 def _is_scalar(v):
@@ -111,7 +113,7 @@ def flatten_record(rec: dict) -> dict:
                 name = bag.get("name")
                 keys = [k for k in BAG_FIRST] + [k for k in bag if k not in BAG_FIRST]
                 for k in keys:
-                    if k != "name" and _is_scalar(bag.get(k)):
+                    if k != "name" and k not in BAG_LISTS and _is_scalar(bag.get(k)):
                         row[f"{name}_{k}"] = bag.get(k)
         elif key == "sensitivity":
             for k, v in (value or {}).items():
@@ -196,12 +198,14 @@ def curve_png(document) -> bytes:
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     ax_m.set_xlabel("heel (deg)")
-    ax_gz.legend(loc="best", fontsize="small")
     summ = document.get("summary") or {}
     if summ.get("max_gz_m") is not None:
-        ax_gz.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", color="C2")
+        ax_gz.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", color="C2",
+                   label="max GZ (sampled)")
     if summ.get("angle_of_vanishing_stability_deg") is not None:
-        ax_gz.axvline(summ["angle_of_vanishing_stability_deg"], color="C3", ls="--", lw=0.8)
+        ax_gz.axvline(summ["angle_of_vanishing_stability_deg"], color="C3", ls="--", lw=0.8,
+                      label="vanishing stability")
+    ax_gz.legend(loc="best", fontsize="small")
     bags = document.get("settings", {}).get("bag_model")
     bags = {"none": "no bags", "mixed": "flexible and rigid bags"}.get(bags, f"{bags} bags")
     fig.suptitle(f"{document['problem']['name']}: method {document['method']}, {bags}")
@@ -215,11 +219,26 @@ def curve_png(document) -> bytes:
 
 
 def ply_bytes(mesh) -> bytes:
-    """Binary PLY of a TriMesh (vertices (n, 3) m, faces (m, 3)), kept as given."""
-    import trimesh
+    """Binary little-endian PLY of a TriMesh, vertices as doubles, faces as given.
 
-    tm = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
-    return tm.export(file_type="ply")
+    mesh : TriMesh, vertices (n, 3) float m, faces (m, 3) int (outward, as the solver
+           gives them). Written here rather than by trimesh's exporter, which stores
+           vertices as float32: 7 digits would spoil volumes recomputed from the file.
+    """
+    import numpy as np
+
+    v = np.ascontiguousarray(mesh.vertices, dtype="<f8").reshape(-1, 3)
+    f = np.asarray(mesh.faces).reshape(-1, 3)
+    faces = np.empty(len(f), dtype=[("n", "u1"), ("idx", "<i4", (3,))])
+    faces["n"] = 3
+    faces["idx"] = f
+    header = (
+        "ply\nformat binary_little_endian 1.0\ncomment eqsolve equilibrium geometry, "
+        "world frame, m\n"
+        f"element vertex {len(v)}\nproperty double x\nproperty double y\nproperty double z\n"
+        f"element face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    return header.encode("ascii") + v.tobytes() + faces.tobytes()
 
 
 # ---------------------------------------------------------------- all of it
