@@ -688,3 +688,13 @@ def test_end_to_end_drainage_table(tmp_path, box_file, drainage):
 def test_heel_labels_that_would_collide_get_more_digits():
     assert output._unique_labels([2.25, 2.2, 30.0]) == [
         "heel_+2.250000", "heel_+2.200000", "heel_+030.0"]  # fmt: skip
+
+
+def test_default_problem_is_the_bundled_one():
+    import importlib.resources
+
+    ref = importlib.resources.files("eqsolve").joinpath("problems", cli.DEFAULT_PROBLEM)
+    if not ref.is_file():
+        pytest.skip(f"bundled problems/{cli.DEFAULT_PROBLEM} not written yet")
+    p = cli.load(None)
+    assert p.file is not None and p.file.name == cli.DEFAULT_PROBLEM
