@@ -95,10 +95,10 @@ def test_gm0_slope_at_zero(start, step):
 
 
 def test_gm0_three_point_on_uneven_spacing():
-    # Three-point formula with h1 != h2 is exact for a quadratic: GZ = 0.4 phi + 2 phi^2.
+    # Three-point formula with h1 != h2 is exact for a quadratic: GZ = 0.01 + 0.4 phi + 2 phi^2.
     heels = np.array([-4.0, 0.0, 10.0, 20.0])
     p = np.radians(heels)
-    s = run(heels, 0.4 * p + 2 * p**2, [True] * 4)
+    s = run(heels, 0.01 + 0.4 * p + 2 * p**2, [True] * 4)
     assert s["gm0_m"] == pytest.approx(0.4, rel=1e-12)
 
 
