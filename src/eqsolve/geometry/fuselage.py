@@ -40,7 +40,7 @@ class FuselageParams:
     """Dimensions of the fuselage, m (angles in degrees). Defaults: the bundled model."""
 
     # body: boat hull and cabin
-    keel_z: float = -0.08  # lowest point of the keel
+    keel_z: float = -0.081  # lowest point of the keel
     roof_z: float = 0.34  # cabin roof
     keel_half_width: float = 0.20  # half-width of the side planes at keel height
     roof_half_width: float = 0.14  # half-width of the side planes at roof height
@@ -74,8 +74,8 @@ class FuselageParams:
     fairing_top_z: float = 0.48  # top of the model: overall height = fairing_top_z - keel_z
     fairing_blend: float = 0.04
     # front nacelles (port and starboard)
-    nacelle_x0: float = 0.32
-    nacelle_x1: float = 0.96
+    nacelle_x0: float = 0.28
+    nacelle_x1: float = 0.92
     nacelle_half_span: float = 0.44  # outboard face, |y|
     nacelle_inner_half_span: float = 0.10  # inboard face, |y| (inside the body)
     nacelle_underside_z: float = 0.16  # underside height at |y| = nacelle_underside_y
@@ -84,8 +84,8 @@ class FuselageParams:
     nacelle_top_z: float = 0.24
     nacelle_blend: float = 0.03
     # stub wings / sponsons (port and starboard)
-    wing_x0: float = 1.72
-    wing_x1: float = 2.22
+    wing_x0: float = 1.65
+    wing_x1: float = 2.15
     wing_tip_half_span: float = 0.46  # wing tip |y|: overall span = 2 x this
     wing_bottom_z: float = 0.12
     wing_top_z: float = 0.20
