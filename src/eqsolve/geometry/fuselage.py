@@ -6,8 +6,9 @@ at the nose, x aft, y starboard, z up; m): the smooth union (smin, blend
 planes, cones or boxes, mirrored about y = 0 through a smoothed |y|:
 
   body     boat-like hull and cabin: V bottom (deadrise), sides that lean in
-           (wider at the keel than at the roof), raked bow and windscreen
-           meeting at the nose, tapered in plan at the nose and the tail,
+           (wider at the keel than at the roof), a small flat nose face with
+           the raked bow below it and the windscreen above, tapered in plan
+           at the nose and the tail,
            keel swept up aft, roof dropping aft into the boom
   boom     tail boom, a cone frustum with flat ends
   fairing  engine / rotor-pylon fairing on the roof (sets the overall height)
@@ -45,11 +46,12 @@ class FuselageParams:
     keel_half_width: float = 0.20  # half-width of the side planes at keel height
     roof_half_width: float = 0.14  # half-width of the side planes at roof height
     deadrise_deg: float = 8.0  # V-bottom angle from the horizontal
-    nose_x: float = -0.035  # where the bow rake and the windscreen lines meet
-    nose_z: float = 0.0  # height of that nose point
+    nose_x: float = 0.0  # the flat nose face (forward-most plane of the model)
+    nose_z: float = 0.0  # centre height of the nose face
+    nose_face_half_height: float = 0.05  # the bow rake and the windscreen end there
     nose_half_width: float = 0.07  # plan half-width at nose_x
     forefoot_x: float = 0.50  # the keel starts rising towards the nose here
-    windscreen_x: float = 0.62  # the roof starts dropping towards the nose here
+    windscreen_x: float = 0.45  # the roof starts dropping towards the nose here
     nose_taper_x: float = 0.65  # full width reached here (plan view)
     upsweep_x: float = 1.95  # the keel starts sweeping up towards the tail here
     upsweep_deg: float = 17.0  # angle of the swept-up aft bottom
@@ -74,7 +76,7 @@ class FuselageParams:
     fairing_top_z: float = 0.48  # top of the model: overall height = fairing_top_z - keel_z
     fairing_blend: float = 0.04
     # front nacelles (port and starboard)
-    nacelle_x0: float = 0.28
+    nacelle_x0: float = 0.32
     nacelle_x1: float = 0.92
     nacelle_half_span: float = 0.44  # outboard face, |y|
     nacelle_inner_half_span: float = 0.10  # inboard face, |y| (inside the body)
@@ -99,7 +101,7 @@ class FuselageParams:
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 raise ValueError(f"{f.name} must be a finite number, got {v!r}")
         positive = [
-            "keel_half_width", "roof_half_width", "nose_half_width", "body_aft_half_width",
+            "keel_half_width", "roof_half_width", "nose_half_width", "nose_face_half_height", "body_aft_half_width",
             "boom_radius_fwd", "boom_radius_aft", "fairing_half_width", "nacelle_half_span",
             "wing_tip_half_span", "body_blend", "centerline_blend", "boom_blend",
             "fairing_blend", "nacelle_blend", "wing_blend", "union_blend",
@@ -108,7 +110,7 @@ class FuselageParams:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         order = [
-            ("keel_z", "roof_z"), ("nose_z", "roof_z"), ("keel_z", "nose_z"),
+            ("keel_z", "roof_z"),
             ("nose_x", "forefoot_x"), ("nose_x", "windscreen_x"), ("nose_x", "nose_taper_x"),
             ("upsweep_x", "body_aft_x"), ("aft_taper_x", "body_aft_x"),
             ("roof_drop_x", "body_aft_x"), ("boom_x0", "boom_x1"), ("fairing_x0", "fairing_x1"),
@@ -120,6 +122,10 @@ class FuselageParams:
         for a, b in order:
             if not getattr(self, a) < getattr(self, b):
                 raise ValueError(f"{a} ({getattr(self, a)!r}) must be < {b} ({getattr(self, b)!r})")
+        if not self.keel_z < self.nose_z - self.nose_face_half_height:
+            raise ValueError("the nose face must end above the keel (nose_z - nose_face_half_height > keel_z)")
+        if not self.nose_z + self.nose_face_half_height < self.roof_z:
+            raise ValueError("the nose face must end below the roof (nose_z + nose_face_half_height < roof_z)")
         if not 0 <= self.deadrise_deg < 45 or not 0 < self.upsweep_deg < 80:
             raise ValueError("deadrise_deg must be in [0, 45) and upsweep_deg in (0, 80)")
         if not -45 < self.nacelle_underside_slope_deg < 45:
@@ -158,10 +164,12 @@ def _body(x, ay, z, P, B):
     bottom = ay * math.sin(dr) - (z - P.keel_z) * math.cos(dr)
     roof = z - P.roof_z
     mid = (0.5 * (P.forefoot_x + P.upsweep_x), 0.5 * (P.keel_z + P.roof_z))
-    a, b, c = _line((P.nose_x, P.nose_z), (P.forefoot_x, P.keel_z), mid)
+    zlo, zhi = P.nose_z - P.nose_face_half_height, P.nose_z + P.nose_face_half_height
+    a, b, c = _line((P.nose_x, zlo), (P.forefoot_x, P.keel_z), mid)
     rake = a * x + b * z - c
-    a, b, c = _line((P.nose_x, P.nose_z), (P.windscreen_x, P.roof_z), mid)
+    a, b, c = _line((P.nose_x, zhi), (P.windscreen_x, P.roof_z), mid)
     windscreen = a * x + b * z - c
+    nose = P.nose_x - x
     a, b, c = _line((P.nose_x, P.nose_half_width), (P.nose_taper_x, P.keel_half_width), (1.0, 0))
     plan_nose = a * x + b * ay - c
     e = math.radians(P.upsweep_deg)
@@ -173,7 +181,9 @@ def _body(x, ay, z, P, B):
     a, b, c = _line((P.roof_drop_x, P.roof_z), (P.body_aft_x, P.roof_aft_z), mid)
     roof_aft = a * x + b * z - c
     aft = x - P.body_aft_x
-    terms = [bottom, side, roof, rake, windscreen, plan_nose, upsweep, plan_aft, roof_aft, aft]
+    terms = [
+        bottom, side, roof, nose, rake, windscreen, plan_nose, upsweep, plan_aft, roof_aft, aft
+    ]  # fmt: skip
     return smax_all(terms, k, B)
 
 
