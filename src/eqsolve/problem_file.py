@@ -431,7 +431,8 @@ class _Table:
             if owners:
                 raise self.error(
                     key,
-                    f"not a key of {what} (it belongs to kind {' or '.join(owners)})",
+                    f"not a key of {what} (it belongs to kind"
+                    f"{'s' if len(owners) > 1 else ''} {', '.join(owners)})",
                 )
             raise self.error(key, f"unknown key {key!r}{_suggest(key, allowed)}")
 
