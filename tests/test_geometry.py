@@ -390,7 +390,8 @@ def _clipped_volume(tri):
         q0, q1, q2 = pts[ok, 0] - apex, pts[ok, k] - apex, pts[ok, k + 1] - apex
         v = np.einsum("ij,ij->i", q0, np.cross(q1, q2)) / 6.0
         vol += v.sum()
-        mom += (v[:, None] * (apex + (pts[ok, 0] + pts[ok, k] + pts[ok, k + 1] - 3 * apex) / 4)).sum(0)
+        centre = apex + (pts[ok, 0] + pts[ok, k] + pts[ok, k + 1] - 3 * apex) / 4
+        mom += (v[:, None] * centre).sum(0)
     return vol, mom
 
 

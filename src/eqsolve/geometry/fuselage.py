@@ -101,7 +101,8 @@ class FuselageParams:
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 raise ValueError(f"{f.name} must be a finite number, got {v!r}")
         positive = [
-            "keel_half_width", "roof_half_width", "nose_half_width", "nose_face_half_height", "body_aft_half_width",
+            "keel_half_width", "roof_half_width", "nose_half_width", "nose_face_half_height",
+            "body_aft_half_width",
             "boom_radius_fwd", "boom_radius_aft", "fairing_half_width", "nacelle_half_span",
             "wing_tip_half_span", "body_blend", "centerline_blend", "boom_blend",
             "fairing_blend", "nacelle_blend", "wing_blend", "union_blend",
@@ -123,9 +124,9 @@ class FuselageParams:
             if not getattr(self, a) < getattr(self, b):
                 raise ValueError(f"{a} ({getattr(self, a)!r}) must be < {b} ({getattr(self, b)!r})")
         if not self.keel_z < self.nose_z - self.nose_face_half_height:
-            raise ValueError("the nose face must end above the keel (nose_z - nose_face_half_height > keel_z)")
+            raise ValueError("nose_z - nose_face_half_height must be > keel_z (nose face above the keel)")
         if not self.nose_z + self.nose_face_half_height < self.roof_z:
-            raise ValueError("the nose face must end below the roof (nose_z + nose_face_half_height < roof_z)")
+            raise ValueError("nose_z + nose_face_half_height must be < roof_z (nose face below the roof)")
         if not 0 <= self.deadrise_deg < 45 or not 0 < self.upsweep_deg < 80:
             raise ValueError("deadrise_deg must be in [0, 45) and upsweep_deg in (0, 80)")
         if not -45 < self.nacelle_underside_slope_deg < 45:

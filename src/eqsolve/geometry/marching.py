@@ -151,14 +151,12 @@ def is_closed_manifold(faces) -> bool:
 
 
 def _collapse(fn, verts, faces, tol):
-    tri = verts[faces]
     e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     ln = np.linalg.norm(verts[e[:, 0]] - verts[e[:, 1]], axis=1)
     short = e[ln < tol]
     n = len(verts)
     graph = coo_matrix((np.ones(len(short)), (short[:, 0], short[:, 1])), shape=(n, n))
     ncomp, label = connected_components(graph, directed=False)
-    del tri
     counts = np.bincount(label, minlength=ncomp)
     pos = np.zeros((ncomp, 3))
     np.add.at(pos, label, verts)
