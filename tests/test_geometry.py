@@ -271,7 +271,10 @@ def test_cylinder_implicit_zero_on_mesh_and_unit_gradient():
 
 
 def test_fuselage_mesh_and_implicit_agree():
+    from eqsolve.geometry import fuselage
+
     hull = HULLS["fuselage"]
+    fuselage._fuselage_mesh_cached.cache_clear()  # time the meshing, not the cache
     t0 = time.perf_counter()
     m = hull_mesh(hull)
     wall = time.perf_counter() - t0

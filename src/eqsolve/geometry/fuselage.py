@@ -27,6 +27,7 @@ reconstruction as default; docs/model.md gives the reason for each value.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -242,8 +243,18 @@ def fuselage_phi_numpy(points, P: FuselageParams) -> np.ndarray:
 
 
 def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
-    """Closed outward mesh of the fuselage's zero set, edge ~ h (m)."""
+    """Closed outward mesh of the fuselage's zero set, edge ~ h (m).
+
+    Meshing is deterministic, so the last few results are cached (by the
+    frozen parameters and h); each call returns fresh copies of the arrays.
+    """
+    m = _fuselage_mesh_cached(P, float(h))
+    return TriMesh(m.vertices.copy(), m.faces.copy())
+
+
+@functools.lru_cache(maxsize=4)
+def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
     from .marching import contour
 
     lo, hi = P.bounds()
-    return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, float(h))
+    return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)
