@@ -59,8 +59,8 @@ class Solution:
 class NLPSolver:
     """Builds the NLP once, then solves heel states."""
 
-    def __init__(self, system, contact=True, options=None):
-        self.model = EquilibriumNLP(system, contact=contact)
+    def __init__(self, system, ref_pose, contact=True, options=None):
+        self.model = EquilibriumNLP(system, ref_pose, contact=contact)
         self.p = self.model.parameters()
         self.cold = self.model.nlp.solver({**IPOPT_OPTIONS, **(options or {})})
         self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
@@ -70,8 +70,9 @@ class NLPSolver:
         if start is None:
             solver, args = self.cold, {"x0": x0}
         else:
-            x0 = start.x.copy()
-            x0[2] = heel
+            # The bags carried rigidly with the body to the new heel: no penetration.
+            h, trim = start.x[0], start.x[1]
+            x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
         r = solver(p=self.p, lbg=lbg, ubg=ubg, **args)
         st = solver.stats()
@@ -99,8 +100,7 @@ def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tu
                 break
         if ok:
             return cur, total
-    x0 = design_x0.copy()
-    x0[2] = heel
+    x0 = solver.model.initial_guess((design_x0[0], design_x0[1], heel))
     sol = solver.solve(heel, None, x0=x0)
     return sol, total + sol.iterations
 
@@ -154,7 +154,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float) -> StateOutco
                 lam = sol.lam_g[lay.contact_row0 : lay.contact_row0 + lay.n_nodes]
                 grad = contact_gradients(model, bag_body[i])
                 f_body = (-W * lam)[:, None] * grad  # force of the hull on each node
-                f_world = f_body.sum(axis=0) @ R.T
+                f_world = f_body.sum(axis=0) @ R.T  # body-frame gradient -> world
                 rec["contact_force_N"] = float(np.linalg.norm(f_world))
                 rec["contact_force_vector_N"] = [float(v) for v in f_world]
             else:
@@ -205,11 +205,11 @@ def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
     t_build = time.perf_counter()
     system = system or build_system(problem)
-    solver = NLPSolver(system)
-    build_s = time.perf_counter() - t_build
     # The upright rigid equilibrium is the start of the continuation.
     rigid = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
-    design_x0 = solver.model.initial_guess(rigid.h, rigid.trim, 0.0)
+    solver = NLPSolver(system, (rigid.h, rigid.trim, 0.0))
+    build_s = time.perf_counter() - t_build
+    design_x0 = solver.model.initial_guess((rigid.h, rigid.trim, 0.0))
     sol0 = solver.solve(0.0, None, x0=design_x0)
     order, start = continuation_order(heels_deg)
     outcomes = [None] * len(heels_deg)
@@ -221,9 +221,8 @@ def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> Cur
         prev = last.get(side, sol0 if sol0.success else None)
         t0 = time.perf_counter()
         if prev is None:
-            x0 = design_x0.copy()
-            x0[2] = heel
-            sol, iters = solver.solve(heel, None, x0=x0), 0
+            x0 = solver.model.initial_guess((rigid.h, rigid.trim, heel))
+            sol = solver.solve(heel, None, x0=x0)
             iters = sol.iterations
         else:
             sol, iters = solve_with_retries(solver, heel, prev, design_x0)

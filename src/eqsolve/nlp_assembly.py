@@ -70,6 +70,17 @@ class ElementGroup:
         f = self.kernel.map(self.n_elements)
         return f(self.local_inputs(x), self.local_params(p))
 
+    def gradient_kernel(self) -> ca.Function:
+        """(x, p) -> the element's gradient (n_loc, 1)."""
+        xs = ca.SX.sym("x", self.n_local)
+        ps = ca.SX.sym("p", self.params.shape[1])
+        return ca.Function(self.name + "_grad", [xs, ps], [ca.gradient(self.kernel(xs, ps), xs)])
+
+    def gradients(self, x: ca.MX, p: ca.MX) -> ca.MX:
+        """(n_loc * n_e, 1) MX: every element's gradient, element-major."""
+        gk = self.gradient_kernel().map(self.n_elements)
+        return ca.reshape(gk(self.local_inputs(x), self.local_params(p)), -1, 1)
+
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
         """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
         local (a, b) pair of every entry."""
@@ -113,7 +124,49 @@ class AssembledNLP:
             else:
                 g = g + dense_rows_sum(grp, vals, n_g)
         self.f, self.g = f, g
+        self.g_linear = sps.csc_matrix(g_linear)
         self.hess_lag = self._hessian_function()
+        self.grad_f = self._gradient_function()
+        self.jac_g = self._jacobian_function()
+
+    def _gradient_function(self) -> ca.Function:
+        """grad f assembled from the element gradients (one constant scatter matrix)."""
+        cols, chunks = [], []
+        for grp in self.groups:
+            if grp.rows is None:
+                cols.append(grp.index.ravel())
+                chunks.append(grp.gradients(self.x, self.p))
+        c = np.concatenate(cols)
+        A = sps.csc_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.n_x, len(c)))
+        grad = ca.mtimes(ca.DM(A), ca.vertcat(*chunks))
+        return ca.Function("nlp_grad_f", [self.x, self.p], [self.f, grad], ["x", "p"],
+                           ["f", "grad_f_x"])
+
+    def _jacobian_function(self) -> ca.Function:
+        """Jacobian of g assembled from the element gradients and the linear rows.
+
+        CasADi's own Jacobian colours either rows or columns; with the pose in every
+        contact row and every node in its bag's volume row, both colourings need as
+        many sweeps as there are unknowns.
+        """
+        lin = sps.coo_matrix(self.g_linear)
+        rows, cols, chunks = [lin.row], [lin.col], [ca.DM(lin.data)]
+        for grp in self.groups:
+            if grp.rows is not None:
+                rows.append(np.repeat(grp.rows, grp.n_local))
+                cols.append(grp.index.ravel())
+                chunks.append(grp.gradients(self.x, self.p))
+        r, c = np.concatenate(rows), np.concatenate(cols)
+        keys = c.astype(np.int64) * self.n_g + r
+        unique = np.unique(keys)
+        pos = np.searchsorted(unique, keys)
+        A = sps.csc_matrix((np.ones(len(r)), (pos, np.arange(len(r)))), shape=(len(unique), len(r)))
+        rows_u, cols_u = unique % self.n_g, unique // self.n_g
+        colind = np.searchsorted(cols_u, np.arange(self.n_x + 1))
+        sp = ca.Sparsity(self.n_g, self.n_x, colind.tolist(), rows_u.tolist())
+        J = ca.MX(sp, ca.mtimes(ca.DM(A), ca.vertcat(*chunks)))
+        return ca.Function("nlp_jac_g", [self.x, self.p], [self.g, J], ["x", "p"],
+                           ["g", "jac_g_x"])
 
     def _hessian_function(self) -> ca.Function:
         lam_f = ca.MX.sym("lam_f")
@@ -158,4 +211,6 @@ class AssembledNLP:
         nlp = {"x": self.x, "p": self.p, "f": self.f, "g": self.g}
         opts = dict(options)
         opts["hess_lag"] = self.hess_lag
+        opts["grad_f"] = self.grad_f
+        opts["jac_g"] = self.jac_g
         return ca.nlpsol("equilibrium", "ipopt", nlp, opts)

@@ -2,8 +2,12 @@
 
 Unknowns x (all O(1)):
   x[0] = h (m), x[1] = trim (rad), x[2] = heel (rad)   the rigid body's pose
-  then for every flexible bag, its node displacements in the body frame, in units
-  of DISPLACEMENT_SCALE (m), node-major [u1x, u1y, u1z, u2x, ...]
+  then for every flexible bag, its node positions in the WORLD frame as displacements
+  from a reference placement X_ref (the design shape at the upright rigid pose), in
+  units of DISPLACEMENT_SCALE (m), node-major [u1x, u1y, u1z, u2x, ...]. World
+  coordinates keep the costly clipped hydrostatic kernel a function of 9 unknowns
+  (not 12 with the pose), make gravity linear, and leave the membrane and the volume
+  unchanged (both invariant under rigid motion); only straps and contact see the pose.
   then for every flexible bag v = V / V0 (its volume over the design volume).
 Objective: total potential / W (m), W the total weight, so the heel multiplier is
   -GZ and M = -W lam_heel (CasADi's Lagrangian is f + lam' g).
@@ -27,7 +31,8 @@ from .energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_tri
 from .energy.membrane import svk_triangle_kernel
 from .energy.strap import axial_stiffness, strap_kernel
 from .nlp_assembly import AssembledNLP, ElementGroup
-from .pose import rotation
+from .pose import body_to_world, rotation, world_to_body
+from .geometry.mesh import TriMesh
 from .system import System
 
 DISPLACEMENT_SCALE = 0.01  # m: one unit of a node unknown
@@ -60,31 +65,27 @@ def _kernels(W: float):
     k["rigid_gravity"] = ca.Function(
         "rigid_gravity", [pose, p], [p[6] * p[7] * _world(pose, p[0:3], p[3:6])[2] / W]
     )
-    # Flexible triangle, hydrostatics: x = [pose; u (9)], p = [X0 (9), G (3), rho g]
-    x = ca.SX.sym("x", 12)
-    p = ca.SX.sym("p", 13)
-    Xb = p[0:9] + s * x[3:12]
-    k["bag_hydro"] = ca.Function(
-        "bag_hydro", [x, p], [hyd(_world_triangle(x[0:3], Xb, p[9:12]), p[12]) / W]
-    )
-    # Flexible node, gravity: x = [pose; u (3)], p = [X0 (3), G (3), m g]
-    x = ca.SX.sym("x", 6)
-    p = ca.SX.sym("p", 7)
-    k["node_gravity"] = ca.Function(
-        "node_gravity", [x, p], [p[6] * _world(x[0:3], p[0:3] + s * x[3:6], p[3:6])[2] / W]
-    )
-    # Membrane: x = u (9), p = [X0 (9), E, nu, t]
+    # Flexible triangle, hydrostatics: x = u (9), p = [X_ref (9), rho g]
     x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 12)
-    k["membrane"] = ca.Function("membrane", [x, p], [svk(p[0:9] + s * x, p) / W])
-    # Volume, constraint part: x = u (9), p = [X0 (9), 1/V0]
+    p = ca.SX.sym("p", 10)
+    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(p[0:9] + s * x, p[9]) / W])
+    # Flexible node, gravity (linear in the unknowns): x = u (3), p = [X_ref (3), m g]
+    x = ca.SX.sym("x", 3)
+    p = ca.SX.sym("p", 4)
+    k["node_gravity"] = ca.Function("node_gravity", [x, p], [p[3] * (p[2] + s * x[2]) / W])
+    # Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]
+    x = ca.SX.sym("x", 9)
+    p = ca.SX.sym("p", 21)
+    k["membrane"] = ca.Function("membrane", [x, p], [svk(p[0:9] + s * x, p[9:21]) / W])
+    # Volume, constraint part: x = u (9), p = [X_ref (9), 1/V0]
     p = ca.SX.sym("p", 10)
     k["volume"] = ca.Function("volume", [x, p], [-vol(p[0:9] + s * x, ca.SX(0, 1)) * p[9]])
-    # Strap: x = u (3), p = [anchor (3), X0 (3), EA, L0]
-    x = ca.SX.sym("x", 3)
-    p = ca.SX.sym("p", 8)
+    # Strap: x = [pose; u (3)], p = [anchor (3, body), G (3), X_ref (3), EA, L0]
+    x = ca.SX.sym("x", 6)
+    p = ca.SX.sym("p", 11)
+    anchor = _world(x[0:3], p[0:3], p[3:6])
     k["strap"] = ca.Function(
-        "strap", [x, p], [strap(ca.vertcat(p[0:3], p[3:6] + s * x), p[6:8]) / W]
+        "strap", [x, p], [strap(ca.vertcat(anchor, p[6:9] + s * x[3:6]), p[9:11]) / W]
     )
     return k
 
@@ -104,7 +105,8 @@ class Layout:
 class EquilibriumNLP:
     """The NLP of one system (built once; solved at every heel)."""
 
-    def __init__(self, system: System, contact: bool = True):
+    def __init__(self, system: System, ref_pose, contact: bool = True):
+        """ref_pose: (h, trim, heel) of the reference placement X_ref of the bags."""
         self.system = system
         prob = system.problem
         env = prob.environment
@@ -112,6 +114,7 @@ class EquilibriumNLP:
         self.rho_g = env.water_density * env.gravity
         self.W = system.total_mass * env.gravity
         self.G = np.asarray(system.G, float)
+        self.ref_pose = tuple(float(v) for v in ref_pose)
         k = _kernels(self.W)
         flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
         self.phi = None
@@ -176,35 +179,36 @@ class EquilibriumNLP:
         for lay in self.layout:
             bag, bs = prob.bags[lay.bag], system.bags[lay.bag]
             X0, faces = bs.mesh.vertices, bs.mesh.faces
+            Xr = self.reference_positions(lay)
             unode = lay.u0 + 3 * np.arange(lay.n_nodes)[:, None] + np.arange(3)  # (n, 3)
             utri = unode[faces].reshape(-1, 9)
-            ptri = np.tile(np.arange(3), (len(faces), 1))
-            X0t = X0[faces].reshape(-1, 9)
+            X0t, Xrt = X0[faces].reshape(-1, 9), Xr[faces].reshape(-1, 9)
             nf = len(faces)
             groups.append(ElementGroup(
-                f"{bag.name}_hydro", k["bag_hydro"], np.hstack([ptri, utri]),
-                np.hstack([X0t, np.tile(G, (nf, 1)), np.full((nf, 1), self.rho_g)])))
+                f"{bag.name}_hydro", k["bag_hydro"], utri,
+                np.hstack([Xrt, np.full((nf, 1), self.rho_g)])))
             groups.append(ElementGroup(
-                f"{bag.name}_gravity", k["node_gravity"],
-                np.hstack([np.tile(np.arange(3), (lay.n_nodes, 1)), unode]),
-                np.hstack([X0, np.tile(G, (lay.n_nodes, 1)), (bs.node_mass * self.g)[:, None]])))
+                f"{bag.name}_gravity", k["node_gravity"], unode,
+                np.hstack([Xr, (bs.node_mass * self.g)[:, None]])))
             groups.append(ElementGroup(
                 f"{bag.name}_membrane", k["membrane"], utri,
-                np.hstack([X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio, bag.thickness],
-                                        (nf, 1))])))
+                np.hstack([Xrt, X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
+                                              bag.thickness], (nf, 1))])))
             groups.append(ElementGroup(
                 f"{bag.name}_volume", k["volume"], utri,
-                np.hstack([X0t, np.full((nf, 1), 1.0 / bs.design_volume)]),
+                np.hstack([Xrt, np.full((nf, 1), 1.0 / bs.design_volume)]),
                 rows=np.full(nf, lay.vol_row)))
             lin_r.append(lay.vol_row), lin_c.append(lay.v), lin_v.append(1.0)
             if len(bs.strap_nodes):
                 straps = [prob.straps[i] for i in bs.strap_index]
-                par = np.array([[*s.anchor, *X0[n], axial_stiffness(s.youngs_modulus, s.width,
-                                 s.thickness), s.length] for s, n in zip(straps, bs.strap_nodes)])
-                groups.append(ElementGroup(f"{bag.name}_straps", k["strap"],
-                                           unode[bs.strap_nodes], par))
+                par = np.array([[*st.anchor, *G, *Xr[n], axial_stiffness(
+                    st.youngs_modulus, st.width, st.thickness), st.length]
+                    for st, n in zip(straps, bs.strap_nodes)])
+                idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
+                                 unode[bs.strap_nodes]])
+                groups.append(ElementGroup(f"{bag.name}_straps", k["strap"], idx, par))
             if self.phi is not None:
-                groups.append(self._contact_group(bag.name, unode, X0, lay.contact_row0))
+                groups.append(self._contact_group(bag.name, unode, Xr, lay.contact_row0))
             gas = gas_kernel(bag.gas)
             V0 = bs.design_volume
             xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
@@ -218,11 +222,21 @@ class EquilibriumNLP:
         self.groups = groups
         self.nlp = AssembledNLP(self.n_x, groups, self.n_g, G_lin, n_p=self.n_p)
 
-    def _contact_group(self, name, unode, X0, row0):
-        x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 3)
-        kern = ca.Function("contact", [x, p], [self.phi(p + DISPLACEMENT_SCALE * x)])
-        return ElementGroup(f"{name}_contact", kern, unode, X0,
-                            rows=row0 + np.arange(len(X0)))
+    def _contact_group(self, name, unode, Xr, row0):
+        """phi_hull(body-frame position of each node) >= 0; x = [pose; u], p = [X_ref]."""
+        x, p = ca.SX.sym("x", 6), ca.SX.sym("p", 3)
+        pose = x[0:3]
+        R = rotation(pose[2], pose[1], ca)
+        Xw = p + DISPLACEMENT_SCALE * x[3:6]
+        body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
+        kern = ca.Function("contact", [x, p], [self.phi(body)])
+        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode])
+        return ElementGroup(f"{name}_contact", kern, idx, Xr, rows=row0 + np.arange(len(Xr)))
+
+    def reference_positions(self, lay: Layout) -> np.ndarray:
+        """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
+        h, trim, heel = self.ref_pose
+        return body_to_world(self.system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
 
     # ---- numbers in and out -------------------------------------------------
 
@@ -240,22 +254,35 @@ class EquilibriumNLP:
                 ubg[lay.contact_row0 : lay.contact_row0 + lay.n_nodes] = np.inf
         return lbg, ubg
 
-    def initial_guess(self, h: float, trim: float, heel: float) -> np.ndarray:
+    def initial_guess(self, pose, bag_body=None) -> np.ndarray:
+        """x with the body at pose (h, trim, heel) and each flexible bag carried rigidly
+        with it, at its design shape or at the given body-frame vertices (list per bag)."""
+        h, trim, heel = pose
         x0 = np.zeros(self.n_x)
-        x0[:3] = h, trim, heel
+        x0[:3] = pose
         for lay in self.layout:
-            x0[lay.v] = 1.0
+            b = self.system.bags[lay.bag].mesh.vertices if bag_body is None else bag_body[lay.bag]
+            Xw = body_to_world(b, heel, trim, h, self.G)
+            u = (Xw - self.reference_positions(lay)) / DISPLACEMENT_SCALE
+            x0[lay.u0 : lay.u0 + 3 * lay.n_nodes] = u.ravel()
+            x0[lay.v] = 1.0 if bag_body is None else self._volume_ratio(lay, b)
         return x0
 
-    def node_positions(self, x, lay: Layout) -> np.ndarray:
-        """(n, 3) body-frame node positions of a flexible bag, m."""
-        X0 = self.system.bags[lay.bag].mesh.vertices
+    def _volume_ratio(self, lay, body_vertices):
+        from .system import enclosed_volume
+
+        bs = self.system.bags[lay.bag]
+        return enclosed_volume(TriMesh(body_vertices, bs.mesh.faces)) / bs.design_volume
+
+    def world_positions(self, x, lay: Layout) -> np.ndarray:
+        """(n, 3) world node positions of a flexible bag, m."""
         u = np.asarray(x[lay.u0 : lay.u0 + 3 * lay.n_nodes]).reshape(-1, 3)
-        return X0 + DISPLACEMENT_SCALE * u
+        return self.reference_positions(lay) + DISPLACEMENT_SCALE * u
 
     def bag_body_vertices(self, x) -> list:
         """Body-frame vertices of every bag (design shape for rigid bags)."""
+        h, trim, heel = x[:3]
         out = [b.mesh.vertices for b in self.system.bags]
         for lay in self.layout:
-            out[lay.bag] = self.node_positions(x, lay)
+            out[lay.bag] = world_to_body(self.world_positions(x, lay), heel, trim, h, self.G)
         return out

@@ -149,3 +149,25 @@ def enclosed_volume_triangle_kernel() -> ca.Function:
     p = ca.SX.sym("p", 0)
     v = ca.dot(x[0:3], ca.cross(x[3:6], x[6:9])) / 6.0
     return make_kernel("enclosed_volume_triangle", x, p, v, out="volume")
+
+
+@functools.lru_cache(maxsize=None)
+def rigid_hydrostatic_triangle_kernel() -> ca.Function:
+    """The hydrostatic kernel of a triangle fixed in a rigid body, in the fewest unknowns.
+
+    x (4, 1) = [h; r], h the height of the body's reference point G (m) and r the third
+    row of the body's rotation matrix (world z of the body axes, unit vector);
+    p (13, 1) = [Y1; Y2; Y3 (body-frame vertices minus G, m); N (body-frame
+    (Y2 - Y1) x (Y3 - Y1), m^2); rho g].
+    World heights are z_i = r . Y_i + h and, because a rotation carries cross products
+    along, the world c_z = r . N: the energy is that of hydrostatic_triangle_kernel,
+    as a function of 4 unknowns with no trigonometry (the NLP ties r to the angles
+    with three constraints), so its Hessian is small and one chain rule serves all
+    triangles.
+    """
+    x = ca.SX.sym("x", 4)
+    p = ca.SX.sym("p", 13)
+    h, r = x[0], x[1:4]
+    z = tuple(ca.dot(r, p[3 * i : 3 * i + 3]) + h for i in range(3))
+    G = clipped_second_divided_difference(z, _g4, _p4_2, _p4_3)
+    return make_kernel("rigid_hydrostatic_triangle", x, p, -p[12] * ca.dot(r, p[9:12]) * G)
