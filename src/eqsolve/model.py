@@ -67,6 +67,16 @@ class Bag:
     thickness: Optional[float] = None
     gas: str = "isothermal"  # "isothermal" | "adiabatic"
     heat_capacity_ratio: float = 1.4  # adiabatic only
+    # Plate bending stiffness D, N m: None -> the shell value E t^3 / (12 (1 - nu^2))
+    # (the paper models the bags as shells); 0 -> membrane only.
+    bending_stiffness: Optional[float] = None
+
+    @property
+    def plate_bending_stiffness(self) -> float:
+        if self.bending_stiffness is not None:
+            return float(self.bending_stiffness)
+        E, nu, t = self.youngs_modulus, self.poisson_ratio, self.thickness
+        return E * t**3 / (12.0 * (1.0 - nu * nu))
 
 
 @dataclass(frozen=True)

@@ -66,7 +66,7 @@ class NLPSolver:
         self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
 
     def solve(self, heel, start: Solution | None, x0=None) -> Solution:
-        lbg, ubg = self.model.bounds(heel)
+        lbx, ubx, lbg, ubg = self.model.bounds(heel)
         if start is None:
             solver, args = self.cold, {"x0": x0}
         else:
@@ -74,7 +74,7 @@ class NLPSolver:
             h, trim = start.x[0], start.x[1]
             x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
-        r = solver(p=self.p, lbg=lbg, ubg=ubg, **args)
+        r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
         st = solver.stats()
         ok = bool(st["success"]) or st["return_status"] == "Solved_To_Acceptable_Level"
         x = np.asarray(r["x"]).ravel()

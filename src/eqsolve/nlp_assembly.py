@@ -72,9 +72,13 @@ class ElementGroup:
 
     def gradient_kernel(self) -> ca.Function:
         """(x, p) -> the element's gradient (n_loc, 1)."""
+        if getattr(self, "_grad_kernel", None) is not None:
+            return self._grad_kernel
         xs = ca.SX.sym("x", self.n_local)
         ps = ca.SX.sym("p", self.params.shape[1])
-        return ca.Function(self.name + "_grad", [xs, ps], [ca.gradient(self.kernel(xs, ps), xs)])
+        self._grad_kernel = ca.Function(
+            "elem_grad", [xs, ps], [ca.gradient(self.kernel(xs, ps), xs)])
+        return self._grad_kernel
 
     def gradients(self, x: ca.MX, p: ca.MX) -> ca.MX:
         """(n_loc * n_e, 1) MX: every element's gradient, element-major."""
@@ -85,13 +89,77 @@ class ElementGroup:
         """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
         local (a, b) pair of every entry."""
         n = self.n_local
+        a, b = np.triu_indices(n)
+        if getattr(self, "_hess_kernel", None) is not None:
+            return self._hess_kernel, a, b
         xs = ca.SX.sym("x", n)
         ps = ca.SX.sym("p", self.params.shape[1])
         ws = ca.SX.sym("w")
         H, _ = ca.hessian(self.kernel(xs, ps), xs)
-        a, b = np.triu_indices(n)
         entries = ca.vertcat(*[H[int(i), int(j)] for i, j in zip(a, b)])
-        return ca.Function(self.name + "_hess", [xs, ps, ws], [ws * entries]), a, b
+        self._hess_kernel = ca.Function("elem_hess", [xs, ps, ws], [ws * entries])
+        return self._hess_kernel, a, b
+
+
+class _Stage(ca.Callback):
+    """One derivative order of a DenseTerm: 0 value, 1 gradient, 2 Hessian (dense).
+
+    Reverse mode of order n is order n+1 times the seed, so CasADi can differentiate the
+    value twice (what nlpsol's factory asks for); the Hessian has no derivatives.
+    """
+
+    def __init__(self, name, k, order, evaluate, higher):
+        ca.Callback.__init__(self)
+        self.k, self.order, self.fn, self.higher = k, order, evaluate, higher
+        self.construct(name, {"enable_fd": False})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self.k, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(*[(1, 1), (self.k, 1), (self.k, self.k)][self.order])
+
+    def eval(self, args):
+        return [ca.DM(self.fn(np.asarray(args[0]).ravel())[self.order])]
+
+    def has_reverse(self, nadj):
+        return nadj == 1 and self.higher is not None
+
+    def get_reverse(self, nadj, name, inames, onames, opts):
+        x = ca.MX.sym(inames[0], self.k, 1)
+        out = ca.MX.sym(inames[1], self.sparsity_out(0))
+        seed = ca.MX.sym(inames[2], self.sparsity_out(0))
+        if self.order == 0:
+            xbar = self.higher(x) * seed
+        else:  # the Hessian is symmetric
+            xbar = ca.mtimes(self.higher(x), seed)
+        return ca.Function(name, [x, out, seed], [xbar], inames, onames, opts)
+
+
+class DenseTerm:
+    """An objective term of a few unknowns evaluated outside CasADi (numpy), with its
+    exact gradient and Hessian: evaluate(x_k) -> (value, gradient (k,), Hessian (k, k)).
+    """
+
+    def __init__(self, name, index, evaluate):
+        self.index = np.asarray(index, int)
+        self.k = len(self.index)
+        self.triu = np.triu_indices(self.k)
+        self.hessian = _Stage(name + "_hess", self.k, 2, evaluate, None)
+        self.gradient = _Stage(name + "_grad", self.k, 1, evaluate, self.hessian)
+        self.value = _Stage(name, self.k, 0, evaluate, self.gradient)
+
+    def __call__(self, xk):
+        """(value, gradient, upper-triangular Hessian entries in np.triu_indices order)."""
+        H = self.hessian(xk)
+        entries = ca.vertcat(*[H[int(i), int(j)] for i, j in zip(*self.triu)])
+        return self.value(xk), self.gradient(xk), entries
 
 
 def dense_rows_sum(group: ElementGroup, values: ca.MX, n_rows: int) -> ca.MX:
@@ -110,12 +178,18 @@ class AssembledNLP:
     elements in their rows (G_lin a constant sparse matrix for linear rows).
     """
 
-    def __init__(self, n_x: int, groups, n_g: int, g_linear: sps.spmatrix, n_p: int = 0):
+    def __init__(self, n_x: int, groups, n_g: int, g_linear: sps.spmatrix, n_p: int = 0,
+                 dense_terms=()):
         self.n_x, self.n_g = n_x, n_g
         self.groups = list(groups)
+        self.dense_terms = list(dense_terms)
         self.x = ca.MX.sym("x", n_x)
         self.p = ca.MX.sym("p", n_p)
+        self.compiled = self._compile_derivative_kernels()
+        self._dense_out = [t(self.x[t.index.tolist()]) for t in self.dense_terms]
         f = 0
+        for out in self._dense_out:
+            f = f + out[0]
         g = ca.mtimes(ca.DM(sps.csc_matrix(g_linear)), self.x) if n_g else ca.MX(0, 1)
         for grp in self.groups:
             vals = grp.values(self.x, self.p)
@@ -129,6 +203,25 @@ class AssembledNLP:
         self.grad_f = self._gradient_function()
         self.jac_g = self._jacobian_function()
 
+    def _compile_derivative_kernels(self) -> bool:
+        """Replace every group's gradient and Hessian kernel by compiled C (jit.py).
+        Identical kernels (the same term on several bags) are compiled once."""
+        from .jit import compile_kernels
+
+        unique, owner = {}, []
+        for grp in self.groups:
+            for kind, fn in (("g", grp.gradient_kernel()), ("h", grp.hessian_kernel()[0])):
+                key = fn.serialize()
+                name = unique.setdefault(key, (f"k{len(unique)}_{kind}", fn))[0]
+                owner.append((grp, kind, name))
+        compiled, ok = compile_kernels({name: fn for name, fn in unique.values()})
+        for grp, kind, name in owner:
+            if kind == "g":
+                grp._grad_kernel = compiled[name]
+            else:
+                grp._hess_kernel = compiled[name]
+        return ok
+
     def _gradient_function(self) -> ca.Function:
         """grad f assembled from the element gradients (one constant scatter matrix)."""
         cols, chunks = [], []
@@ -136,9 +229,12 @@ class AssembledNLP:
             if grp.rows is None:
                 cols.append(grp.index.ravel())
                 chunks.append(grp.gradients(self.x, self.p))
+        for t, out in zip(self.dense_terms, self._dense_out):
+            cols.append(t.index)
+            chunks.append(out[1])
         c = np.concatenate(cols)
         A = sps.csc_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.n_x, len(c)))
-        grad = ca.mtimes(ca.DM(A), ca.vertcat(*chunks))
+        grad = ca.densify(ca.mtimes(ca.DM(A), ca.vertcat(*chunks)))  # IPOPT reads it dense
         return ca.Function("nlp_grad_f", [self.x, self.p], [self.f, grad], ["x", "p"],
                            ["f", "grad_f_x"])
 
@@ -183,6 +279,11 @@ class AssembledNLP:
                 w = lam_g[grp.rows.tolist()].T
             ent = hk.map(grp.n_elements)(grp.local_inputs(self.x), grp.local_params(self.p), w)
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
+        for t, out in zip(self.dense_terms, self._dense_out):
+            gi, gj = t.index[t.triu[0]], t.index[t.triu[1]]
+            rows_all.append(np.minimum(gi, gj))
+            cols_all.append(np.maximum(gi, gj))
+            chunks.append(lam_f * out[2])
         r = np.concatenate(rows_all + [np.arange(self.n_x)])
         c = np.concatenate(cols_all + [np.arange(self.n_x)])
         # Structure: the union of all entries and the diagonal. CSC order is the order

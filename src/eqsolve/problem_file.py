@@ -44,7 +44,7 @@ HULL_KEYS = {
 _BAG_COMMON = (
     "name", "kind", "center", "radius", "pressure", "mass", "rigid",
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
-    "gas", "heat_capacity_ratio",
+    "gas", "heat_capacity_ratio", "bending_stiffness",
 )  # fmt: skip
 BAG_KEYS = {"cylinder": _BAG_COMMON + ("axis", "length"), "sphere": _BAG_COMMON}
 STRAP_KEYS = (
@@ -316,11 +316,12 @@ def _bag(t: "_Table") -> Bag:
     _mesh_not_coarser(t, mesh_size, radius, "the radius")
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
     gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0)
+    bending = t.number("bending_stiffness", default=None, ge=0.0)
     return Bag(
         name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
         mesh_size=mesh_size, axis=axis, length=length, rigid=rigid,
         youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
-        gas=gas, heat_capacity_ratio=gamma,
+        gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending,
     )  # fmt: skip
 
 

@@ -1,0 +1,352 @@
+"""The relax method: the paper's damped pressure method ("gradient/equivalent pressure").
+
+Each heel state is re-solved by explicit damped time stepping to rest (relax_dynamics)
+of the rigid body (heave and trim free, heel imposed) and of every flexible bag node,
+under the forces of relax_model: a uniform water pressure per element from the depth
+of its centroid, a damping pressure -c v per element, the gas pressure of the current
+volume, membrane, strap and penalty contact forces. The righting moment is the torque
+that holds the heel at rest. It shares the model, the geometry and the constitutive
+laws with nlp, and nothing of nlp's solver. docs/relax.md has the equations.
+
+Settings (solve_curve's `settings` dict; every value used is stamped into the results):
+
+    damping        "critical" (default) or c >= 0 in Pa s/m (= N s/m^3): the damping
+                   pressure on an element is -c v, v the element's velocity
+    mass_scaling   bool, default True: scale the flexible nodes' masses up to a
+                   stable time step (gravity keeps the physical masses)
+    time_step_s    target step of the mass scaling (default: DEFAULT_STEP_FACTOR x the
+                   stable step of the body-like areal density, see plan_steps)
+    max_steps, max_time_s, ke_tol_J, force_tol_N, moment_tol_Nm: stopping (defaults
+                   below; tolerances relative to the weight W and the hull length L)
+    contact_stiffness_N_per_m: penalty stiffness (default 0.1 E t of the stiffest bag)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import hydrostatics as hs
+from .drainage import RigidFloat, continuation_order, failed_record
+from .energy.gas import gas_kernel
+from .energy.membrane import svk_energy
+from .geometry.mesh import TriMesh
+from .pose import body_to_world, rotation
+from .relax_dynamics import StepSettings, relax_state
+from .relax_model import RelaxModel
+from .results import CurveOutcome, StateOutcome
+from .system import build_system
+
+#: dt = STABILITY_FACTOR * 2 / omega_max (central differences are stable below 2 / omega).
+STABILITY_FACTOR = 0.8
+#: A rigid-body run (no flexible node) takes at least this many steps per period of its
+#: fastest body mode, so that the histories are smooth.
+STEPS_PER_BODY_PERIOD = 60
+#: Defaults of the stopping criteria: KE <= KE_TOL W L, residual force <= FORCE_TOL W,
+#: residual trim moment <= FORCE_TOL W L (W the weight, L the hull's largest extent).
+KE_TOL = 1e-9
+FORCE_TOL = 1e-5
+MAX_STEPS = 400_000
+MAX_TIME_S = 200.0
+
+
+@dataclass
+class Plan:
+    """The numbers fixed once per run: step, masses, damping."""
+
+    dt: float
+    node_mass: np.ndarray
+    damping: float
+    critical: float
+    stable_step_unscaled_s: float
+    waterplane_area: float
+    dynamic_mass: float
+    settings: dict
+
+
+def _body_omega2(model: RelaxModel, rigid_state) -> float:
+    """Largest squared frequency (rad/s)^2 of the body's heave/trim at the upright pose.
+
+    Finite-difference stiffness of the generalised forces (flexible nodes held), doubled
+    for margin: the waterplane grows when deck or bags go under.
+    """
+    q = np.array([rigid_state.h, rigid_state.trim])
+    X = model.world_nodes(0.0, q, model.X0)
+    K = np.zeros((2, 2))
+    for k, eps in enumerate((1e-4, 1e-4)):
+        dq = np.zeros(2)
+        dq[k] = eps
+        Xp = model.world_nodes(0.0, q + dq, model.X0)
+        Xm = model.world_nodes(0.0, q - dq, model.X0)
+        K[:, k] = -(model.evaluate(0.0, q + dq, Xp).Q - model.evaluate(0.0, q - dq, Xm).Q) / (2 * eps)
+    del X
+    Minv = np.diag([1.0 / model.rig_mass, 1.0 / model.rig_inertia])
+    lam = np.linalg.eigvals(Minv @ (0.5 * (K + K.T)))
+    return 2.0 * float(np.max(np.abs(lam)))
+
+
+def node_omega2(model: RelaxModel, rigid_state, m_dyn, iterations: int = 40) -> float:
+    """Largest squared frequency (rad/s)^2 of the flexible nodes (body held), masses m_dyn.
+
+    Power iteration on M^-1 K, K v by central differences of the nodal forces at the
+    design shape in the upright rigid pose; then, for what the design shape does not
+    show (straps that go taut, contact that engages), the bound of Weyl's inequality:
+    + max_i EA / (L0 m_i) over the attach nodes + max_i k_c / m_i.
+    """
+    q = np.array([rigid_state.h, rigid_state.trim])
+    X = model.world_nodes(0.0, q, model.X0)
+    scale = float(np.ptp(model.X0, axis=0).max())
+    v = np.random.default_rng(0).standard_normal(X.shape)
+    lam = 0.0
+    for _ in range(iterations):
+        v /= np.linalg.norm(v)
+        eps = 1e-6 * scale
+        Kv = -(model.evaluate(0.0, q, X + eps * v).f - model.evaluate(0.0, q, X - eps * v).f)
+        w = Kv / (2 * eps) / m_dyn[:, None]
+        lam = float(np.sum(v * w))
+        v = w
+    model.reset_contact()
+    extra = np.zeros_like(m_dyn)
+    np.add.at(extra, model.s_node, model.s_EA / model.s_L0)
+    return lam + float(np.max(extra / m_dyn)) + float(np.max(model.k_contact / m_dyn))
+
+
+def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
+    """Time step, dynamic node masses and damping of a run (docs/relax.md)."""
+    prob = model.system.problem
+    S = model.node_stiffness_bound()
+    m_phys = model.node_mass
+    w2_body = _body_omega2(model, rigid_state)
+    dt_body = STABILITY_FACTOR * 2.0 / np.sqrt(w2_body)
+    dt_unscaled = (STABILITY_FACTOR * 2.0 / np.sqrt(node_omega2(model, rigid_state, m_phys))
+                   if len(S) else np.inf)
+    m_dyn = m_phys.copy()
+    scaled = bool(opts["mass_scaling"]) and len(S) > 0
+    if scaled:
+        dt_target = opts.get("time_step_s")
+        if dt_target is None:
+            dt_target = default_time_step(model, S)
+        # m_i = max(m_i, alpha S_i): every scaled node has the same Gershgorin frequency
+        # sqrt(S_i / m_i); alpha such that the estimated stable step (node_omega2) is
+        # dt_target. Frequencies scale as alpha^-1/2: one correction of the first guess.
+        alpha = (dt_target / (2.0 * STABILITY_FACTOR)) ** 2
+        for _ in range(2):
+            m_dyn = np.maximum(m_phys, alpha * S)
+            dt_nodes = STABILITY_FACTOR * 2.0 / np.sqrt(node_omega2(model, rigid_state, m_dyn))
+            alpha *= (dt_target / dt_nodes) ** 2
+    elif len(S):
+        dt_nodes = dt_unscaled
+    else:
+        dt_nodes = np.inf
+    if len(S):
+        dt = min(dt_nodes, dt_body)
+    else:
+        dt = min(dt_body, 2 * np.pi / (np.sqrt(w2_body / 2.0) * STEPS_PER_BODY_PERIOD))
+    M_dyn = model.rig_mass + float(m_dyn.sum())
+    A_wp = float(rigid_state.sub.waterplane_area)
+    # Critical damping of the heave mode, 2 sqrt(k m) in N s/m with k = rho g A_wp and m
+    # the dynamic mass, spread over every element: c_cr = 2 sqrt(k m) / A_total (Pa s/m).
+    critical = 2.0 * np.sqrt(model.rho_g * A_wp * M_dyn) / model.total_area
+    damping = opts["damping"]
+    c = critical if damping == "critical" else float(damping)
+    W = model.weight
+    settings = {
+        "damping": damping,
+        "damping_Pa_s_per_m": c,
+        "critical_damping_Pa_s_per_m": critical,
+        "damping_ratio": c / critical,
+        "damped_area_m2": model.total_area,
+        "critical_waterplane_area_m2": A_wp,
+        "mass_scaling": scaled,
+        "dynamic_mass_kg": M_dyn,
+        "flexible_node_mass_kg": float(m_phys.sum()),
+        "flexible_node_dynamic_mass_kg": float(m_dyn.sum()),
+        "time_step_s": dt,
+        "stable_step_unscaled_s": float(min(dt_unscaled, dt_body)),
+        "body_inertia_yy_kg_m2": model.rig_inertia,
+        "contact_stiffness_N_per_m": model.k_contact,
+        "membrane_jit": bool(model.membrane.jit) if model.membrane is not None else None,
+        "max_steps": int(opts["max_steps"]),
+        "max_time_s": float(opts["max_time_s"]),
+        "ke_tol_J": float(opts["ke_tol_J"]),
+        "force_tol_N": float(opts["force_tol_N"]),
+        "moment_tol_Nm": float(opts["moment_tol_Nm"]),
+        "pressure_model": "uniform per element at the centroid depth (paper section 2.3)",
+    }
+    del prob, W
+    return Plan(dt, m_dyn, c, critical, float(min(dt_unscaled, dt_body)), A_wp, M_dyn, settings)
+
+
+#: With mass scaling and no time_step_s, the target step is this multiple of the stable
+#: step the stiffest node would have at the body's areal density (body mass over hull
+#: area). See docs/relax.md, "Mass scaling", for the measurements behind it.
+DEFAULT_STEP_FACTOR = 1.0
+
+
+def default_time_step(model: RelaxModel, S) -> float:
+    rho_body = model.rig_mass / model.rig_area  # kg/m^2
+    m_body_like = rho_body * model.node_area
+    return DEFAULT_STEP_FACTOR * STABILITY_FACTOR * 2.0 / np.sqrt(np.max(S / m_body_like))
+
+
+def resolve_settings(problem, settings, hull_extent) -> dict:
+    s = dict(settings or {})
+    W = problem.weight
+    damping = s.get("damping")
+    if damping is None:
+        damping = "critical"
+    if damping != "critical":
+        damping = float(damping)
+        if not (damping >= 0 and np.isfinite(damping)):
+            raise ValueError(f"damping must be >= 0 or 'critical', got {damping!r}")
+    ms = s.get("mass_scaling")
+    return {
+        "damping": damping,
+        "mass_scaling": True if ms is None else bool(ms),
+        "time_step_s": s.get("time_step_s"),
+        "max_steps": int(s.get("max_steps") or MAX_STEPS),
+        "max_time_s": float(s.get("max_time_s") or MAX_TIME_S),
+        "ke_tol_J": float(s.get("ke_tol_J") or KE_TOL * W * hull_extent),
+        "force_tol_N": float(s.get("force_tol_N") or FORCE_TOL * W),
+        "moment_tol_Nm": float(s.get("moment_tol_Nm") or FORCE_TOL * W * hull_extent),
+        "contact_stiffness_N_per_m": s.get("contact_stiffness_N_per_m"),
+    }
+
+
+def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
+    """relax at every heel (deg, ascending); see the module docstring for `settings`."""
+    system = system or build_system(problem)
+    extent = float(np.ptp(system.hull.vertices, axis=0).max())
+    opts = resolve_settings(problem, settings, extent)
+    model = RelaxModel(system, contact_stiffness=opts["contact_stiffness_N_per_m"])
+    rigid0 = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+    plan = plan_steps(model, rigid0, opts)
+    step = StepSettings(plan.damping, plan.dt, plan.node_mass, opts["max_steps"],
+                        opts["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
+                        opts["moment_tol_Nm"])
+    flex_j = {i: j for j, i in enumerate(model.flex)}
+    columns = [(b.name, flex_j.get(i)) for i, b in enumerate(problem.bags)]
+
+    order, start = continuation_order(heels_deg)
+    outcomes = [None] * len(heels_deg)
+    last = {}
+    design = (np.array([rigid0.h, rigid0.trim]), model.X0.copy())
+    gm0 = None
+    for done, i in enumerate(order):
+        heel_deg = float(heels_deg[i])
+        heel = np.radians(heel_deg)
+        side = "up" if i >= start else "down"
+        q0, Y0 = last.get(side, design)
+        X0 = model.world_nodes(heel, q0, Y0)
+        t0 = time.perf_counter()
+        run = relax_state(model, heel, q0, X0, step, columns)
+        wall = time.perf_counter() - t0
+        stop = {"kinetic_energy_J": run.kinetic_energy_J, "force_residual_N": run.force_residual_N,
+                "moment_residual_Nm": run.moment_residual_Nm, "reason": run.reason,
+                "time_s": run.time_s, "steps": run.steps}
+        if run.converged:
+            outcome, gm_wp = state_outcome(model, heel, run, wall)
+            outcome.record["heel_deg"] = heel_deg
+            outcome.record["stop"] = stop
+            outcome.history = run.history
+            outcomes[i] = outcome
+            if heel_deg == 0.0:
+                gm0 = gm_wp
+        else:
+            rec = failed_record(heel_deg, wall, f"relax: {run.reason} after {run.steps} steps "
+                                f"({run.time_s:.3g} s simulated)", problem)
+            rec["iterations"] = int(run.steps)
+            rec["stop"] = stop
+            outcomes[i] = StateOutcome(rec, {}, run.history)
+        if np.all(np.isfinite(run.q)) and np.all(np.isfinite(run.X)):
+            last[side] = (run.q.copy(), model.body_nodes(heel, run.q, run.X))
+        if progress:
+            progress(done + 1, len(heels_deg), heel_deg)
+    return CurveOutcome(outcomes, plan.settings, gm0)
+
+
+def state_outcome(model: RelaxModel, heel, run, wall_s):
+    """The CONTRACT section 4 record, world meshes and upright GM of a state at rest."""
+    system = model.system
+    prob = system.problem
+    env = prob.environment
+    h, trim = float(run.q[0]), float(run.q[1])
+    G, W = model.G, model.weight
+    to_world = lambda v: body_to_world(v, heel, trim, h, G)  # noqa: E731
+    hull_w = system.hull.transformed(to_world)
+    bag_w = []
+    for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
+        if bag.rigid:
+            bag_w.append(bs.mesh.transformed(to_world))
+        else:
+            j = model.flex.index(i)
+            a, b = model.node_offsets[j], model.node_offsets[j + 1]
+            bag_w.append(TriMesh(run.X[a:b].copy(), bs.mesh.faces))
+    tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
+    counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
+    sub = hs.submerged_properties(tri)
+    per_surface = hs.submerged_volume_per_surface(tri, counts)
+    # Mass distribution (physical masses) in the world frame.
+    moment = system.body_mass * to_world(system.body_cg[None, :])[0]
+    for mw, bs in zip(bag_w, system.bags):
+        moment = moment + bs.node_mass @ mw.vertices
+    cg = moment / system.total_mass
+    # Independent residuals: exact water pressure and gravity on the whole system.
+    c = np.array([0.0, 0.0, h])
+    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
+    Mg = np.cross(cg - c, [0.0, 0.0, -W])
+    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])
+    residuals = {"vertical_force_N": float(F[2] - W), "trim_moment_Nm": float(axis @ (Mw + Mg))}
+
+    fr = model.evaluate(heel, run.q, run.X, detail=True)
+    potential = W * cg[2] + model.rho_g * sub.potential_per_rho_g
+    bags = []
+    for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
+        rec = {"name": bag.name, "design_volume_m3": bs.design_volume,
+               "design_pressure_Pa": bag.pressure,
+               "submerged_volume_m3": float(per_surface[i + 1])}
+        if bag.rigid:
+            rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,
+                        "contact_force_N": None, "strap_tension_N": None})
+        else:
+            j = model.flex.index(i)
+            V = float(fr.detail["volume"][j])
+            cf = fr.detail["contact_force"][j]
+            sel = model.s_bag == j
+            T = fr.detail["strap_tension"][sel]
+            rec.update({"volume_m3": V, "pressure_gauge_Pa": float(fr.detail["gauge"][j]),
+                        "contact_force_N": float(np.linalg.norm(cf)),
+                        "contact_force_vector_N": [float(v) for v in cf],
+                        "strap_tension_N": [float(v) for v in T]})
+            # The same energy terms as nlp: membrane, gas, straps.
+            potential += svk_energy(bag_w[i].vertices, bs.mesh.faces, bs.mesh.vertices,
+                                    bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
+            potential += float(gas_kernel(bag.gas)(V, [bag.pressure, bs.design_volume,
+                                                       env.atmospheric_pressure,
+                                                       bag.heat_capacity_ratio]))
+            stretch = np.maximum(T * model.s_L0[sel] / model.s_EA[sel], 0.0)
+            potential += float(np.sum(model.s_EA[sel] / (2 * model.s_L0[sel]) * stretch**2))
+        bags.append(rec)
+    record = {
+        "heel_deg": float(np.degrees(heel)),
+        "righting_moment_Nm": float(fr.heel_moment),
+        "gz_m": float(fr.heel_moment / W),
+        "trim_deg": float(np.degrees(trim)),
+        "cg_height_m": h,
+        "cg_world_m": [float(v) for v in cg],
+        "potential_J": float(potential),
+        "converged": True,
+        "iterations": int(run.steps),
+        "wall_s": float(wall_s),
+        "residuals": residuals,
+        "bags": bags,
+        # -(x-moment) of all external forces on the whole system (uniform water pressure
+        # and gravity): equal to the holding torque at rest, the difference says how near.
+        "whole_system_moment_Nm": fr.detail["whole_system_moment"],
+    }
+    meshes = {"hull": hull_w}
+    meshes.update({b.name: m for b, m in zip(prob.bags, bag_w)})
+    gm_waterplane = float(sub.centroid[2] + sub.i_xx / sub.volume - cg[2])
+    return StateOutcome(record, meshes), gm_waterplane

@@ -1,0 +1,130 @@
+"""relax, the time stepping: explicit central differences with element damping, to rest.
+
+Per step n (docs/relax.md, "Time stepping"), with the static forces F_n of
+relax_model at the positions of step n:
+
+    body   (M_b / dt + C_b / 2) v_{n+1/2} = (M_b / dt - C_b / 2) v_{n-1/2} + Q_n
+    nodes  (m_i / dt + c A_i / 2) v_{n+1/2} = (m_i / dt - c A_i / 2) v_{n-1/2} + f_i,n
+    then   x_{n+1} = x_n + dt v_{n+1/2}
+
+M_b = diag(m_body, I_a) for (h, theta); C_b the body's element damping (2x2), c A_i
+that of node i (lumped area A_i). The damping term is centred (trapezoidal), so it
+never limits the step: any c >= 0 is stable at dt <= 2 / omega_max.
+
+A state is at rest when, checked every CHECK_EVERY steps, both
+
+    kinetic energy  <= ke_tol_J
+    force residual  <= force_tol_N  (largest |f_i| of a node, and |Q_h|)
+    moment residual <= moment_tol_Nm (|Q_theta|)
+
+hold; a run that reaches max_steps or max_time_s first has not converged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .relax_model import RelaxModel
+
+CHECK_EVERY = 10  # steps between two checks of the stopping criteria
+
+
+@dataclass
+class StepSettings:
+    damping: float  # c, Pa s/m
+    dt: float  # s
+    node_mass: np.ndarray  # (n,) kg, dynamic (possibly scaled) masses of the flexible nodes
+    max_steps: int
+    max_time_s: float
+    ke_tol_J: float
+    force_tol_N: float
+    moment_tol_Nm: float
+    history_rows: int = 3000
+
+
+@dataclass
+class RelaxRun:
+    """Where a state's relaxation ended, and how."""
+
+    q: np.ndarray  # (2,) h m, trim rad
+    X: np.ndarray  # (n, 3) world node positions, m
+    steps: int
+    time_s: float
+    converged: bool
+    reason: str
+    kinetic_energy_J: float
+    force_residual_N: float
+    moment_residual_Nm: float
+    history: list = field(default_factory=list)
+
+
+def _row(t, q, moment, ke, fr, columns) -> dict:
+    row = {"time_s": t, "cg_height_m": q[0], "trim_deg": np.degrees(q[1]),
+           "moment_Nm": moment, "kinetic_energy_J": ke}
+    cf = fr.detail.get("contact_force")
+    for name, j in columns:
+        row[f"{name}_contact_force_N"] = None if j is None else float(np.linalg.norm(cf[j]))
+    return row
+
+
+def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns) -> RelaxRun:
+    """Damped explicit time stepping from rest at (q0, X0) at heel (rad), to rest.
+
+    columns: (bag name, index among the flexible bags or None) per bag, for the
+    history's <bag>_contact_force_N columns.
+    """
+    dt, c = s.dt, s.damping
+    q = np.array(q0, float)
+    X = np.array(X0, float).reshape(-1, 3)
+    vb = np.zeros(2)
+    V = np.zeros_like(X)
+    Mb = np.diag([model.rig_mass, model.rig_inertia])
+    m = np.asarray(s.node_mass, float)[:, None]
+    cA = (c * model.node_area)[:, None]
+    a_n = (m / dt - cA / 2) / (m / dt + cA / 2)
+    b_n = 1.0 / (m / dt + cA / 2)
+    model.reset_contact()
+
+    history, stride = [], 1
+    t, ke, fres, mres = 0.0, 0.0, np.inf, np.inf
+    reason, converged, n = "time limit", False, 0
+    max_steps = int(min(s.max_steps, np.ceil(s.max_time_s / dt)))
+    for n in range(max_steps + 1):
+        record = n % stride == 0
+        check = n % CHECK_EVERY == 0 or n == max_steps
+        fr = model.evaluate(heel, q, X, detail=record)
+        Cb = model.body_damping(heel, q[1], c)
+        vb_new = np.linalg.solve(Mb / dt + Cb / 2, (Mb / dt - Cb / 2) @ vb + fr.Q)
+        V_new = a_n * V + b_n * fr.f
+        if record or check:
+            vb_mid, V_mid = 0.5 * (vb + vb_new), 0.5 * (V + V_new)
+            ke = 0.5 * (vb_mid @ Mb @ vb_mid + float(np.sum(m * V_mid * V_mid)))
+        if record:
+            torque = model.body_damping_heel_torque(heel, q, vb_mid, c)
+            row = _row(t, q, fr.heel_moment - torque, ke, fr, columns)
+            history.append(row)
+            if len(history) > s.history_rows:
+                history = history[::2]
+                stride *= 2
+        if check:
+            fres = max(abs(fr.Q[0]),
+                       float(np.sqrt(np.max(np.einsum("ij,ij->i", fr.f, fr.f)))) if len(X) else 0.0)
+            mres = abs(fr.Q[1])
+            if not (np.isfinite(ke) and np.isfinite(fres) and np.all(np.isfinite(q))):
+                reason = "diverged (non-finite state)"
+                break
+            if ke <= s.ke_tol_J and fres <= s.force_tol_N and mres <= s.moment_tol_Nm:
+                converged, reason = True, "kinetic energy and force residual below tolerance"
+                break
+        if n == max_steps:
+            break
+        vb, V = vb_new, V_new
+        q = q + dt * vb
+        X = X + dt * V
+        t += dt
+    if not history or history[-1]["time_s"] != t:
+        fr = model.evaluate(heel, q, X, detail=True)
+        history.append(_row(t, q, fr.heel_moment, ke, fr, columns))
+    return RelaxRun(q, X, n, t, converged, reason, float(ke), float(fres), float(mres), history)

@@ -1,0 +1,181 @@
+"""relax: the two CasADi evaluations of a time step, fast enough for 1e4-1e5 steps.
+
+Both reuse the shared definitions and only change how they are called:
+
+BagFaceForces   per face of every flexible bag: the nodal St Venant-Kirchhoff
+                forces, -grad of eqsolve.energy.membrane.svk_triangle_kernel (the
+                law nlp uses), plus the uniform water pressure, the area vector
+                and the volume share, in one compiled call.
+HullImplicit    phi and grad phi of eqsolve.geometry.hull_implicit at body-frame
+                points (penalty contact).
+
+Why not call energy.membrane.svk_forces every step: measured on the bundled
+model (3,056 faces), svk_forces takes 16 ms, of which 12 ms is the conversion of
+the numpy inputs to casadi.DM and back. Here the mapped function is compiled
+once per run (CasADi jit with the system C compiler, about 1 s) and evaluated on
+preallocated numpy buffers (Function.buffer): about 0.3 ms. Without a C compiler
+the same mapped Function runs interpreted (about 5 ms) and `jit` is False.
+The tests check the membrane part against svk_forces to round-off.
+"""
+
+from __future__ import annotations
+
+import atexit
+import shutil
+import tempfile
+
+import casadi as ca
+import numpy as np
+
+from .energy.membrane import svk_triangle_kernel
+
+_JIT_DIR = []
+
+
+def _jit_options():
+    if not _JIT_DIR:
+        d = tempfile.mkdtemp(prefix="eqsolve_relax_jit_")
+        _JIT_DIR.append(d)
+        atexit.register(shutil.rmtree, d, True)
+    # jit_cleanup off: the directory is removed at exit (CasADi's own removal of the
+    # files at exit comes after and warns otherwise).
+    return {"jit": True, "compiler": "shell", "jit_cleanup": False,
+            "jit_options": {"flags": ["-O2"], "verbose": False, "directory": _JIT_DIR[0] + "/"}}
+
+
+def _face_function():
+    """SX Function of one flexible-bag face, (x (9,) m, p (13,)) -> (f (9,) N, nA (3,) m^2,
+    v (1,) m^3).
+
+    p = [X0 (9) reference vertices m; E Pa; nu; t m; rho g N/m^3].
+    f: the membrane forces on its three vertices, -dW/dx of
+    energy.membrane.svk_triangle_kernel, plus the uniform water pressure of the
+    centroid depth, -rho g max(-z_c, 0) n A / 3 on each vertex;
+    nA = (x2 - x1) x (x3 - x1) / 2 (outward area vector; the gas pressure is applied
+    with it once the bag volumes are known); v = centroid . nA / 3, the face's share
+    of the enclosed volume.
+    """
+    x = ca.SX.sym("x", 9)
+    p = ca.SX.sym("p", 13)
+    f_mem = -ca.gradient(svk_triangle_kernel()(x, p[0:12]), x)
+    x1, x2, x3 = x[0:3], x[3:6], x[6:9]
+    nA = ca.cross(x2 - x1, x3 - x1) / 2
+    cen = (x1 + x2 + x3) / 3
+    p_w = p[12] * ca.fmax(-cen[2], 0)
+    f = f_mem + ca.repmat(-p_w * nA / 3, 3, 1)
+    return ca.Function("relax_bag_face", [x, p], [f, nA, ca.dot(cen, nA) / 3])
+
+
+def _compiled_map(fn: ca.Function, n: int, jit: bool):
+    """fn mapped over n columns, the loop itself in generated C code when jit works.
+
+    Wrapping the map in an MX Function and compiling that (instead of mapping a
+    compiled kernel) removes CasADi's per-call overhead: measured 0.21 ms instead of
+    0.73 ms for the SVK gradient of 3,056 faces. Returns (Function, jit used).
+    """
+    args = [ca.MX.sym(fn.name_in(i), fn.size1_in(i), n) for i in range(fn.n_in())]
+    mapped = fn.map(n)
+    if jit:
+        try:
+            f = ca.Function(fn.name() + f"_map{n}", args, mapped(*args), _jit_options())
+            f(*[np.zeros((fn.size1_in(i), n)) for i in range(fn.n_in())])  # compile now
+            return f, True
+        except Exception:  # no compiler, or it failed: the interpreted map
+            pass
+    return mapped, False
+
+
+class BagFaceForces:
+    """Per-step forces of every flexible-bag face, evaluated in one compiled call.
+
+    faces : (m, 3) int into the node array; X0 : (n, 3) reference (design) vertices, m,
+    in any frame (the membrane energy is invariant under rigid motion); E (Pa), nu (-),
+    t (m): scalars or (m,) per face; rho_g (N/m^3): the water's specific weight (0 for
+    the membrane alone).
+
+    Use: fill `triangles` ((m, 3, 3), the input buffer) with X[faces] and call
+    `evaluate()` -> (nodal forces (n, 3) N of membrane and water, area vectors (m, 3)
+    m^2, volume shares (m,) m^3); `__call__(X)` does both.
+    """
+
+    def __init__(self, faces, X0, E, nu, t, rho_g: float = 0.0, jit: bool = True):
+        import scipy.sparse as sps
+
+        faces = np.asarray(faces, int)
+        m, n = len(faces), len(X0)
+        self._fn, self.jit = _compiled_map(_face_function(), m, jit)
+        # casadi reads column-major (k, m) blocks: a C-ordered (m, k) array is exactly that.
+        self._x = np.zeros((m, 9))
+        self._p = np.ascontiguousarray(np.hstack([
+            np.asarray(X0, float)[faces].reshape(m, 9),
+            np.column_stack([np.broadcast_to(np.asarray(v, float), (m,))
+                             for v in (E, nu, t, rho_g)]),
+        ]))
+        self._f = np.zeros((m, 9))
+        self._nA = np.zeros((m, 3))
+        self._v = np.zeros(m)
+        self._buf, self._eval = self._fn.buffer()
+        self._buf.set_arg(0, memoryview(self._x))
+        self._buf.set_arg(1, memoryview(self._p))
+        self._buf.set_res(0, memoryview(self._f))
+        self._buf.set_res(1, memoryview(self._nA))
+        self._buf.set_res(2, memoryview(self._v))
+        self._faces = faces
+        # node <- face-vertex sums
+        self._S = sps.csr_matrix((np.ones(3 * m), (faces.ravel(), np.arange(3 * m))),
+                                 shape=(n, 3 * m))
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """(m, 3, 3) view of the input buffer."""
+        return self._x.reshape(-1, 3, 3)
+
+    def evaluate(self):
+        self._eval()
+        return self._S @ self._f.reshape(-1, 3), self._nA, self._v
+
+    def __call__(self, X):
+        np.take(np.asarray(X, float), self._faces, axis=0, out=self.triangles)
+        return self.evaluate()
+
+
+class HullImplicit:
+    """phi (k,) m and grad phi (k, 3) of the hull's implicit at body-frame points (k, 3).
+
+    phi < 0 inside the hull. Evaluated by a jit-compiled CasADi Function (the
+    interpreted one without a compiler), mapped over blocks of BLOCK points.
+    """
+
+    BLOCK = 16
+
+    def __init__(self, hull, jit: bool = True):
+        from .geometry import hull_implicit
+
+        phi = hull_implicit(hull)
+        if phi is None:
+            raise ValueError("a mesh hull has no implicit: relax has no contact with it")
+        p = ca.SX.sym("p", 3)
+        e = phi(p)
+        f = ca.Function("relax_hull_phi", [p], [e, ca.gradient(e, p)])
+        # One mapped block evaluated on preallocated buffers (no DM conversions).
+        self._fm, self.jit = _compiled_map(f, self.BLOCK, jit)
+        self._p = np.zeros((self.BLOCK, 3))
+        self._phi = np.zeros(self.BLOCK)
+        self._grad = np.zeros((self.BLOCK, 3))
+        self._buf, self._eval = self._fm.buffer()
+        self._buf.set_arg(0, memoryview(self._p))
+        self._buf.set_res(0, memoryview(self._phi))
+        self._buf.set_res(1, memoryview(self._grad))
+
+    def __call__(self, points):
+        pts = np.asarray(points, float).reshape(-1, 3)
+        k = len(pts)
+        phi, grad = np.zeros(k), np.zeros((k, 3))
+        for a in range(0, k, self.BLOCK):
+            b = min(a + self.BLOCK, k)
+            self._p[: b - a] = pts[a:b]
+            self._p[b - a :] = pts[a]
+            self._eval()
+            phi[a:b] = self._phi[: b - a]
+            grad[a:b] = self._grad[: b - a]
+        return phi, grad

@@ -1,0 +1,354 @@
+"""relax, the model: the forces of the paper's damped pressure method (numpy).
+
+Unknowns (docs/relax.md, "Equations"): the rigid body's heave h (m) and trim theta
+(rad) at the imposed heel phi, pose of CONTRACT section 1,
+
+    X = Rx(phi) Ry(theta) (x - G) + (0, 0, h),
+
+so that d X / d theta is a rotation about the heeled transverse axis a = Rx(phi) y
+through c = (0, 0, h); and the world positions X_i (n, 3) of every node of every
+flexible bag. Rigid bags are part of the body.
+
+Forces, all in N (world frame unless said):
+
+- water, per triangle e (hull, rigid and flexible bags): the uniform pressure of
+  its centroid depth, p_e = rho g max(-z_centroid, 0), along the inward normal,
+  f_e = -p_e n_e A_e, one third to each vertex (the paper's assumption, section
+  2.3; nlp integrates the linear pressure exactly);
+- gas, per flexible bag: gauge pressure p_g(V) of the current enclosed volume
+  (energy.gas.gauge_pressure, fixed gas amount), +p_g n_e A_e on each face;
+- membrane: St Venant-Kirchhoff (energy.membrane, via relax_kernels.BagFaceForces);
+- gravity: physical masses only (mass scaling changes inertia, never loads);
+- straps: tension T = EA max(L - L0, 0) / L0 from the body anchor to the attach
+  node (energy.strap.strap_tension), the reaction on the body at the anchor;
+- contact: a penalty between flexible-bag nodes and the hull implicit phi (body
+  frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
+  grad phi / |grad phi| on the node, the reaction on the body at the node.
+
+Damping (element pressure -c v, c in Pa s/m = N s/m^3) is applied by the
+integrator (relax_dynamics), with the lumped areas and the 2x2 body matrix here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+import scipy.sparse as sps
+
+from .energy.gas import gauge_pressure
+from .energy.strap import axial_stiffness
+from .pose import rotation
+from .relax_kernels import BagFaceForces, HullImplicit
+from .system import System
+
+#: Contact penalty stiffness per node as a fraction of the stiffest bag's membrane
+#: stiffness E t (N/m): 0.1 E t. On the bundled model 1.1e6 N/m, so a node pressed
+#: with 10 N sits 9 um inside the hull, while it adds under 1 % to the node's
+#: stiffness, hence nothing to the stable time step.
+CONTACT_STIFFNESS_FRACTION = 0.1
+#: Nodes with phi below this (m) are contact candidates between two full checks; a
+#: full check (phi at every node) is redone once any node has moved, relative to the
+#: body, by more than a quarter of it. Correct for any |grad phi| <= 2.
+CONTACT_MARGIN = 0.02
+
+Y_AXIS = np.array([0.0, 1.0, 0.0])
+
+
+def _cross(a, b):
+    """Row-wise cross product of (k, 3) arrays (np.cross is several times slower here)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+@dataclass
+class Forces:
+    """The static forces at one configuration (no damping, no inertia)."""
+
+    Q: np.ndarray  # (2,) generalised forces on the body: [N along z, N m about a]
+    f: np.ndarray  # (n, 3) N on the flexible nodes
+    heel_moment: float  # N m: righting moment M = -(x-moment of the forces on the body)
+    detail: Optional[dict] = field(default=None)
+
+
+class RelaxModel:
+    """Precomputed arrays of one system and its force function."""
+
+    def __init__(self, system: System, contact_stiffness=None, jit: bool = True):
+        prob = system.problem
+        env = prob.environment
+        self.system = system
+        self.rho_g = env.water_density * env.gravity
+        self.g = env.gravity
+        self.p_atm = env.atmospheric_pressure
+        self.G = np.asarray(system.G, float)
+        self.weight = system.total_mass * env.gravity
+        self.flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
+        rigid_bags = [i for i, b in enumerate(prob.bags) if b.rigid]
+
+        # ---- the rigid body: hull and rigid bags, body frame
+        tri = np.concatenate([system.hull.triangles]
+                             + [system.bags[i].mesh.triangles for i in rigid_bags])
+        self.rig_r = tri.mean(axis=1) - self.G  # (m, 3) centroid - G
+        self.rig_N = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # n A
+        self.rig_rN = np.cross(self.rig_r, self.rig_N)
+        self.rig_A = np.linalg.norm(self.rig_N, axis=1)
+        self.rig_area = float(self.rig_A.sum())
+        r = self.rig_r
+        self.rig_S1 = self.rig_A @ r  # sum A r, m^3
+        self.rig_Jd = float(self.rig_A @ (r[:, 0] ** 2 + r[:, 2] ** 2))  # sum A |y x r|^2
+        self.rig_P2 = (Y_AXIS * float(self.rig_A @ np.einsum("ij,ij->i", r, r))
+                       - (self.rig_A * r[:, 1]) @ r)
+        moment = system.body_mass * system.body_cg
+        mass = system.body_mass
+        inertia = self.body_inertia_yy()
+        for i in rigid_bags:
+            bs = system.bags[i]
+            mass += bs.node_mass.sum()
+            moment = moment + bs.node_mass @ bs.mesh.vertices
+            d = bs.mesh.vertices - self.G
+            inertia += float(bs.node_mass @ (d[:, 0] ** 2 + d[:, 2] ** 2))
+        self.rig_mass = float(mass)
+        self.rig_cg = moment / mass  # body frame
+        self.rig_inertia = float(inertia)
+
+        # ---- flexible bags, nodes numbered bag after bag
+        faces, X0, mass_n, E, nu, t, face_bag, node_bag = [], [], [], [], [], [], [], []
+        s_node, s_anchor, s_EA, s_L0, s_bag, s_index = [], [], [], [], [], []
+        off = 0
+        self.node_offsets = []
+        for j, i in enumerate(self.flex):
+            bag, bs = prob.bags[i], system.bags[i]
+            nv, nf = len(bs.mesh.vertices), len(bs.mesh.faces)
+            self.node_offsets.append(off)
+            faces.append(bs.mesh.faces + off)
+            X0.append(bs.mesh.vertices)
+            mass_n.append(bs.node_mass)
+            E.append(np.full(nf, bag.youngs_modulus))
+            nu.append(np.full(nf, bag.poisson_ratio))
+            t.append(np.full(nf, bag.thickness))
+            face_bag.append(np.full(nf, j))
+            node_bag.append(np.full(nv, j))
+            for k, n in zip(bs.strap_index, bs.strap_nodes):
+                st = prob.straps[k]
+                s_node.append(off + n)
+                s_anchor.append(st.anchor)
+                s_EA.append(axial_stiffness(st.youngs_modulus, st.width, st.thickness))
+                s_L0.append(st.length)
+                s_bag.append(j)
+                s_index.append(k)
+            off += nv
+        self.n_nodes = off
+        self.node_offsets.append(off)
+        cat = lambda a, shape: np.concatenate(a) if a else np.zeros(shape)  # noqa: E731
+        self.faces = cat(faces, (0, 3)).astype(int)
+        self.X0 = cat(X0, (0, 3))  # body frame design shape
+        self.node_mass = cat(mass_n, (0,))
+        self.face_E, self.face_nu, self.face_t = cat(E, (0,)), cat(nu, (0,)), cat(t, (0,))
+        self.face_bag = cat(face_bag, (0,)).astype(int)
+        self.node_bag = cat(node_bag, (0,)).astype(int)
+        self.s_node = np.asarray(s_node, int)
+        self.s_anchor = np.asarray(s_anchor, float).reshape(-1, 3)
+        self.s_EA = np.asarray(s_EA, float)
+        self.s_L0 = np.asarray(s_L0, float)
+        self.s_bag = np.asarray(s_bag, int)
+        self.s_index = np.asarray(s_index, int)
+        self.n_flex = len(self.flex)
+        self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
+                     prob.bags[i].heat_capacity_ratio) for i in self.flex]
+        if self.n_nodes:
+            m = len(self.faces)
+            # node <- face sums (1/3 of each face to each of its vertices)
+            self.S3 = sps.csr_matrix((np.full(3 * m, 1.0 / 3.0),
+                                      (self.faces.ravel(), np.repeat(np.arange(m), 3))),
+                                     shape=(self.n_nodes, m))
+            tri0 = self.X0[self.faces]
+            A0 = 0.5 * np.linalg.norm(np.cross(tri0[:, 1] - tri0[:, 0], tri0[:, 2] - tri0[:, 0]),
+                                      axis=1)
+            self.face_area0 = A0
+            self.node_area = self.S3 @ A0  # lumped design area, m^2
+            self.membrane = BagFaceForces(self.faces, self.X0, self.face_E, self.face_nu,
+                                          self.face_t, self.rho_g, jit=jit)
+            Et = float((self.face_E * self.face_t).max())
+            self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
+                              else float(contact_stiffness))
+            self.contact = HullImplicit(prob.body.hull, jit=jit) if self.k_contact > 0 else None
+        else:
+            self.face_area0 = np.zeros(0)
+            self.node_area = np.zeros(0)
+            self.membrane = None
+            self.k_contact = 0.0
+            self.contact = None
+        self._cand = None  # contact candidates
+        self._cand_Y = None
+
+    # ---------------------------------------------------------------- masses
+
+    def body_inertia_yy(self) -> float:
+        """I about the body y axis through G, kg m^2: Problem.body.inertia, else a thin shell.
+
+        Without an inertia in the problem file the body's mass is spread over the hull
+        surface by area (a documented estimate: it changes the transient, never the
+        rest state). Half of every strap's mass sits on its anchor.
+        """
+        prob, system = self.system.problem, self.system
+        if prob.body.inertia is not None:
+            I_yy = float(prob.body.inertia[1][1])
+        else:
+            tri = system.hull.triangles
+            c = tri.mean(axis=1) - self.G
+            A = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]),
+                                     axis=1)
+            I_yy = prob.body.mass * float(A @ (c[:, 0] ** 2 + c[:, 2] ** 2)) / float(A.sum())
+        for s in prob.straps:
+            d = np.asarray(s.anchor, float) - self.G
+            I_yy += 0.5 * s.mass * (d[0] ** 2 + d[2] ** 2)
+        return I_yy
+
+    @property
+    def total_area(self) -> float:
+        """Area of every damped element (hull, rigid and flexible bags), m^2."""
+        return self.rig_area + float(self.face_area0.sum())
+
+    def node_stiffness_bound(self) -> np.ndarray:
+        """(n,) N/m: Gershgorin bound of each flexible node's row of the tangent stiffness.
+
+        Membrane (constant-strain triangle at small strain): the node-pair block of
+        a triangle is bounded by 1.5 t A E / (1 - nu) |grad N_a| |grad N_b|
+        (1.5 bounds the strain operator, E / (1 - nu) the plane-stress matrix);
+        plus the strap EA / L0 on attach nodes, the contact penalty k_c, the gas
+        (rank one: |dp/dV| A_i A_bag) and the water (rho g A_i).
+        """
+        if not self.n_nodes:
+            return np.zeros(0)
+        tri = self.X0[self.faces]
+        A = self.face_area0
+        opp = np.stack([np.linalg.norm(tri[:, (k + 2) % 3] - tri[:, (k + 1) % 3], axis=1)
+                        for k in range(3)], axis=1)
+        gradN = opp / (2 * A[:, None])  # (m, 3) |grad N_a|, 1/m
+        coef = 1.5 * self.face_t * A * self.face_E / (1 - self.face_nu)
+        row = coef[:, None] * gradN * gradN.sum(axis=1, keepdims=True)
+        S = np.zeros(self.n_nodes)
+        np.add.at(S, self.faces.ravel(), row.ravel())
+        np.add.at(S, self.s_node, self.s_EA / self.s_L0)
+        S += self.k_contact + self.rho_g * self.node_area
+        for j, (p0, V0, law, gamma) in enumerate(self.gas):
+            p_abs = p0 + self.p_atm
+            dpdV = (gamma if law == "adiabatic" else 1.0) * p_abs / V0
+            sel = self.node_bag == j
+            S[sel] += dpdV * self.node_area[sel] * self.node_area[sel].sum()
+        return S
+
+    # ---------------------------------------------------------------- poses
+
+    def world_nodes(self, heel, q, Y) -> np.ndarray:
+        """World positions (n, 3) of body-frame node positions Y (n, 3) at pose q = (h, trim)."""
+        R = rotation(heel, q[1])
+        return (Y - self.G) @ R.T + np.array([0.0, 0.0, q[0]])
+
+    def body_nodes(self, heel, q, X) -> np.ndarray:
+        R = rotation(heel, q[1])
+        return (X - np.array([0.0, 0.0, q[0]])) @ R + self.G
+
+    def body_damping(self, heel, trim, c) -> np.ndarray:
+        """2x2 damping matrix of the body's elements, [N s/m, N s; N s, N m s], at c (Pa s/m)."""
+        R = rotation(heel, trim)
+        s = float(R[2] @ np.cross(Y_AXIS, self.rig_S1))
+        return c * np.array([[self.rig_area, s], [s, self.rig_Jd]])
+
+    def body_damping_heel_torque(self, heel, q, qd, c) -> float:
+        """x-moment (N m) of the damping forces on the body's elements."""
+        R = rotation(heel, q[1])
+        return -c * (qd[0] * float((R @ self.rig_S1)[1]) + qd[1] * float((R @ self.rig_P2)[0]))
+
+    # ---------------------------------------------------------------- forces
+
+    def reset_contact(self):
+        self._cand = None
+        self._cand_Y = None
+
+    def _contact_candidates(self, Y):
+        if self._cand_Y is not None:
+            moved = np.sqrt(np.max(np.einsum("ij,ij->i", Y - self._cand_Y, Y - self._cand_Y)))
+            if moved < 0.25 * CONTACT_MARGIN:
+                return self._cand
+        from .geometry import hull_phi_numpy
+
+        phi = hull_phi_numpy(self.system.problem.body.hull, Y)
+        self._cand = np.flatnonzero(phi < CONTACT_MARGIN)
+        self._cand_Y = Y.copy()
+        return self._cand
+
+    def evaluate(self, heel, q, X, detail: bool = False) -> Forces:
+        """Static forces at heel (rad), body pose q = (h, trim) (m, rad), nodes X (n, 3) world."""
+        h, trim = float(q[0]), float(q[1])
+        R = rotation(heel, trim)
+        c = np.array([0.0, 0.0, h])
+        # Rigid surfaces: uniform centroid pressure, body frame sums then rotated.
+        p = self.rho_g * np.maximum(-(self.rig_r @ R[2] + h), 0.0)
+        F = R @ -(p @ self.rig_N)
+        M = R @ -(p @ self.rig_rN)  # about c
+        Fg = np.array([0.0, 0.0, -self.rig_mass * self.g])
+        F = F + Fg
+        M = M + np.cross(R @ (self.rig_cg - self.G), Fg)
+        f = np.zeros((self.n_nodes, 3))
+        info = {}
+        M_external = M.copy()  # water and gravity on the whole system (detail only)
+        if self.n_nodes:
+            # Membrane and water per face in one compiled call, then the gas pressure of
+            # the volumes just computed, then gravity.
+            np.take(X, self.faces, axis=0, out=self.membrane.triangles)
+            f, nA, vol = self.membrane.evaluate()
+            V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
+            pg = np.array([gauge_pressure(V[j], p0, V0, self.p_atm, law, gamma)
+                           for j, (p0, V0, law, gamma) in enumerate(self.gas)])
+            f += self.S3 @ (pg[self.face_bag][:, None] * nA)
+            f[:, 2] -= self.node_mass * self.g
+            if detail:
+                tri = self.membrane.triangles
+                zc = (tri[:, 0, 2] + tri[:, 1, 2] + tri[:, 2, 2]) / 3.0
+                f_ext = self.S3 @ (-self.rho_g * np.maximum(-zc, 0.0)[:, None] * nA)
+                f_ext[:, 2] -= self.node_mass * self.g
+                M_external = M_external + _cross(X - c, f_ext).sum(axis=0)
+            # Straps: tension only, reaction on the body at the anchor.
+            T = np.zeros(len(self.s_node))
+            if len(self.s_node):
+                Aw = (self.s_anchor - self.G) @ R.T + c
+                d = X[self.s_node] - Aw
+                L = np.linalg.norm(d, axis=1)
+                T = self.s_EA * np.maximum(L - self.s_L0, 0.0) / self.s_L0
+                fs = (T / np.where(L > 0, L, 1.0))[:, None] * d  # pulls node to anchor
+                np.add.at(f, self.s_node, -fs)
+                F = F + fs.sum(axis=0)
+                M = M + _cross(Aw - c, fs).sum(axis=0)
+            # Contact: penalty on the candidates inside the hull implicit.
+            fc_nodes, fc_idx = np.zeros((0, 3)), np.zeros(0, int)
+            if self.contact is not None:
+                Y = (X - c) @ R + self.G
+                cand = self._contact_candidates(Y)
+                if len(cand):
+                    phi, grad = self.contact(Y[cand])
+                    inside = phi < 0
+                    if inside.any():
+                        idx = cand[inside]
+                        gn = np.linalg.norm(grad[inside], axis=1)
+                        depth = -phi[inside] / gn
+                        fc_nodes = (self.k_contact * depth / gn)[:, None] * (grad[inside] @ R.T)
+                        fc_idx = idx
+                        f[idx] += fc_nodes
+                        F = F - fc_nodes.sum(axis=0)
+                        M = M - _cross(X[idx] - c, fc_nodes).sum(axis=0)
+            if detail:
+                fc_bag = np.zeros((self.n_flex, 3))
+                if len(fc_idx):
+                    np.add.at(fc_bag, self.node_bag[fc_idx], fc_nodes)
+                info.update(volume=V, gauge=pg, strap_tension=T, contact_force=fc_bag,
+                            contact_nodes=len(fc_idx))
+        Q = np.array([F[2], float(R[:, 1] @ M)])
+        if detail:
+            info.update(force=F, moment=M, whole_system_moment=float(-M_external[0]))
+        return Forces(Q, f, float(-M[0]), info if detail else None)
