@@ -165,7 +165,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float) -> StateOutco
                                     axial_stiffness(s.youngs_modulus, s.width, s.thickness),
                                     s.length))
                 for s, n in zip(straps, bs.strap_nodes)]
-            rec["gas_pressure_multiplier_Pa"] = float(-sol.lam_g[lay.vol_row] * W / bs.design_volume)
+            rec["gas_pressure_multiplier_Pa"] = float(sol.lam_g[lay.vol_row] * W / bs.design_volume)
         else:
             rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,
                         "submerged_volume_m3": float(per_surface[i + 1]),

@@ -26,6 +26,9 @@ from .energy.common import with_derivatives
 from .energy.hydrostatic import rigid_hydrostatic_triangle_kernel
 
 
+PAD = 64  # cut-triangle batches are padded to a multiple of this
+
+
 class RigidHydrostatics:
     """Pi_h(x), x = (h, r1, r2, r3), of a set of body-fixed triangles.
 
@@ -44,8 +47,24 @@ class RigidHydrostatics:
         self.M = (np.einsum("ta,tb->tab", s, s) + np.einsum("tia,tib->tab", a, a)) / 48.0
         self.n = np.concatenate([np.zeros((len(Y), 1)), self.N], axis=1)  # (m, 4)
         self.params = np.hstack([Y.reshape(-1, 9), self.N, np.full((len(Y), 1), self.rho_g)])
-        self.kernel = with_derivatives(rigid_hydrostatic_triangle_kernel())
+        from .jit import compile_kernels
+
+        derivs = with_derivatives(rigid_hydrostatic_triangle_kernel())
+        self.kernel = compile_kernels({"rigid_hydro_derivs": derivs})[0]["rigid_hydro_derivs"]
+        self._maps = {}
         self._cache = (None, None)
+
+    def _cut_terms(self, x, cut):
+        """Sums of value, gradient and Hessian over the cut triangles (CasADi kernel)."""
+        k = int(cut.sum())
+        n = PAD * -(-k // PAD)  # padded: one mapped Function per size class, not per call
+        f = self._maps.get(n)
+        if f is None:
+            f = self._maps[n] = self.kernel.map(n)
+        par = np.zeros((13, n))  # padding rows: zero area, so zero contribution
+        par[:, :k] = self.params[cut].T
+        v, g, H = (m.full() for m in f(np.tile(x[:, None], (1, n)), par))
+        return float(v.sum()), g.sum(axis=1), H.reshape(4, n, 4).sum(axis=1)
 
     def evaluate(self, x):
         """(value J, gradient (4,), Hessian (4, 4)) at x = (h, r1, r2, r3)."""
@@ -66,12 +85,8 @@ class RigidHydrostatics:
             nMx = np.einsum("ta,tb->ab", n, Mx)
             hess += -self.rho_g * 2.0 * (nMx + nMx.T + np.einsum("t,tab->ab", c, M))
         if np.any(cut):
-            k = int(cut.sum())
-            v, g, H = (m.full() for m in self.kernel(np.tile(x[:, None], (1, k)),
-                                                     self.params[cut].T))
-            value += float(v.sum())
-            grad += g.sum(axis=1)
-            hess += H.reshape(4, k, 4).sum(axis=1)
+            v, g, H = self._cut_terms(x, cut)
+            value, grad, hess = value + v, grad + g, hess + H
         out = (value, grad, hess)
         self._cache = (x.copy(), out)
         return out

@@ -1,0 +1,147 @@
+"""The nlp method: rigid limit, M = dPi*/dphi, inflation, contact, the bundled model."""
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+import trimesh
+
+from eqsolve import drainage, nlp
+from eqsolve.energy.gas import gas_kernel
+from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel
+from eqsolve.energy.membrane import svk_triangle_kernel
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.model import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.nlp_assembly import AssembledNLP, ElementGroup
+from eqsolve.problem_file import load_problem
+from eqsolve.system import System, build_system
+
+RHO, G_ACC = 1025.0, 9.80665
+
+
+def rigid_problem(mesh, mass, cg):
+    prob = Problem(name="rigid", environment=Environment(RHO, G_ACC, 101325.0),
+                   body=Body(mass=mass, center_of_gravity=tuple(cg), hull=Hull(kind="mesh")))
+    cg = np.asarray(cg, float)
+    return prob, System(prob, mesh, (), mass, cg, cg)
+
+
+def both_methods(prob, system, heels):
+    d = drainage.solve_curve(prob, heels, {}, system=system)
+    n = nlp.solve_curve(prob, heels, {}, system=system)
+    return d, n
+
+
+def assert_same_curve(d, n, rtol=1e-6):
+    Md = np.array([s.record["righting_moment_Nm"] for s in d.states])
+    Mn = np.array([s.record["righting_moment_Nm"] for s in n.states])
+    assert all(s.record["converged"] for s in n.states)
+    scale = np.abs(Md).max()
+    np.testing.assert_allclose(Mn, Md, rtol=0, atol=rtol * scale)
+    for a, b in zip(d.states, n.states):
+        assert b.record["trim_deg"] == pytest.approx(a.record["trim_deg"], abs=1e-6)
+        assert b.record["cg_height_m"] == pytest.approx(a.record["cg_height_m"], abs=1e-8)
+
+
+def test_rigid_nlp_equals_drainage_box():
+    b = trimesh.creation.box(extents=[10.0, 4.0, 3.0])
+    prob, system = rigid_problem(TriMesh(b.vertices, b.faces), RHO * 10 * 4 * 1.2, (0, 0, -0.1))
+    assert_same_curve(*both_methods(prob, system, [0.0, 10.0, 25.0, 40.0, 60.0, 80.0]))
+
+
+def test_rigid_nlp_equals_drainage_cylinder():
+    c = trimesh.creation.cylinder(radius=1.0, height=6.0, sections=48)
+    c.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    prob, system = rigid_problem(TriMesh(c.vertices, c.faces), RHO * 6 * 0.4 * np.pi,
+                                 (0.0, 0.0, -0.3))
+    assert_same_curve(*both_methods(prob, system, [0.0, 20.0, 45.0, 70.0]))
+
+
+def test_rigid_nlp_equals_drainage_asymmetric_free_trim():
+    pts = np.array([[0, -1, -0.5], [0, 1, -0.5], [0, -1, 0.6], [0, 1, 0.6],
+                    [5, -1.2, -0.6], [5, 1.2, -0.6], [5, -1.2, 0.7], [5, 1.2, 0.7],
+                    [7, -0.4, 0.2], [7, 0.4, 0.2], [7, -0.6, 0.8], [7, 0.6, 0.8]], float)
+    tm = trimesh.convex.convex_hull(pts)
+    prob, system = rigid_problem(TriMesh(tm.vertices, tm.faces), 0.35 * tm.volume * RHO,
+                                 (3.0, 0.05, 0.1))
+    d, n = both_methods(prob, system, [0.0, 15.0, 30.0, 50.0])
+    assert_same_curve(d, n)
+    assert abs(d.states[2].record["trim_deg"]) > 0.1
+
+
+def test_rigid_nlp_equals_drainage_bundled_model():
+    prob = load_problem(_bundled()).with_rigid_bags()
+    system = build_system(prob)
+    assert_same_curve(*both_methods(prob, system, [0.0, 10.0, 30.0, 50.0, 70.0]))
+
+
+def _bundled():
+    from pathlib import Path
+
+    return Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
+
+
+def test_inflated_sphere_linear_membrane_growth():
+    """A sealed spherical membrane inflated from its stress-free design shape grows by
+    dR = p R^2 (1 - nu) / (2 E t) (thin-shell membrane theory; e.g. Timoshenko &
+    Woinowsky-Krieger, Theory of Plates and Shells, ch. 14), p the final gauge
+    pressure; and the isothermal law (p + p_atm) V = (p0 + p_atm) V0 holds."""
+    R, E, nu, t, p0, patm = 0.5, 2.0e8, 0.3, 0.001, 20000.0, 101325.0
+    s = trimesh.creation.icosphere(subdivisions=3, radius=R)
+    X0, faces = np.asarray(s.vertices), np.asarray(s.faces)
+    n = len(X0)
+    scale = 1e-3  # m per unknown
+    V0 = float(np.einsum("ij,ij->i", X0[faces[:, 0]],
+                         np.cross(X0[faces[:, 1]], X0[faces[:, 2]])).sum() / 6)
+    svk, vol, gas = svk_triangle_kernel(), enclosed_volume_triangle_kernel(), gas_kernel()
+    x, p = ca.SX.sym("x", 9), ca.SX.sym("p", 21)
+    memb = ca.Function("m", [x, p], [svk(p[0:9] + scale * x, p[9:21])])
+    pv = ca.SX.sym("p", 10)
+    volk = ca.Function("v", [x, pv], [-vol(pv[0:9] + scale * x, ca.SX(0, 1)) * pv[9]])
+    xg, pg = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
+    gask = ca.Function("g", [xg, pg], [gas(V0 * xg, pg)])
+    node = 3 * np.arange(n)[:, None] + np.arange(3)
+    utri = node[faces].reshape(-1, 9)
+    Xt = X0[faces].reshape(-1, 9)
+    nf = len(faces)
+    groups = [
+        ElementGroup("memb", memb, utri, np.hstack([Xt, Xt, np.tile([E, nu, t], (nf, 1))])),
+        ElementGroup("vol", volk, utri, np.hstack([Xt, np.full((nf, 1), 1 / V0)]),
+                     rows=np.zeros(nf, int)),
+        ElementGroup("gas", gask, np.array([[3 * n]]), np.array([[p0, V0, patm, 1.4]])),
+    ]
+    import scipy.sparse as sps
+
+    # Row 0: v - Vol/V0 = 0; rows 1-6 pin the rigid motion (node 0 fully, two more
+    # coordinates of node 1 and one of node 2).
+    pins = [0, 1, 2, 3 * 1 + 1, 3 * 1 + 2, 3 * 2 + 2]
+    rows = [0] + list(range(1, 7))
+    cols = [3 * n] + pins
+    G = sps.csr_matrix((np.ones(7), (rows, cols)), shape=(7, 3 * n + 1))
+    asm = AssembledNLP(3 * n + 1, groups, 7, G)
+    S = asm.solver({"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-12})
+    x0 = np.zeros(3 * n + 1)
+    x0[-1] = 1.0
+    r = S(x0=x0, lbg=0, ubg=0)
+    assert S.stats()["success"]
+    V = V0 * float(r["x"][-1])
+    pg_final = (p0 + patm) * V0 / V - patm
+    R0_eq = (3 * V0 / (4 * np.pi)) ** (1 / 3)
+    dR = (3 * V / (4 * np.pi)) ** (1 / 3) - R0_eq
+    dR_theory = pg_final * R0_eq**2 * (1 - nu) / (2 * E * t)
+    assert dR == pytest.approx(dR_theory, rel=0.02)
+    # The gas multiplier of the volume row is the gauge pressure (DESIGN section 8).
+    assert float(r["lam_g"][0]) / V0 == pytest.approx(pg_final, rel=1e-6)
+
+
+def test_righting_moment_is_derivative_of_potential_rigid():
+    """M = dPi*/dphi (CONTRACT section 1): central difference of potential_J."""
+    prob = load_problem(_bundled()).with_rigid_bags()
+    system = build_system(prob)
+    h = 0.5
+    heels = [30.0 - h, 30.0, 30.0 + h]
+    n = nlp.solve_curve(prob, heels, {}, system=system)
+    P = [s.record["potential_J"] for s in n.states]
+    dP = (P[2] - P[0]) / np.radians(2 * h)
+    assert n.states[1].record["righting_moment_Nm"] == pytest.approx(dP, rel=1e-4)
