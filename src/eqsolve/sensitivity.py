@@ -1,0 +1,225 @@
+"""Derivatives of an nlp heel state with respect to the NLP parameters.
+
+At a solution (x*, lam*) of  min f(x, p)  s.t.  lbg <= g(x, p) <= ubg, lbx <= x <= ubx
+(eqsolve.nlp_model.EquilibriumNLP; p = [design gauge pressure of every bag (Pa), body
+mass (kg), body CG z (m, body frame)]) the implicit-function theorem on the KKT
+conditions of the active set A gives, for every parameter at once,
+
+    [ H     J_A' ] [ dx/dp     ]     [ d(grad_x L)/dp ]
+    [ J_A   0    ] [ dlam_A/dp ] = - [ d(g_A)/dp      ]          (KKT)
+
+with L = f + lam_g' g (CasADi's sign), H its Hessian in x (from the NLP's own
+assembled `hess_lag`, an upper triangle made symmetric), J_A the Jacobian rows of
+the equality constraints and of the active inequality constraints, and the unknowns
+that sit on an active bound removed (their dx is 0: the bounds do not depend on p).
+The heel row is an equality, and the righting moment is M = -W lam_heel (W the
+weight the objective is scaled by), so
+
+    dM/dp = -W dlam_heel/dp,    dGZ/dp = (dM/dp) / W.
+
+The right-hand side comes from CasADi AD of the parameter-dependent element groups
+only (EquilibriumNLP.groups with a p_map: the gas groups carry the pressures, the
+body's gravity group its mass and CG height). The rest of the objective, the rigid
+hydrostatics in particular (a numpy Callback with reverse derivatives only), does not
+depend on p and contributes nothing there.
+
+Rigid bags have no pressure in the NLP at all (they keep their design shape whatever
+the gas does), so their dM/dp_bag is exactly 0.
+
+Activity is decided per inequality row (and per bound) from both the multiplier and
+the slack: at an interior-point solution an active row has |lam| >> slack and an
+inactive one |lam| << slack (their product is of the order of the final barrier
+parameter). A row is active when |lam| > slack, both in the NLP's scaled units
+(f in m, rows in m); the closest call is reported as `activity_margin` (the smallest
+max(|lam|/slack, slack/|lam|) over all inequality rows and bounds: a value near 1
+means one row is degenerate, strictly complementary it is large).
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+TINY = 1e-300  # guards the |lam| / slack ratios
+
+
+@dataclass
+class KKTDerivatives:
+    """The full derivative of one solution with respect to p (n_p parameters).
+
+    dx_dp      : (n_x, n_p) d x* / dp (NLP units)
+    dlam_dp    : (n_g, n_p) d lam_g* / dp (zero on inactive rows)
+    n_active   : number of active inequality rows
+    n_bound    : number of unknowns held on an active bound
+    margin     : activity margin (module doc), inf when there are no inequalities
+    residual   : relative residual of the KKT solve
+    wall_s     : time of the whole computation, s
+    """
+
+    dx_dp: np.ndarray
+    dlam_dp: np.ndarray
+    n_active: int
+    n_bound: int
+    margin: float
+    residual: float
+    wall_s: float
+
+
+class _ParameterJacobians:
+    """CasADi Functions (x, p, lam_g) -> d(grad_x L)/dp (n_x, n_p), dg/dp (n_g, n_p),
+    built once per NLP from its parameter-dependent element groups."""
+
+    def __init__(self, nlp):
+        x, p = nlp.x, nlp.p
+        lam = ca.MX.sym("lam_g", nlp.n_g)
+        L = ca.MX(0)
+        g = ca.MX.zeros(nlp.n_g, 1) if nlp.n_g else ca.MX(0, 1)
+        self.groups = []
+        for grp in nlp.groups:
+            if grp.p_map is None or not np.any(grp.p_map >= 0):
+                continue
+            self.groups.append(grp.name)
+            vals = grp.values(x, p)  # (1, n_e)
+            if grp.rows is None:
+                L = L + ca.sum2(vals)
+            else:
+                S = sps.csc_matrix(
+                    (np.ones(grp.n_elements), (grp.rows, np.arange(grp.n_elements))),
+                    shape=(nlp.n_g, grp.n_elements),
+                )
+                rows_val = ca.mtimes(ca.DM(S), vals.T)
+                g = g + rows_val
+                L = L + ca.dot(lam, rows_val)
+        Lxp = ca.jacobian(ca.gradient(L, x), p)
+        gp = ca.jacobian(g, p)
+        self.fn = ca.Function("param_jacobians", [x, p, lam], [Lxp, gp])
+
+    def __call__(self, x, p, lam):
+        Lxp, gp = self.fn(x, p, lam)
+        return _to_csc(Lxp), _to_csc(gp)
+
+
+def _to_csc(m) -> sps.csc_matrix:
+    m = ca.DM(m)
+    sp = m.sparsity()
+    return sps.csc_matrix(
+        (np.asarray(m.nonzeros(), float), np.asarray(sp.row()), np.asarray(sp.colind())),
+        shape=m.shape,
+    )
+
+
+_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def parameter_jacobians(solver) -> _ParameterJacobians:
+    """The (cached) parameter Jacobians of a solver's NLP."""
+    pj = _CACHE.get(solver)
+    if pj is None:
+        pj = _ParameterJacobians(solver.model.nlp)
+        _CACHE[solver] = pj
+    return pj
+
+
+def _active(value, lower, upper, lam):
+    """(active (n,) bool, margin) for rows or bounds lower <= value <= upper with
+    multipliers lam (CasADi: lam < 0 at the lower bound, > 0 at the upper)."""
+    slack = np.minimum(value - lower, upper - value)
+    slack = np.maximum(slack, 0.0)
+    alam = np.abs(lam)
+    ratio = (alam + TINY) / (slack + TINY)
+    active = ratio > 1.0
+    margin = float(np.min(np.maximum(ratio, 1.0 / ratio))) if len(ratio) else np.inf
+    return active, margin
+
+
+def kkt_derivatives(solver, sol, p=None) -> KKTDerivatives:
+    """d(x*, lam*)/dp of a converged Solution by the KKT system (module doc)."""
+    t0 = time.perf_counter()
+    model = solver.model
+    nlp = model.nlp
+    p = np.asarray(solver.p if p is None else p, float)
+    x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
+    lbx, ubx, lbg, ubg = model.bounds(sol.heel)
+
+    H = _to_csc(nlp.hess_lag(x, p, 1.0, lam_g))
+    H = (H + H.T - sps.diags(H.diagonal())).tocsc()
+    g, J = nlp.jac_g(x, p)
+    g = np.asarray(g, float).ravel()
+    J = _to_csc(J)
+    Lxp, gp = parameter_jacobians(solver)(x, p, lam_g)
+
+    eq = lbg == ubg
+    ineq_active, m_g = _active(g[~eq], lbg[~eq], ubg[~eq], lam_g[~eq])
+    rows = np.flatnonzero(eq)
+    rows = np.sort(np.concatenate([rows, np.flatnonzero(~eq)[ineq_active]]))
+    bounded = np.isfinite(lbx) | np.isfinite(ubx)
+    bound_active = np.zeros(len(x), bool)
+    m_x = np.inf
+    if bounded.any():
+        act, m_x = _active(x[bounded], lbx[bounded], ubx[bounded], lam_x[bounded])
+        bound_active[np.flatnonzero(bounded)[act]] = True
+    free = np.flatnonzero(~bound_active)
+
+    Hff = H[free][:, free]
+    JA = J[rows][:, free]
+    K = sps.bmat([[Hff, JA.T], [JA, None]], format="csc")
+    rhs = -sps.vstack([Lxp[free], gp[rows]]).toarray()
+    lu = spla.splu(K)
+    sol_k = lu.solve(rhs)
+    scale = max(np.abs(rhs).max(), TINY)
+    residual = float(np.abs(K @ sol_k - rhs).max() / scale)
+
+    n_p = len(p)
+    dx = np.zeros((len(x), n_p))
+    dx[free] = sol_k[: len(free)]
+    dlam = np.zeros((len(lam_g), n_p))
+    dlam[rows] = sol_k[len(free) :]
+    return KKTDerivatives(dx, dlam, int(ineq_active.sum()), int(bound_active.sum()),
+                          float(min(m_g, m_x)), residual, time.perf_counter() - t0)
+
+
+def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
+    """The CONTRACT section 4 `sensitivity` fields of one converged nlp state.
+
+    d_righting_moment_d_pressure_Nm_per_Pa : dM/dp0 with every bag's design gauge
+        pressure raised together (the sum of per_bag), N m / Pa
+    d_gz_d_pressure_m_per_Pa               : that divided by the weight W, m / Pa
+    per_bag                                : {bag name: dM/dp_bag}, N m / Pa (0 for a
+                                             rigid bag, exactly)
+    d_righting_moment_d_cg_height_Nm_per_m : dM/dz_G, the body's CG raised in the body
+                                             frame (problem file center_of_gravity[2]),
+                                             N m / m
+    d_righting_moment_d_body_mass_Nm_per_kg: dM/dm_body at fixed CG, N m / kg
+    and, with_diagnostics, "kkt": {n_active_inequalities, n_active_bounds,
+    activity_margin, residual, wall_s}.
+    """
+    model = solver.model
+    d = kkt_derivatives(solver, sol)
+    W = model.W
+    dM = -W * d.dlam_dp[0]  # (n_p,)
+    bags = model.system.problem.bags
+    nb = len(bags)
+    per_bag = {b.name: (0.0 if b.rigid else float(dM[i])) for i, b in enumerate(bags)}
+    total = float(sum(per_bag.values()))
+    out = {
+        "d_righting_moment_d_pressure_Nm_per_Pa": total,
+        "d_gz_d_pressure_m_per_Pa": total / W,
+        "per_bag": per_bag,
+        "d_righting_moment_d_cg_height_Nm_per_m": float(dM[nb + 1]),
+        "d_righting_moment_d_body_mass_Nm_per_kg": float(dM[nb]),
+    }
+    if with_diagnostics:
+        out["kkt"] = {
+            "n_active_inequalities": d.n_active,
+            "n_active_bounds": d.n_bound,
+            "activity_margin": d.margin,
+            "residual": d.residual,
+            "wall_s": d.wall_s,
+        }
+    return out
