@@ -29,7 +29,7 @@ IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
     "ipopt.acceptable_tol": 1e-8,
     "ipopt.acceptable_iter": 5,
-    "ipopt.max_iter": 300,
+    "ipopt.max_iter": 200,
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "ipopt.linear_solver": "mumps",
@@ -84,13 +84,13 @@ class NLPSolver:
 
 
 def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tuple[Solution, int]:
-    """Warm from prev; else in 2, 4, 8 sub-steps from prev; else cold from design shape."""
+    """Warm from prev; else in 2, then 4 sub-steps from prev; else cold from the design shape."""
     total = 0
     sol = solver.solve(heel, prev)
     total += sol.iterations
     if sol.success:
         return sol, total
-    for n_sub in (2, 4, 8):
+    for n_sub in (2, 4):
         cur, ok = prev, True
         for k in range(1, n_sub + 1):
             cur = solver.solve(prev.heel + (heel - prev.heel) * k / n_sub, cur)
@@ -162,9 +162,8 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float) -> StateOutco
             straps = [prob.straps[j] for j in bs.strap_index]
             rec["strap_tension_N"] = [
                 float(strap_tension(np.asarray(s.anchor), bag_body[i][n],
-                                    axial_stiffness(s.youngs_modulus, s.width, s.thickness),
-                                    s.length))
-                for s, n in zip(straps, bs.strap_nodes)]
+                                    axial_stiffness(s.youngs_modulus, s.width, s.thickness), L0))
+                for s, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)]
             rec["gas_pressure_multiplier_Pa"] = float(sol.lam_g[lay.vol_row] * W / bs.design_volume)
         else:
             rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,

@@ -246,12 +246,12 @@ class EquilibriumNLP:
             if len(bs.strap_nodes):
                 straps = [prob.straps[i] for i in bs.strap_index]
                 e_idx = lay.e0 + np.arange(lay.n_straps)
-                par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness),
-                                 st.length] for st in straps])
+                par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
+                                for st, L0 in zip(straps, bs.strap_rest)])
                 groups.append(ElementGroup(f"{bag.name}_straps", k["strap_energy"],
                                            e_idx[:, None], par))
-                par = np.array([[*st.anchor, *G, *Xr[n], st.length]
-                                for st, n in zip(straps, bs.strap_nodes)])
+                par = np.array([[*st.anchor, *G, *Xr[n], L0]
+                                for st, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
                 idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
                                  unode[bs.strap_nodes], e_idx[:, None]])
                 groups.append(ElementGroup(f"{bag.name}_strap_rows", k["strap_row"], idx, par,
@@ -337,7 +337,7 @@ class EquilibriumNLP:
         straps = [self.system.problem.straps[i] for i in bs.strap_index]
         anchors = np.array([st.anchor for st in straps]).reshape(-1, 3)
         L = np.linalg.norm(body_vertices[bs.strap_nodes] - anchors, axis=1)
-        return np.maximum(L - np.array([st.length for st in straps]), 0.0)
+        return np.maximum(L - bs.strap_rest, 0.0)
 
     def world_positions(self, x, lay: Layout) -> np.ndarray:
         """(n, 3) world node positions of a flexible bag, m."""

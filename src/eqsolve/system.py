@@ -22,6 +22,9 @@ class BagSystem:
                    plus half of each of its straps' mass on the strap's attach node
     strap_nodes  : (k,) int, the attach node of each of its straps
     strap_index  : (k,) int, index of each strap in Problem.straps
+    strap_rest   : (k,) m, rest length of each strap as meshed: the file's length plus
+                   the distance the attach point moved when snapped to the nearest node,
+                   so a strap keeps its intended slack or pretension on any mesh
     design_volume: m^3, enclosed volume of the meshed design shape
     """
 
@@ -29,6 +32,7 @@ class BagSystem:
     node_mass: np.ndarray
     strap_nodes: np.ndarray
     strap_index: np.ndarray
+    strap_rest: np.ndarray
     design_volume: float
 
 
@@ -91,10 +95,15 @@ def build_system(problem: Problem) -> System:
         idx = np.array([i for i, s in enumerate(problem.straps) if s.bag == bag.name], int)
         attach = np.array([problem.straps[i].attach for i in idx], float).reshape(-1, 3)
         nodes = strap_attach_nodes(mesh, attach) if len(idx) else np.zeros(0, int)
+        rest = []
         for i, n in zip(idx, nodes):
             s = problem.straps[i]
+            anchor = np.asarray(s.anchor, float)
+            rest.append(s.length + np.linalg.norm(mesh.vertices[n] - anchor)
+                        - np.linalg.norm(np.asarray(s.attach, float) - anchor))
             node_mass[n] += 0.5 * s.mass
             body_mass += 0.5 * s.mass
             body_moment = body_moment + 0.5 * s.mass * np.asarray(s.anchor, float)
-        bags.append(BagSystem(mesh, node_mass, np.asarray(nodes, int), idx, enclosed_volume(mesh)))
+        bags.append(BagSystem(mesh, node_mass, np.asarray(nodes, int), idx, np.asarray(rest, float),
+                              enclosed_volume(mesh)))
     return System(problem, hull, tuple(bags), body_mass, body_moment / body_mass, G)
