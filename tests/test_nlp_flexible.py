@@ -78,3 +78,34 @@ def test_immersed_bag_is_pressed_and_its_straps_carry_the_buoyancy(curve):
 
 def test_symmetric_problem_gives_zero_moment_upright(curve, barge):
     assert abs(rec(curve, 0.0)["righting_moment_Nm"]) < 1e-6 * barge.weight
+
+
+def test_cli_nlp_writes_every_contract_field(tmp_path, capsys):
+    """`eqsolve FILE --heel 0,10 --out DIR --export-meshes` with the default method."""
+    import json
+
+    import trimesh
+
+    from eqsolve.cli import main
+
+    out = tmp_path / "run"
+    code = main([str(BARGE), "--heel", "0,10", "--out", str(out), "--export-meshes", "--quiet"])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "method nlp" in text and "flexible" in text
+    doc = json.loads((out / "curve.json").read_text())
+    assert doc["method"] == "nlp"
+    state = doc["states"][1]
+    for key in ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m",
+                "cg_world_m", "potential_J", "converged", "iterations", "wall_s", "residuals"):
+        assert key in state
+    for b in state["bags"]:
+        for key in ("name", "design_volume_m3", "design_pressure_Pa", "volume_m3",
+                    "pressure_gauge_Pa", "submerged_volume_m3", "contact_force_N",
+                    "strap_tension_N"):
+            assert key in b
+        assert len(b["strap_tension_N"]) == 4
+    bag = trimesh.load(out / "meshes" / "heel_+010.0" / "port.ply")
+    assert bag.is_watertight and bag.volume > 0
+    # The exported bag is the deformed one: its volume is the reported volume.
+    assert bag.volume == pytest.approx(state["bags"][0]["volume_m3"], rel=1e-9)

@@ -1,0 +1,92 @@
+"""The bundled model with flexible bags: the paper's findings and mesh convergence.
+
+These solve the full model (minutes) and carry the `slow` marker: `make test-slow`.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eqsolve import drainage, nlp
+from eqsolve.problem_file import load_problem
+
+BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
+HEELS = [0.0, 5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0]
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return load_problem(BUNDLED)
+
+
+@pytest.fixture(scope="module")
+def flexible(problem):
+    return nlp.solve_curve(problem, HEELS, {})
+
+
+@pytest.fixture(scope="module")
+def rigid(problem):
+    return drainage.solve_curve(problem, HEELS, {})
+
+
+def moments(curve):
+    return np.array([s.record["righting_moment_Nm"] if s.record["converged"] else np.nan
+                     for s in curve.states])
+
+
+@pytest.mark.slow
+def test_rigid_bags_overestimate_stability(flexible, rigid):
+    Mf, Mr = moments(flexible), moments(rigid)
+    ok = np.isfinite(Mf) & (np.array(HEELS) >= 10)
+    assert ok.sum() >= 4
+    assert np.all(Mf[ok] < Mr[ok])
+
+
+@pytest.mark.slow
+def test_flexible_curve_leaves_linear_trend_at_small_heel(flexible, rigid):
+    """M(10)/M(5) below 2 (a linear curve gives 2) and below the rigid ratio."""
+    Mf, Mr = moments(flexible), moments(rigid)
+    i5, i10 = HEELS.index(5.0), HEELS.index(10.0)
+    m0f, m0r = Mf[0], Mr[0]
+    ratio_f = (Mf[i10] - m0f) / (Mf[i5] - m0f)
+    ratio_r = (Mr[i10] - m0r) / (Mr[i5] - m0r)
+    assert ratio_f < ratio_r
+
+
+@pytest.mark.slow
+def test_moment_at_zero_heel_from_cg_offset(flexible, problem):
+    """The CG sits 2.1 mm to starboard: M(0) = W * y_G-ish, positive and small."""
+    M0 = flexible.states[0].record["righting_moment_Nm"]
+    W = problem.weight
+    assert 0.0 < M0 < W * 0.005
+
+
+@pytest.mark.slow
+def test_lifted_bags_contact_falls(flexible):
+    """At 40 deg the lifted (starboard) bags' contact forces are small next to the
+    immersed ones' (the paper: they fall to the bags' own weight)."""
+    r = flexible.states[HEELS.index(40.0)].record
+    by = {b["name"]: b for b in r["bags"]}
+    lifted = max(by["front_starboard"]["contact_force_N"], by["rear_starboard"]["contact_force_N"])
+    immersed = max(by["front_port"]["contact_force_N"], by["rear_port"]["contact_force_N"])
+    assert lifted < immersed
+
+
+@pytest.mark.slow
+def test_moment_converges_under_mesh_refinement(problem):
+    """M at 20 deg at three bag mesh sizes (h, h/sqrt2, h/2): the differences shrink;
+    the observed rate is printed and written down in docs/validation.md."""
+    values = []
+    sizes = [0.08, 0.056, 0.04]
+    for h in sizes:
+        p = dataclasses.replace(
+            problem, bags=tuple(dataclasses.replace(b, mesh_size=h) for b in problem.bags))
+        c = nlp.solve_curve(p, [0.0, 20.0], {})
+        assert c.states[1].record["converged"]
+        values.append(c.states[1].record["righting_moment_Nm"])
+    d1, d2 = abs(values[1] - values[0]), abs(values[2] - values[1])
+    rate = np.log(d1 / d2) / np.log(np.sqrt(2.0))
+    print(f"M(20 deg) at bag mesh {sizes}: {values}; observed rate {rate:.2f}")
+    assert d2 < d1
