@@ -60,12 +60,21 @@ class RelaxRun:
     history: list = field(default_factory=list)
 
 
+def residuals(fr) -> tuple:
+    """(force residual N, moment residual N m) of static forces: max(largest |f_i|, |Q_h|), |Q_theta|."""
+    f = abs(float(fr.Q[0]))
+    if len(fr.f):
+        f = max(f, float(np.sqrt(np.max(np.einsum("ij,ij->i", fr.f, fr.f)))))
+    return f, abs(float(fr.Q[1]))
+
+
 def _row(t, q, moment, ke, fr, columns) -> dict:
     row = {"time_s": t, "cg_height_m": q[0], "trim_deg": np.degrees(q[1]),
            "moment_Nm": moment, "kinetic_energy_J": ke}
     cf = fr.detail.get("contact_force")
     for name, j in columns:
         row[f"{name}_contact_force_N"] = None if j is None else float(np.linalg.norm(cf[j]))
+    row["force_residual_N"], row["moment_residual_Nm"] = residuals(fr)
     return row
 
 
@@ -109,9 +118,7 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
                 history = history[::2]
                 stride *= 2
         if check:
-            fres = max(abs(fr.Q[0]),
-                       float(np.sqrt(np.max(np.einsum("ij,ij->i", fr.f, fr.f)))) if len(X) else 0.0)
-            mres = abs(fr.Q[1])
+            fres, mres = residuals(fr)
             if not (np.isfinite(ke) and np.isfinite(fres) and np.all(np.isfinite(q))):
                 reason = "diverged (non-finite state)"
                 break
