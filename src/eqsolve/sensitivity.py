@@ -47,6 +47,13 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 TINY = 1e-300  # guards the |lam| / slack ratios
+FIELDS = (
+    "d_righting_moment_d_pressure_Nm_per_Pa",
+    "d_gz_d_pressure_m_per_Pa",
+    "per_bag",
+    "d_righting_moment_d_cg_height_Nm_per_m",
+    "d_righting_moment_d_body_mass_Nm_per_kg",
+)
 
 
 @dataclass
@@ -197,13 +204,23 @@ def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
                                              N m / m
     d_righting_moment_d_body_mass_Nm_per_kg: dM/dm_body at fixed CG, N m / kg
     and, with_diagnostics, "kkt": {n_active_inequalities, n_active_bounds,
-    activity_margin, residual, wall_s}.
+    activity_margin, residual, wall_s} (or {error} and every value None when the
+    KKT matrix is singular: a degenerate state has no derivative).
+
+    nlp.solve_curve adds it to each converged state's record when settings["sensitivity"].
     """
     model = solver.model
-    d = kkt_derivatives(solver, sol)
     W = model.W
-    dM = -W * d.dlam_dp[0]  # (n_p,)
     bags = model.system.problem.bags
+    try:
+        d = kkt_derivatives(solver, sol)
+    except RuntimeError as err:  # a singular KKT matrix: a degenerate state
+        out = {k: None for k in FIELDS}
+        out["per_bag"] = {b.name: (0.0 if b.rigid else None) for b in bags}
+        if with_diagnostics:
+            out["kkt"] = {"error": f"KKT system not solved: {err}"}
+        return out
+    dM = -W * d.dlam_dp[0]  # (n_p,)
     nb = len(bags)
     per_bag = {b.name: (0.0 if b.rigid else float(dM[i])) for i, b in enumerate(bags)}
     total = float(sum(per_bag.values()))

@@ -1,0 +1,243 @@
+"""Sensitivities of nlp states (eqsolve.sensitivity) against re-solved finite differences.
+
+Every derivative dM/dp_j from the KKT system is compared with the central difference
+(M(p + d e_j) - M(p - d e_j)) / 2d of states re-solved by IPOPT (warm-started from the
+solution, IPOPT tol 1e-10) at several heels, flexible and rigid bags, and must agree
+within 1 % relative wherever it is not negligible (NEGLIGIBLE below).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eqsolve.drainage import RigidFloat
+from eqsolve.nlp import NLPSolver
+from eqsolve.problem_file import load_problem
+from eqsolve.sensitivity import kkt_derivatives, parameter_jacobians, state_sensitivities
+from eqsolve.system import build_system
+
+BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
+RTOL = 0.01
+# Finite differences need converged re-solves: IPOPT's "acceptable" exit (tol 1e-8,
+# which the curve solver allows) leaves errors of the order of a 1 Pa step's effect.
+TIGHT = {"ipopt.acceptable_iter": 0, "ipopt.max_iter": 1000}
+# |dM/dp_j| * scale_j below this many N m (for the step over the parameter's own value:
+# 100 % of a pressure, 1 kg, 1 m of CG height) is negligible: 1e-6 of the weight in m.
+NEGLIGIBLE_GZ = 1e-6
+
+
+def box_toml(mesh_bag=0.12, pressure=20000.0, rigid=False, youngs_modulus=5.0e9) -> str:
+    """A 2 x 1 x 0.5 m box (250 kg) on two flexible cylinder bags (r 0.15 m, 1.2 m long),
+    each 0.03 m off a side wall at its design shape and held by four straps: two from
+    the wall above it, two from below (taut and unstressed at the design shape), so that
+    buoyancy presses it on the wall and every rigid motion of the bag is restrained."""
+    lines = [
+        'name = "box on two flexible bags"', "[environment]", "water_density = 1000.0",
+        "[body]", "mass = 250.0", "center_of_gravity = [0.02, 0.01, 0.05]",
+        "[body.hull]", 'kind = "box"', "center = [0.0, 0.0, 0.0]", "size = [2.0, 1.0, 0.5]",
+        "mesh_size = 0.25",
+    ]  # fmt: skip
+    r, zc, c = 0.15, -0.12, np.sqrt(0.5)
+    straps = []
+    for name, sy in (("port", -1), ("stbd", 1)):
+        yc = sy * 0.68
+        lines += [
+            "[[bag]]", f'name = "{name}"', 'kind = "cylinder"', f"center = [0.0, {yc}, {zc}]",
+            "axis = [1.0, 0.0, 0.0]", f"radius = {r}", "length = 1.2",
+            f"pressure = {pressure}", "mass = 0.5", f"rigid = {str(rigid).lower()}",
+            f"youngs_modulus = {youngs_modulus}", "poisson_ratio = 0.3",
+            "thickness = 0.0022", f"mesh_size = {mesh_bag}",
+        ]  # fmt: skip
+        for xs in (-1, 1):
+            for up, za in ((1, 0.06), (-1, -0.2)):
+                att = (xs * 0.45, yc - sy * r * c, zc + up * r * c)
+                straps += [
+                    "[[strap]]", f'bag = "{name}"', f"anchor = [{xs * 0.5}, {sy * 0.5}, {za}]",
+                    "attach = [{:.6f}, {:.6f}, {:.6f}]".format(*att),
+                    "youngs_modulus = 3.0e9", "width = 0.075", "thickness = 0.002",
+                    "mass = 0.003",
+                ]  # fmt: skip
+    return "\n".join(lines + straps) + "\n"
+
+
+def box_problem(tmp_dir, **kw):
+    f = Path(tmp_dir) / "box.toml"
+    f.write_text(box_toml(**kw))
+    return load_problem(f)
+
+
+def coarse_bundled(bag_mesh=0.06, hull_mesh=0.08, rigid=False):
+    """The bundled model with coarser meshes (dataclasses.replace), for speed."""
+    p = load_problem(BUNDLED, check=False)
+    hull = dataclasses.replace(p.body.hull, mesh_size=hull_mesh)
+    p = dataclasses.replace(p, body=dataclasses.replace(p.body, hull=hull),
+                            bags=tuple(dataclasses.replace(b, mesh_size=bag_mesh)
+                                       for b in p.bags))  # fmt: skip
+    return p.with_rigid_bags() if rigid else p
+
+
+class Curve:
+    """An NLPSolver and its solutions at the heels asked, by continuation from 0 deg."""
+
+    def __init__(self, problem, heels_deg):
+        system = build_system(problem)
+        rig = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+        self.solver = NLPSolver(system, (rig.h, rig.trim, 0.0), options=TIGHT)
+        model = self.solver.model
+        sol = self.solver.solve(0.0, None, x0=model.initial_guess((rig.h, rig.trim, 0.0)))
+        assert sol.success, sol.status
+        self.states = {}
+        for h in heels_deg:
+            sol = self.solver.solve(np.radians(h), sol)
+            assert sol.success, (h, sol.status)
+            self.states[h] = sol
+
+    def moment(self, sol):
+        return -sol.lam_g[0] * self.solver.model.W
+
+    def central_difference(self, sol, j, step):
+        """dM/dp_j by re-solving at p +- step e_j, warm from sol."""
+        s = self.solver
+        p0 = s.p.copy()
+        M = []
+        try:
+            for sign in (1.0, -1.0):
+                s.p = p0.copy()
+                s.p[j] += sign * step
+                r = s.solve(sol.heel, sol)
+                assert r.success, r.status
+                M.append(self.moment(r))
+        finally:
+            s.p = p0
+        return (M[0] - M[1]) / (2.0 * step)
+
+
+def fd_steps(problem):
+    """Central-difference steps: 1 % of each pressure, 0.1 kg, 1 mm."""
+    return [0.01 * b.pressure for b in problem.bags] + [0.1, 1e-3]
+
+
+def parameter_scales(problem):
+    return [b.pressure for b in problem.bags] + [1.0, 1.0]
+
+
+def check_against_fd(curve, problem, heels):
+    """Every parameter at every heel: returns the number of non-negligible comparisons."""
+    W = curve.solver.model.W
+    steps, scales = fd_steps(problem), parameter_scales(problem)
+    compared = 0
+    for h in heels:
+        sol = curve.states[h]
+        dM = -W * kkt_derivatives(curve.solver, sol).dlam_dp[0]
+        for j in range(len(steps)):
+            fd = curve.central_difference(sol, j, steps[j])
+            if max(abs(fd), abs(dM[j])) * scales[j] < NEGLIGIBLE_GZ * W:
+                continue
+            compared += 1
+            assert dM[j] == pytest.approx(fd, rel=RTOL), (h, j, dM[j], fd)
+    return compared
+
+
+@pytest.fixture(scope="module")
+def box_flexible(tmp_path_factory):
+    prob = box_problem(tmp_path_factory.mktemp("box"))
+    return prob, Curve(prob, [5.0, 20.0, 45.0])
+
+
+@pytest.fixture(scope="module")
+def box_rigid(tmp_path_factory):
+    prob = box_problem(tmp_path_factory.mktemp("boxr"), rigid=True)
+    return prob, Curve(prob, [5.0, 20.0, 45.0])
+
+
+def test_contract_fields(box_flexible):
+    prob, curve = box_flexible
+    s = state_sensitivities(curve.solver, curve.states[20.0])
+    assert set(s) >= {"d_righting_moment_d_pressure_Nm_per_Pa", "d_gz_d_pressure_m_per_Pa",
+                      "per_bag", "d_righting_moment_d_cg_height_Nm_per_m",
+                      "d_righting_moment_d_body_mass_Nm_per_kg"}  # fmt: skip
+    assert list(s["per_bag"]) == [b.name for b in prob.bags]
+    total = s["d_righting_moment_d_pressure_Nm_per_Pa"]
+    assert total == pytest.approx(sum(s["per_bag"].values()), rel=1e-12)
+    assert s["d_gz_d_pressure_m_per_Pa"] == pytest.approx(total / curve.solver.model.W)
+    assert s["kkt"]["residual"] < 1e-10
+    # The immersed (port) bag's pressure matters, and at 20 deg more than the lifted one's.
+    assert abs(s["per_bag"]["port"]) > 10 * abs(s["per_bag"]["stbd"]) > 0
+
+
+def test_parameter_jacobians_against_finite_differences(box_flexible):
+    """d(grad_x L)/dp and dg/dp from the parameter groups only equal central differences
+    of the NLP's own full gradient and Jacobian: nothing else in f or g depends on p."""
+    _, curve = box_flexible
+    s, sol = curve.solver, curve.states[20.0]
+    nlp = s.model.nlp
+    Lxp, gp = parameter_jacobians(s)(sol.x, s.p, sol.lam_g)
+    Lxp, gp = Lxp.toarray(), gp.toarray()
+
+    def grad_L(p):
+        _, gf = nlp.grad_f(sol.x, p)
+        g, J = nlp.jac_g(sol.x, p)
+        gL = np.asarray(gf).ravel() + np.asarray(J.T @ sol.lam_g).ravel()
+        return gL, np.asarray(g).ravel()
+
+    for j, step in enumerate(fd_steps(s.model.system.problem)):
+        pp, pm = s.p.copy(), s.p.copy()
+        pp[j] += step
+        pm[j] -= step
+        (a, ga), (b, gb) = grad_L(pp), grad_L(pm)
+        fd = (a - b) / (2 * step)
+        scale = np.abs(fd).max() + np.abs(Lxp[:, j]).max()
+        assert scale > 0
+        np.testing.assert_allclose(Lxp[:, j], fd, rtol=0, atol=1e-6 * scale)
+        np.testing.assert_allclose(gp[:, j], (ga - gb) / (2 * step), rtol=0, atol=1e-12)
+
+
+def test_flexible_box_matches_central_differences(box_flexible):
+    prob, curve = box_flexible
+    assert check_against_fd(curve, prob, [5.0, 20.0, 45.0]) >= 9
+
+
+def test_rigid_box_matches_central_differences_and_pressure_is_zero(box_rigid):
+    prob, curve = box_rigid
+    for h in (5.0, 20.0, 45.0):
+        s = state_sensitivities(curve.solver, curve.states[h])
+        assert all(v == 0.0 for v in s["per_bag"].values())
+        assert s["d_righting_moment_d_pressure_Nm_per_Pa"] == 0.0
+        assert s["d_righting_moment_d_body_mass_Nm_per_kg"] != 0.0
+    assert check_against_fd(curve, prob, [5.0, 20.0, 45.0]) == 6  # mass and CG, 3 heels
+
+
+@pytest.mark.parametrize("which", ["box_flexible", "box_rigid"])
+def test_cg_height_derivative_is_minus_weight_sin_heel(which, request):
+    """Raising the body's CG by dz (body frame) changes Pi* by m g cos(phi) cos(theta) dz
+    (envelope theorem), so dM/dz = -m g (sin phi cos theta + cos phi sin theta dtheta/dphi):
+    -m g sin(phi) up to the (small, here < 3 deg) trim terms."""
+    prob, curve = request.getfixturevalue(which)
+    mg = prob.body.mass * prob.environment.gravity
+    for h, sol in curve.states.items():
+        trim = sol.x[1]
+        assert abs(trim) < np.radians(3.0)
+        s = state_sensitivities(curve.solver, sol)
+        assert s["d_righting_moment_d_cg_height_Nm_per_m"] == pytest.approx(
+            -mg * np.sin(np.radians(h)), rel=2e-2)
+
+
+def test_rigid_bundled_model_matches_central_differences():
+    """The bundled model with rigid bags (full meshes: three unknowns)."""
+    prob = load_problem(BUNDLED).with_rigid_bags()
+    curve = Curve(prob, [10.0, 30.0, 60.0])
+    assert check_against_fd(curve, prob, [10.0, 30.0, 60.0]) == 6
+    s = state_sensitivities(curve.solver, curve.states[30.0])
+    assert s["d_righting_moment_d_pressure_Nm_per_Pa"] == 0.0
+
+
+@pytest.mark.slow
+def test_coarse_bundled_model_matches_central_differences():
+    """The bundled model, flexible bags, bag mesh 0.06 m and hull 0.08 m (slow: ~2 min)."""
+    prob = coarse_bundled()
+    curve = Curve(prob, [10.0, 20.0, 30.0])
+    assert check_against_fd(curve, prob, [10.0, 20.0, 30.0]) >= 12
