@@ -29,7 +29,7 @@ IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
     "ipopt.acceptable_tol": 1e-8,
     "ipopt.acceptable_iter": 5,
-    "ipopt.max_iter": 200,
+    "ipopt.max_iter": 300,
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "ipopt.linear_solver": "mumps",
