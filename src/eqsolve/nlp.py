@@ -230,6 +230,10 @@ def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> Cur
             sol.iterations = iters
             outcomes[i], gm_wp = state_outcome(solver, sol, wall)
             outcomes[i].record["heel_deg"] = float(heels_deg[i])
+            if settings.get("sensitivity"):
+                from .sensitivity import state_sensitivities
+
+                outcomes[i].record["sensitivity"] = state_sensitivities(solver, sol)
             last[side] = sol
             if heels_deg[i] == 0.0:
                 gm0 = gm_wp
