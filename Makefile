@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow bench clean
+.PHONY: run run-drainage test test-slow bench clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -12,6 +12,9 @@ $(STAMP): pyproject.toml
 
 run: $(STAMP)
 	$(VENV)/bin/eqsolve --heel 0:5:90 --out results/run
+
+run-drainage: $(STAMP)
+	$(VENV)/bin/eqsolve --heel 0:5:90 --method drainage --out results/run-drainage
 
 test: $(STAMP)
 	$(PY) -m pytest -q
