@@ -241,3 +241,12 @@ def test_coarse_bundled_model_matches_central_differences():
     prob = coarse_bundled()
     curve = Curve(prob, [10.0, 20.0, 30.0])
     assert check_against_fd(curve, prob, [10.0, 20.0, 30.0]) >= 12
+
+
+def test_mumps_and_superlu_agree(box_flexible):
+    _, curve = box_flexible
+    sol = curve.states[45.0]
+    a = kkt_derivatives(curve.solver, sol, linear_solver="mumps")
+    b = kkt_derivatives(curve.solver, sol, linear_solver="splu")
+    assert a.residual < 1e-10 and b.residual < 1e-10
+    np.testing.assert_allclose(a.dlam_dp[0], b.dlam_dp[0], rtol=1e-8, atol=1e-14)

@@ -17,7 +17,8 @@ weight the objective is scaled by), so
 
     dM/dp = -W dlam_heel/dp,    dGZ/dp = (dM/dp) / W.
 
-The right-hand side comes from CasADi AD of the parameter-dependent element groups
+K is factorised once for all parameters (solve_kkt: MUMPS through CasADi, or scipy's
+SuperLU). The right-hand side comes from CasADi AD of the parameter-dependent element groups
 only (EquilibriumNLP.groups with a p_map: the gas groups carry the pressures, the
 body's gravity group its mass and CG height). The rest of the objective, the rigid
 hydrostatics in particular (a numpy Callback with reverse derivatives only), does not
@@ -47,6 +48,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 TINY = 1e-300  # guards the |lam| / slack ratios
+RESIDUAL_RETRY = 1e-8  # relative KKT residual above which MUMPS's answer is redone by SuperLU
 FIELDS = (
     "d_righting_moment_d_pressure_Nm_per_Pa",
     "d_gz_d_pressure_m_per_Pa",
@@ -145,7 +147,36 @@ def _active(value, lower, upper, lam):
     return active, margin
 
 
-def kkt_derivatives(solver, sol, p=None) -> KKTDerivatives:
+def solve_kkt(K: sps.csc_matrix, rhs: np.ndarray, linear_solver: str = "mumps") -> np.ndarray:
+    """K X = rhs for the symmetric indefinite KKT matrix K (n, n) and rhs (n, n_p).
+
+    "mumps": CasADi's MUMPS interface (the factorisation IPOPT uses), about ten times
+    faster than SuperLU here: the pose unknowns and each bag's volume row are dense
+    rows and columns of K, which SuperLU's column orderings fill in (measured at 2.3k
+    unknowns: 0.04 s against 0.3-0.6 s). "splu": scipy's SuperLU. A factorisation that
+    fails or gives non-finite values falls back to SuperLU, which raises RuntimeError
+    on an exactly singular K.
+    """
+    if linear_solver == "mumps" and ca.has_linsol("mumps"):
+        Kc = K.tocsc()
+        Kc.sort_indices()
+        sp = ca.Sparsity(Kc.shape[0], Kc.shape[1], Kc.indptr.tolist(), Kc.indices.tolist())
+        Kdm = ca.DM(sp, Kc.data)
+        try:
+            ls = ca.Linsol("kkt", "mumps", sp)
+            ls.sfact(Kdm)
+            ls.nfact(Kdm)
+            X = np.asarray(ls.solve(Kdm, ca.DM(rhs)), float).reshape(rhs.shape)
+            if np.all(np.isfinite(X)):
+                return X
+        except RuntimeError:
+            pass
+    elif linear_solver not in ("mumps", "splu"):
+        raise ValueError(f"unknown linear solver {linear_solver!r}")
+    return spla.splu(K.tocsc()).solve(rhs)
+
+
+def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps") -> KKTDerivatives:
     """d(x*, lam*)/dp of a converged Solution by the KKT system (module doc)."""
     t0 = time.perf_counter()
     model = solver.model
@@ -177,10 +208,12 @@ def kkt_derivatives(solver, sol, p=None) -> KKTDerivatives:
     JA = J[rows][:, free]
     K = sps.bmat([[Hff, JA.T], [JA, None]], format="csc")
     rhs = -sps.vstack([Lxp[free], gp[rows]]).toarray()
-    lu = spla.splu(K)
-    sol_k = lu.solve(rhs)
+    sol_k = solve_kkt(K, rhs, linear_solver)
     scale = max(np.abs(rhs).max(), TINY)
     residual = float(np.abs(K @ sol_k - rhs).max() / scale)
+    if residual > RESIDUAL_RETRY and linear_solver != "splu":
+        sol_k = solve_kkt(K, rhs, "splu")
+        residual = float(np.abs(K @ sol_k - rhs).max() / scale)
 
     n_p = len(p)
     dx = np.zeros((len(x), n_p))
