@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import hydrostatics as hs
 from .drainage import RigidFloat, continuation_order, failed_record
 from .energy.gas import gauge_pressure
+from .equilibrium import final_geometry
 from .energy.strap import axial_stiffness, strap_tension
 from .geometry.mesh import TriMesh
 from .nlp_model import DISPLACEMENT_SCALE, EquilibriumNLP
@@ -117,25 +117,8 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float) -> StateOutco
     bag_body = model.bag_body_vertices(sol.x)
     hull_w = system.hull.transformed(to_world)
     bag_w = [TriMesh(to_world(v), b.mesh.faces) for v, b in zip(bag_body, system.bags)]
-    tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
-    counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
-    sub = hs.submerged_properties(tri)
-    per_surface = hs.submerged_volume_per_surface(tri, counts)
-    # Mass distribution in the world frame.
-    cg_body_w = to_world(system.body_cg[None, :])[0]
-    moment = system.body_mass * cg_body_w
-    for bw, bs in zip(bag_w, system.bags):
-        moment = moment + bs.node_mass @ bw.vertices
-    cg = moment / system.total_mass
-    # Independent residuals: water pressure and gravity on the whole system.
-    c = np.array([0.0, 0.0, h])
-    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
-    Mg = np.cross(cg - c, [0.0, 0.0, -W])
-    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])  # heeled transverse axis
-    residuals = {
-        "vertical_force_N": float(F[2] - W),
-        "trim_moment_Nm": float(axis @ (Mw + Mg)),
-    }
+    fg = final_geometry(system, hull_w, bag_w, heel, trim, h)
+    per_surface, cg, residuals = fg.per_surface, fg.cg, fg.residuals
     R = rotation(heel, trim)
     bags = []
     flex = {lay.bag: lay for lay in model.layout}
@@ -188,8 +171,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float) -> StateOutco
     }
     meshes = {"hull": hull_w}
     meshes.update({b.name: m for b, m in zip(prob.bags, bag_w)})
-    gm_waterplane = float(sub.centroid[2] + sub.i_xx / sub.volume - cg[2])
-    return StateOutcome(record, meshes), gm_waterplane
+    return StateOutcome(record, meshes), fg.gm_waterplane
 
 
 def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:

@@ -1,0 +1,51 @@
+"""Checks of a solved state computed from its final geometry alone (numpy), so that a
+method's residuals do not depend on that method's own equations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import hydrostatics as hs
+from .pose import body_to_world, rotation
+
+
+@dataclass
+class FinalGeometry:
+    sub: object  # hydrostatics.Submerged of every surface together
+    per_surface: np.ndarray  # (1 + n_bags,) submerged volume, hull first, m^3
+    cg: np.ndarray  # (3,) world CG of the whole system, m
+    residuals: dict  # net vertical force (N) and trim moment (N m)
+
+    @property
+    def gm_waterplane(self) -> float:
+        """Z_B + I_T / V - Z_G, m: the waterplane GM of this state."""
+        return float(self.sub.centroid[2] + self.sub.i_xx / self.sub.volume - self.cg[2])
+
+
+def final_geometry(system, hull_w, bag_w, heel, trim, h) -> FinalGeometry:
+    """Hydrostatics, CG and residuals of a state.
+
+    hull_w, bag_w : the world-frame hull mesh and the list of world bag meshes
+    heel, trim (rad), h (m): the body's pose
+    The residuals are the net vertical force of water pressure and gravity on the whole
+    system and their moment about the heeled transverse axis through (0, 0, h):
+    straps, contact and gas are internal and cancel.
+    """
+    env = system.problem.environment
+    W = system.total_mass * env.gravity
+    tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
+    counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
+    sub = hs.submerged_properties(tri)
+    per_surface = hs.submerged_volume_per_surface(tri, counts)
+    moment = system.body_mass * body_to_world(system.body_cg[None, :], heel, trim, h, system.G)[0]
+    for mw, bs in zip(bag_w, system.bags):
+        moment = moment + bs.node_mass @ mw.vertices
+    cg = moment / system.total_mass
+    c = np.array([0.0, 0.0, h])
+    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
+    Mg = np.cross(cg - c, [0.0, 0.0, -W])
+    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])  # heeled transverse axis
+    residuals = {"vertical_force_N": float(F[2] - W), "trim_moment_Nm": float(axis @ (Mw + Mg))}
+    return FinalGeometry(sub, per_surface, cg, residuals)
