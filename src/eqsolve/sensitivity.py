@@ -3,15 +3,28 @@
 At a solution (x*, lam*) of  min f(x, p)  s.t.  lbg <= g(x, p) <= ubg, lbx <= x <= ubx
 (eqsolve.nlp_model.EquilibriumNLP; p = [design gauge pressure of every bag (Pa), body
 mass (kg), body CG z (m, body frame)]) the implicit-function theorem on the KKT
-conditions of the active set A gives, for every parameter at once,
+conditions gives, for every parameter at once,
 
     [ H     J_A' ] [ dx/dp     ]     [ d(grad_x L)/dp ]
-    [ J_A   0    ] [ dlam_A/dp ] = - [ d(g_A)/dp      ]          (KKT)
+    [ J_A   -D   ] [ dlam_A/dp ] = - [ d(g_A)/dp      ]          (KKT)
 
 with L = f + lam_g' g (CasADi's sign), H its Hessian in x (from the NLP's own
 assembled `hess_lag`, an upper triangle made symmetric), J_A the Jacobian rows of
-the equality constraints and of the active inequality constraints, and the unknowns
-that sit on an active bound removed (their dx is 0: the bounds do not depend on p).
+the equality constraints, of the inequality constraints that are not clearly
+inactive, and of the bounds (rows e_i') likewise. D is diagonal: 0 on equality rows,
+slack_i / |lam_i| on an inequality row or bound. That last term is the linearised
+complementarity |lam_i| dslack_i + slack_i d|lam_i| = 0 of the interior-point
+solution IPOPT returns (lam_i slack_i = mu, the final barrier parameter), as in
+sIPOPT (Pirnay, Lopez-Negrete and Biegler, Math. Prog. Comp. 4, 2012):
+
+- strictly active (|lam| >> slack): D ~ 0, the row is held, dslack = 0;
+- clearly inactive (|lam| / slack < RATIO_DROP): left out, dlam = 0;
+- in between (a contact node a few micrometres off the hull with a few millinewtons
+  on it, a strap at its rest length): the smooth derivative of the barrier solution,
+  which is what re-solved states follow. A hard active/inactive choice there gives a
+  one-sided derivative that finite differences straddle (activity="strict" keeps that
+  choice, |lam| > slack, for comparison).
+
 The heel row is an equality, and the righting moment is M = -W lam_heel (W the
 weight the objective is scaled by), so
 
@@ -27,13 +40,10 @@ depend on p and contributes nothing there.
 Rigid bags have no pressure in the NLP at all (they keep their design shape whatever
 the gas does), so their dM/dp_bag is exactly 0.
 
-Activity is decided per inequality row (and per bound) from both the multiplier and
-the slack: at an interior-point solution an active row has |lam| >> slack and an
-inactive one |lam| << slack (their product is of the order of the final barrier
-parameter). A row is active when |lam| > slack, both in the NLP's scaled units
-(f in m, rows in m); the closest call is reported as `activity_margin` (the smallest
-max(|lam|/slack, slack/|lam|) over all inequality rows and bounds: a value near 1
-means one row is degenerate, strictly complementary it is large).
+`activity_margin` reports the closest call: the smallest max(|lam|/slack, slack/|lam|)
+over all inequality rows and bounds, in the NLP's scaled units (f in m, rows in m). A
+value near 1 means some row is degenerate (the derivative is then the barrier one and
+changes quickly with p); strictly complementary it is large.
 """
 
 from __future__ import annotations
@@ -48,6 +58,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 TINY = 1e-300  # guards the |lam| / slack ratios
+RATIO_DROP = 1e-8  # |lam| / slack below this: the row is inactive, dlam = 0
 RESIDUAL_RETRY = 1e-8  # relative KKT residual above which MUMPS's answer is redone by SuperLU
 FIELDS = (
     "d_righting_moment_d_pressure_Nm_per_Pa",
@@ -135,16 +146,11 @@ def parameter_jacobians(solver) -> _ParameterJacobians:
     return pj
 
 
-def _active(value, lower, upper, lam):
-    """(active (n,) bool, margin) for rows or bounds lower <= value <= upper with
+def _ratio(value, lower, upper, lam):
+    """(|lam| / slack, slack) of rows or bounds lower <= value <= upper (n,), with
     multipliers lam (CasADi: lam < 0 at the lower bound, > 0 at the upper)."""
-    slack = np.minimum(value - lower, upper - value)
-    slack = np.maximum(slack, 0.0)
-    alam = np.abs(lam)
-    ratio = (alam + TINY) / (slack + TINY)
-    active = ratio > 1.0
-    margin = float(np.min(np.maximum(ratio, 1.0 / ratio))) if len(ratio) else np.inf
-    return active, margin
+    slack = np.maximum(np.minimum(value - lower, upper - value), 0.0)
+    return (np.abs(lam) + TINY) / (slack + TINY), slack
 
 
 def solve_kkt(K: sps.csc_matrix, rhs: np.ndarray, linear_solver: str = "mumps") -> np.ndarray:
@@ -176,14 +182,22 @@ def solve_kkt(K: sps.csc_matrix, rhs: np.ndarray, linear_solver: str = "mumps") 
     return spla.splu(K.tocsc()).solve(rhs)
 
 
-def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps") -> KKTDerivatives:
-    """d(x*, lam*)/dp of a converged Solution by the KKT system (module doc)."""
+def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps",
+                    activity: str = "barrier") -> KKTDerivatives:
+    """d(x*, lam*)/dp of a converged Solution by the KKT system (module doc).
+
+    activity : "barrier" (default) every inequality row and bound with
+               |lam| / slack > RATIO_DROP enters with its complementarity row
+               J_i dx - (slack_i / |lam_i|) dlam_i = -dg_i/dp; "strict": rows with
+               |lam| > slack enter as equalities, the others are left out.
+    """
     t0 = time.perf_counter()
     model = solver.model
     nlp = model.nlp
     p = np.asarray(solver.p if p is None else p, float)
     x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
     lbx, ubx, lbg, ubg = model.bounds(sol.heel)
+    n_x, n_g, n_p = len(x), len(lam_g), len(p)
 
     H = _to_csc(nlp.hess_lag(x, p, 1.0, lam_g))
     H = (H + H.T - sps.diags(H.diagonal())).tocsc()
@@ -192,22 +206,32 @@ def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps") -> KKTDer
     J = _to_csc(J)
     Lxp, gp = parameter_jacobians(solver)(x, p, lam_g)
 
+    # Constraint rows then bound rows (Jacobian e_i, no parameter dependence).
     eq = lbg == ubg
-    ineq_active, m_g = _active(g[~eq], lbg[~eq], ubg[~eq], lam_g[~eq])
-    rows = np.flatnonzero(eq)
-    rows = np.sort(np.concatenate([rows, np.flatnonzero(~eq)[ineq_active]]))
-    bounded = np.isfinite(lbx) | np.isfinite(ubx)
-    bound_active = np.zeros(len(x), bool)
-    m_x = np.inf
-    if bounded.any():
-        act, m_x = _active(x[bounded], lbx[bounded], ubx[bounded], lam_x[bounded])
-        bound_active[np.flatnonzero(bounded)[act]] = True
-    free = np.flatnonzero(~bound_active)
-
-    Hff = H[free][:, free]
-    JA = J[rows][:, free]
-    K = sps.bmat([[Hff, JA.T], [JA, None]], format="csc")
-    rhs = -sps.vstack([Lxp[free], gp[rows]]).toarray()
+    bounded = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
+    value = np.concatenate([g, x[bounded]])
+    lower = np.concatenate([lbg, lbx[bounded]])
+    upper = np.concatenate([ubg, ubx[bounded]])
+    lam = np.concatenate([lam_g, lam_x[bounded]])
+    is_eq = np.concatenate([eq, np.zeros(len(bounded), bool)])
+    ratio, slack = _ratio(value, lower, upper, lam)
+    ineq = ~is_eq
+    margin = float(np.min(np.maximum(ratio[ineq], 1.0 / ratio[ineq]))) if ineq.any() else np.inf
+    if activity == "barrier":
+        keep = is_eq | (ratio > RATIO_DROP)
+        d = np.where(is_eq, 0.0, slack / (np.abs(lam) + TINY))
+    elif activity == "strict":
+        keep = is_eq | (ratio > 1.0)
+        d = np.zeros(len(lam))
+    else:
+        raise ValueError(f"unknown activity rule {activity!r}")
+    rows = np.flatnonzero(keep)
+    JB = sps.csr_matrix((np.ones(len(bounded)), (np.arange(len(bounded)), bounded)),
+                        shape=(len(bounded), n_x))
+    JA = sps.vstack([J, JB]).tocsr()[rows]
+    gpA = sps.vstack([gp, sps.csr_matrix((len(bounded), n_p))]).tocsr()[rows]
+    K = sps.bmat([[H, JA.T], [JA, -sps.diags(d[rows])]], format="csc")
+    rhs = -sps.vstack([Lxp, gpA]).toarray()
     sol_k = solve_kkt(K, rhs, linear_solver)
     scale = max(np.abs(rhs).max(), TINY)
     residual = float(np.abs(K @ sol_k - rhs).max() / scale)
@@ -215,13 +239,13 @@ def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps") -> KKTDer
         sol_k = solve_kkt(K, rhs, "splu")
         residual = float(np.abs(K @ sol_k - rhs).max() / scale)
 
-    n_p = len(p)
-    dx = np.zeros((len(x), n_p))
-    dx[free] = sol_k[: len(free)]
-    dlam = np.zeros((len(lam_g), n_p))
-    dlam[rows] = sol_k[len(free) :]
-    return KKTDerivatives(dx, dlam, int(ineq_active.sum()), int(bound_active.sum()),
-                          float(min(m_g, m_x)), residual, time.perf_counter() - t0)
+    dx = sol_k[:n_x]
+    dlam_all = np.zeros((len(lam), n_p))
+    dlam_all[rows] = sol_k[n_x:]
+    active = ineq & (ratio > 1.0)
+    return KKTDerivatives(dx, dlam_all[:n_g], int(active[:n_g].sum()),
+                          int(active[n_g:].sum()), margin, residual,
+                          time.perf_counter() - t0)
 
 
 def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
