@@ -250,3 +250,36 @@ def test_mumps_and_superlu_agree(box_flexible):
     b = kkt_derivatives(curve.solver, sol, linear_solver="splu")
     assert a.residual < 1e-10 and b.residual < 1e-10
     np.testing.assert_allclose(a.dlam_dp[0], b.dlam_dp[0], rtol=1e-8, atol=1e-14)
+
+
+def test_drainage_states_against_drainage_finite_differences(tmp_path):
+    """Sensitivities of drainage states (rigid nlp at the drainage pose) against central
+    differences of drainage curves with the body's mass and CG height changed in the
+    problem itself: an independent check of the parameter mapping of the NLP."""
+    from eqsolve import drainage
+    from eqsolve.sensitivity import rigid_state_sensitivities
+
+    prob = box_problem(tmp_path)  # flexible in the file: drainage treats the bags as rigid
+    heels = [10.0, 30.0]
+    base = drainage.solve_curve(prob, heels, {})
+    system = build_system(prob)
+
+    def moments(body):
+        p = dataclasses.replace(prob, body=body)
+        return np.array([s.record["righting_moment_Nm"]
+                         for s in drainage.solve_curve(p, heels, {}).states])
+
+    b = prob.body
+    cg = np.asarray(b.center_of_gravity)
+    dm, dz = 0.1, 1e-3
+    fd_m = (moments(dataclasses.replace(b, mass=b.mass + dm))
+            - moments(dataclasses.replace(b, mass=b.mass - dm))) / (2 * dm)
+    fd_z = (moments(dataclasses.replace(b, center_of_gravity=tuple(cg + [0, 0, dz])))
+            - moments(dataclasses.replace(b, center_of_gravity=tuple(cg - [0, 0, dz])))) / (2 * dz)
+    for k, s in enumerate(base.states):
+        r = s.record
+        sens = rigid_state_sensitivities(system, np.radians(r["heel_deg"]),
+                                         np.radians(r["trim_deg"]), r["cg_height_m"])
+        assert sens["d_righting_moment_d_pressure_Nm_per_Pa"] == 0.0
+        assert sens["d_righting_moment_d_body_mass_Nm_per_kg"] == pytest.approx(fd_m[k], rel=1e-3)
+        assert sens["d_righting_moment_d_cg_height_Nm_per_m"] == pytest.approx(fd_z[k], rel=1e-4)

@@ -297,3 +297,33 @@ def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
             "wall_s": d.wall_s,
         }
     return out
+
+
+_RIGID = {"system": None, "solver": None}
+
+
+def rigid_state_sensitivities(system, heel, trim, h, with_diagnostics: bool = True) -> dict:
+    """The `sensitivity` fields of a drainage state (every bag rigid): the rigid nlp
+    (six unknowns) is solved at the drainage pose (heel, trim in rad, h in m), where
+    it converges in a few iterations, and differentiated like any nlp state. Pressure
+    derivatives are 0 (exactly: rigid bags). The solver is kept for the next state of
+    the same system. Returns the fields with None values if the rigid nlp fails."""
+    import dataclasses
+
+    from .nlp import NLPSolver
+
+    if _RIGID["system"] is not system:
+        rigid = dataclasses.replace(system, problem=system.problem.with_rigid_bags())
+        _RIGID["solver"] = NLPSolver(rigid, (h, trim, 0.0))
+        _RIGID["system"] = system
+    solver = _RIGID["solver"]
+    sol = solver.solve(heel, None, x0=solver.model.initial_guess((h, trim, heel)))
+    if not sol.success:
+        out = {k: None for k in FIELDS}
+        out["per_bag"] = {b.name: 0.0 for b in system.problem.bags}
+        out["d_righting_moment_d_pressure_Nm_per_Pa"] = 0.0
+        out["d_gz_d_pressure_m_per_Pa"] = 0.0
+        if with_diagnostics:
+            out["kkt"] = {"error": f"rigid nlp at the drainage pose: {sol.status}"}
+        return out
+    return state_sensitivities(solver, sol, with_diagnostics)

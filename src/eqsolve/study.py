@@ -131,7 +131,7 @@ def main(argv) -> int:
     rigid = problem.with_rigid_bags()
     check_physics(rigid)
     outcome = run_study(problem, variants, rigid, heels, sens_heels, args.rigid_method, out,
-                        quiet=args.quiet)
+                        quiet=args.quiet, heel_spec=str(args.heel))
     sys.stdout.write(format_summary(outcome))
     sys.stdout.flush()
     failed = outcome["n_failed_states"]
@@ -142,7 +142,7 @@ def main(argv) -> int:
 
 
 def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, quiet=False,
-              stream=None) -> dict:
+              stream=None, heel_spec=None) -> dict:
     """Solve every curve, write every file; returns the summary document."""
     from .document import build_document
     from .output import atomic_write, write_results
@@ -169,7 +169,7 @@ def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, qu
             progress.close()
         wall = time.perf_counter() - t0
         doc = build_document(prob, method, curve, {
-            "rigid": p is None, "pressure_override_Pa": p, "heel_spec": None,
+            "rigid": p is None, "pressure_override_Pa": p, "heel_spec": heel_spec,
             "study": "pressure", **settings})  # fmt: skip
         write_results(out / sub, doc, curve)
         curves.append(curve_entry(label, p, sub, method, doc, sens_heels, wall))
@@ -179,6 +179,7 @@ def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, qu
         "problem": {"name": problem.name,
                     "file": None if problem.file is None else str(problem.file),
                     "sha256": problem.sha256},
+        "heel_spec": heel_spec,
         "heels_deg": list(heels),
         "pressures_Pa": [p for p, _ in variants],
         "sensitivity_heels_deg": list(sens_heels),
