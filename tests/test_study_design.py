@@ -14,11 +14,11 @@ import json
 
 import numpy as np
 import pytest
-from test_sensitivity import box_toml
 
 from eqsolve import cli, design, nlp
 from eqsolve.problem_file import load_problem
 from eqsolve.sensitivity import state_sensitivities
+from test_sensitivity import box_toml
 
 SOFT = 3.0e7
 
@@ -92,7 +92,7 @@ def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sen
     assert lo["n_converged"] == hi["n_converged"] == 4 and rigid["method"] == "drainage"
     # Soft bags grow with pressure: more moment at every heel > 0, and the summary's
     # sensitivity says so with the right size (secant over 20 kPa within a factor 2).
-    for a, b in zip(lo["curve"][1:], hi["curve"][1:]):
+    for a, b in zip(lo["curve"][1:], hi["curve"][1:], strict=True):
         assert b["righting_moment_Nm"] > a["righting_moment_Nm"]
     s20, s40 = lo["sensitivity"]["10"], hi["sensitivity"]["10"]
     secant = (s40["righting_moment_Nm"] - s20["righting_moment_Nm"]) / 20e3
@@ -115,8 +115,8 @@ def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sen
 
 
 def write_requirement(path, heels, moments):
-    path.write_text("heel_deg,min_righting_moment_Nm\n"
-                    + "".join(f"{h:g},{float(m)!r}\n" for h, m in zip(heels, moments)))
+    rows = "".join(f"{h:g},{float(m)!r}\n" for h, m in zip(heels, moments, strict=True))
+    path.write_text("heel_deg,min_righting_moment_Nm\n" + rows)
     return path
 
 

@@ -34,7 +34,6 @@ not verified or the iteration cap was hit, 2 for bad input.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import sys
@@ -88,7 +87,7 @@ def read_requirement(path) -> tuple[list, list]:
                          f"got {','.join(header)}")  # fmt: skip
     ih, im = header.index(COLUMNS[0]), header.index(COLUMNS[1])
     heels, req = [], []
-    for (lineno, _), row in zip(lines[1:], rows[1:]):
+    for (lineno, _), row in zip(lines[1:], rows[1:], strict=True):
         if len(row) != 2:
             raise InputError(f, f"line {lineno}", f"expected 2 values, got {len(row)}")
         vals = []
@@ -431,7 +430,7 @@ def _unreachable_text(ev, R, evaluator, lo, hi) -> str:
     sf = shortfall(ev.M, R)
     a = int(np.argmax(sf))
     h = evaluator.heels[a]
-    at = ", ".join(f"{g.name} {v:.0f} Pa" for g, v in zip(evaluator.groups, ev.q))
+    at = ", ".join(f"{g.name} {v:.0f} Pa" for g, v in zip(evaluator.groups, ev.q, strict=True))
     bound = "the maximum pressure" if np.all(ev.q >= hi - 1.0) else "the best pressures"
     return (f"requirement unreachable with bag pressures in [{lo[0]:g}, {hi[0]:g}] Pa: at "
             f"{bound} ({at}) the righting moment at {h:g} deg is {ev.M[a]:.4g} N m, short "
@@ -515,7 +514,8 @@ def designed_problem(problem, evaluator, q):
     import dataclasses
 
     p = evaluator.bag_pressures(q)
-    bags = tuple(dataclasses.replace(b, pressure=float(v)) for b, v in zip(problem.bags, p))
+    bags = tuple(dataclasses.replace(b, pressure=float(v))
+                 for b, v in zip(problem.bags, p, strict=True))
     return dataclasses.replace(problem, bags=bags)
 
 
@@ -554,7 +554,7 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     write_results(out / "verified", doc, curve)
     by_heel = {s["heel_deg"]: s for s in doc["states"]}
     verified = []
-    for h, r in zip(heels, R):
+    for h, r in zip(heels, R, strict=True):
         s = by_heel.get(h)
         M = s.get("righting_moment_Nm") if s and s.get("converged") else None
         verified.append({"heel_deg": h, "min_righting_moment_Nm": r, "righting_moment_Nm": M,
@@ -568,7 +568,7 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
                    "those pressures does not (another equilibrium branch)")
     rigid = drainage_curve(problem.with_rigid_bags(), list(heels), {})
     rigid_M = {s.record["heel_deg"]: s.record.get("righting_moment_Nm") for s in rigid.states}
-    above_rigid = [h for h, r in zip(heels, R)
+    above_rigid = [h for h, r in zip(heels, R, strict=True)
                    if rigid_M.get(h) is not None and r > rigid_M[h]]  # fmt: skip
     if status != "met" and above_rigid:
         message += ("; the requirement is above even rigid bags (drainage) at heel "
@@ -588,7 +588,7 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
                     "sha256": problem.sha256},
         "requirement": {"file": None if requirement_file is None else str(requirement_file),
                         "rows": [{"heel_deg": h, "min_righting_moment_Nm": r}
-                                 for h, r in zip(heels, R)]},
+                                 for h, r in zip(heels, R, strict=True)]},
         "groups": [{"name": g.name, "bags": [problem.bags[i].name for i in g.bags]}
                    for g in groups],
         "bounds_Pa": [lo, hi],
@@ -597,8 +597,8 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
                      "eta_accept": ETA_ACCEPT, "rho_final": result.rho},
         "status": status,
         "message": message,
-        "pressures_Pa": {g.name: float(v) for g, v in zip(groups, result.q)},
-        "bag_pressures_Pa": {b.name: float(v) for b, v in zip(problem.bags, bag_p)},
+        "pressures_Pa": {g.name: float(v) for g, v in zip(groups, result.q, strict=True)},
+        "bag_pressures_Pa": {b.name: float(v) for b, v in zip(problem.bags, bag_p, strict=True)},
         "iterations": result.iterations,
         "n_iterations": len(result.iterations) - 1,
         "verified": verified,
@@ -610,8 +610,8 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     rows = []
     for row in result.iterations:
         flat = {k: v for k, v in row.items() if k not in ("q_Pa", "M_Nm")}
-        flat.update({f"p_{g.name}_Pa": v for g, v in zip(groups, row["q_Pa"])})
-        flat.update({f"M_{h:g}deg_Nm": v for h, v in zip(heels, row["M_Nm"])})
+        flat.update({f"p_{g.name}_Pa": v for g, v in zip(groups, row["q_Pa"], strict=True)})
+        flat.update({f"M_{h:g}deg_Nm": v for h, v in zip(heels, row["M_Nm"], strict=True)})
         rows.append(flat)
     atomic_write(out / "iterations.csv", table_csv(rows, ["iteration", "accepted"]))
     atomic_write(out / "design.json", dumps(document))

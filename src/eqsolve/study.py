@@ -21,12 +21,13 @@ not (it is still written), 2 bad input (one `eqsolve: error:` line, nothing writ
 
 from __future__ import annotations
 
-import argparse
 import io
 import math
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from . import __version__
 from .errors import InputError
@@ -215,6 +216,7 @@ def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
         elif method != "nlp":  # rigid bags: the pressure does not enter (exactly 0)
             entry["d_righting_moment_d_pressure_Nm_per_Pa"] = 0.0
         sens[f"{h:g}"] = entry
+    peak = parabolic_peak(ok)
     return {
         "label": label,
         "pressure_Pa": pressure,
@@ -226,6 +228,7 @@ def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
         "wall_s": wall,
         "max_righting_moment_Nm": None if best is None else best["righting_moment_Nm"],
         "angle_of_max_moment_deg": None if best is None else best["heel_deg"],
+        **peak,
         "summary": doc["summary"],
         "curve": [{"heel_deg": s["heel_deg"], "gz_m": s.get("gz_m"),
                    "righting_moment_Nm": s.get("righting_moment_Nm"),
@@ -235,6 +238,42 @@ def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
                   for s in states],
         "sensitivity": sens,
     }  # fmt: skip
+
+
+def parabolic_peak(states) -> dict:
+    """The maximum of M by the parabola through the sampled maximum and its two
+    neighbours (converged states, heel >= 0), and how its heel moves with pressure.
+
+    With M(t) ~ a t^2 + b t + c about the sampled maximum, the peak is at t* = -b / 2a;
+    the same fit of the states' dM/dp (all bags together) gives a_p, b_p and
+    dt*/dp = -(b_p a - b a_p) / (2 a^2). All None when the maximum is at an end of the
+    range, or (the derivative) when a neighbour has no sensitivity.
+    """
+    none = {"max_righting_moment_parabolic_Nm": None, "angle_of_max_moment_parabolic_deg": None,
+            "d_angle_of_max_moment_d_pressure_deg_per_kPa": None}
+    pos = sorted((s for s in states if s["heel_deg"] >= 0.0), key=lambda s: s["heel_deg"])
+    if len(pos) < 3:
+        return none
+    i = max(range(len(pos)), key=lambda k: pos[k]["righting_moment_Nm"])
+    if i == 0 or i == len(pos) - 1:
+        return none
+    trio = pos[i - 1 : i + 2]
+    t = np.array([s["heel_deg"] for s in trio]) - trio[1]["heel_deg"]
+    V = np.vander(t, 3)  # columns t^2, t, 1
+    a, b, c = np.linalg.solve(V, [s["righting_moment_Nm"] for s in trio])
+    if not a < 0:
+        return none
+    ts = -b / (2 * a)
+    out = dict(none)
+    out["max_righting_moment_parabolic_Nm"] = float(c - b * b / (4 * a))
+    out["angle_of_max_moment_parabolic_deg"] = float(trio[1]["heel_deg"] + ts)
+    sp = [(s.get("sensitivity") or {}).get("d_righting_moment_d_pressure_Nm_per_Pa")
+          for s in trio]  # fmt: skip
+    if all(v is not None for v in sp):
+        ap, bp, _ = np.linalg.solve(V, sp)
+        out["d_angle_of_max_moment_d_pressure_deg_per_kPa"] = float(
+            -(bp * a - b * ap) / (2 * a * a) * 1e3)
+    return out
 
 
 SUMMARY_KEYS = ["gm0_m", "gm0_waterplane_m", "max_gz_m", "angle_of_max_gz_deg",
@@ -254,6 +293,9 @@ def summary_csv(summary) -> str:
         row.update({k: c["summary"].get(k) for k in SUMMARY_KEYS})
         row["max_righting_moment_Nm"] = c["max_righting_moment_Nm"]
         row["angle_of_max_moment_deg"] = c["angle_of_max_moment_deg"]
+        for k in ("max_righting_moment_parabolic_Nm", "angle_of_max_moment_parabolic_deg",
+                  "d_angle_of_max_moment_d_pressure_deg_per_kPa"):
+            row[k] = c[k]
         for h, entry in c["sensitivity"].items():
             for k, v in (entry or {}).items():
                 if isinstance(v, dict):
