@@ -14,8 +14,8 @@ Settings (solve_curve's `settings` dict; every value used is stamped into the re
                    pressure on an element is -c v, v the element's velocity
     mass_scaling   bool, default True: scale the flexible nodes' masses up to a
                    stable time step (gravity keeps the physical masses)
-    time_step_s    target step of the mass scaling (default: DEFAULT_STEP_FACTOR x the
-                   stable step of the body-like areal density, see plan_steps)
+    time_step_s    target step of the mass scaling (default: the stable step when the
+                   flexible nodes weigh DYNAMIC_MASS_RATIO x the rigid body, see plan_steps)
     max_steps, max_time_s, ke_tol_J, force_tol_N, moment_tol_Nm: stopping (defaults
                    below; tolerances relative to the weight W and the hull length L)
     contact_stiffness_N_per_m: penalty stiffness (default 0.1 E t of the stiffest bag)
@@ -30,6 +30,7 @@ import numpy as np
 
 from . import hydrostatics as hs
 from .drainage import RigidFloat, continuation_order, failed_record
+from .energy.bending import hinge_bending_kernel
 from .energy.gas import gas_kernel
 from .energy.membrane import svk_energy
 from .geometry.mesh import TriMesh
@@ -46,10 +47,12 @@ STABILITY_FACTOR = 0.8
 STEPS_PER_BODY_PERIOD = 60
 #: Defaults of the stopping criteria: KE <= KE_TOL W L, residual force <= FORCE_TOL W,
 #: residual trim moment <= FORCE_TOL W L (W the weight, L the hull's largest extent).
-KE_TOL = 1e-9
-FORCE_TOL = 1e-5
+#: On the bundled model (W L = 3.9 kJ) they stop a state when M is within about 0.05 %
+#: of its rest value (docs/relax.md, "Stopping").
+KE_TOL = 3e-7
+FORCE_TOL = 1e-4
 MAX_STEPS = 400_000
-MAX_TIME_S = 200.0
+MAX_TIME_S = 60.0
 
 
 @dataclass
@@ -127,7 +130,7 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     if scaled:
         dt_target = opts.get("time_step_s")
         if dt_target is None:
-            dt_target = default_time_step(model, S)
+            dt_target = default_time_step(model, S, rigid_state)
         # m_i = max(m_i, alpha S_i): every scaled node has the same Gershgorin frequency
         # sqrt(S_i / m_i); alpha such that the estimated stable step (node_omega2) is
         # dt_target. Frequencies scale as alpha^-1/2: one correction of the first guess.
@@ -147,8 +150,9 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     M_dyn = model.rig_mass + float(m_dyn.sum())
     A_wp = float(rigid_state.sub.waterplane_area)
     # Critical damping of the heave mode, 2 sqrt(k m) in N s/m with k = rho g A_wp and m
-    # the dynamic mass, spread over every element: c_cr = 2 sqrt(k m) / A_total (Pa s/m).
-    critical = 2.0 * np.sqrt(model.rho_g * A_wp * M_dyn) / model.total_area
+    # the total (physical) mass, spread over every element: c_cr = 2 sqrt(k m) / A_total
+    # in Pa s/m. Mass scaling does not change it (docs/relax.md, "Damping").
+    critical = 2.0 * np.sqrt(model.rho_g * A_wp * model.system.total_mass) / model.total_area
     damping = opts["damping"]
     c = critical if damping == "critical" else float(damping)
     W = model.weight
@@ -179,16 +183,16 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     return Plan(dt, m_dyn, c, critical, float(min(dt_unscaled, dt_body)), A_wp, M_dyn, settings)
 
 
-#: With mass scaling and no time_step_s, the target step is this multiple of the stable
-#: step the stiffest node would have at the body's areal density (body mass over hull
-#: area). See docs/relax.md, "Mass scaling", for the measurements behind it.
-DEFAULT_STEP_FACTOR = 1.0
+#: With mass scaling and no time_step_s, the flexible nodes' dynamic mass totals this
+#: multiple of the rigid body's mass (docs/relax.md, "Mass scaling", has the measurements).
+DYNAMIC_MASS_RATIO = 4.0
 
 
-def default_time_step(model: RelaxModel, S) -> float:
-    rho_body = model.rig_mass / model.rig_area  # kg/m^2
-    m_body_like = rho_body * model.node_area
-    return DEFAULT_STEP_FACTOR * STABILITY_FACTOR * 2.0 / np.sqrt(np.max(S / m_body_like))
+def default_time_step(model: RelaxModel, S, rigid_state) -> float:
+    """The stable step once m_i = alpha S_i with sum m_i = DYNAMIC_MASS_RATIO m_body."""
+    alpha = DYNAMIC_MASS_RATIO * model.rig_mass / float(np.sum(S))
+    m = np.maximum(model.node_mass, alpha * S)
+    return STABILITY_FACTOR * 2.0 / np.sqrt(node_omega2(model, rigid_state, m))
 
 
 def resolve_settings(problem, settings, hull_extent) -> dict:
@@ -328,6 +332,12 @@ def state_outcome(model: RelaxModel, heel, run, wall_s):
                                                        bag.heat_capacity_ratio]))
             stretch = np.maximum(T * model.s_L0[sel] / model.s_EA[sel], 0.0)
             potential += float(np.sum(model.s_EA[sel] / (2 * model.s_L0[sel]) * stretch**2))
+            hsel = model.hinge_bag == j
+            if hsel.any():
+                hg = model.hinges[hsel] - model.node_offsets[j]
+                kern = hinge_bending_kernel().map(int(hsel.sum()))
+                potential += float(np.sum(np.asarray(kern(
+                    bag_w[i].vertices[hg].reshape(-1, 12).T, model.hinge_par[hsel].T))))
         bags.append(rec)
     record = {
         "heel_deg": float(np.degrees(heel)),

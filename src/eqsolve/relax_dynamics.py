@@ -29,6 +29,7 @@ import numpy as np
 from .relax_model import RelaxModel
 
 CHECK_EVERY = 10  # steps between two checks of the stopping criteria
+HISTORY_STRIDE0 = 4  # steps between two history rows at first (doubled as rows fill up)
 
 
 @dataclass
@@ -96,7 +97,7 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
     b_n = 1.0 / (m / dt + cA / 2)
     model.reset_contact()
 
-    history, stride = [], 1
+    history, stride = [], HISTORY_STRIDE0
     t, ke, fres, mres = 0.0, 0.0, np.inf, np.inf
     reason, converged, n = "time limit", False, 0
     max_steps = int(min(s.max_steps, np.ceil(s.max_time_s / dt)))
@@ -104,14 +105,14 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
         record = n % stride == 0
         check = n % CHECK_EVERY == 0 or n == max_steps
         fr = model.evaluate(heel, q, X, detail=record)
-        Cb = model.body_damping(heel, q[1], c)
+        Cb = model.body_damping(fr.R, c)
         vb_new = np.linalg.solve(Mb / dt + Cb / 2, (Mb / dt - Cb / 2) @ vb + fr.Q)
         V_new = a_n * V + b_n * fr.f
         if record or check:
             vb_mid, V_mid = 0.5 * (vb + vb_new), 0.5 * (V + V_new)
             ke = 0.5 * (vb_mid @ Mb @ vb_mid + float(np.sum(m * V_mid * V_mid)))
         if record:
-            torque = model.body_damping_heel_torque(heel, q, vb_mid, c)
+            torque = model.body_damping_heel_torque(fr.R, vb_mid, c)
             row = _row(t, q, fr.heel_moment - torque, ke, fr, columns)
             history.append(row)
             if len(history) > s.history_rows:
@@ -131,7 +132,9 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
         q = q + dt * vb
         X = X + dt * V
         t += dt
-    if not history or history[-1]["time_s"] != t:
-        fr = model.evaluate(heel, q, X, detail=True)
-        history.append(_row(t, q, fr.heel_moment, ke, fr, columns))
+    # The last row is the state reported (static moment, no damping torque).
+    if history and history[-1]["time_s"] == t:
+        history.pop()
+    fr = model.evaluate(heel, q, X, detail=True)
+    history.append(_row(t, q, fr.heel_moment, ke, fr, columns))
     return RelaxRun(q, X, n, t, converged, reason, float(ke), float(fres), float(mres), history)

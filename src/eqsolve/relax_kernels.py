@@ -27,6 +27,7 @@ import tempfile
 import casadi as ca
 import numpy as np
 
+from .energy.bending import hinge_bending_kernel
 from .energy.membrane import svk_triangle_kernel
 
 _JIT_DIR = []
@@ -77,7 +78,9 @@ def _compiled_map(fn: ca.Function, n: int, jit: bool):
     mapped = fn.map(n)
     if jit:
         try:
-            f = ca.Function(fn.name() + f"_map{n}", args, mapped(*args), _jit_options())
+            outs = mapped(*args)
+            outs = list(outs) if isinstance(outs, (list, tuple)) else [outs]
+            f = ca.Function(fn.name() + f"_map{n}", args, outs, _jit_options())
             f(*[np.zeros((fn.size1_in(i), n)) for i in range(fn.n_in())])  # compile now
             return f, True
         except Exception:  # no compiler, or it failed: the interpreted map
@@ -137,6 +140,40 @@ class BagFaceForces:
     def __call__(self, X):
         np.take(np.asarray(X, float), self._faces, axis=0, out=self.triangles)
         return self.evaluate()
+
+
+class HingeForces:
+    """Nodal forces (n, 3), N, of the discrete-hinge bending energy (energy.bending).
+
+    hinges : (k, 4) int rows [x0, x1, x2, x3] (energy.bending.interior_hinges);
+    params : (k, 4) [k_b J, theta0 rad, l0 m, A0 m^2] per hinge; n nodes.
+    Call with the current vertices X (n, 3), m. The same kernel nlp sums.
+    """
+
+    def __init__(self, hinges, params, n, jit: bool = True):
+        import scipy.sparse as sps
+
+        hinges = np.asarray(hinges, int).reshape(-1, 4)
+        k = len(hinges)
+        x = ca.SX.sym("x", 12)
+        p = ca.SX.sym("p", 4)
+        fn = ca.Function("relax_hinge", [x, p], [-ca.gradient(hinge_bending_kernel()(x, p), x)])
+        self._fn, self.jit = _compiled_map(fn, k, jit)
+        self._x = np.zeros((k, 12))
+        self._p = np.ascontiguousarray(np.asarray(params, float).reshape(k, 4))
+        self._f = np.zeros((k, 12))
+        self._buf, self._eval = self._fn.buffer()
+        self._buf.set_arg(0, memoryview(self._x))
+        self._buf.set_arg(1, memoryview(self._p))
+        self._buf.set_res(0, memoryview(self._f))
+        self._hinges = hinges
+        self._S = sps.csr_matrix((np.ones(4 * k), (hinges.ravel(), np.arange(4 * k))),
+                                 shape=(n, 4 * k))
+
+    def __call__(self, X) -> np.ndarray:
+        np.take(np.asarray(X, float), self._hinges, axis=0, out=self._x.reshape(-1, 4, 3))
+        self._eval()
+        return self._S @ self._f.reshape(-1, 3)
 
 
 class HullImplicit:

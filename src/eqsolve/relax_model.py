@@ -18,6 +18,8 @@ Forces, all in N (world frame unless said):
 - gas, per flexible bag: gauge pressure p_g(V) of the current enclosed volume
   (energy.gas.gauge_pressure, fixed gas amount), +p_g n_e A_e on each face;
 - membrane: St Venant-Kirchhoff (energy.membrane, via relax_kernels.BagFaceForces);
+- bending: the discrete hinges of energy.bending with k_b = D / 2, D the bag's plate
+  bending stiffness (Bag.plate_bending_stiffness), as nlp; none when D = 0;
 - gravity: physical masses only (mass scaling changes inertia, never loads);
 - straps: tension T = EA max(L - L0, 0) / L0 from the body anchor to the attach
   node (energy.strap.strap_tension), the reaction on the body at the anchor;
@@ -40,7 +42,8 @@ import scipy.sparse as sps
 from .energy.gas import gauge_pressure
 from .energy.strap import axial_stiffness
 from .pose import rotation
-from .relax_kernels import BagFaceForces, HullImplicit
+from .energy.bending import hinge_rest_parameters, interior_hinges
+from .relax_kernels import BagFaceForces, HingeForces, HullImplicit
 from .system import System
 
 #: Contact penalty stiffness per node as a fraction of the stiffest bag's membrane
@@ -54,6 +57,12 @@ CONTACT_STIFFNESS_FRACTION = 0.1
 CONTACT_MARGIN = 0.02
 
 Y_AXIS = np.array([0.0, 1.0, 0.0])
+
+
+def _cross3(a, b) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross costs 100 us per call: too much per step)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 def _cross(a, b):
@@ -72,6 +81,7 @@ class Forces:
     Q: np.ndarray  # (2,) generalised forces on the body: [N along z, N m about a]
     f: np.ndarray  # (n, 3) N on the flexible nodes
     heel_moment: float  # N m: righting moment M = -(x-moment of the forces on the body)
+    R: np.ndarray  # (3, 3) the body's rotation at this configuration
     detail: Optional[dict] = field(default=None)
 
 
@@ -103,6 +113,7 @@ class RelaxModel:
         self.rig_Jd = float(self.rig_A @ (r[:, 0] ** 2 + r[:, 2] ** 2))  # sum A |y x r|^2
         self.rig_P2 = (Y_AXIS * float(self.rig_A @ np.einsum("ij,ij->i", r, r))
                        - (self.rig_A * r[:, 1]) @ r)
+        self.rig_yS1 = np.cross(Y_AXIS, self.rig_S1)
         moment = system.body_mass * system.body_cg
         mass = system.body_mass
         inertia = self.body_inertia_yy()
@@ -119,6 +130,7 @@ class RelaxModel:
         # ---- flexible bags, nodes numbered bag after bag
         faces, X0, mass_n, E, nu, t, face_bag, node_bag = [], [], [], [], [], [], [], []
         s_node, s_anchor, s_EA, s_L0, s_bag, s_index = [], [], [], [], [], []
+        hinges, hinge_par, hinge_bag = [], [], []
         off = 0
         self.node_offsets = []
         for j, i in enumerate(self.flex):
@@ -133,12 +145,19 @@ class RelaxModel:
             t.append(np.full(nf, bag.thickness))
             face_bag.append(np.full(nf, j))
             node_bag.append(np.full(nv, j))
-            for k, n in zip(bs.strap_index, bs.strap_nodes):
+            D = bag.plate_bending_stiffness
+            if D > 0:  # discrete hinges, k_b = D / 2 as in nlp (energy.bending)
+                hg = interior_hinges(bs.mesh.faces)
+                theta0, l0, A0 = hinge_rest_parameters(bs.mesh.vertices, hg)
+                hinges.append(hg + off)
+                hinge_par.append(np.column_stack([np.full(len(hg), D / 2), theta0, l0, A0]))
+                hinge_bag.append(np.full(len(hg), j))
+            for k, n, L0 in zip(bs.strap_index, bs.strap_nodes, bs.strap_rest):
                 st = prob.straps[k]
                 s_node.append(off + n)
                 s_anchor.append(st.anchor)
                 s_EA.append(axial_stiffness(st.youngs_modulus, st.width, st.thickness))
-                s_L0.append(st.length)
+                s_L0.append(L0)  # the rest length as meshed (System.strap_rest)
                 s_bag.append(j)
                 s_index.append(k)
             off += nv
@@ -158,6 +177,9 @@ class RelaxModel:
         self.s_bag = np.asarray(s_bag, int)
         self.s_index = np.asarray(s_index, int)
         self.n_flex = len(self.flex)
+        self.hinges = cat(hinges, (0, 4)).astype(int)
+        self.hinge_par = cat(hinge_par, (0, 4))
+        self.hinge_bag = cat(hinge_bag, (0,)).astype(int)
         self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
                      prob.bags[i].heat_capacity_ratio) for i in self.flex]
         if self.n_nodes:
@@ -177,7 +199,10 @@ class RelaxModel:
             self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
                               else float(contact_stiffness))
             self.contact = HullImplicit(prob.body.hull, jit=jit) if self.k_contact > 0 else None
+            self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=jit)
+                            if len(self.hinges) else None)
         else:
+            self.bending = None
             self.face_area0 = np.zeros(0)
             self.node_area = np.zeros(0)
             self.membrane = None
@@ -235,6 +260,18 @@ class RelaxModel:
         S = np.zeros(self.n_nodes)
         np.add.at(S, self.faces.ravel(), row.ravel())
         np.add.at(S, self.s_node, self.s_EA / self.s_L0)
+        if len(self.hinges):
+            # hinge: |d theta / d x| <= 1/h1 + 1/h2 at the edge nodes, 1/h at the tips
+            # (h the triangle heights over the edge); stiffness 2 k_b (3 l0^2 / A0) g g^T
+            P = self.X0[self.hinges]
+            e = np.linalg.norm(P[:, 1] - P[:, 0], axis=1)
+            h1 = np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]), axis=1) / e
+            h2 = np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 3] - P[:, 0]), axis=1) / e
+            g = np.column_stack([1 / h1 + 1 / h2, 1 / h1 + 1 / h2, 1 / h1, 1 / h2])
+            kb, l0, A0 = self.hinge_par[:, 0], self.hinge_par[:, 2], self.hinge_par[:, 3]
+            w = 2 * kb * 3 * l0**2 / A0
+            np.add.at(S, self.hinges.ravel(), (w[:, None] * g * g.sum(axis=1, keepdims=True))
+                      .ravel())
         S += self.k_contact + self.rho_g * self.node_area
         for j, (p0, V0, law, gamma) in enumerate(self.gas):
             p_abs = p0 + self.p_atm
@@ -254,16 +291,18 @@ class RelaxModel:
         R = rotation(heel, q[1])
         return (X - np.array([0.0, 0.0, q[0]])) @ R + self.G
 
-    def body_damping(self, heel, trim, c) -> np.ndarray:
-        """2x2 damping matrix of the body's elements, [N s/m, N s; N s, N m s], at c (Pa s/m)."""
-        R = rotation(heel, trim)
-        s = float(R[2] @ np.cross(Y_AXIS, self.rig_S1))
+    def body_damping(self, R, c) -> np.ndarray:
+        """2x2 damping matrix [N s/m, N s; N s, N m s] of the body's elements at rotation R.
+
+        The element velocities are h' z + theta' a x (R r_e), a = R y, so with
+        S1 = sum A_e r_e: C = c [[A, R_z . (y x S1)], [same, sum A_e |y x r_e|^2]].
+        """
+        s = float(R[2] @ self.rig_yS1)
         return c * np.array([[self.rig_area, s], [s, self.rig_Jd]])
 
-    def body_damping_heel_torque(self, heel, q, qd, c) -> float:
-        """x-moment (N m) of the damping forces on the body's elements."""
-        R = rotation(heel, q[1])
-        return -c * (qd[0] * float((R @ self.rig_S1)[1]) + qd[1] * float((R @ self.rig_P2)[0]))
+    def body_damping_heel_torque(self, R, qd, c) -> float:
+        """x-moment (N m) of the damping forces on the body's elements at rotation R."""
+        return -c * (qd[0] * float(R[1] @ self.rig_S1) + qd[1] * float(R[0] @ self.rig_P2))
 
     # ---------------------------------------------------------------- forces
 
@@ -294,7 +333,7 @@ class RelaxModel:
         M = R @ -(p @ self.rig_rN)  # about c
         Fg = np.array([0.0, 0.0, -self.rig_mass * self.g])
         F = F + Fg
-        M = M + np.cross(R @ (self.rig_cg - self.G), Fg)
+        M = M + _cross3(R @ (self.rig_cg - self.G), Fg)
         f = np.zeros((self.n_nodes, 3))
         info = {}
         M_external = M.copy()  # water and gravity on the whole system (detail only)
@@ -308,6 +347,8 @@ class RelaxModel:
                            for j, (p0, V0, law, gamma) in enumerate(self.gas)])
             f += self.S3 @ (pg[self.face_bag][:, None] * nA)
             f[:, 2] -= self.node_mass * self.g
+            if self.bending is not None:
+                f += self.bending(X)
             if detail:
                 tri = self.membrane.triangles
                 zc = (tri[:, 0, 2] + tri[:, 1, 2] + tri[:, 2, 2]) / 3.0
@@ -351,4 +392,4 @@ class RelaxModel:
         Q = np.array([F[2], float(R[:, 1] @ M)])
         if detail:
             info.update(force=F, moment=M, whole_system_moment=float(-M_external[0]))
-        return Forces(Q, f, float(-M[0]), info if detail else None)
+        return Forces(Q, f, float(-M[0]), R, info if detail else None)

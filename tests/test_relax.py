@@ -1,0 +1,441 @@
+"""The relax method (the paper's damped pressure method) against drainage, nlp and itself.
+
+relax shares the model with nlp and drainage but none of their solvers: its rest
+state is that of the paper's uniform element pressure, so on a given mesh it differs
+from the exact methods by the uniform-pressure error (paper section 2.5), which
+shrinks with refinement (benchmarks/relax_mesh_refinement.py; slow test below).
+Long runs carry the `slow` marker (`make test-slow`).
+"""
+
+import csv
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eqsolve import drainage, relax
+from eqsolve.drainage import RigidFloat
+from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
+from eqsolve.energy.membrane import svk_forces
+from eqsolve.geometry import hull_phi_numpy
+from eqsolve.model import Body, Environment, Hull, Problem
+from eqsolve.pose import rotation
+from eqsolve.problem_file import load_problem
+from eqsolve.relax_kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.system import build_system
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
+BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
+RESULTS = ROOT / "results" / "relax"
+
+
+def remeshed(problem, hull=None, bags=None):
+    """problem with other hull / bag mesh sizes (m)."""
+    body = problem.body
+    if hull is not None:
+        body = dataclasses.replace(body, hull=dataclasses.replace(body.hull, mesh_size=hull))
+    bag_list = problem.bags
+    if bags is not None:
+        bag_list = tuple(dataclasses.replace(b, mesh_size=bags) for b in problem.bags)
+    return dataclasses.replace(problem, body=body, bags=bag_list)
+
+
+def moments(curve):
+    return np.array([s.record["righting_moment_Nm"] for s in curve.states], float)
+
+
+@pytest.fixture(scope="module")
+def bundled():
+    return load_problem(BUNDLED)
+
+
+@pytest.fixture(scope="module")
+def bundled_rigid(bundled):
+    return bundled.with_rigid_bags()
+
+
+@pytest.fixture(scope="module")
+def barge():
+    return load_problem(BARGE)
+
+
+# ---------------------------------------------------------------- the kernels
+
+
+def test_membrane_part_of_face_kernel_equals_svk_forces(barge):
+    """The compiled per-face kernel carries exactly energy.membrane's SVK forces."""
+    system = build_system(barge)
+    bag, bs = barge.bags[0], system.bags[0]
+    X0 = bs.mesh.vertices
+    X = X0 + 2e-3 * np.random.default_rng(1).standard_normal(X0.shape)
+    k = BagFaceForces(bs.mesh.faces, X0, bag.youngs_modulus, bag.poisson_ratio,
+                      bag.thickness, rho_g=0.0)
+    f, nA, vol = k(X)
+    ref = svk_forces(X, bs.mesh.faces, X0, bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
+    np.testing.assert_allclose(f, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+    tri = X[bs.mesh.faces]
+    np.testing.assert_allclose(nA, 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]),
+                               atol=1e-15)
+    V = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6
+    assert vol.sum() == pytest.approx(V, rel=1e-12)
+
+
+def test_water_part_of_face_kernel_is_uniform_centroid_pressure(barge):
+    """Each vertex gets -rho g max(-z_c, 0) n A / 3: the paper's uniform pressure."""
+    system = build_system(barge)
+    bag, bs = barge.bags[0], system.bags[0]
+    X = bs.mesh.vertices - np.array([0.0, 0.0, 0.05])  # partly under water
+    rho_g = 1025.0 * 9.80665
+    args = (bs.mesh.faces, bs.mesh.vertices, bag.youngs_modulus, bag.poisson_ratio,
+            bag.thickness)
+    f_w = BagFaceForces(*args, rho_g=rho_g)(X)[0] - BagFaceForces(*args, rho_g=0.0)(X)[0]
+    tri = X[bs.mesh.faces]
+    nA = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    p = rho_g * np.maximum(-tri[:, :, 2].mean(axis=1), 0)
+    ref = np.zeros_like(X)
+    for a in range(3):
+        np.add.at(ref, bs.mesh.faces[:, a], -p[:, None] * nA / 3)
+    np.testing.assert_allclose(f_w, ref, atol=1e-9 * np.abs(ref).max())
+    # A closed surface: the resultant is the (approximate) buoyancy, upwards.
+    assert f_w.sum(axis=0)[2] > 0
+
+
+def test_hinge_forces_are_minus_gradient_of_bending_energy(barge):
+    system = build_system(barge)
+    bs = system.bags[0]
+    X0 = bs.mesh.vertices
+    hinges = interior_hinges(bs.mesh.faces)
+    theta0, l0, A0 = hinge_rest_parameters(X0, hinges)
+    par = np.column_stack([np.full(len(hinges), 0.3), theta0, l0, A0])
+    X = X0 + 3e-3 * np.random.default_rng(2).standard_normal(X0.shape)
+    f = HingeForces(hinges, par, len(X0))(X)
+    energy = hinge_bending_kernel().map(len(hinges))
+
+    def W(Y):
+        return float(np.sum(np.asarray(energy(Y[hinges].reshape(-1, 12).T, par.T))))
+
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        d = rng.standard_normal(X.shape)
+        eps = 1e-6
+        fd = -(W(X + eps * d) - W(X - eps * d)) / (2 * eps)
+        assert np.sum(f * d) == pytest.approx(fd, rel=1e-6)
+
+
+def test_hull_implicit_and_gradient(bundled):
+    hull = bundled.body.hull
+    imp = HullImplicit(hull)
+    pts = np.random.default_rng(4).uniform([0.2, -0.7, -0.2], [2.4, 0.7, 0.4], (40, 3))
+    phi, grad = imp(pts)
+    np.testing.assert_allclose(phi, hull_phi_numpy(hull, pts), atol=1e-13)
+    eps = 1e-6
+    for k in range(3):
+        e = np.zeros(3)
+        e[k] = eps
+        fd = (hull_phi_numpy(hull, pts + e) - hull_phi_numpy(hull, pts - e)) / (2 * eps)
+        np.testing.assert_allclose(grad[:, k], fd, atol=1e-6)
+
+
+# ---------------------------------------------------------------- rigid bags
+
+
+def box_problem(mesh_size):
+    """A wall-sided box barge 4 x 1.2 x 0.8 m, draft about 0.3 m, CG 0.05 m above water."""
+    return Problem(
+        name="box", environment=Environment(1025.0, 9.80665, 101325.0),
+        body=Body(mass=1025.0 * 4.0 * 1.2 * 0.3, center_of_gravity=(0.0, 0.0, -0.05),
+                  hull=Hull(kind="box", center=(0.0, 0.0, 0.0), size=(4.0, 1.2, 0.8),
+                            mesh_size=mesh_size)))
+
+
+def test_rigid_box_relax_equals_drainage():
+    """A box has flat faces, so the uniform pressure is exact on every wet triangle and
+    errs only on those the waterline cuts: on a 2 cm mesh relax equals drainage within
+    0.1 % of max |M| (drainage is exact on the box: tests/test_drainage.py)."""
+    prob = box_problem(0.02)
+    heels = [5.0, 15.0, 25.0, 35.0]
+    Md = moments(drainage.solve_curve(prob, heels, {}))
+    r = relax.solve_curve(prob, heels, {})
+    assert all(s.record["converged"] for s in r.states)
+    assert np.max(np.abs(moments(r) - Md)) < 1e-3 * np.max(np.abs(Md))
+
+
+def test_rigid_rest_state_is_the_uniform_pressure_equilibrium(bundled_rigid):
+    """At rest: the uniform centroid pressure on every triangle, recomputed here in plain
+    numpy from the world meshes, carries the weight with no trim moment, and its moment
+    about x with gravity's is the reported M = W (Y_G - Y_P) (Y_P its centre). The whole
+    system's external moment equals the holding torque."""
+    prob = bundled_rigid
+    out = relax.solve_curve(prob, [30.0], {})
+    st = out.states[0]
+    r = st.record
+    assert r["converged"] and r["stop"]["reason"].startswith("kinetic energy")
+    tri = np.concatenate([m.triangles for m in st.meshes.values()])
+    env = prob.environment
+    nA = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    cen = tri.mean(axis=1)
+    p = env.water_density * env.gravity * np.maximum(-cen[:, 2], 0)
+    F = -(p[:, None] * nA).sum(axis=0)
+    W = prob.weight
+    tol = out.settings["force_tol_N"]
+    assert F[2] == pytest.approx(W, abs=2 * tol)
+    cg = np.array(r["cg_world_m"])
+    c = np.array([0.0, 0.0, r["cg_height_m"]])
+    Mw = np.cross(cen - c, -p[:, None] * nA).sum(axis=0) + np.cross(cg - c, [0, 0, -W])
+    heel = np.radians(30.0)
+    axis = rotation(heel, 0.0) @ [0.0, 1.0, 0.0]
+    assert abs(axis @ Mw) < 2 * out.settings["moment_tol_Nm"]
+    assert r["righting_moment_Nm"] == pytest.approx(-Mw[0], abs=2 * out.settings["moment_tol_Nm"])
+    assert r["whole_system_moment_Nm"] == pytest.approx(r["righting_moment_Nm"], rel=1e-9)
+
+
+def test_bundled_rigid_relax_vs_drainage_default_mesh(bundled_rigid):
+    """On the bundled default mesh the uniform-pressure error is 0.26 % of max |M|
+    (measured; the 0.1 % claim needs the finer meshes of the slow refinement test).
+    M > 0 for a small positive heel, and M(0) != 0 from the 2.1 mm CG offset."""
+    heels = [0.0, 10.0, 30.0, 50.0]
+    Md = moments(drainage.solve_curve(bundled_rigid, heels, {}))
+    r = relax.solve_curve(bundled_rigid, heels, {})
+    Mr = moments(r)
+    assert np.max(np.abs(Mr - Md)) < 3.5e-3 * np.max(np.abs(Md))
+    assert Mr[1] > 0
+    assert Mr[0] == pytest.approx(Md[0], abs=0.05)  # W * 2.1 mm = 2.1 N m
+    assert r.gm0_waterplane_m is not None
+
+
+# ---------------------------------------------------------------- damping
+
+
+@pytest.fixture(scope="module")
+def damping_runs(bundled_rigid):
+    """The paper's damping study on the rigid bundled model at 30 deg, at its damping
+    ratios zeta = c / c_cr: 0, 6000/22574, 1 and 100000/22574 (benchmarks/damping_study.py)."""
+    crit = relax.solve_curve(bundled_rigid, [30.0], {"damping": "critical"})
+    c_cr = crit.settings["critical_damping_Pa_s_per_m"]
+    runs = {"critical": crit}
+    for key, zeta in (("c0", 0.0), ("under", 6000 / 22574), ("over", 100000 / 22574)):
+        settings = {"damping": zeta * c_cr}
+        if key == "c0":
+            settings["max_time_s"] = 20.0
+        runs[key] = relax.solve_curve(bundled_rigid, [30.0], settings)
+    return runs
+
+
+def _settle(curve):
+    st = curve.states[0]
+    h = np.array([row["cg_height_m"] for row in st.history])
+    t = np.array([row["time_s"] for row in st.history])
+    d = h - st.record["cg_height_m"]
+    bad = np.flatnonzero(np.abs(d) > 1e-4)
+    sign = np.sign(d[np.abs(d) > 1e-6])  # round-off at rest is not a crossing
+    return t[bad[-1] + 1], int(np.count_nonzero(np.diff(sign) != 0))
+
+
+def test_damped_runs_share_one_rest_state(damping_runs):
+    recs = [damping_runs[k].states[0].record for k in ("under", "critical", "over")]
+    assert all(r["converged"] for r in recs)
+    for r in recs[1:]:
+        assert r["cg_height_m"] == pytest.approx(recs[0]["cg_height_m"], abs=1e-4)
+        assert r["trim_deg"] == pytest.approx(recs[0]["trim_deg"], abs=0.02)
+        assert r["righting_moment_Nm"] == pytest.approx(recs[0]["righting_moment_Nm"], rel=2e-4)
+
+
+def test_critical_settles_fastest_under_rings_over_creeps(damping_runs):
+    t_under, x_under = _settle(damping_runs["under"])
+    t_crit, x_crit = _settle(damping_runs["critical"])
+    t_over, x_over = _settle(damping_runs["over"])
+    assert x_under >= 3  # rings: crosses its rest height several times
+    assert x_over <= 1  # creeps: (almost) never overshoots
+    assert t_crit < t_over
+    assert t_over > 2 * t_crit
+
+
+def test_undamped_never_settles_and_reports_no_numbers(damping_runs):
+    st = damping_runs["c0"].states[0]
+    r = st.record
+    assert r["converged"] is False
+    assert r["righting_moment_Nm"] is None and r["gz_m"] is None and r["trim_deg"] is None
+    assert r["stop"]["reason"] == "time limit" and r["iterations"] > 0
+    # its history is kept: the heave keeps its amplitude (no damping, symplectic steps)
+    h = np.array([row["cg_height_m"] for row in st.history])
+    t = np.array([row["time_s"] for row in st.history])
+    first, last = h[t < 4.0], h[t > 16.0]
+    assert np.ptp(last) > 0.8 * np.ptp(first) > 0.01
+
+
+def test_history_rows_and_columns(damping_runs, bundled_rigid):
+    st = damping_runs["critical"].states[0]
+    hist = st.history
+    assert 10 < len(hist) <= 3001
+    names = [b.name for b in bundled_rigid.bags]
+    first = ["time_s", "cg_height_m", "trim_deg", "moment_Nm", "kinetic_energy_J"]
+    for row in hist:
+        assert all(k in row for k in first)
+        assert all(f"{n}_contact_force_N" in row for n in names)
+    t = [row["time_s"] for row in hist]
+    assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+    assert hist[-1]["kinetic_energy_J"] <= damping_runs["critical"].settings["ke_tol_J"]
+    assert hist[-1]["moment_Nm"] == pytest.approx(st.record["righting_moment_Nm"], rel=1e-9)
+
+
+def test_settings_stamp_damping_and_step(damping_runs):
+    s = damping_runs["critical"].settings
+    assert s["damping_Pa_s_per_m"] == s["critical_damping_Pa_s_per_m"] > 0
+    assert s["damping_ratio"] == 1.0
+    # c_cr = 2 sqrt(rho g A_wp m) / A_total, m the total mass (docs/relax.md)
+    prob = load_problem(BUNDLED)
+    k = prob.environment.water_density * prob.environment.gravity
+    expect = 2 * np.sqrt(k * s["critical_waterplane_area_m2"] * prob.total_mass)
+    assert s["critical_damping_Pa_s_per_m"] * s["damped_area_m2"] == pytest.approx(expect)
+    assert 0 < s["time_step_s"] <= s["stable_step_unscaled_s"]
+
+
+# ---------------------------------------------------------------- flexible bags
+
+
+def test_mass_scaling_leaves_the_rest_state(barge):
+    """Two different mass scalings (default, and one for half the time step): the same
+    rest state, since gravity keeps the physical masses and inertia is absent at rest."""
+    a = relax.solve_curve(barge, [20.0], {})
+    dt = a.settings["time_step_s"]
+    b = relax.solve_curve(barge, [20.0], {"time_step_s": 0.5 * dt})
+    assert b.settings["time_step_s"] == pytest.approx(0.5 * dt, rel=0.05)
+    assert b.settings["dynamic_mass_kg"] < a.settings["dynamic_mass_kg"]
+    ra, rb = a.states[0].record, b.states[0].record
+    assert ra["converged"] and rb["converged"]
+    assert rb["righting_moment_Nm"] == pytest.approx(ra["righting_moment_Nm"], rel=2e-3)
+    assert rb["cg_height_m"] == pytest.approx(ra["cg_height_m"], abs=1e-4)
+
+
+def test_live_flexible_relax_vs_nlp_barge(barge):
+    """Flexible bags, relax against nlp on the strapped barge (hull refined to 5 cm, the
+    uniform-pressure error of its 25 cm default mesh is 6 % at 10 deg): within 1 %."""
+    from eqsolve import nlp
+
+    prob = remeshed(barge, hull=0.05)
+    heels = [20.0]
+    r = relax.solve_curve(prob, heels, {})
+    n = nlp.solve_curve(prob, heels, {})
+    for a, b in zip(r.states, n.states):
+        ra, rb = a.record, b.record
+        assert ra["converged"] and rb["converged"]
+        assert ra["righting_moment_Nm"] == pytest.approx(rb["righting_moment_Nm"], rel=1e-2)
+        port_a, port_b = ra["bags"][0], rb["bags"][0]
+        assert port_a["contact_force_N"] == pytest.approx(port_b["contact_force_N"], rel=0.05)
+        assert port_a["pressure_gauge_Pa"] == pytest.approx(port_b["pressure_gauge_Pa"],
+                                                            rel=1e-3)
+        # isothermal gas with a fixed amount, as the contract states
+        p_atm = prob.environment.atmospheric_pressure
+        for bag in ra["bags"]:
+            assert (bag["pressure_gauge_Pa"] + p_atm) * bag["volume_m3"] == pytest.approx(
+                (bag["design_pressure_Pa"] + p_atm) * bag["design_volume_m3"], rel=1e-12)
+
+
+# ---------------------------------------------------------------- command line, results
+
+
+def test_cli_relax_writes_history(tmp_path):
+    from eqsolve import cli
+
+    out = tmp_path / "run"
+    code = cli.main(["--method", "relax", "--rigid", "--heel", "30", "--quiet", "--out",
+                     str(out)])
+    assert code == 0
+    doc = json.loads((out / "curve.json").read_text())
+    assert doc["method"] == "relax"
+    assert doc["settings"]["damping"] == "critical"
+    with open(out / "history_heel_+030.0.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:5] == ["time_s", "cg_height_m", "trim_deg", "moment_Nm", "kinetic_energy_J"]
+    assert "front_port_contact_force_N" in rows[0]
+    assert len(rows) > 10
+
+
+def _stored(kind):
+    path = RESULTS / kind / "curve.json"
+    if not path.exists():
+        pytest.skip(f"{path} missing: run scripts/regenerate_relax_results.py")
+    return json.loads(path.read_text())
+
+
+def test_stored_rigid_curve_is_reproduced(bundled_rigid):
+    """results/relax/rigid (written by the CLI) is what relax computes now."""
+    doc = _stored("rigid")
+    assert doc["method"] == "relax" and doc["settings"]["bag_model"] == "rigid"
+    states = [s for s in doc["states"] if s["heel_deg"] in (10.0, 40.0)]
+    r = relax.solve_curve(bundled_rigid, [s["heel_deg"] for s in states], {})
+    M_max = max(abs(s["righting_moment_Nm"]) for s in doc["states"])
+    for old, new in zip(states, r.states):
+        assert new.record["righting_moment_Nm"] == pytest.approx(old["righting_moment_Nm"],
+                                                                 abs=1e-4 * M_max)
+
+
+def test_stored_curves_are_complete():
+    for kind in ("rigid", "flexible"):
+        doc = _stored(kind)
+        heels = [s["heel_deg"] for s in doc["states"]]
+        assert heels == [float(h) for h in range(0, 91, 10)]
+        assert all(s["converged"] for s in doc["states"])
+        assert (RESULTS / kind / "curve.csv").exists()
+
+
+# ---------------------------------------------------------------- slow
+
+
+@pytest.mark.slow
+def test_uniform_pressure_error_shrinks_with_refinement(bundled):
+    """Paper section 2.5: the uniform-pressure error vanishes with the element size.
+    Rigid bags, hull and bags refined together: relax - drainage on the same mesh."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "relax_mesh_refinement", ROOT / "benchmarks" / "relax_mesh_refinement.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sizes = [0.1, 0.05, 0.025]
+    errors = [mod.uniform_pressure_error(bundled, h)[0] for h in sizes]
+    assert errors[0] > errors[1] > errors[2]
+    assert mod.observed_rate(sizes, errors) > 1.0
+    assert errors[-1] < 1e-3
+
+
+@pytest.mark.slow
+def test_flexible_relax_vs_nlp_bundled(bundled):
+    """The issue's claim: flexible relax = flexible nlp within 1 % of max |M| at 10, 30
+    and 50 deg on the bundled model (default mesh)."""
+    from eqsolve import nlp
+
+    heels = [10.0, 30.0, 50.0]
+    r = relax.solve_curve(bundled, heels, {})
+    n = nlp.solve_curve(bundled, heels, {})
+    Mr, Mn = moments(r), moments(n)
+    assert all(s.record["converged"] for s in r.states + n.states)
+    assert np.max(np.abs(Mr - Mn)) < 1e-2 * np.max(np.abs(Mn))
+
+
+@pytest.mark.slow
+def test_flexible_relax_vs_nlp_bundled_coarse(bundled):
+    from eqsolve import nlp
+
+    prob = remeshed(bundled, hull=0.1, bags=0.08)
+    heels = [10.0, 30.0]
+    Mr = moments(relax.solve_curve(prob, heels, {}))
+    Mn = moments(nlp.solve_curve(prob, heels, {}))
+    assert np.max(np.abs(Mr - Mn)) < 1e-2 * np.max(np.abs(Mn))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["rigid", "flexible"])
+def test_nlp_matches_stored_relax_curves(bundled, kind):
+    """Regression: nlp against the relaxation curves in results/relax (1 % of max |M|)."""
+    from eqsolve import nlp
+
+    doc = _stored(kind)
+    prob = bundled.with_rigid_bags() if kind == "rigid" else bundled
+    heels = [s["heel_deg"] for s in doc["states"]]
+    Mn = moments(nlp.solve_curve(prob, heels, {}))
+    Mr = np.array([s["righting_moment_Nm"] for s in doc["states"]])
+    assert np.max(np.abs(Mn - Mr)) < 1e-2 * np.max(np.abs(Mr))
