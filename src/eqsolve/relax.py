@@ -72,19 +72,18 @@ class Plan:
 def _body_omega2(model: RelaxModel, rigid_state) -> float:
     """Largest squared frequency (rad/s)^2 of the body's heave/trim at the upright pose.
 
-    Finite-difference stiffness of the generalised forces (flexible nodes held), doubled
-    for margin: the waterplane grows when deck or bags go under.
+    Finite-difference stiffness of the generalised forces (flexible bags carried rigidly),
+    doubled for margin: the waterplane grows when deck or bags go under.
     """
     q = np.array([rigid_state.h, rigid_state.trim])
-    X = model.world_nodes(0.0, q, model.X0)
     K = np.zeros((2, 2))
     for k, eps in enumerate((1e-4, 1e-4)):
         dq = np.zeros(2)
         dq[k] = eps
         Xp = model.world_nodes(0.0, q + dq, model.X0)
         Xm = model.world_nodes(0.0, q - dq, model.X0)
-        K[:, k] = -(model.evaluate(0.0, q + dq, Xp).Q - model.evaluate(0.0, q - dq, Xm).Q) / (2 * eps)
-    del X
+        Qp, Qm = model.evaluate(0.0, q + dq, Xp).Q, model.evaluate(0.0, q - dq, Xm).Q
+        K[:, k] = -(Qp - Qm) / (2 * eps)
     Minv = np.diag([1.0 / model.rig_mass, 1.0 / model.rig_inertia])
     lam = np.linalg.eigvals(Minv @ (0.5 * (K + K.T)))
     return 2.0 * float(np.max(np.abs(lam)))
@@ -118,7 +117,6 @@ def node_omega2(model: RelaxModel, rigid_state, m_dyn, iterations: int = 40) -> 
 
 def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     """Time step, dynamic node masses and damping of a run (docs/relax.md)."""
-    prob = model.system.problem
     S = model.node_stiffness_bound()
     m_phys = model.node_mass
     w2_body = _body_omega2(model, rigid_state)
@@ -155,7 +153,6 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     critical = 2.0 * np.sqrt(model.rho_g * A_wp * model.system.total_mass) / model.total_area
     damping = opts["damping"]
     c = critical if damping == "critical" else float(damping)
-    W = model.weight
     settings = {
         "damping": damping,
         "damping_Pa_s_per_m": c,
@@ -179,7 +176,6 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
         "moment_tol_Nm": float(opts["moment_tol_Nm"]),
         "pressure_model": "uniform per element at the centroid depth (paper section 2.3)",
     }
-    del prob, W
     return Plan(dt, m_dyn, c, critical, float(min(dt_unscaled, dt_body)), A_wp, M_dyn, settings)
 
 
@@ -193,6 +189,11 @@ def default_time_step(model: RelaxModel, S, rigid_state) -> float:
     alpha = DYNAMIC_MASS_RATIO * model.rig_mass / float(np.sum(S))
     m = np.maximum(model.node_mass, alpha * S)
     return STABILITY_FACTOR * 2.0 / np.sqrt(node_omega2(model, rigid_state, m))
+
+
+def _given(settings, key, default):
+    value = settings.get(key)
+    return default if value is None else value
 
 
 def resolve_settings(problem, settings, hull_extent) -> dict:
@@ -210,11 +211,11 @@ def resolve_settings(problem, settings, hull_extent) -> dict:
         "damping": damping,
         "mass_scaling": True if ms is None else bool(ms),
         "time_step_s": s.get("time_step_s"),
-        "max_steps": int(s.get("max_steps") or MAX_STEPS),
-        "max_time_s": float(s.get("max_time_s") or MAX_TIME_S),
-        "ke_tol_J": float(s.get("ke_tol_J") or KE_TOL * W * hull_extent),
-        "force_tol_N": float(s.get("force_tol_N") or FORCE_TOL * W),
-        "moment_tol_Nm": float(s.get("moment_tol_Nm") or FORCE_TOL * W * hull_extent),
+        "max_steps": int(_given(s, "max_steps", MAX_STEPS)),
+        "max_time_s": float(_given(s, "max_time_s", MAX_TIME_S)),
+        "ke_tol_J": float(_given(s, "ke_tol_J", KE_TOL * W * hull_extent)),
+        "force_tol_N": float(_given(s, "force_tol_N", FORCE_TOL * W)),
+        "moment_tol_Nm": float(_given(s, "moment_tol_Nm", FORCE_TOL * W * hull_extent)),
         "contact_stiffness_N_per_m": s.get("contact_stiffness_N_per_m"),
     }
 

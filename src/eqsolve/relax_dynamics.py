@@ -62,7 +62,10 @@ class RelaxRun:
 
 
 def residuals(fr) -> tuple:
-    """(force residual N, moment residual N m) of static forces: max(largest |f_i|, |Q_h|), |Q_theta|."""
+    """(force residual N, moment residual N m) of the static forces.
+
+    force: the largest |f_i| of a flexible node and |Q_h|; moment: |Q_theta|.
+    """
     f = abs(float(fr.Q[0]))
     if len(fr.f):
         f = max(f, float(np.sqrt(np.max(np.einsum("ij,ij->i", fr.f, fr.f)))))
