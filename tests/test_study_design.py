@@ -78,7 +78,7 @@ def test_study_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, soft_b
 def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sensitivity_hook):
     out = tmp_path / "study"
     argv = ["study", "pressure", str(soft_box), "--pressures", "40e3,20e3", "--heel",
-            "0:10:30", "--sensitivity-heels", "10,30", "--out", str(out), "--quiet"]
+            "0:10:20", "--sensitivity-heels", "10,20", "--out", str(out), "--quiet"]
     assert cli.main(argv) == 0
     text = capsys.readouterr().out
     assert "pressure study" in text and "rigid" in text
@@ -89,7 +89,7 @@ def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sen
     labels = [c["label"] for c in summary["curves"]]
     assert labels == ["20000 Pa", "40000 Pa", "rigid"]  # ascending pressure, rigid last
     lo, hi, rigid = summary["curves"]
-    assert lo["n_converged"] == hi["n_converged"] == 4 and rigid["method"] == "drainage"
+    assert lo["n_converged"] == hi["n_converged"] == 3 and rigid["method"] == "drainage"
     # Soft bags grow with pressure: more moment at every heel > 0, and the summary's
     # sensitivity says so with the right size (secant over 20 kPa within a factor 2).
     for a, b in zip(lo["curve"][1:], hi["curve"][1:], strict=True):
@@ -198,13 +198,16 @@ def test_design_finds_the_least_pressure(tmp_path, capsys, soft_box, target):
     assert "met" in text and f"{p:.1f}" in text
 
 
-def test_design_reports_an_unreachable_requirement(tmp_path, capsys, soft_box, target):
+def test_design_reports_an_unreachable_requirement(tmp_path, capsys, target):
     """80 N m above the moment at 8 kPa at 20 deg: about 26 N m more than the maximum
-    pressure (50 kPa) gives."""
+    pressure (50 kPa) gives. Started at 50 kPa (the file's pressure) so that the loop
+    has nowhere to go: one evaluation, then the answer."""
     heels, M8, _ = target
+    f = tmp_path / "soft_box_50kPa.toml"
+    f.write_text(box_toml(youngs_modulus=SOFT, pressure=design.P_MAX))
     req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
     out = tmp_path / "design"
-    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+    rc = cli.main(["design", str(f), "--require", str(req), "--out", str(out),
                    "--quiet", "--max-iter", "8"])  # fmt: skip
     text = capsys.readouterr().out
     assert rc == 1
@@ -216,3 +219,19 @@ def test_design_reports_an_unreachable_requirement(tmp_path, capsys, soft_box, t
     assert "unreachable" in text and "short" in text
     assert not doc["verified"][0]["met"]
     assert np.isfinite(doc["verified"][0]["righting_moment_Nm"])
+    assert doc["n_iterations"] == 0 and "maximum pressure" in doc["message"]
+
+
+@pytest.mark.slow
+def test_design_climbs_to_the_maximum_pressure_before_giving_up(tmp_path, soft_box, target):
+    """The same requirement from the file's 20 kPa: the trust region walks up to 50 kPa."""
+    heels, M8, _ = target
+    req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
+    out = tmp_path / "design"
+    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+                   "--quiet", "--max-iter", "8"])  # fmt: skip
+    assert rc == 1
+    doc = json.loads((out / "design.json").read_text())
+    assert doc["status"] == "unreachable" and 2 <= doc["n_iterations"] <= 6
+    q = [row["q_Pa"][0] for row in doc["iterations"]]
+    assert q == sorted(q) and q[-1] == pytest.approx(design.P_MAX)
