@@ -23,8 +23,8 @@ Sequential convex programming with a trust region (docs/sensitivity.md):
    what the linear model predicted; grow or shrink Delta as usual.
 4. Stop when the iterate meets the requirement on its re-solved states and the step is
    below xtol (met), or when no step within the bounds reduces the linearised shortfall
-   (unreachable: the report gives the shortfall at the best pressures found), or after
-   --max-iter iterations.
+   (unreachable: the report gives the shortfall at the best pressures found), when
+   the trust region collapses (stalled), or after --max-iter iterations.
 
 Finally the curve at the design pressures is solved afresh by the curve solver
 (DIR/verified/, the same files as `eqsolve --out`), and the requirement is checked on
@@ -271,7 +271,7 @@ class Evaluator:
 
 @dataclass
 class DesignResult:
-    status: str  # "met" | "unreachable" | "iteration_cap" | "failed"
+    status: str  # "met" | "unreachable" | "iteration_cap" | "stalled" | "failed"
     message: str
     q: np.ndarray
     best: Evaluation
@@ -405,14 +405,20 @@ def design(evaluator: Evaluator, R, q0, lo, hi, max_iter=MAX_ITER, log=None) -> 
         if _better(cur, best, R, c):
             best = cur
         if delta < xtol and not accepted:
+            stalled = it
             break
+    else:
+        stalled = None
     feasible = bool(np.all(best.M >= R))
     if feasible and np.abs(best.q - cur.q).max() <= xtol:
         return DesignResult("met", "requirement met (trust region collapsed)", best.q, best,
                             history, rho)
-    status = "iteration_cap"
-    text = (f"no convergence within {max_iter} iterations; best pressures found "
-            f"{'meet' if feasible else 'do not meet'} the requirement")
+    where = (f"no convergence within {max_iter} iterations" if stalled is None else
+             f"the trust region collapsed below {xtol:g} Pa after {stalled} iterations "
+             "(trial points rejected or not converging)")
+    status = "iteration_cap" if stalled is None else "stalled"
+    text = (f"{where}; the best pressures found {'meet' if feasible else 'do not meet'} "
+            "the requirement")
     return DesignResult(status, text, best.q, best, history, rho)
 
 
