@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 FIGURE = ROOT / "docs" / "figures" / "damping_study.png"
 PAPER_CRITICAL = 22574.0
 PAPER = {"c0": 0.0, "under": 6000.0, "critical": PAPER_CRITICAL, "over": 100000.0}
-#: settled: from then on |h - h_rest| <= SETTLE_H and |M - M_rest| <= SETTLE_M |M_rest|
+#: settled: from then on |M - M_rest| <= SETTLE_M |M_rest| (M is the result), and the
+#: same for the CG height with |h - h_rest| <= SETTLE_H (printed too)
 SETTLE_H = 1e-4  # m
 SETTLE_M = 1e-3
 
@@ -52,11 +53,11 @@ def run(args_extra, out: Path) -> dict:
     return {"doc": doc, "history": hist, "command": " ".join(cmd[1:])}
 
 
-def settle_time(t, h, M, h_rest, M_rest):
-    if M_rest is None:
+def settle_time(t, x, x_rest, tol):
+    """Time after which |x - x_rest| <= tol for good; None if x_rest is None or never."""
+    if x_rest is None:
         return None
-    bad = np.flatnonzero((np.abs(M - M_rest) > SETTLE_M * abs(M_rest))
-                         | (np.abs(h - h_rest) > SETTLE_H))
+    bad = np.flatnonzero(np.abs(x - x_rest) > tol)
     if not len(bad):
         return 0.0
     return float(t[bad[-1] + 1]) if bad[-1] + 1 < len(t) else None
@@ -89,8 +90,8 @@ def main(argv=None):
     ax_h, ax_m = fig.subplots(2, 1, sharex=True)
     print(f"critical damping c_cr = {c_cr:.1f} Pa s/m "
           f"(paper: {PAPER_CRITICAL:.0f} in its units)")
-    print(f"{'run':>9} {'c (Pa s/m)':>11} {'zeta':>7} {'settled':>8} {'t_settle (s)':>13} "
-          f"{'M_rest (N m)':>13} {'h_rest (m)':>11}")
+    print(f"{'run':>9} {'c (Pa s/m)':>11} {'zeta':>7} {'settled':>8} {'t_M (s)':>8} "
+          f"{'t_h (s)':>8} {'M_rest (N m)':>13} {'h_rest (m)':>11}")
     rest = {}
     for key, style in (("c0", "C3"), ("under", "C1"), ("critical", "C0"), ("over", "C2")):
         r = runs[key]
@@ -99,18 +100,20 @@ def main(argv=None):
         c = r["doc"]["settings"]["damping_Pa_s_per_m"]
         zeta = c / c_cr
         M_rest = st["righting_moment_Nm"]
-        ts = settle_time(h["time_s"], h["cg_height_m"], h["moment_Nm"], st["cg_height_m"],
-                         M_rest)
+        ts = settle_time(h["time_s"], h["moment_Nm"], M_rest,
+                         None if M_rest is None else SETTLE_M * abs(M_rest))
+        th = settle_time(h["time_s"], h["cg_height_m"], st["cg_height_m"], SETTLE_H)
         label = f"c = {c:.4g} Pa s/m (zeta {zeta:.3g})"
         ax_h.plot(h["time_s"], h["cg_height_m"], color=style, lw=1.0, label=label)
         ax_m.plot(h["time_s"], h["moment_Nm"], color=style, lw=1.0, label=label)
         if st["converged"]:
             rest[key] = (st["cg_height_m"], st["trim_deg"], M_rest)
         t_txt = "never" if ts is None else f"{ts:.2f}"
+        th_txt = "never" if th is None else f"{th:.2f}"
         m_txt = "-" if M_rest is None else f"{M_rest:.4f}"
         h_txt = "-" if st["cg_height_m"] is None else f"{st['cg_height_m']:.6f}"
-        print(f"{key:>9} {c:11.4g} {zeta:7.3g} {str(st['converged']):>8} {t_txt:>13} "
-              f"{m_txt:>13} {h_txt:>11}")
+        print(f"{key:>9} {c:11.4g} {zeta:7.3g} {str(st['converged']):>8} {t_txt:>8} "
+              f"{th_txt:>8} {m_txt:>13} {h_txt:>11}")
     ax_h.set_ylabel("CG height h (m)")
     ax_m.set_ylabel("righting moment (N m)")
     ax_m.set_xlabel("time (s)")

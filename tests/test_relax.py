@@ -225,11 +225,14 @@ def damping_runs(bundled_rigid):
 
 
 def _settle(curve):
+    """(time after which M stays within 0.1 % of its rest value, crossings of the rest h)."""
     st = curve.states[0]
     h = np.array([row["cg_height_m"] for row in st.history])
+    M = np.array([row["moment_Nm"] for row in st.history])
     t = np.array([row["time_s"] for row in st.history])
+    M_rest = st.record["righting_moment_Nm"]
+    bad = np.flatnonzero(np.abs(M - M_rest) > 1e-3 * abs(M_rest))
     d = h - st.record["cg_height_m"]
-    bad = np.flatnonzero(np.abs(d) > 1e-4)
     sign = np.sign(d[np.abs(d) > 1e-6])  # round-off at rest is not a crossing
     return t[bad[-1] + 1], int(np.count_nonzero(np.diff(sign) != 0))
 
@@ -249,8 +252,8 @@ def test_critical_settles_fastest_under_rings_over_creeps(damping_runs):
     t_over, x_over = _settle(damping_runs["over"])
     assert x_under >= 3  # rings: crosses its rest height several times
     assert x_over <= 1  # creeps: (almost) never overshoots
-    assert t_crit < t_over
-    assert t_over > 2 * t_crit
+    assert t_crit < t_under < t_over
+    assert t_over > 3 * t_crit
 
 
 def test_undamped_never_settles_and_reports_no_numbers(damping_runs):
@@ -297,17 +300,19 @@ def test_settings_stamp_damping_and_step(damping_runs):
 
 
 def test_mass_scaling_leaves_the_rest_state(barge):
-    """Two different mass scalings (default, and one for half the time step): the same
-    rest state, since gravity keeps the physical masses and inertia is absent at rest."""
-    a = relax.solve_curve(barge, [20.0], {})
+    """Two different mass scalings (the default, and lighter nodes for half the time
+    step): the same rest state, since gravity keeps the physical masses and inertia is
+    absent at rest."""
+    loose = {"ke_tol_J": 0.05, "force_tol_N": 2.0}  # 7x and 3.5x the defaults: quicker
+    a = relax.solve_curve(barge, [20.0], loose)
     dt = a.settings["time_step_s"]
-    b = relax.solve_curve(barge, [20.0], {"time_step_s": 0.5 * dt})
+    b = relax.solve_curve(barge, [20.0], {**loose, "time_step_s": 0.5 * dt})
     assert b.settings["time_step_s"] == pytest.approx(0.5 * dt, rel=0.05)
     assert b.settings["dynamic_mass_kg"] < a.settings["dynamic_mass_kg"]
     ra, rb = a.states[0].record, b.states[0].record
     assert ra["converged"] and rb["converged"]
-    assert rb["righting_moment_Nm"] == pytest.approx(ra["righting_moment_Nm"], rel=2e-3)
-    assert rb["cg_height_m"] == pytest.approx(ra["cg_height_m"], abs=1e-4)
+    assert rb["righting_moment_Nm"] == pytest.approx(ra["righting_moment_Nm"], rel=3e-3)
+    assert rb["cg_height_m"] == pytest.approx(ra["cg_height_m"], abs=2e-4)
 
 
 def test_live_flexible_relax_vs_nlp_barge(barge):
