@@ -266,7 +266,9 @@ def test_undamped_never_settles_and_reports_no_numbers(damping_runs):
     h = np.array([row["cg_height_m"] for row in st.history])
     t = np.array([row["time_s"] for row in st.history])
     first, last = h[t < 4.0], h[t > 16.0]
-    assert np.ptp(last) > 0.8 * np.ptp(first) > 0.01
+    # the start is the upright equilibrium; the 30 deg rest lies ~4 mm lower, so the
+    # free heave swings ~8 mm peak to peak and must keep that amplitude
+    assert np.ptp(last) > 0.8 * np.ptp(first) > 0.005
 
 
 def test_history_rows_and_columns(damping_runs, bundled_rigid):

@@ -27,8 +27,13 @@ IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
 
 IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
-    "ipopt.acceptable_tol": 1e-8,
-    "ipopt.acceptable_iter": 5,
+    # Near a bag that floats on slack straps (a soft mode) IPOPT can crawl at a dual
+    # infeasibility of 1e-8..1e-7 (1-10 mN on a node, 1e-4 mm of contact
+    # penetration); it stops there as "Solved_To_Acceptable_Level" (reported per state).
+    "ipopt.acceptable_tol": 1e-7,
+    "ipopt.acceptable_iter": 3,
+    "ipopt.acceptable_constr_viol_tol": 1e-7,
+    "ipopt.acceptable_compl_inf_tol": 1e-7,
     "ipopt.max_iter": 300,
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",

@@ -52,7 +52,7 @@ STEPS_PER_BODY_PERIOD = 60
 KE_TOL = 3e-7
 FORCE_TOL = 1e-4
 MAX_STEPS = 400_000
-MAX_TIME_S = 60.0
+MAX_TIME_S = 120.0  # s simulated; the paper rests in ~12 s, large trims (80 deg) need ~75 s
 
 
 @dataclass
@@ -168,6 +168,7 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
         "stable_step_unscaled_s": float(min(dt_unscaled, dt_body)),
         "body_inertia_yy_kg_m2": model.rig_inertia,
         "contact_stiffness_N_per_m": model.k_contact,
+        "contact": model.contact is not None,
         "membrane_jit": bool(model.membrane.jit) if model.membrane is not None else None,
         "max_steps": int(opts["max_steps"]),
         "max_time_s": float(opts["max_time_s"]),

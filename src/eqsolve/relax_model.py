@@ -106,6 +106,7 @@ class RelaxModel:
         self.rig_r = tri.mean(axis=1) - self.G  # (m, 3) centroid - G
         self.rig_N = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # n A
         self.rig_rN = np.cross(self.rig_r, self.rig_N)
+        self.rig_N_rN = np.hstack([self.rig_N, self.rig_rN])  # one matvec per step
         self.rig_A = np.linalg.norm(self.rig_N, axis=1)
         self.rig_area = float(self.rig_A.sum())
         r = self.rig_r
@@ -182,6 +183,13 @@ class RelaxModel:
         self.hinge_bag = cat(hinge_bag, (0,)).astype(int)
         self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
                      prob.bags[i].heat_capacity_ratio) for i in self.flex]
+        # the bags grouped by gas law, for one vectorised gauge_pressure call per law
+        self._gas_groups = []
+        for law in sorted({g[2] for g in self.gas}):
+            idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
+            arr = np.array([self.gas[j] for j in idx], dtype=object)
+            self._gas_groups.append((law, idx, arr[:, 0].astype(float), arr[:, 1].astype(float),
+                                     arr[:, 3].astype(float)))
         if self.n_nodes:
             m = len(self.faces)
             # node <- face sums (1/3 of each face to each of its vertices)
@@ -198,7 +206,12 @@ class RelaxModel:
             Et = float((self.face_E * self.face_t).max())
             self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
                               else float(contact_stiffness))
-            self.contact = HullImplicit(prob.body.hull, jit=jit) if self.k_contact > 0 else None
+            self.contact = None
+            if self.k_contact > 0:
+                try:
+                    self.contact = HullImplicit(prob.body.hull, jit=jit)
+                except ValueError:  # a mesh hull has no implicit: no contact (as nlp)
+                    self.k_contact = 0.0
             self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=jit)
                             if len(self.hinges) else None)
         else:
@@ -329,8 +342,9 @@ class RelaxModel:
         c = np.array([0.0, 0.0, h])
         # Rigid surfaces: uniform centroid pressure, body frame sums then rotated.
         p = self.rho_g * np.maximum(-(self.rig_r @ R[2] + h), 0.0)
-        F = R @ -(p @ self.rig_N)
-        M = R @ -(p @ self.rig_rN)  # about c
+        FM = p @ self.rig_N_rN
+        F = R @ -FM[:3]
+        M = R @ -FM[3:]  # about c
         Fg = np.array([0.0, 0.0, -self.rig_mass * self.g])
         F = F + Fg
         M = M + _cross3(R @ (self.rig_cg - self.G), Fg)
@@ -343,8 +357,9 @@ class RelaxModel:
             np.take(X, self.faces, axis=0, out=self.membrane.triangles)
             f, nA, vol = self.membrane.evaluate()
             V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
-            pg = np.array([gauge_pressure(V[j], p0, V0, self.p_atm, law, gamma)
-                           for j, (p0, V0, law, gamma) in enumerate(self.gas)])
+            pg = np.empty(self.n_flex)
+            for law, idx, p0, V0, gamma in self._gas_groups:
+                pg[idx] = gauge_pressure(V[idx], p0, V0, self.p_atm, law, gamma)
             f += self.S3 @ (pg[self.face_bag][:, None] * nA)
             f[:, 2] -= self.node_mass * self.g
             if self.bending is not None:

@@ -1,0 +1,101 @@
+"""The nlp's speed on the bundled model, and relax against nlp, side by side.
+
+    python benchmarks/bundled_nlp.py [--skip-relax] [--skip-scaling]
+
+Prints (and writes benchmarks/bundled_nlp.json):
+  1. the flexible curve 0:5:90 at the default mesh: total wall time including the
+     model build, build time, time and IPOPT iterations of every state, status;
+  2. time per state against the number of unknowns at three bag mesh sizes
+     (0.06, 0.05, 0.04 m; states 0, 5, 10 deg), with the fitted exponent;
+  3. one state (30 deg) by relax and by nlp in this process: the wall-time ratio.
+The issue's targets: (1) within 60 s including the build, 2 s a state after the
+first. docs/performance.md records the figures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from eqsolve import nlp, relax
+from eqsolve.problem_file import load_problem
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
+
+
+def timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def states(curve):
+    return [{"heel_deg": s.record["heel_deg"], "wall_s": s.record["wall_s"],
+             "iterations": s.record["iterations"], "converged": s.record["converged"],
+             "M_Nm": s.record.get("righting_moment_Nm")} for s in curve.states]
+
+
+def with_bag_mesh(prob, size):
+    return dataclasses.replace(
+        prob, bags=tuple(dataclasses.replace(b, mesh_size=size) for b in prob.bags))
+
+
+def main(argv=None):
+    args = set(argv if argv is not None else sys.argv[1:])
+    prob = load_problem(BUNDLED)
+    out = {}
+
+    heels = [float(h) for h in np.arange(0.0, 90.1, 5.0)]
+    curve, wall = timed(lambda: nlp.solve_curve(prob, heels, {}))
+    rows = states(curve)
+    after = [r["wall_s"] for r in rows[1:]]
+    out["curve_0_5_90"] = {"total_s": wall, "build_s": curve.settings["build_s"],
+                           "n_unknowns": curve.settings["n_unknowns"],
+                           "mean_s_per_state_after_first": float(np.mean(after)),
+                           "max_s_per_state_after_first": float(np.max(after)),
+                           "states": rows}
+    print(f"nlp flexible, bundled, 0:5:90: total {wall:.1f} s (build "
+          f"{curve.settings['build_s']:.1f} s), after the first state mean "
+          f"{np.mean(after):.1f} s, max {np.max(after):.1f} s; "
+          f"{sum(r['converged'] for r in rows)}/{len(rows)} converged")
+    for r in rows:
+        print(f"  {r['heel_deg']:5.1f} deg  {r['wall_s']:7.2f} s  {r['iterations']:4d} it  "
+              f"M {r['M_Nm']}")
+
+    if "--skip-scaling" not in args:
+        scal = []
+        for size in (0.06, 0.05, 0.04):
+            c, w = timed(lambda p=with_bag_mesh(prob, size): nlp.solve_curve(p, [0.0, 5.0, 10.0], {}))
+            r = states(c)
+            scal.append({"bag_mesh_size_m": size, "n_unknowns": c.settings["n_unknowns"],
+                         "per_state_s": float(np.mean([s["wall_s"] for s in r])),
+                         "iterations": [s["iterations"] for s in r],
+                         "M_Nm": [s["M_Nm"] for s in r]})
+            print(f"  bag mesh {size}: {c.settings['n_unknowns']} unknowns, "
+                  f"{scal[-1]['per_state_s']:.2f} s/state, iterations {scal[-1]['iterations']}")
+        n = np.array([s["n_unknowns"] for s in scal], float)
+        t = np.array([s["per_state_s"] for s in scal])
+        slope = float(np.polyfit(np.log(n), np.log(t), 1)[0])
+        out["mesh_scaling"] = {"rows": scal, "fitted_exponent": slope}
+        print(f"time per state ~ n_unknowns^{slope:.2f}")
+
+    if "--skip-relax" not in args:
+        c_n, t_n = timed(lambda: nlp.solve_curve(prob, [30.0], {}))
+        c_r, t_r = timed(lambda: relax.solve_curve(prob, [30.0], {}))
+        m_n = c_n.states[0].record.get("righting_moment_Nm")
+        m_r = c_r.states[0].record.get("righting_moment_Nm")
+        out["relax_over_nlp_30deg"] = {"nlp_s": t_n, "relax_s": t_r, "ratio": t_r / t_n,
+                                       "M_nlp_Nm": m_n, "M_relax_Nm": m_r}
+        print(f"one state at 30 deg: relax {t_r:.1f} s / nlp {t_n:.1f} s = {t_r / t_n:.1f}"
+              f" (M relax {m_r}, nlp {m_n})")
+    (ROOT / "benchmarks" / "bundled_nlp.json").write_text(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
