@@ -1,15 +1,15 @@
 """The nlp's speed on the bundled model, and relax against nlp, side by side.
 
-    python benchmarks/bundled_nlp.py [--skip-relax] [--skip-scaling]
+    python benchmarks/bundled_nlp.py [--skip-scaling]
 
 Prints (and writes benchmarks/bundled_nlp.json):
   1. the flexible curve 0:5:90 at the default mesh: total wall time including the
      model build, build time, time and IPOPT iterations of every state, status;
   2. time per state against the number of unknowns at three bag mesh sizes
      (0.06, 0.05, 0.04 m; states 0, 5, 10 deg), with the fitted exponent;
-  3. one state (30 deg) by relax and by nlp in this process: the wall-time ratio.
 The issue's targets: (1) within 60 s including the build, 2 s a state after the
-first. docs/performance.md records the figures.
+first. docs/performance.md records the figures. The relax / nlp wall-time ratio for one
+state is benchmarks/relax_vs_nlp.py.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import nlp, relax
+from eqsolve import nlp
 from eqsolve.problem_file import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,15 +85,6 @@ def main(argv=None):
         out["mesh_scaling"] = {"rows": scal, "fitted_exponent": slope}
         print(f"time per state ~ n_unknowns^{slope:.2f}")
 
-    if "--skip-relax" not in args:
-        c_n, t_n = timed(lambda: nlp.solve_curve(prob, [30.0], {}))
-        c_r, t_r = timed(lambda: relax.solve_curve(prob, [30.0], {}))
-        m_n = c_n.states[0].record.get("righting_moment_Nm")
-        m_r = c_r.states[0].record.get("righting_moment_Nm")
-        out["relax_over_nlp_30deg"] = {"nlp_s": t_n, "relax_s": t_r, "ratio": t_r / t_n,
-                                       "M_nlp_Nm": m_n, "M_relax_Nm": m_r}
-        print(f"one state at 30 deg: relax {t_r:.1f} s / nlp {t_n:.1f} s = {t_r / t_n:.1f}"
-              f" (M relax {m_r}, nlp {m_n})")
     (ROOT / "benchmarks" / "bundled_nlp.json").write_text(json.dumps(out, indent=2))
 
 
