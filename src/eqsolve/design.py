@@ -38,6 +38,7 @@ import csv
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -312,10 +313,13 @@ def _solve_lp(problem):
 
     # Clarabel: HiGHS writes its banner to stdout whatever its options say.
     solver = "CLARABEL" if "CLARABEL" in cp.installed_solvers() else None
-    try:
-        problem.solve(solver=solver)
-    except cp.error.SolverError:
-        problem.solve()
+    # cvxpy warns on "optimal_inaccurate"; the callers read problem.status instead
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        try:
+            problem.solve(solver=solver)
+        except cp.error.SolverError:
+            problem.solve()
 
 
 def shortfall(M, R) -> np.ndarray:
