@@ -298,13 +298,17 @@ def _lp_step(ev: Evaluation, R, margin, c, lo, hi, delta, p_ref, m_ref):
     if feas.status not in ("optimal", "optimal_inaccurate"):
         return None
     theta = float(feas.value)
-    cap = cp.sum(t) <= theta + 1e-9 * (1.0 + theta)
+    z_feas = np.asarray(z.value, float)
+    # second LP: least pressure among the steps that keep the least shortfall; the cap's
+    # slack covers an "optimal_inaccurate" theta, and if this LP still fails the
+    # feasibility step is taken (a step that lowers the shortfall is never lost)
+    cap = cp.sum(t) <= theta + 1e-6 * (1.0 + theta)
     lin2 = Ms + Gs @ (z - z0) + t >= Rs
     opt = cp.Problem(cp.Minimize(c @ z), [lin2, cap] + box)
     _solve_lp(opt)
-    if opt.status not in ("optimal", "optimal_inaccurate"):
-        return None
-    znew = np.clip(np.asarray(z.value, float), lo / p_ref, hi / p_ref)
+    z_step = np.asarray(z.value, float) if opt.status in ("optimal", "optimal_inaccurate") \
+        else z_feas
+    znew = np.clip(z_step, lo / p_ref, hi / p_ref)
     return znew * p_ref, theta * m_ref
 
 
