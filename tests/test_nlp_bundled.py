@@ -1,6 +1,7 @@
 """The bundled model with flexible bags: the paper's findings and mesh convergence.
 
-These solve the full model (minutes) and carry the `slow` marker: `make test-slow`.
+These solve the full model (minutes) and carry the `slow` marker (`make test-slow`),
+except the single upright state of the last test.
 """
 
 import dataclasses
@@ -119,3 +120,23 @@ def test_moment_converges_under_mesh_refinement(problem):
     rate = np.log(d1 / d2) / np.log(np.sqrt(2.0))
     print(f"M(20 deg) at bag mesh {sizes}: {values}; observed rate {rate:.2f}")
     assert d2 < d1
+
+
+def test_rear_bags_are_held_down_at_zero_heel(problem):
+    """Default suite (about 15 s): the rear bags, outboard of the wing tips, must carry
+    load through their hold-down straps instead of floating up beside the tips (what
+    the first strap layout did: rear contact 0 N, tensions < 1 N; docs/model.md)."""
+    c = nlp.solve_curve(problem, [0.0], {})
+    r = c.states[0].record
+    assert r["converged"]
+    by = {b["name"]: b for b in r["bags"]}
+    W_bag = 0.71 * problem.environment.gravity
+    for name in ("rear_port", "rear_starboard"):
+        b = by[name]
+        # buoyancy well above the bag's weight, taken by straps and the wing-tip contact
+        assert b["submerged_volume_m3"] * 1000.0 * 9.80665 > 10 * W_bag
+        assert sum(b["strap_tension_N"]) > 100.0
+        assert b["contact_force_N"] > 50.0
+    # mirror symmetry of the upright state (the CG's 2.1 mm offset aside)
+    assert abs(by["rear_port"]["contact_force_N"] - by["rear_starboard"]["contact_force_N"]) \
+        < 0.02 * by["rear_port"]["contact_force_N"]
