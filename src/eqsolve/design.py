@@ -299,10 +299,10 @@ def _lp_step(ev: Evaluation, R, margin, c, lo, hi, delta, p_ref, m_ref):
         return None
     theta = float(feas.value)
     z_feas = np.asarray(z.value, float)
-    # second LP: least pressure among the steps that keep the least shortfall; the cap's
-    # slack covers an "optimal_inaccurate" theta, and if this LP still fails the
-    # feasibility step is taken (a step that lowers the shortfall is never lost)
-    cap = cp.sum(t) <= theta + 1e-6 * (1.0 + theta)
+    # second LP: least pressure among the steps that keep the least shortfall; if it
+    # fails (an "optimal_inaccurate" theta can make the cap infeasible) the feasibility
+    # step is taken, so a step that lowers the shortfall is never lost
+    cap = cp.sum(t) <= theta + 1e-9 * (1.0 + theta)
     lin2 = Ms + Gs @ (z - z0) + t >= Rs
     opt = cp.Problem(cp.Minimize(c @ z), [lin2, cap] + box)
     _solve_lp(opt)
