@@ -42,6 +42,10 @@ IPOPT_OPTIONS = {
     "print_time": False,
 }
 WARM_OPTIONS = {
+    # A continuation step that needs more than 100 iterations is crawling (a bag on slack
+    # straps); sub-steps from the last state get there sooner (0:5:30 on the bundled
+    # model: 472 iterations, 191 s, against 822 and 387 s with the cold solve's 300).
+    "ipopt.max_iter": 100,
     "ipopt.warm_start_init_point": "yes",
     "ipopt.warm_start_bound_push": 1e-9,
     "ipopt.warm_start_mult_bound_push": 1e-9,
