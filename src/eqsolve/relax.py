@@ -28,13 +28,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import hydrostatics as hs
 from .drainage import RigidFloat, continuation_order, failed_record
 from .energy.bending import hinge_bending_kernel
 from .energy.gas import gas_kernel
 from .energy.membrane import svk_energy
+from .equilibrium import final_geometry
 from .geometry.mesh import TriMesh
-from .pose import body_to_world, rotation
+from .pose import body_to_world
 from .relax_dynamics import StepSettings, relax_state
 from .relax_model import RelaxModel
 from .results import CurveOutcome, StateOutcome
@@ -290,21 +290,9 @@ def state_outcome(model: RelaxModel, heel, run, wall_s):
             j = model.flex.index(i)
             a, b = model.node_offsets[j], model.node_offsets[j + 1]
             bag_w.append(TriMesh(run.X[a:b].copy(), bs.mesh.faces))
-    tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
-    counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
-    sub = hs.submerged_properties(tri)
-    per_surface = hs.submerged_volume_per_surface(tri, counts)
-    # Mass distribution (physical masses) in the world frame.
-    moment = system.body_mass * to_world(system.body_cg[None, :])[0]
-    for mw, bs in zip(bag_w, system.bags):
-        moment = moment + bs.node_mass @ mw.vertices
-    cg = moment / system.total_mass
-    # Independent residuals: exact water pressure and gravity on the whole system.
-    c = np.array([0.0, 0.0, h])
-    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
-    Mg = np.cross(cg - c, [0.0, 0.0, -W])
-    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])
-    residuals = {"vertical_force_N": float(F[2] - W), "trim_moment_Nm": float(axis @ (Mw + Mg))}
+    # Independent residuals, CG and submerged volumes from the final geometry (as nlp).
+    fg = final_geometry(system, hull_w, bag_w, heel, trim, h)
+    sub, per_surface, cg, residuals = fg.sub, fg.per_surface, fg.cg, fg.residuals
 
     fr = model.evaluate(heel, run.q, run.X, detail=True)
     potential = W * cg[2] + model.rho_g * sub.potential_per_rho_g
@@ -360,5 +348,4 @@ def state_outcome(model: RelaxModel, heel, run, wall_s):
     }
     meshes = {"hull": hull_w}
     meshes.update({b.name: m for b, m in zip(prob.bags, bag_w)})
-    gm_waterplane = float(sub.centroid[2] + sub.i_xx / sub.volume - cg[2])
-    return StateOutcome(record, meshes), gm_waterplane
+    return StateOutcome(record, meshes), fg.gm_waterplane
