@@ -8,34 +8,54 @@ both derivatives and their ratio. `strict` switches IPOPT's acceptable exit off 
 the re-solves (docs/sensitivity.md, section 3). Measured: 10000 500 10 -> KKT
 5.9014e-5, FD 5.9020e-5 N m/Pa, ratio 1.0001.
 """
-from pathlib import Path
-import sys, time
-import numpy as np
-from eqsolve.problem_file import load_problem
-from eqsolve.system import build_system
-from eqsolve.drainage import RigidFloat
-from eqsolve import nlp as N
-from eqsolve.sensitivity import state_sensitivities
+
+from __future__ import annotations
+
 import dataclasses
-p0 = float(sys.argv[1]); dp = float(sys.argv[2]); heel = float(sys.argv[3]); tol = sys.argv[4] if len(sys.argv) > 4 else None
-prob = load_problem(Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml")
-prob = dataclasses.replace(prob, bags=tuple(dataclasses.replace(b, pressure=p0) for b in prob.bags))
-system = build_system(prob)
-rigid = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
-opts = {"ipopt.acceptable_iter": 0} if tol == "strict" else None
-solver = N.NLPSolver(system, (rigid.h, rigid.trim, 0.0), options=opts)
-m = solver.model
-x0 = m.initial_guess((rigid.h, rigid.trim, 0.0)); prev = None
-for h in np.arange(0.0, heel + 0.1, 5.0):
-    prev = solver.solve(np.radians(h), prev, x0=None if prev else x0)
-    print(h, prev.status, prev.iterations, flush=True)
-base = prev
-M0 = -m.W * base.lam_g[0]
-S = state_sensitivities(solver, base)
-print("M", M0, "sens dM/dp (N m/Pa)", S["d_righting_moment_d_pressure_Nm_per_Pa"])
-Ms = []
-for s in (+1, -1):
-    solver.p = solver.p.copy(); solver.p[:4] = p0 + s * dp
-    sol = solver.solve(np.radians(heel), base)
-    Ms.append(-m.W * sol.lam_g[0]); print("p", p0 + s * dp, sol.status, sol.iterations, Ms[-1], flush=True)
-print("FD", (Ms[0] - Ms[1]) / (2 * dp), "ratio", (Ms[0] - Ms[1]) / (2 * dp) / S["d_righting_moment_d_pressure_Nm_per_Pa"])
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from eqsolve import nlp
+from eqsolve.drainage import RigidFloat
+from eqsolve.problem_file import load_problem
+from eqsolve.sensitivity import state_sensitivities
+from eqsolve.system import build_system
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv=None):
+    args = sys.argv[1:] if argv is None else argv
+    p0, dp, heel = float(args[0]), float(args[1]), float(args[2])
+    strict = len(args) > 3 and args[3] == "strict"
+    prob = load_problem(ROOT / "problems" / "ac313_1to5.toml")
+    prob = dataclasses.replace(
+        prob, bags=tuple(dataclasses.replace(b, pressure=p0) for b in prob.bags))
+    system = build_system(prob)
+    rigid = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+    solver = nlp.NLPSolver(system, (rigid.h, rigid.trim, 0.0),
+                           options={"ipopt.acceptable_iter": 0} if strict else None)
+    model = solver.model
+    x0 = model.initial_guess((rigid.h, rigid.trim, 0.0))
+    base = None
+    for h in np.arange(0.0, heel + 0.1, 5.0):
+        base = solver.solve(np.radians(h), base, x0=None if base else x0)
+        print(f"{h:5.1f} deg {base.status} {base.iterations} iterations", flush=True)
+    kkt = state_sensitivities(solver, base)["d_righting_moment_d_pressure_Nm_per_Pa"]
+    print(f"M {-model.W * base.lam_g[0]:.6f} N m, KKT dM/dp {kkt:.6e} N m/Pa")
+    moments = []
+    for sign in (+1, -1):
+        solver.p = solver.p.copy()
+        solver.p[: model.n_bags] = p0 + sign * dp  # every bag's design pressure
+        sol = solver.solve(np.radians(heel), base)
+        moments.append(-model.W * sol.lam_g[0])
+        print(f"p {p0 + sign * dp:.1f} Pa: {sol.status} {sol.iterations} iterations, "
+              f"M {moments[-1]:.6f} N m", flush=True)
+    fd = (moments[0] - moments[1]) / (2 * dp)
+    print(f"central difference {fd:.6e} N m/Pa, ratio to KKT {fd / kkt:.5f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -130,11 +130,12 @@ def test_rear_bags_are_held_down_at_zero_heel(problem):
     r = c.states[0].record
     assert r["converged"]
     by = {b["name"]: b for b in r["bags"]}
-    W_bag = 0.71 * problem.environment.gravity
+    env = problem.environment
+    W_bag = 0.71 * env.gravity
     for name in ("rear_port", "rear_starboard"):
         b = by[name]
         # buoyancy well above the bag's weight, taken by straps and the wing-tip contact
-        assert b["submerged_volume_m3"] * 1000.0 * 9.80665 > 10 * W_bag
+        assert b["submerged_volume_m3"] * env.water_density * env.gravity > 10 * W_bag
         assert sum(b["strap_tension_N"]) > 100.0
         assert b["contact_force_N"] > 50.0
     # mirror symmetry of the upright state (the CG's 2.1 mm offset aside)
