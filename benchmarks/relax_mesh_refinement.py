@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import drainage, relax
+from eqsolve import drainage, relax, relax_model
 from eqsolve.problem_file import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,11 +39,19 @@ def refined(problem, h):
                                bags=bags)
 
 
-def uniform_pressure_error(problem, h, heels=HEELS):
-    """(worst relative difference, per-heel (relax, drainage) moments) at hull size h."""
+def uniform_pressure_error(problem, h, heels=HEELS, subdivision=0):
+    """(worst relative difference, per-heel (relax, drainage) moments) at hull size h.
+
+    subdivision: relax's pressure elements on rigid surfaces (relax_model.
+    RIGID_PRESSURE_SUBDIVISION); 0 = one per mesh triangle, the paper's element."""
     p = refined(problem, h)
     d = drainage.solve_curve(p, heels, {})
-    r = relax.solve_curve(p, heels, {})
+    saved = relax_model.RIGID_PRESSURE_SUBDIVISION
+    relax_model.RIGID_PRESSURE_SUBDIVISION = subdivision
+    try:
+        r = relax.solve_curve(p, heels, {})
+    finally:
+        relax_model.RIGID_PRESSURE_SUBDIVISION = saved
     Md = np.array([s.record["righting_moment_Nm"] for s in d.states])
     Mr = np.array([s.record["righting_moment_Nm"] for s in r.states])
     return float(np.max(np.abs(Mr - Md)) / np.max(np.abs(Md))), Mr, Md
@@ -58,22 +66,27 @@ def main(argv=None):
     ap.add_argument("--out", help="write the table as JSON")
     args = ap.parse_args(argv)
     problem = load_problem(BUNDLED)
-    rows = []
-    print(f"{'hull h (m)':>10} {'bag h (m)':>10} {'faces':>7} {'max|dM|/max|M|':>15} {'s':>6}")
-    for h in HULL_SIZES:
-        t0 = time.perf_counter()
-        err, Mr, Md = uniform_pressure_error(problem, h)
-        from eqsolve.system import build_system
+    out = {"heels_deg": HEELS}
+    for level in (0, relax_model.RIGID_PRESSURE_SUBDIVISION):
+        rows = []
+        print(f"relax pressure elements: mesh triangles split {level} time(s) into four")
+        print(f"{'hull h (m)':>10} {'bag h (m)':>10} {'faces':>7} {'max|dM|/max|M|':>15} {'s':>6}")
+        for h in HULL_SIZES:
+            t0 = time.perf_counter()
+            err, Mr, Md = uniform_pressure_error(problem, h, subdivision=level)
+            from eqsolve.system import build_system
 
-        n = len(build_system(refined(problem, h)).hull.faces)
-        rows.append({"hull_mesh_size_m": h, "bag_mesh_size_m": 0.8 * h, "hull_faces": n,
-                     "relative_error": err, "relax_Nm": Mr.tolist(), "drainage_Nm": Md.tolist()})
-        print(f"{h:10.3f} {0.8 * h:10.3f} {n:7d} {err:15.3e} {time.perf_counter() - t0:6.1f}")
-    rate = observed_rate([r["hull_mesh_size_m"] for r in rows], [r["relative_error"] for r in rows])
-    print(f"observed rate: error ~ h^{rate:.2f}  (heels {HEELS} deg)")
+            n = len(build_system(refined(problem, h)).hull.faces)
+            rows.append({"hull_mesh_size_m": h, "bag_mesh_size_m": 0.8 * h, "hull_faces": n,
+                         "relative_error": err, "relax_Nm": Mr.tolist(),
+                         "drainage_Nm": Md.tolist()})
+            print(f"{h:10.3f} {0.8 * h:10.3f} {n:7d} {err:15.3e} {time.perf_counter() - t0:6.1f}")
+        rate = observed_rate([r["hull_mesh_size_m"] for r in rows],
+                             [r["relative_error"] for r in rows])
+        print(f"observed rate: error ~ h^{rate:.2f}  (heels {HEELS} deg)")
+        out[f"subdivision_{level}"] = {"rows": rows, "rate": rate}
     if args.out:
-        Path(args.out).write_text(json.dumps({"heels_deg": HEELS, "rows": rows, "rate": rate},
-                                             indent=2) + "\n")
+        Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from eqsolve.model import Body, Environment, Hull, Problem
 from eqsolve.pose import rotation
 from eqsolve.problem_file import load_problem
 from eqsolve.relax_kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.relax_model import RIGID_PRESSURE_SUBDIVISION, midpoint_subdivision
 from eqsolve.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -164,16 +165,18 @@ def test_rigid_box_relax_equals_drainage():
 
 
 def test_rigid_rest_state_is_the_uniform_pressure_equilibrium(bundled_rigid):
-    """At rest: the uniform centroid pressure on every triangle, recomputed here in plain
-    numpy from the world meshes, carries the weight with no trim moment, and its moment
-    about x with gravity's is the reported M = W (Y_G - Y_P) (Y_P its centre). The whole
-    system's external moment equals the holding torque."""
+    """At rest: the uniform centroid pressure on every pressure element (the mesh
+    triangles split RIGID_PRESSURE_SUBDIVISION times at their edge midpoints),
+    recomputed here in plain numpy from the world meshes, carries the weight with no
+    trim moment, and its moment about x with gravity's is the reported M = W (Y_G - Y_P)
+    (Y_P its centre). The whole system's external moment equals the holding torque."""
     prob = bundled_rigid
     out = relax.solve_curve(prob, [30.0], {})
     st = out.states[0]
     r = st.record
     assert r["converged"] and r["stop"]["reason"].startswith("kinetic energy")
     tri = np.concatenate([m.triangles for m in st.meshes.values()])
+    tri = midpoint_subdivision(tri, RIGID_PRESSURE_SUBDIVISION)
     env = prob.environment
     nA = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     cen = tri.mean(axis=1)
@@ -193,14 +196,19 @@ def test_rigid_rest_state_is_the_uniform_pressure_equilibrium(bundled_rigid):
 
 
 def test_bundled_rigid_relax_vs_drainage_default_mesh(bundled_rigid):
-    """On the bundled default mesh the uniform-pressure error is 0.26 % of max |M|
-    (measured; the 0.1 % claim needs the finer meshes of the slow refinement test).
+    """The issue's claim for rigid bags: relax = the exact hydrostatics (drainage, equal
+    to rigid nlp to 1e-6: test_nlp.py) within 0.1 % of max |M| at 10, 30 and 50 deg on
+    the bundled default mesh (measured 0.03 / 0.06 / 0.06 %, with relax's pressure
+    elements split once on the rigid surfaces; 0.16 / 0.22 / 0.19 % unsplit).
     M > 0 for a small positive heel, and M(0) != 0 from the 2.1 mm CG offset."""
+    curve = drainage.solve_curve(bundled_rigid, [float(h) for h in range(0, 91, 5)], {})
+    D = {s.record["heel_deg"]: s.record["righting_moment_Nm"] for s in curve.states}
+    max_M = max(abs(v) for v in D.values())
     heels = [0.0, 10.0, 30.0, 50.0]
-    Md = moments(drainage.solve_curve(bundled_rigid, heels, {}))
     r = relax.solve_curve(bundled_rigid, heels, {})
-    Mr = moments(r)
-    assert np.max(np.abs(Mr - Md)) < 3.5e-3 * np.max(np.abs(Md))
+    Mr, Md = moments(r), np.array([D[h] for h in heels])
+    assert all(s.record["converged"] for s in r.states)
+    assert np.max(np.abs(Mr - Md)[1:]) < 1e-3 * max_M
     assert Mr[1] > 0
     assert Mr[0] == pytest.approx(Md[0], abs=0.05)  # W * 2.1 mm = 2.1 N m
     assert r.gm0_waterplane_m is not None
@@ -443,7 +451,8 @@ def test_flexible_relax_vs_nlp_bundled_coarse(bundled):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["rigid", "flexible"])
 def test_nlp_matches_stored_relax_curves(bundled, kind):
-    """Regression: nlp against the relaxation curves in results/relax (1 % of max |M|)."""
+    """Regression: nlp against the relaxation curves in results/relax (0.1 % of max |M|
+    with rigid bags, 1 % flexible)."""
     from eqsolve import nlp
 
     # 0-60 deg: beyond, the bundled model has more than one equilibrium and the two
@@ -456,4 +465,5 @@ def test_nlp_matches_stored_relax_curves(bundled, kind):
     heels = [s["heel_deg"] for s in states]
     Mn = moments(nlp.solve_curve(prob, heels, {}))
     Mr = np.array([s["righting_moment_Nm"] for s in states])
-    assert np.max(np.abs(Mn - Mr)) < 1e-2 * np.max(np.abs(Mr))
+    tol = 1e-3 if kind == "rigid" else 1e-2  # the issue's 0.1 % (rigid) and 1 % (flexible)
+    assert np.max(np.abs(Mn - Mr)) < tol * np.max(np.abs(Mr))

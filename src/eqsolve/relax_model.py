@@ -39,6 +39,27 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
+# The rigid surfaces carry the uniform centroid pressure on every triangle split this
+# many times into four by its edge midpoints: the same surface, finer pressure
+# elements. On the bundled model with rigid bags, one split takes relax from 0.16 /
+# 0.22 / 0.19 % of max |M| off drainage at 10 / 30 / 50 deg to 0.03 / 0.05 / 0.06 %;
+# the hull mesh is a marching-tetrahedra pattern whose centroid-rule moment error
+# does not average out at 0.05 m (docs/relax.md). Flexible bags keep one pressure per
+# element: their nodes carry it, and that error is the one the refinement study
+# measures.
+RIGID_PRESSURE_SUBDIVISION = 1
+
+
+def midpoint_subdivision(tri: np.ndarray, levels: int) -> np.ndarray:
+    """(m, 3, 3) triangles -> (4^levels m, 3, 3): each split into four at its edge
+    midpoints, `levels` times (same surface, same orientation)."""
+    for _ in range(levels):
+        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+        ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
+        tri = np.concatenate([np.stack(t, axis=1) for t in
+                              ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
+    return tri
+
 from .energy.gas import gauge_pressure
 from .energy.strap import axial_stiffness
 from .pose import rotation
@@ -103,6 +124,7 @@ class RelaxModel:
         # ---- the rigid body: hull and rigid bags, body frame
         tri = np.concatenate([system.hull.triangles]
                              + [system.bags[i].mesh.triangles for i in rigid_bags])
+        tri = midpoint_subdivision(tri, RIGID_PRESSURE_SUBDIVISION)
         self.rig_r = tri.mean(axis=1) - self.G  # (m, 3) centroid - G
         self.rig_N = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # n A
         self.rig_rN = np.cross(self.rig_r, self.rig_N)
