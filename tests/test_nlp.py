@@ -145,3 +145,47 @@ def test_righting_moment_is_derivative_of_potential_rigid():
     P = [s.record["potential_J"] for s in n.states]
     dP = (P[2] - P[0]) / np.radians(2 * h)
     assert n.states[1].record["righting_moment_Nm"] == pytest.approx(dP, rel=1e-4)
+
+
+class _StepLimitedSolver:
+    """A stand-in for NLPSolver whose warm solve converges only over a step of at most
+    `reach` rad, and whose cold solve always converges: the path-following logic alone."""
+
+    def __init__(self, reach):
+        self.reach = reach
+        self.calls = []
+        self.model = type("M", (), {"initial_guess": staticmethod(lambda pose: np.zeros(3))})
+
+    def solve(self, heel, start, x0=None):
+        ok = start is None or abs(heel - start.heel) <= self.reach + 1e-12
+        self.calls.append((None if start is None else start.heel, heel, ok))
+        return nlp.Solution(heel, np.zeros(3), np.zeros(1), np.zeros(3), 0.0, 5,
+                            "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", ok)
+
+
+def _start(heel):
+    return nlp.Solution(heel, np.zeros(3), np.zeros(1), np.zeros(3), 0.0, 0, "", True)
+
+
+def test_path_following_halves_failed_steps_and_reaches_the_target():
+    """A 5-unit step that only converges in pieces of <= 2: halves to 2.5 (fails), 1.25
+    (ok), then doubles again to 2.5 (fails), 1.25 ... and ends exactly on the target,
+    never asking the same step twice, without a cold solve."""
+    s = _StepLimitedSolver(reach=2.0)
+    sol, _ = nlp.solve_with_retries(s, 5.0, _start(0.0), (0.0, 0.0, 0.0))
+    assert sol.success and sol.heel == 5.0
+    assert all(start is not None for start, _, _ in s.calls)
+    tried = [(a, b) for a, b, _ in s.calls]
+    assert len(tried) == len(set(tried))
+    assert all(abs(b - a) <= 2.0 for a, b, ok in s.calls if ok)
+
+
+def test_path_following_goes_cold_when_even_the_smallest_step_fails():
+    """Where a branch ends (a bag changing its seat) no step converges: after the
+    smallest step (MIN_STEP_FRACTION of the whole) fails, one cold solve at the target."""
+    s = _StepLimitedSolver(reach=0.0)
+    sol, _ = nlp.solve_with_retries(s, 5.0, _start(0.0), (0.0, 0.0, 0.0))
+    assert sol.success and sol.heel == 5.0
+    assert s.calls[-1][0] is None  # the last call is the cold one
+    smallest = min(abs(b - a) for a, b, _ in s.calls[:-1])
+    assert smallest == pytest.approx(5.0 * nlp.MIN_STEP_FRACTION)

@@ -24,6 +24,7 @@ from .results import CurveOutcome, StateOutcome
 from .system import build_system, enclosed_volume
 
 IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
+WARM_MAX_ITER = 60
 
 IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
@@ -42,10 +43,9 @@ IPOPT_OPTIONS = {
     "print_time": False,
 }
 WARM_OPTIONS = {
-    # A continuation step that needs more than 100 iterations is crawling (a bag on slack
-    # straps); sub-steps from the last state get there sooner (0:5:30 on the bundled
-    # model: 472 iterations, 191 s, against 822 and 387 s with the cold solve's 300).
-    "ipopt.max_iter": 100,
+    # A continuation step that needs more than this is crawling (a bag on slack straps,
+    # or changing its seat); halved steps get there sooner (solve_with_retries).
+    "ipopt.max_iter": WARM_MAX_ITER,
     "ipopt.warm_start_init_point": "yes",
     "ipopt.warm_start_bound_push": 1e-9,
     "ipopt.warm_start_mult_bound_push": 1e-9,
@@ -75,13 +75,15 @@ class NLPSolver:
         self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
 
     def solve(self, heel, start: Solution | None, x0=None) -> Solution:
+        """Cold from x0 (start None), or warm from start's multipliers and from x0, by
+        default start's bags carried rigidly with the body to the new heel."""
         lbx, ubx, lbg, ubg = self.model.bounds(heel)
         if start is None:
             solver, args = self.cold, {"x0": x0}
         else:
-            # The bags carried rigidly with the body to the new heel: no penetration.
-            h, trim = start.x[0], start.x[1]
-            x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
+            if x0 is None:  # the bags carried rigidly with the body to the new heel
+                h, trim = start.x[0], start.x[1]
+                x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
         r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
         st = solver.stats()
@@ -92,23 +94,36 @@ class NLPSolver:
                         float(r["f"]), int(st["iter_count"]), st["return_status"], ok)
 
 
+MIN_STEP_FRACTION = 1 / 4  # the smallest sub-step, as a fraction of the step asked
+
+
 def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tuple[Solution, int]:
-    """Warm from prev; else in 2, then 4 sub-steps from prev; else cold from the design shape."""
+    """Path-following from prev to heel: warm solves capped at WARM_OPTIONS' max_iter;
+    a step that fails is halved (down to MIN_STEP_FRACTION of the whole), one that
+    succeeds lets the next step double again. If even the smallest step fails: cold
+    from the design shape at the target heel.
+
+    Where a bag changes its seat (the bundled model between 71 and 71.25 deg) the branch
+    ends and no step is small enough: hence the floor on the step and the cold solve
+    (docs/performance.md)."""
     total = 0
-    sol = solver.solve(heel, prev)
-    total += sol.iterations
-    if sol.success:
-        return sol, total
-    for n_sub in (2, 4):
-        cur, ok = prev, True
-        for k in range(1, n_sub + 1):
-            cur = solver.solve(prev.heel + (heel - prev.heel) * k / n_sub, cur)
-            total += cur.iterations
-            if not cur.success:
-                ok = False
+    span = heel - prev.heel
+    step = span
+    cur = prev
+    while True:
+        left = heel - cur.heel
+        target = heel if abs(left) <= abs(step) * (1 + 1e-9) else cur.heel + step
+        sol = solver.solve(target, cur)
+        total += sol.iterations
+        if sol.success:
+            if target == heel:
+                return sol, total
+            cur = sol
+            step = span if abs(2 * step) > abs(span) else 2 * step
+        else:
+            step = (target - cur.heel) / 2
+            if abs(step) < abs(span) * MIN_STEP_FRACTION * (1 - 1e-9):
                 break
-        if ok:
-            return cur, total
     x0 = solver.model.initial_guess((design_x0[0], design_x0[1], heel))
     sol = solver.solve(heel, None, x0=x0)
     return sol, total + sol.iterations

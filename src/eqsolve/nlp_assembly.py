@@ -65,9 +65,12 @@ class ElementGroup:
         flat = ca.DM(const.ravel(order="F")) + ca.mtimes(ca.DM(sel), p)
         return ca.reshape(flat, const.shape[0], const.shape[1])
 
-    def values(self, x: ca.MX, p: ca.MX) -> ca.MX:
-        """(1, n_e) MX: every element's value."""
-        f = self.kernel.map(self.n_elements)
+    def values(self, x: ca.MX, p: ca.MX, compiled: bool = False) -> ca.MX:
+        """(1, n_e) MX: every element's value. compiled: through the C kernel (fast,
+        but without derivatives: for the NLP's f and g, whose derivatives are the
+        assembled functions below); else through the SX kernel (differentiable)."""
+        kernel = getattr(self, "_value_kernel", None) if compiled else None
+        f = (kernel or self.kernel).map(self.n_elements)
         return f(self.local_inputs(x), self.local_params(p))
 
     def gradient_kernel(self) -> ca.Function:
@@ -192,7 +195,7 @@ class AssembledNLP:
             f = f + out[0]
         g = ca.mtimes(ca.DM(sps.csc_matrix(g_linear)), self.x) if n_g else ca.MX(0, 1)
         for grp in self.groups:
-            vals = grp.values(self.x, self.p)
+            vals = grp.values(self.x, self.p, compiled=True)
             if grp.rows is None:
                 f = f + ca.sum2(vals)
             else:
@@ -204,19 +207,24 @@ class AssembledNLP:
         self.jac_g = self._jacobian_function()
 
     def _compile_derivative_kernels(self) -> bool:
-        """Replace every group's gradient and Hessian kernel by compiled C (jit.py).
-        Identical kernels (the same term on several bags) are compiled once."""
+        """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
+        value kernel is used for f and g only (grp.values(compiled=True)). Identical
+        kernels (the same term on several bags) are compiled once."""
         from .jit import compile_kernels
 
         unique, owner = {}, []
         for grp in self.groups:
-            for kind, fn in (("g", grp.gradient_kernel()), ("h", grp.hessian_kernel()[0])):
+            for kind, fn in (("v", grp.kernel), ("g", grp.gradient_kernel()),
+                             ("h", grp.hessian_kernel()[0])):
                 key = fn.serialize()
                 name = unique.setdefault(key, (f"k{len(unique)}_{kind}", fn))[0]
                 owner.append((grp, kind, name))
         compiled, ok = compile_kernels({name: fn for name, fn in unique.values()})
         for grp, kind, name in owner:
-            if kind == "g":
+            if kind == "v":
+                if ok:
+                    grp._value_kernel = compiled[name]
+            elif kind == "g":
                 grp._grad_kernel = compiled[name]
             else:
                 grp._hess_kernel = compiled[name]
@@ -312,6 +320,10 @@ class AssembledNLP:
         nlp = {"x": self.x, "p": self.p, "f": self.f, "g": self.g}
         opts = dict(options)
         opts["hess_lag"] = self.hess_lag
+        # lam_p would need derivatives of f and g in p, which the compiled value kernels
+        # do not have; sensitivities come from the KKT system (sensitivity.py).
+        opts["calc_lam_p"] = False
+        opts["no_nlp_grad"] = True
         opts["grad_f"] = self.grad_f
         opts["jac_g"] = self.jac_g
         return ca.nlpsol("equilibrium", "ipopt", nlp, opts)

@@ -306,7 +306,9 @@ class EquilibriumNLP:
             if lay.contact_row0 >= 0:
                 ubg[lay.contact_row0 : lay.contact_row0 + lay.n_nodes] = np.inf
             lbg[lay.strap_row0 : lay.strap_row0 + lay.n_straps] = -np.inf
-            lbx[lay.e0 : lay.e0 + lay.n_straps] = 0.0
+            # No bound e >= 0: min EA/(2 L0) e^2 over e >= L - L0 already gives
+            # e = max(L - L0, 0), and a slack strap then sits strictly inside (e = 0,
+            # row slack > 0) instead of on a bound with a zero multiplier (degenerate).
         return lbx, ubx, lbg, ubg
 
     def initial_guess(self, pose, bag_body=None) -> np.ndarray:
