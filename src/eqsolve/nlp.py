@@ -24,7 +24,7 @@ from .results import CurveOutcome, StateOutcome
 from .system import build_system, enclosed_volume
 
 IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
-WARM_MAX_ITER = 60
+WARM_MAX_ITER = 100
 
 IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
