@@ -1,9 +1,10 @@
 """The nlp method: each heel state is a minimum of total potential at fixed heel.
 
 A curve is a continuation in heel from the state nearest 0 deg outwards, warm-started
-primal and dual from the last converged state. A state that fails is retried from a
-nearer heel (intermediate steps), then from the design shape; if nothing converges it
-is reported with converged = false and no numbers.
+primal and dual from the last converged state; a step that fails is halved
+(solve_with_retries), and where even a quarter step fails the state is solved cold
+from the design shape. If nothing converges it is reported with converged = false and
+no numbers.
 """
 
 from __future__ import annotations
