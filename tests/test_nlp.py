@@ -168,16 +168,17 @@ def _start(heel):
 
 
 def test_path_following_halves_failed_steps_and_reaches_the_target():
-    """A 5-unit step that only converges in pieces of <= 2: halves to 2.5 (fails), 1.25
-    (ok), then doubles again to 2.5 (fails), 1.25 ... and ends exactly on the target,
-    never asking the same step twice, without a cold solve."""
-    s = _StepLimitedSolver(reach=2.0)
+    """A 5-unit step that only converges in pieces of <= 2.6: fails, halves to 2.5
+    (ok), then the rest, 2.5 (ok): ends exactly on the target, never asking the same
+    step twice, without a cold solve."""
+    s = _StepLimitedSolver(reach=2.6)
     sol, _ = nlp.solve_with_retries(s, 5.0, _start(0.0), (0.0, 0.0, 0.0))
     assert sol.success and sol.heel == 5.0
     assert all(start is not None for start, _, _ in s.calls)
     tried = [(a, b) for a, b, _ in s.calls]
     assert len(tried) == len(set(tried))
-    assert all(abs(b - a) <= 2.0 for a, b, ok in s.calls if ok)
+    assert all(abs(b - a) <= 2.6 for a, b, ok in s.calls if ok)
+    assert [b for _, b, _ in s.calls] == [5.0, 2.5, 5.0]
 
 
 def test_path_following_goes_cold_when_even_the_smallest_step_fails():

@@ -2,7 +2,7 @@
 
 A curve is a continuation in heel from the state nearest 0 deg outwards, warm-started
 primal and dual from the last converged state; a step that fails is halved
-(solve_with_retries), and where even a quarter step fails the state is solved cold
+(solve_with_retries), and where even a half step fails the state is solved cold
 from the design shape. If nothing converges it is reported with converged = false and
 no numbers.
 """
@@ -95,7 +95,7 @@ class NLPSolver:
                         float(r["f"]), int(st["iter_count"]), st["return_status"], ok)
 
 
-MIN_STEP_FRACTION = 1 / 4  # the smallest sub-step, as a fraction of the step asked
+MIN_STEP_FRACTION = 1 / 2  # the smallest sub-step, as a fraction of the step asked
 
 
 def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tuple[Solution, int]:
@@ -105,8 +105,9 @@ def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tu
     from the design shape at the target heel.
 
     Where a bag changes its seat (the bundled model between 71 and 71.25 deg) the branch
-    ends and no step is small enough: hence the floor on the step and the cold solve
-    (docs/performance.md)."""
+    ends and no step is small enough: hence the floor on the step and the cold solve.
+    With the floor at a quarter the bundled 0:5:90 took 1,439 iterations, at a half
+    1,201 (docs/performance.md)."""
     total = 0
     span = heel - prev.heel
     step = span
