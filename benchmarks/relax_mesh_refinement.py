@@ -24,6 +24,7 @@ import numpy as np
 
 from eqsolve import drainage, relax, relax_model
 from eqsolve.problem_file import load_problem
+from eqsolve.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
@@ -40,21 +41,23 @@ def refined(problem, h):
 
 
 def uniform_pressure_error(problem, h, heels=HEELS, subdivision=0):
-    """(worst relative difference, per-heel (relax, drainage) moments) at hull size h.
+    """(worst relative difference, per-heel relax and drainage moments, hull faces) at
+    hull size h.
 
     subdivision: relax's pressure elements on rigid surfaces (relax_model.
     RIGID_PRESSURE_SUBDIVISION); 0 = one per mesh triangle, the paper's element."""
     p = refined(problem, h)
-    d = drainage.solve_curve(p, heels, {})
+    system = build_system(p)
+    d = drainage.solve_curve(p, heels, {}, system=system)
     saved = relax_model.RIGID_PRESSURE_SUBDIVISION
     relax_model.RIGID_PRESSURE_SUBDIVISION = subdivision
     try:
-        r = relax.solve_curve(p, heels, {})
+        r = relax.solve_curve(p, heels, {}, system=system)
     finally:
         relax_model.RIGID_PRESSURE_SUBDIVISION = saved
     Md = np.array([s.record["righting_moment_Nm"] for s in d.states])
     Mr = np.array([s.record["righting_moment_Nm"] for s in r.states])
-    return float(np.max(np.abs(Mr - Md)) / np.max(np.abs(Md))), Mr, Md
+    return float(np.max(np.abs(Mr - Md)) / np.max(np.abs(Md))), Mr, Md, len(system.hull.faces)
 
 
 def observed_rate(sizes, errors) -> float:
@@ -73,10 +76,7 @@ def main(argv=None):
         print(f"{'hull h (m)':>10} {'bag h (m)':>10} {'faces':>7} {'max|dM|/max|M|':>15} {'s':>6}")
         for h in HULL_SIZES:
             t0 = time.perf_counter()
-            err, Mr, Md = uniform_pressure_error(problem, h, subdivision=level)
-            from eqsolve.system import build_system
-
-            n = len(build_system(refined(problem, h)).hull.faces)
+            err, Mr, Md, n = uniform_pressure_error(problem, h, subdivision=level)
             rows.append({"hull_mesh_size_m": h, "bag_mesh_size_m": 0.8 * h, "hull_faces": n,
                          "relative_error": err, "relax_Nm": Mr.tolist(),
                          "drainage_Nm": Md.tolist()})

@@ -76,15 +76,14 @@ class NLPSolver:
         self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
 
     def solve(self, heel, start: Solution | None, x0=None) -> Solution:
-        """Cold from x0 (start None), or warm from start's multipliers and from x0, by
-        default start's bags carried rigidly with the body to the new heel."""
+        """Cold from x0 (start None), or warm from start's multipliers."""
         lbx, ubx, lbg, ubg = self.model.bounds(heel)
         if start is None:
             solver, args = self.cold, {"x0": x0}
         else:
-            if x0 is None:  # the bags carried rigidly with the body to the new heel
-                h, trim = start.x[0], start.x[1]
-                x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
+            # The bags carried rigidly with the body to the new heel: no penetration.
+            h, trim = start.x[0], start.x[1]
+            x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
         r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
         st = solver.stats()

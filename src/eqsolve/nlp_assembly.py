@@ -188,7 +188,7 @@ class AssembledNLP:
         self.dense_terms = list(dense_terms)
         self.x = ca.MX.sym("x", n_x)
         self.p = ca.MX.sym("p", n_p)
-        self.compiled = self._compile_derivative_kernels()
+        self.compiled = self._compile_kernels()
         self._dense_out = [t(self.x[t.index.tolist()]) for t in self.dense_terms]
         f = 0
         for out in self._dense_out:
@@ -206,7 +206,7 @@ class AssembledNLP:
         self.grad_f = self._gradient_function()
         self.jac_g = self._jacobian_function()
 
-    def _compile_derivative_kernels(self) -> bool:
+    def _compile_kernels(self) -> bool:
         """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
         value kernel is used for f and g only (grp.values(compiled=True)). Identical
         kernels (the same term on several bags) are compiled once."""

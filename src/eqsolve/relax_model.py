@@ -39,10 +39,17 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
+from .energy.gas import gauge_pressure
+from .energy.strap import axial_stiffness
+from .pose import rotation
+from .energy.bending import hinge_rest_parameters, interior_hinges
+from .relax_kernels import BagFaceForces, HingeForces, HullImplicit
+from .system import System
+
 # The rigid surfaces carry the uniform centroid pressure on every triangle split this
 # many times into four by its edge midpoints: the same surface, finer pressure
 # elements. On the bundled model with rigid bags, one split takes relax from 0.16 /
-# 0.22 / 0.19 % of max |M| off drainage at 10 / 30 / 50 deg to 0.03 / 0.05 / 0.06 %;
+# 0.22 / 0.19 % of max |M| off drainage at 10 / 30 / 50 deg to 0.03 / 0.06 / 0.06 %;
 # the hull mesh is a marching-tetrahedra pattern whose centroid-rule moment error
 # does not average out at 0.05 m (docs/relax.md). Flexible bags keep one pressure per
 # element: their nodes carry it, and that error is the one the refinement study
@@ -60,12 +67,6 @@ def midpoint_subdivision(tri: np.ndarray, levels: int) -> np.ndarray:
                               ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
     return tri
 
-from .energy.gas import gauge_pressure
-from .energy.strap import axial_stiffness
-from .pose import rotation
-from .energy.bending import hinge_rest_parameters, interior_hinges
-from .relax_kernels import BagFaceForces, HingeForces, HullImplicit
-from .system import System
 
 #: Contact penalty stiffness per node as a fraction of the stiffest bag's membrane
 #: stiffness E t (N/m): 0.1 E t. On the bundled model 1.1e6 N/m, so a node pressed
