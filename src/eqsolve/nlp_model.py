@@ -5,18 +5,27 @@ Unknowns x (all O(1)):
   x[3:6] = r, the third row of the body's rotation matrix (world z of the body axes),
   tied to (trim, heel) by three constraints: every body-fixed term (hull and rigid-bag
   hydrostatics, gravity) is then a function of (h, r) without trigonometry
-  then for every flexible bag, its node positions in the WORLD frame as displacements
-  from a reference placement X_ref (the design shape at the upright rigid pose), in
-  units of DISPLACEMENT_SCALE (m), node-major [u1x, u1y, u1z, u2x, ...]. World
-  coordinates keep the costly clipped hydrostatic kernel a function of 9 unknowns
-  (not 12 with the pose), make gravity linear, and leave the membrane and the volume
-  unchanged (both invariant under rigid motion); only straps and contact see the pose.
+  then for every flexible bag (co-rotational bag frame):
+    u, its node displacements from a reference placement X_ref (the design shape at
+    the upright rigid pose, world frame), in units of DISPLACEMENT_SCALE (m),
+    node-major [u1x, u1y, u1z, u2x, ...]: the bag's shape Y = X_ref + s u;
+    q = [c (3, units of DISPLACEMENT_SCALE), w (3, rad)], a rigid motion of that shape:
+    the world node positions are X = C0 + s c + R(w) (Y - C0), C0 the centroid of
+    X_ref, R(w) the rotation of rotation vector w (Rodrigues).
+  Membrane, bending and volume are functions of Y alone (they are invariant under rigid
+  motion); hydrostatics, gravity, straps and contact see X. A Newton step in w is then
+  an exact rotation: with rotations carried by the node displacements, a step that
+  turns a bag by theta also stretches it by ~theta^2/2, as much as the gas pressure
+  does at a degree, and the line search cut the steps of a lifted bag floating on
+  slack straps (free in yaw and about its axis) to a fraction. Six linear rows per bag
+  fix the redundancy: sum u = 0 and sum (X_ref - C0) x u = 0.
   then for every flexible bag v = V / V0 (its volume over the design volume).
 Objective: total potential / W (m), W the total weight, so the heel multiplier is
   -GZ and M = -W lam_heel (CasADi's Lagrangian is f + lam' g).
 Constraints (rows): 0 heel - target = 0; 1-3 r - r(trim, heel) = 0;
-  then per flexible bag v - Vol(x)/V0 = 0;
-  then per flexible-bag node phi_hull(X) >= 0 (contact with the hull's implicit).
+  then per flexible bag v - Vol(Y)/V0 = 0;
+  then per flexible-bag node phi_hull(X) >= 0 (contact with the hull's implicit);
+  then per flexible bag its strap rows and its six gauge rows.
 NLP parameters p: the design gauge pressure of every bag (Pa), then the body mass
   (kg) and the height of the body's CG in the body frame (m), so that sensitivities
   follow from the KKT system.
@@ -55,12 +64,35 @@ def _world_triangle(pose, X9, G):
     return ca.vertcat(*[_world(pose, X9[3 * k : 3 * k + 3], G) for k in range(3)])
 
 
+def rodrigues(w, lib=ca):
+    """Rotation matrix (3, 3) of rotation vector w (3,): numpy or casadi SX.
+
+    Below |w| = 1e-3 the series of sin(t)/t and (1 - cos t)/t^2 (exact to 1e-20) stand
+    in, and the square root is guarded, so the SX derivatives at w = 0 are finite."""
+    if lib is np:
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_rotvec(np.asarray(w, float)).as_matrix()
+    t2 = ca.dot(w, w)
+    small = t2 < 1e-6
+    t2s = ca.if_else(small, 1.0, t2)
+    t = ca.sqrt(t2s)
+    a = ca.if_else(small, 1 - t2 / 6 + t2 * t2 / 120, ca.sin(t) / t)
+    b = ca.if_else(small, 0.5 - t2 / 24 + t2 * t2 / 720, (1 - ca.cos(t)) / t2s)
+    K = ca.skew(w)
+    return ca.SX.eye(3) + a * K + b * ca.mtimes(K, K)
+
+
+def _place(q, Y, C0):
+    """SX world position of bag-shape point Y (3, 1) under the bag's rigid motion q (6)."""
+    return C0 + DISPLACEMENT_SCALE * q[0:3] + ca.mtimes(rodrigues(q[3:6]), Y - C0)
+
+
 def _kernels(W: float):
     """The composed SX kernels of the NLP, energies divided by the weight W."""
     hyd, vol = hydrostatic_triangle_kernel(), enclosed_volume_triangle_kernel()
     svk = svk_triangle_kernel()
     bend = hinge_bending_kernel()
-    pose = ca.SX.sym("pose", 3)
     s = DISPLACEMENT_SCALE
     k = {}
     # Rigid point mass: x = [h; r], p = [X (3), G (3), m (kg), g]
@@ -75,14 +107,19 @@ def _kernels(W: float):
     p = ca.SX.sym("p", 3)
     R = rotation(x[1], x[0], ca)
     k["attitude"] = ca.Function("attitude", [x, p], [-ca.dot(p, R[2, :].T)])
-    # Flexible triangle, hydrostatics: x = u (9), p = [X_ref (9), rho g]
+    # Flexible triangle, hydrostatics: x = [u (9), q (6)], p = [X_ref (9), C0 (3), rho g]
+    x = ca.SX.sym("x", 15)
+    p = ca.SX.sym("p", 13)
+    Rq = rodrigues(x[12:15])
+    Xw = ca.vertcat(*[p[9:12] + s * x[9:12] + ca.mtimes(Rq, p[3 * j : 3 * j + 3]
+                                                       + s * x[3 * j : 3 * j + 3] - p[9:12])
+                      for j in range(3)])
+    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(Xw, p[12]) / W])
+    # Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]
     x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 10)
-    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(p[0:9] + s * x, p[9]) / W])
-    # Flexible node, gravity (linear in the unknowns): x = u (3), p = [X_ref (3), m g]
-    x = ca.SX.sym("x", 3)
-    p = ca.SX.sym("p", 4)
-    k["node_gravity"] = ca.Function("node_gravity", [x, p], [p[3] * (p[2] + s * x[2]) / W])
+    p = ca.SX.sym("p", 7)
+    z = _place(x[3:9], p[0:3] + s * x[0:3], p[3:6])[2]
+    k["node_gravity"] = ca.Function("node_gravity", [x, p], [p[6] * z / W])
     # Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 21)
@@ -94,9 +131,10 @@ def _kernels(W: float):
     # Volume, constraint part: x = u (9), p = [X_ref (9), 1/V0]
     p = ca.SX.sym("p", 10)
     k["volume"] = ca.Function("volume", [x, p], [-vol(p[0:9] + s * x, ca.SX(0, 1)) * p[9]])
-    # Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e >= 0
-    # (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, u) - L0 - e <= 0
-    # (x = [pose; u (3); e / STRAP_SCALE], p = [anchor (3, body), G (3), X_ref (3), L0]).
+    # Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e
+    # (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
+    # (x = [pose; u (3); q (6); e / STRAP_SCALE],
+    #  p = [anchor (3, body), G (3), X_ref (3), C0 (3), L0]).
     # Minimising over e gives e = max(L - L0, 0): the tension-only law of energy.strap
     # without its kink, which a stiff strap sitting at its rest length turns into
     # Newton steps that flip between slack and taut.
@@ -104,11 +142,11 @@ def _kernels(W: float):
     p = ca.SX.sym("p", 2)
     e = STRAP_SCALE * x[0]
     k["strap_energy"] = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e / W])
-    x = ca.SX.sym("x", 7)
-    p = ca.SX.sym("p", 10)
-    d = p[6:9] + s * x[3:6] - _world(x[0:3], p[0:3], p[3:6])
+    x = ca.SX.sym("x", 13)
+    p = ca.SX.sym("p", 13)
+    d = _place(x[6:12], p[6:9] + s * x[3:6], p[9:12]) - _world(x[0:3], p[0:3], p[3:6])
     k["strap_row"] = ca.Function(
-        "strap_row", [x, p], [ca.sqrt(ca.dot(d, d)) - p[9] - STRAP_SCALE * x[6]]
+        "strap_row", [x, p], [ca.sqrt(ca.dot(d, d)) - p[12] - STRAP_SCALE * x[12]]
     )
     return k
 
@@ -120,12 +158,14 @@ class Layout:
     bag: int  # index in Problem.bags
     u0: int  # first node unknown
     n_nodes: int
+    q0: int  # first of the six unknowns of the bag frame's rigid motion
     v: int  # index of its volume unknown
     vol_row: int
     contact_row0: int  # -1 when there is no contact
     e0: int = -1  # first strap elongation unknown (one per strap of the bag)
     strap_row0: int = -1
     n_straps: int = 0
+    gauge_row0: int = -1  # sum u = 0 (3 rows), sum (X_ref - C0) x u = 0 (3 rows)
 
 
 class EquilibriumNLP:
@@ -154,8 +194,8 @@ class EquilibriumNLP:
         self.layout = []
         for j, i in enumerate(flex):
             n = len(system.bags[i].mesh.vertices)
-            self.layout.append(Layout(i, n_x, n, -1, 4 + j, -1))
-            n_x += 3 * n
+            self.layout.append(Layout(i, n_x, n, n_x + 3 * n, -1, 4 + j, -1))
+            n_x += 3 * n + 6
         for lay in self.layout:
             lay.v = n_x
             n_x += 1
@@ -166,6 +206,8 @@ class EquilibriumNLP:
             lay.e0, lay.strap_row0 = n_x, n_row
             n_x += lay.n_straps
             n_row += lay.n_straps
+            lay.gauge_row0 = n_row
+            n_row += 6
         self.n_x, self.n_g = n_x, n_row
         self.n_bags = len(prob.bags)
         self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
@@ -215,16 +257,33 @@ class EquilibriumNLP:
             bag, bs = prob.bags[lay.bag], system.bags[lay.bag]
             X0, faces = bs.mesh.vertices, bs.mesh.faces
             Xr = self.reference_positions(lay)
-            unode = lay.u0 + 3 * np.arange(lay.n_nodes)[:, None] + np.arange(3)  # (n, 3)
+            C0 = Xr.mean(axis=0)
+            n = lay.n_nodes
+            unode = lay.u0 + 3 * np.arange(n)[:, None] + np.arange(3)  # (n, 3)
             utri = unode[faces].reshape(-1, 9)
             X0t, Xrt = X0[faces].reshape(-1, 9), Xr[faces].reshape(-1, 9)
             nf = len(faces)
+            qf = np.tile(lay.q0 + np.arange(6), (nf, 1))
+            qn = np.tile(lay.q0 + np.arange(6), (n, 1))
             groups.append(ElementGroup(
-                f"{bag.name}_hydro", k["bag_hydro"], utri,
-                np.hstack([Xrt, np.full((nf, 1), self.rho_g)])))
+                f"{bag.name}_hydro", k["bag_hydro"], np.hstack([utri, qf]),
+                np.hstack([Xrt, np.tile(C0, (nf, 1)), np.full((nf, 1), self.rho_g)])))
             groups.append(ElementGroup(
-                f"{bag.name}_gravity", k["node_gravity"], unode,
-                np.hstack([Xr, (bs.node_mass * self.g)[:, None]])))
+                f"{bag.name}_gravity", k["node_gravity"], np.hstack([unode, qn]),
+                np.hstack([Xr, np.tile(C0, (n, 1)), (bs.node_mass * self.g)[:, None]])))
+            # Gauge rows (linear): the shape Y carries no net translation or
+            # infinitesimal rotation of X_ref; the bag frame q carries them.
+            d = (Xr - C0)
+            r0 = lay.gauge_row0
+            for a in range(3):
+                lin_r += [r0 + a] * n
+                lin_c += list(unode[:, a])
+                lin_v += [1.0 / n] * n
+            for a, (b1, b2) in enumerate(((1, 2), (2, 0), (0, 1))):
+                # (d x u)_a = d_b1 u_b2 - d_b2 u_b1
+                lin_r += [r0 + 3 + a] * (2 * n)
+                lin_c += list(unode[:, b2]) + list(unode[:, b1])
+                lin_v += list(d[:, b1] / n) + list(-d[:, b2] / n)
             groups.append(ElementGroup(
                 f"{bag.name}_membrane", k["membrane"], utri,
                 np.hstack([Xrt, X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
@@ -250,14 +309,15 @@ class EquilibriumNLP:
                                 for st, L0 in zip(straps, bs.strap_rest)])
                 groups.append(ElementGroup(f"{bag.name}_straps", k["strap_energy"],
                                            e_idx[:, None], par))
-                par = np.array([[*st.anchor, *G, *Xr[n], L0]
-                                for st, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
+                par = np.array([[*st.anchor, *G, *Xr[j], *C0, L0]
+                                for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
                 idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
-                                 unode[bs.strap_nodes], e_idx[:, None]])
+                                 unode[bs.strap_nodes], qn[: len(straps)], e_idx[:, None]])
                 groups.append(ElementGroup(f"{bag.name}_strap_rows", k["strap_row"], idx, par,
                                            rows=lay.strap_row0 + np.arange(lay.n_straps)))
             if self.phi is not None:
-                groups.append(self._contact_group(bag.name, unode, Xr, lay.contact_row0))
+                groups.append(self._contact_group(bag.name, unode, qn, Xr, C0,
+                                                  lay.contact_row0))
             gas = gas_kernel(bag.gas)
             V0 = bs.design_volume
             xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
@@ -272,16 +332,19 @@ class EquilibriumNLP:
         self.nlp = AssembledNLP(self.n_x, groups, self.n_g, G_lin, n_p=self.n_p,
                                 dense_terms=dense)
 
-    def _contact_group(self, name, unode, Xr, row0):
-        """phi_hull(body-frame position of each node) >= 0; x = [pose; u], p = [X_ref]."""
-        x, p = ca.SX.sym("x", 6), ca.SX.sym("p", 3)
+    def _contact_group(self, name, unode, qn, Xr, C0, row0):
+        """phi_hull(body-frame position of each node) >= 0; x = [pose; u; q],
+        p = [X_ref; C0]."""
+        x, p = ca.SX.sym("x", 12), ca.SX.sym("p", 6)
         pose = x[0:3]
         R = rotation(pose[2], pose[1], ca)
-        Xw = p + DISPLACEMENT_SCALE * x[3:6]
+        Xw = _place(x[6:12], p[0:3] + DISPLACEMENT_SCALE * x[3:6], p[3:6])
         body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
         kern = ca.Function("contact", [x, p], [self.phi(body)])
-        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode])
-        return ElementGroup(f"{name}_contact", kern, idx, Xr, rows=row0 + np.arange(len(Xr)))
+        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode, qn])
+        return ElementGroup(f"{name}_contact", kern, idx,
+                            np.hstack([Xr, np.tile(C0, (len(Xr), 1))]),
+                            rows=row0 + np.arange(len(Xr)))
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
@@ -321,11 +384,30 @@ class EquilibriumNLP:
         for lay in self.layout:
             b = self.system.bags[lay.bag].mesh.vertices if bag_body is None else bag_body[lay.bag]
             Xw = body_to_world(b, heel, trim, h, self.G)
-            u = (Xw - self.reference_positions(lay)) / DISPLACEMENT_SCALE
+            u, q = self._frame_and_shape(lay, Xw)
             x0[lay.u0 : lay.u0 + 3 * lay.n_nodes] = u.ravel()
+            x0[lay.q0 : lay.q0 + 6] = q
             x0[lay.v] = 1.0 if bag_body is None else self._volume_ratio(lay, b)
             x0[lay.e0 : lay.e0 + lay.n_straps] = self._elongations(lay, b) / STRAP_SCALE
         return x0
+
+    def _frame_and_shape(self, lay, Xw):
+        """(u (n, 3), q (6,)) placing the bag's nodes at world positions Xw (n, 3), with
+        the gauge rows satisfied: the translation is the centroid's, the rotation the
+        one that best maps X_ref - C0 onto Xw - centroid (Kabsch, whose stationarity is
+        sum (X_ref - C0) x R^T (Xw - centroid) = 0)."""
+        from scipy.spatial.transform import Rotation
+
+        Xr = self.reference_positions(lay)
+        C0, m = Xr.mean(axis=0), Xw.mean(axis=0)
+        A, B = Xr - C0, Xw - m
+        U, _, Vt = np.linalg.svd(A.T @ B)
+        D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
+        R = Vt.T @ D @ U.T  # B ~ A R^T
+        Y = C0 + B @ R
+        s = DISPLACEMENT_SCALE
+        q = np.concatenate([(m - C0) / s, Rotation.from_matrix(R).as_rotvec()])
+        return (Y - Xr) / s, q
 
     def _volume_ratio(self, lay, body_vertices):
         from .system import enclosed_volume
@@ -343,8 +425,12 @@ class EquilibriumNLP:
 
     def world_positions(self, x, lay: Layout) -> np.ndarray:
         """(n, 3) world node positions of a flexible bag, m."""
+        s = DISPLACEMENT_SCALE
         u = np.asarray(x[lay.u0 : lay.u0 + 3 * lay.n_nodes]).reshape(-1, 3)
-        return self.reference_positions(lay) + DISPLACEMENT_SCALE * u
+        q = np.asarray(x[lay.q0 : lay.q0 + 6], float)
+        Xr = self.reference_positions(lay)
+        C0 = Xr.mean(axis=0)
+        return C0 + s * q[:3] + (Xr + s * u - C0) @ rodrigues(q[3:], np).T
 
     def bag_body_vertices(self, x) -> list:
         """Body-frame vertices of every bag (design shape for rigid bags)."""
