@@ -109,3 +109,54 @@ def test_cli_nlp_writes_every_contract_field(tmp_path, capsys):
     assert bag.is_watertight and bag.volume > 0
     # The exported bag is the deformed one: its volume is the reported volume.
     assert bag.volume == pytest.approx(state["bags"][0]["volume_m3"], rel=1e-9)
+
+
+def test_rodrigues_numpy_and_casadi_agree_and_are_smooth_at_zero():
+    """R(w) = I + sin t / t K + (1 - cos t) / t^2 K^2 (Rodrigues' formula; e.g.
+    Murray, Li & Sastry, A Mathematical Introduction to Robotic Manipulation, 1994,
+    eq. 2.14): the SX form must equal scipy's rotation, stay orthogonal, and have finite
+    derivatives at w = 0, where the series branch stands in."""
+    import casadi as ca
+
+    from eqsolve.nlp_model import rodrigues
+
+    w = ca.SX.sym("w", 3)
+    R = ca.Function("R", [w], [ca.reshape(rodrigues(w), 9, 1)])
+    J = ca.Function("J", [w], [ca.jacobian(ca.reshape(rodrigues(w), 9, 1), w)])
+    rng = np.random.default_rng(3)
+    for v in [np.zeros(3), 1e-5 * rng.normal(size=3), 0.3 * rng.normal(size=3),
+              np.array([0.0, 0.0, 3.0])]:
+        Rs = np.asarray(R(v)).reshape(3, 3, order="F")
+        assert np.allclose(Rs, rodrigues(v, np), atol=1e-14)
+        assert np.allclose(Rs.T @ Rs, np.eye(3), atol=1e-14)
+        assert np.all(np.isfinite(np.asarray(J(v))))
+    # d R / d w_z at 0 is skew(e_z)
+    dz = np.asarray(J(np.zeros(3)))[:, 2].reshape(3, 3, order="F")
+    assert np.allclose(dz, [[0, -1, 0], [1, 0, 0], [0, 0, 0]], atol=1e-14)
+
+
+def test_bag_frame_decomposition_round_trip_and_gauge(barge):
+    """initial_guess splits a rigidly moved, deformed bag into a shape u and a frame q:
+    the world positions come back exactly, and the six gauge rows (sum u = 0,
+    sum (X_ref - C0) x u = 0) hold, so q carries the whole rigid motion."""
+    from eqsolve.pose import body_to_world, world_to_body
+    from eqsolve.system import build_system
+
+    system = build_system(barge)
+    rig = drainage.RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+    solver = nlp.NLPSolver(system, (rig.h, rig.trim, 0.0))
+    m = solver.model
+    rng = np.random.default_rng(5)
+    pose = (rig.h + 0.01, 0.02, np.radians(35.0))
+    bag_body = [b.mesh.vertices + 1e-3 * rng.normal(size=b.mesh.vertices.shape)
+                for b in system.bags]
+    x = m.initial_guess(pose, bag_body)
+    g = np.asarray(m.nlp.jac_g(x, solver.p)[0]).ravel()
+    for lay in m.layout:
+        Xw = body_to_world(bag_body[lay.bag], pose[2], pose[1], pose[0], m.G)
+        assert np.allclose(m.world_positions(x, lay), Xw, atol=1e-12)
+        assert np.allclose(world_to_body(Xw, pose[2], pose[1], pose[0], m.G),
+                           m.bag_body_vertices(x)[lay.bag], atol=1e-12)
+        assert np.abs(g[lay.gauge_row0 : lay.gauge_row0 + 6]).max() < 1e-12
+        # the bag turned with the body by 35 deg: the frame carries it
+        assert abs(np.degrees(np.linalg.norm(x[lay.q0 + 3 : lay.q0 + 6])) - 35.0) < 0.5
