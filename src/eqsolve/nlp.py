@@ -40,6 +40,9 @@ IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "ipopt.linear_solver": "mumps",
+    # AMD ordering: 57-60 ms of IPOPT/MUMPS per iteration on the bundled model against
+    # 66-68 ms with MUMPS' automatic choice (METIS 63, PORD 66, AMF 72), side by side.
+    "ipopt.mumps_pivot_order": 0,
     "ipopt.mu_strategy": "adaptive",
     "print_time": False,
 }
@@ -103,10 +106,10 @@ def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tu
     succeeds lets the next step double again. If even the smallest step fails: cold
     from the design shape at the target heel.
 
-    Where a bag changes its seat (the bundled model between 71 and 71.25 deg) the branch
-    ends and no step is small enough: hence the floor on the step and the cold solve.
-    With the floor at a quarter the bundled 0:5:90 took 1,439 iterations, at a half
-    1,201 (docs/performance.md)."""
+    Where a bag changes its seat the branch being followed can end and no step is small
+    enough: hence the floor on the step and the cold solve. (Before the bag frames of
+    nlp_model, the bundled 0:5:90 went cold at 70 deg; now every state is reached warm
+    in one step, docs/performance.md.)"""
     total = 0
     span = heel - prev.heel
     step = span
