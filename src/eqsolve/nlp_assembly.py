@@ -18,6 +18,15 @@ import numpy as np
 import scipy.sparse as sps
 
 
+def sparse_dm(M) -> ca.DM:
+    """A scipy sparse matrix as a CasADi DM, built from its CSC arrays (casadi.DM of a
+    scipy matrix took 6 s for the bundled model's scatter matrices; this takes 0.1 s)."""
+    M = sps.csc_matrix(M)
+    M.sort_indices()
+    sp = ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
+    return ca.DM(sp, M.data.tolist())
+
+
 @dataclass
 class ElementGroup:
     """One term of the objective, or a part of some constraint rows.
@@ -62,7 +71,7 @@ class ElementGroup:
         sel = sps.csc_matrix(
             (np.ones(len(slots)), (slots, src)), shape=(const.size, p.numel())
         )
-        flat = ca.DM(const.ravel(order="F")) + ca.mtimes(ca.DM(sel), p)
+        flat = ca.DM(const.ravel(order="F")) + ca.mtimes(sparse_dm(sel), p)
         return ca.reshape(flat, const.shape[0], const.shape[1])
 
     def values(self, x: ca.MX, p: ca.MX, compiled: bool = False) -> ca.MX:
@@ -171,7 +180,7 @@ def dense_rows_sum(group: ElementGroup, values: ca.MX, n_rows: int) -> ca.MX:
         (np.ones(group.n_elements), (group.rows, np.arange(group.n_elements))),
         shape=(n_rows, group.n_elements),
     )
-    return ca.mtimes(ca.DM(S), values.T)
+    return ca.mtimes(sparse_dm(S), values.T)
 
 
 class AssembledNLP:
@@ -193,7 +202,7 @@ class AssembledNLP:
         f = 0
         for out in self._dense_out:
             f = f + out[0]
-        g = ca.mtimes(ca.DM(sps.csc_matrix(g_linear)), self.x) if n_g else ca.MX(0, 1)
+        g = ca.mtimes(sparse_dm(g_linear), self.x) if n_g else ca.MX(0, 1)
         for grp in self.groups:
             vals = grp.values(self.x, self.p, compiled=True)
             if grp.rows is None:
@@ -242,7 +251,7 @@ class AssembledNLP:
             chunks.append(out[1])
         c = np.concatenate(cols)
         A = sps.csc_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.n_x, len(c)))
-        grad = ca.densify(ca.mtimes(ca.DM(A), ca.vertcat(*chunks)))  # IPOPT reads it dense
+        grad = ca.densify(ca.mtimes(sparse_dm(A), ca.vertcat(*chunks)))  # IPOPT reads it dense
         return ca.Function("nlp_grad_f", [self.x, self.p], [self.f, grad], ["x", "p"],
                            ["f", "grad_f_x"])
 
@@ -268,7 +277,7 @@ class AssembledNLP:
         rows_u, cols_u = unique % self.n_g, unique // self.n_g
         colind = np.searchsorted(cols_u, np.arange(self.n_x + 1))
         sp = ca.Sparsity(self.n_g, self.n_x, colind.tolist(), rows_u.tolist())
-        J = ca.MX(sp, ca.mtimes(ca.DM(A), ca.vertcat(*chunks)))
+        J = ca.MX(sp, ca.mtimes(sparse_dm(A), ca.vertcat(*chunks)))
         return ca.Function("nlp_jac_g", [self.x, self.p], [self.g, J], ["x", "p"],
                            ["g", "jac_g_x"])
 
@@ -305,7 +314,7 @@ class AssembledNLP:
         )
         rows_u, cols_u = unique % self.n_x, unique // self.n_x
         colind = np.searchsorted(cols_u, np.arange(self.n_x + 1))
-        nz = ca.mtimes(ca.DM(A), ca.vertcat(*chunks))
+        nz = ca.mtimes(sparse_dm(A), ca.vertcat(*chunks))
         sp = ca.Sparsity(self.n_x, self.n_x, colind.tolist(), rows_u.tolist())
         H = ca.MX(sp, nz)
         return ca.Function(
