@@ -66,7 +66,7 @@ def vanishing_angle(curve):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="not reproduced: our flexible curve vanishes at ~66 deg, the "
+@pytest.mark.xfail(reason="not reproduced: our flexible curve vanishes at ~67.5 deg, the "
                           "rigid one at ~64.7 deg (docs/validation.md)", strict=False)
 def test_flexible_curve_vanishes_before_the_rigid_one(flexible, rigid):
     assert vanishing_angle(flexible) < vanishing_angle(rigid)
