@@ -60,10 +60,6 @@ def _world(pose, Xb, G):
     return ca.mtimes(R, Xb - G) + ca.vertcat(0, 0, pose[0])
 
 
-def _world_triangle(pose, X9, G):
-    return ca.vertcat(*[_world(pose, X9[3 * k : 3 * k + 3], G) for k in range(3)])
-
-
 def rodrigues(w, lib=ca):
     """Rotation matrix (3, 3) of rotation vector w (3,): numpy or casadi SX.
 
