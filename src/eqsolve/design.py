@@ -52,8 +52,9 @@ P_MIN, P_MAX = 1000.0, 50000.0  # Pa gauge: default design range (the paper's st
 MAX_ITER = 20
 XTOL_REL = 1e-4  # step below this fraction of p_max: converged
 # The linear model aims this fraction of max|R| above the requirement: more than the
-# scatter of M between two converged solves of one state (IPOPT's acceptable exit,
-# another continuation path: ~1e-5 relative), so the fresh curve verifies it.
+# scatter of M between two converged solves of one state (another continuation path,
+# and before session 4 IPOPT's acceptable exit: ~1e-5 relative), so the fresh curve
+# verifies it.
 MARGIN_REL = 1e-4
 CHAIN_STEP_DEG = 5.0  # the first evaluation and the verified curve step at most this
 ETA_ACCEPT, ETA_GOOD = 0.1, 0.75

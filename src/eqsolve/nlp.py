@@ -29,11 +29,16 @@ WARM_MAX_ITER = 100
 
 IPOPT_OPTIONS = {
     "ipopt.tol": IPOPT_TOL,
-    # Near a bag that floats on slack straps (a soft mode) IPOPT can crawl at a dual
-    # infeasibility of 1e-8..1e-7 (1-10 mN on a node, 1e-4 mm of contact
-    # penetration); it stops there as "Solved_To_Acceptable_Level" (reported per state).
+    # No "acceptable level" stop: every state converges to tol or is retried. (Before
+    # the bag frames of nlp_model, IPOPT crawled at a dual infeasibility of 1e-8..1e-7
+    # near a bag floating on slack straps and stopped there after 3 such iterations;
+    # such a stop could end on another of the nearly degenerate equilibria,
+    # docs/sensitivity.md. With the frames the pressure study converges fully in all 60
+    # states, M within 0.016 N m of the acceptable-level runs.)
+    "ipopt.acceptable_iter": 0,
+    # IPOPT can still end at the acceptable level when it cannot go on from a point that
+    # meets these (reported as Solved_To_Acceptable_Level): keep them tight.
     "ipopt.acceptable_tol": 1e-7,
-    "ipopt.acceptable_iter": 3,
     "ipopt.acceptable_constr_viol_tol": 1e-7,
     "ipopt.acceptable_compl_inf_tol": 1e-7,
     "ipopt.max_iter": 300,
