@@ -79,9 +79,11 @@ def rodrigues(w, lib=ca):
     return ca.SX.eye(3) + a * K + b * ca.mtimes(K, K)
 
 
-def _place(q, Y, C0):
-    """SX world position of bag-shape point Y (3, 1) under the bag's rigid motion q (6)."""
-    return C0 + DISPLACEMENT_SCALE * q[0:3] + ca.mtimes(rodrigues(q[3:6]), Y - C0)
+def _place(q, Y, C0, R=None):
+    """SX world position of bag-shape point Y (3, 1) under the bag's rigid motion q (6);
+    R: rodrigues(q[3:6]), when the caller shares it among several points."""
+    R = rodrigues(q[3:6]) if R is None else R
+    return C0 + DISPLACEMENT_SCALE * q[0:3] + ca.mtimes(R, Y - C0)
 
 
 def _kernels(W: float):
@@ -107,9 +109,8 @@ def _kernels(W: float):
     x = ca.SX.sym("x", 15)
     p = ca.SX.sym("p", 13)
     Rq = rodrigues(x[12:15])
-    Xw = ca.vertcat(*[p[9:12] + s * x[9:12] + ca.mtimes(Rq, p[3 * j : 3 * j + 3]
-                                                       + s * x[3 * j : 3 * j + 3] - p[9:12])
-                      for j in range(3)])
+    Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
+                             p[9:12], Rq) for j in range(3)])
     k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(Xw, p[12]) / W])
     # Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]
     x = ca.SX.sym("x", 9)
@@ -205,6 +206,11 @@ class EquilibriumNLP:
             lay.gauge_row0 = n_row
             n_row += 6
         self.n_x, self.n_g = n_x, n_row
+        h, trim, heel = self.ref_pose
+        self._refs = {}
+        for lay in self.layout:
+            Xr = body_to_world(system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
+            self._refs[lay.bag] = (Xr, Xr.mean(axis=0))
         self.n_bags = len(prob.bags)
         self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
 
@@ -252,8 +258,7 @@ class EquilibriumNLP:
         for lay in self.layout:
             bag, bs = prob.bags[lay.bag], system.bags[lay.bag]
             X0, faces = bs.mesh.vertices, bs.mesh.faces
-            Xr = self.reference_positions(lay)
-            C0 = Xr.mean(axis=0)
+            Xr, C0 = self._reference(lay)
             n = lay.n_nodes
             unode = lay.u0 + 3 * np.arange(n)[:, None] + np.arange(3)  # (n, 3)
             utri = unode[faces].reshape(-1, 9)
@@ -344,8 +349,12 @@ class EquilibriumNLP:
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
-        h, trim, heel = self.ref_pose
-        return body_to_world(self.system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
+        return self._reference(lay)[0]
+
+    def _reference(self, lay: Layout):
+        """(X_ref (n, 3), C0 (3,)): the bag's reference placement and its centroid, the
+        origin of the bag frame's rotation."""
+        return self._refs[lay.bag]
 
     # ---- numbers in and out -------------------------------------------------
 
@@ -394,8 +403,8 @@ class EquilibriumNLP:
         sum (X_ref - C0) x R^T (Xw - centroid) = 0)."""
         from scipy.spatial.transform import Rotation
 
-        Xr = self.reference_positions(lay)
-        C0, m = Xr.mean(axis=0), Xw.mean(axis=0)
+        Xr, C0 = self._reference(lay)
+        m = Xw.mean(axis=0)
         A, B = Xr - C0, Xw - m
         U, _, Vt = np.linalg.svd(A.T @ B)
         D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
@@ -424,8 +433,7 @@ class EquilibriumNLP:
         s = DISPLACEMENT_SCALE
         u = np.asarray(x[lay.u0 : lay.u0 + 3 * lay.n_nodes]).reshape(-1, 3)
         q = np.asarray(x[lay.q0 : lay.q0 + 6], float)
-        Xr = self.reference_positions(lay)
-        C0 = Xr.mean(axis=0)
+        Xr, C0 = self._reference(lay)
         return C0 + s * q[:3] + (Xr + s * u - C0) @ rodrigues(q[3:], np).T
 
     def bag_body_vertices(self, x) -> list:
