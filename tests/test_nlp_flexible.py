@@ -160,3 +160,51 @@ def test_bag_frame_decomposition_round_trip_and_gauge(barge):
         assert np.abs(g[lay.gauge_row0 : lay.gauge_row0 + 6]).max() < 1e-12
         # the bag turned with the body by 35 deg: the frame carries it
         assert abs(np.degrees(np.linalg.norm(x[lay.q0 + 3 : lay.q0 + 6])) - 35.0) < 0.5
+
+
+def test_gated_threaded_kernels_equal_the_plain_sx_derivatives(barge):
+    """The assembled f, grad f and Hessian of the Lagrangian (compiled kernels, dry bag
+    triangles skipped by their branch, costly maps threaded) equal CasADi's own AD of
+    the plain SX kernels, at a heeled, deformed state with wet, cut and dry triangles."""
+    import casadi as ca
+
+    from eqsolve.system import build_system
+
+    system = build_system(barge)
+    rig = drainage.RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+    solver = nlp.NLPSolver(system, (rig.h, rig.trim, 0.0))
+    m, A = solver.model, solver.model.nlp
+    rng = np.random.default_rng(11)
+    x = m.initial_guess((rig.h, rig.trim, np.radians(20.0)))
+    for lay in m.layout:
+        x[lay.u0 : lay.u0 + 3 * lay.n_nodes] += 0.2 * rng.normal(size=3 * lay.n_nodes)
+    p = solver.p
+    lam_g = rng.normal(size=m.n_g)
+    gated = [g for g in A.groups if g.zero_when is not None]
+    assert gated
+    s = np.concatenate([  # both kinds of triangle are present
+        np.asarray(grp.zero_when.map(grp.n_elements)(x[grp.index].T, grp.params.T)).ravel()
+        for grp in gated])
+    assert 0.05 < np.mean(s >= 0) < 0.95
+
+    X, P = A.x, A.p
+    f = sum(out[0] for out in A._dense_out)
+    g = ca.mtimes(ca.DM(A.g_linear.toarray()), X)
+    for grp in A.groups:
+        vals = grp.values(X, P, compiled=False)
+        if grp.rows is None:
+            f = f + ca.sum2(vals)
+        else:
+            S = np.zeros((m.n_g, grp.n_elements))
+            S[grp.rows, np.arange(grp.n_elements)] = 1.0
+            g = g + ca.mtimes(ca.DM(S), vals.T)
+    L = f + ca.dot(ca.DM(lam_g), g)
+    ref = ca.Function("ref", [X, P], [f, ca.gradient(f, X), ca.triu(ca.hessian(L, X)[0])])
+    f_ref, grad_ref, H_ref = ref(x, p)
+    f_asm, grad_asm = A.grad_f(x, p)
+    H_asm = A.hess_lag(x, p, 1.0, lam_g)
+    assert abs(float(f_asm) - float(f_ref)) <= 1e-12 * abs(float(f_ref))
+    assert np.allclose(np.asarray(grad_asm).ravel(), np.asarray(grad_ref).ravel(),
+                       rtol=1e-10, atol=1e-12)
+    Ha, Hr = np.asarray(ca.DM(H_asm).full()), np.asarray(ca.DM(H_ref).full())
+    assert np.abs(Ha - Hr).max() <= 1e-9 * np.abs(Hr).max()

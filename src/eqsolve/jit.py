@@ -45,7 +45,9 @@ def compile_kernels(functions: dict) -> tuple[dict, bool]:
     gen = ca.CodeGenerator("eqsolve_kernels.c", {"with_header": False})
     renamed = {}
     for name, f in functions.items():
-        g = ca.Function(name, f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out())
+        # Renamed copies (the C symbol is the name); MX functions (conditionals) as MX.
+        args = f.sx_in() if f.is_a("SXFunction") else f.mx_in()
+        g = ca.Function(name, args, f.call(args), f.name_in(), f.name_out())
         gen.add(g)
         renamed[name] = g
     source = gen.dump()

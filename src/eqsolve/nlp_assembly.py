@@ -13,9 +13,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+import os
+
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
+
+# Threads of the maps of the costly element groups (ElementGroup.parallel); the cheap
+# ones lose more to starting threads than they gain. EQSOLVE_THREADS=1: serial.
+THREADS = int(os.environ.get("EQSOLVE_THREADS") or min(2, os.cpu_count() or 1))
 
 
 def sparse_dm(M) -> ca.DM:
@@ -39,6 +45,11 @@ class ElementGroup:
     p_map  : None, or (n_e, n_p) int: where >= 0, that parameter is taken from the
              NLP parameter vector at this index instead of `params` (design
              pressures, masses: what sensitivities are taken with respect to)
+    zero_when : None, or casadi.Function (x, p) -> (1, 1) s: where s >= 0 the element's
+             value and all its derivatives are exactly zero (a bag triangle wholly
+             above the water). The compiled kernels then branch on s and skip the
+             element's arithmetic; the SX kernel is unchanged.
+    parallel : map the compiled kernels over THREADS threads (costly kernels only).
     """
 
     name: str
@@ -47,6 +58,13 @@ class ElementGroup:
     params: np.ndarray
     rows: Optional[np.ndarray] = None
     p_map: Optional[np.ndarray] = None
+    zero_when: Optional[ca.Function] = None
+    parallel: bool = False
+
+    def _map(self, fn: ca.Function) -> ca.Function:
+        if self.parallel and THREADS > 1:
+            return fn.map(self.n_elements, "thread", THREADS)
+        return fn.map(self.n_elements)
 
     @property
     def n_elements(self) -> int:
@@ -79,7 +97,7 @@ class ElementGroup:
         but without derivatives: for the NLP's f and g, whose derivatives are the
         assembled functions below); else through the SX kernel (differentiable)."""
         kernel = getattr(self, "_value_kernel", None) if compiled else None
-        f = (kernel or self.kernel).map(self.n_elements)
+        f = self._map(kernel) if kernel is not None else self.kernel.map(self.n_elements)
         return f(self.local_inputs(x), self.local_params(p))
 
     def gradient_kernel(self) -> ca.Function:
@@ -94,7 +112,7 @@ class ElementGroup:
 
     def gradients(self, x: ca.MX, p: ca.MX) -> ca.MX:
         """(n_loc * n_e, 1) MX: every element's gradient, element-major."""
-        gk = self.gradient_kernel().map(self.n_elements)
+        gk = self._map(self.gradient_kernel())
         return ca.reshape(gk(self.local_inputs(x), self.local_params(p)), -1, 1)
 
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
@@ -174,6 +192,15 @@ class DenseTerm:
         return self.value(xk), self.gradient(xk), entries
 
 
+def _gated(fn: ca.Function, zero_when: ca.Function) -> ca.Function:
+    """fn, evaluated only where zero_when(x, p) < 0 and exactly zero elsewhere: an MX
+    conditional (short-circuit), which code generation turns into a C branch."""
+    args = fn.mx_in()
+    skip = zero_when(args[0], args[1]) >= 0
+    outs = [ca.if_else(skip, ca.MX.zeros(o.sparsity()), o, True) for o in fn.call(args)]
+    return ca.Function(fn.name() + "_gated", args, outs, fn.name_in(), fn.name_out())
+
+
 def dense_rows_sum(group: ElementGroup, values: ca.MX, n_rows: int) -> ca.MX:
     """(n_rows, 1): the element values summed into their constraint rows."""
     S = sps.csc_matrix(
@@ -225,6 +252,8 @@ class AssembledNLP:
         for grp in self.groups:
             for kind, fn in (("v", grp.kernel), ("g", grp.gradient_kernel()),
                              ("h", grp.hessian_kernel()[0])):
+                if grp.zero_when is not None:
+                    fn = _gated(fn, grp.zero_when)
                 key = fn.serialize()
                 name = unique.setdefault(key, (f"k{len(unique)}_{kind}", fn))[0]
                 owner.append((grp, kind, name))
@@ -294,7 +323,7 @@ class AssembledNLP:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
-            ent = hk.map(grp.n_elements)(grp.local_inputs(self.x), grp.local_params(self.p), w)
+            ent = grp._map(hk)(grp.local_inputs(self.x), grp.local_params(self.p), w)
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
         for t, out in zip(self.dense_terms, self._dense_out):
             gi, gj = t.index[t.triu[0]], t.index[t.triu[1]]

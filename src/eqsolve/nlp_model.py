@@ -112,6 +112,9 @@ def _kernels(W: float):
     Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
                              p[9:12], Rq) for j in range(3)])
     k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(Xw, p[12]) / W])
+    # Its lowest vertex height: a triangle with none below the water contributes exactly
+    # zero (value and derivatives: min(z, 0)^4 and its first two derivatives vanish).
+    k["bag_hydro_dry"] = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
     # Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 7)
@@ -268,7 +271,8 @@ class EquilibriumNLP:
             qn = np.tile(lay.q0 + np.arange(6), (n, 1))
             groups.append(ElementGroup(
                 f"{bag.name}_hydro", k["bag_hydro"], np.hstack([utri, qf]),
-                np.hstack([Xrt, np.tile(C0, (nf, 1)), np.full((nf, 1), self.rho_g)])))
+                np.hstack([Xrt, np.tile(C0, (nf, 1)), np.full((nf, 1), self.rho_g)]),
+                zero_when=k["bag_hydro_dry"], parallel=True))
             groups.append(ElementGroup(
                 f"{bag.name}_gravity", k["node_gravity"], np.hstack([unode, qn]),
                 np.hstack([Xr, np.tile(C0, (n, 1)), (bs.node_mass * self.g)[:, None]])))
@@ -345,7 +349,7 @@ class EquilibriumNLP:
         idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode, qn])
         return ElementGroup(f"{name}_contact", kern, idx,
                             np.hstack([Xr, np.tile(C0, (len(Xr), 1))]),
-                            rows=row0 + np.arange(len(Xr)))
+                            rows=row0 + np.arange(len(Xr)), parallel=True)
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
