@@ -163,7 +163,8 @@ def test_bag_frame_decomposition_round_trip_and_gauge(barge):
 
 
 def test_gated_threaded_kernels_equal_the_plain_sx_derivatives(barge):
-    """The assembled f, grad f and Hessian of the Lagrangian (compiled kernels, dry bag
+    """The assembled f, grad f, g, its Jacobian and the Hessian of the Lagrangian
+    (compiled value-and-gradient and Hessian kernels, dry bag
     triangles skipped by their branch, costly maps threaded) equal CasADi's own AD of
     the plain SX kernels, at a heeled, deformed state with wet, cut and dry triangles."""
     import casadi as ca
@@ -199,9 +200,15 @@ def test_gated_threaded_kernels_equal_the_plain_sx_derivatives(barge):
             S[grp.rows, np.arange(grp.n_elements)] = 1.0
             g = g + ca.mtimes(ca.DM(S), vals.T)
     L = f + ca.dot(ca.DM(lam_g), g)
-    ref = ca.Function("ref", [X, P], [f, ca.gradient(f, X), ca.triu(ca.hessian(L, X)[0])])
-    f_ref, grad_ref, H_ref = ref(x, p)
+    ref = ca.Function("ref", [X, P], [f, ca.gradient(f, X), ca.triu(ca.hessian(L, X)[0]),
+                                      g, ca.jacobian(g, X)])
+    f_ref, grad_ref, H_ref, g_ref, J_ref = ref(x, p)
     f_asm, grad_asm = A.grad_f(x, p)
+    g_asm, J_asm = A.jac_g(x, p)
+    assert np.allclose(np.asarray(g_asm).ravel(), np.asarray(g_ref).ravel(), rtol=1e-12,
+                       atol=1e-14)
+    Ja, Jr = np.asarray(ca.DM(J_asm).full()), np.asarray(ca.DM(J_ref).full())
+    assert np.abs(Ja - Jr).max() <= 1e-10 * np.abs(Jr).max()
     H_asm = A.hess_lag(x, p, 1.0, lam_g)
     assert abs(float(f_asm) - float(f_ref)) <= 1e-12 * abs(float(f_ref))
     assert np.allclose(np.asarray(grad_asm).ravel(), np.asarray(grad_ref).ravel(),

@@ -49,7 +49,8 @@ class ElementGroup:
              value and all its derivatives are exactly zero (a bag triangle wholly
              above the water). The compiled kernels then branch on s and skip the
              element's arithmetic; the SX kernel is unchanged.
-    parallel : map the compiled kernels over THREADS threads (costly kernels only).
+    parallel : map the compiled Hessian kernel over THREADS threads (costly kernels
+             only; for values and gradients the threads cost what they save).
     """
 
     name: str
@@ -61,8 +62,8 @@ class ElementGroup:
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
 
-    def _map(self, fn: ca.Function) -> ca.Function:
-        if self.parallel and THREADS > 1:
+    def _map(self, fn: ca.Function, threaded: bool = False) -> ca.Function:
+        if threaded and self.parallel and THREADS > 1:
             return fn.map(self.n_elements, "thread", THREADS)
         return fn.map(self.n_elements)
 
@@ -101,19 +102,21 @@ class ElementGroup:
         return f(self.local_inputs(x), self.local_params(p))
 
     def gradient_kernel(self) -> ca.Function:
-        """(x, p) -> the element's gradient (n_loc, 1)."""
+        """(x, p) -> (the element's value (1, 1), its gradient (n_loc, 1)): one kernel,
+        so that grad f and the Jacobian carry f and g at the cost of the gradients."""
         if getattr(self, "_grad_kernel", None) is not None:
             return self._grad_kernel
         xs = ca.SX.sym("x", self.n_local)
         ps = ca.SX.sym("p", self.params.shape[1])
-        self._grad_kernel = ca.Function(
-            "elem_grad", [xs, ps], [ca.gradient(self.kernel(xs, ps), xs)])
+        v = self.kernel(xs, ps)
+        self._grad_kernel = ca.Function("elem_grad", [xs, ps], [v, ca.gradient(v, xs)])
         return self._grad_kernel
 
-    def gradients(self, x: ca.MX, p: ca.MX) -> ca.MX:
-        """(n_loc * n_e, 1) MX: every element's gradient, element-major."""
-        gk = self._map(self.gradient_kernel())
-        return ca.reshape(gk(self.local_inputs(x), self.local_params(p)), -1, 1)
+    def values_and_gradients(self, x: ca.MX, p: ca.MX) -> tuple[ca.MX, ca.MX]:
+        """((1, n_e) every element's value, (n_loc * n_e, 1) every element's gradient,
+        element-major)."""
+        v, gr = self._map(self.gradient_kernel())(self.local_inputs(x), self.local_params(p))
+        return v, ca.reshape(gr, -1, 1)
 
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
         """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
@@ -270,18 +273,21 @@ class AssembledNLP:
 
     def _gradient_function(self) -> ca.Function:
         """grad f assembled from the element gradients (one constant scatter matrix)."""
-        cols, chunks = [], []
+        cols, chunks, f = [], [], 0
         for grp in self.groups:
             if grp.rows is None:
                 cols.append(grp.index.ravel())
-                chunks.append(grp.gradients(self.x, self.p))
+                v, gr = grp.values_and_gradients(self.x, self.p)
+                f = f + ca.sum2(v)
+                chunks.append(gr)
         for t, out in zip(self.dense_terms, self._dense_out):
             cols.append(t.index)
             chunks.append(out[1])
+            f = f + out[0]
         c = np.concatenate(cols)
         A = sps.csc_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.n_x, len(c)))
         grad = ca.densify(ca.mtimes(sparse_dm(A), ca.vertcat(*chunks)))  # IPOPT reads it dense
-        return ca.Function("nlp_grad_f", [self.x, self.p], [self.f, grad], ["x", "p"],
+        return ca.Function("nlp_grad_f", [self.x, self.p], [f, grad], ["x", "p"],
                            ["f", "grad_f_x"])
 
     def _jacobian_function(self) -> ca.Function:
@@ -293,11 +299,14 @@ class AssembledNLP:
         """
         lin = sps.coo_matrix(self.g_linear)
         rows, cols, chunks = [lin.row], [lin.col], [ca.DM(lin.data)]
+        g = ca.mtimes(sparse_dm(self.g_linear), self.x) if self.n_g else ca.MX(0, 1)
         for grp in self.groups:
             if grp.rows is not None:
                 rows.append(np.repeat(grp.rows, grp.n_local))
                 cols.append(grp.index.ravel())
-                chunks.append(grp.gradients(self.x, self.p))
+                v, gr = grp.values_and_gradients(self.x, self.p)
+                g = g + dense_rows_sum(grp, v, self.n_g)
+                chunks.append(gr)
         r, c = np.concatenate(rows), np.concatenate(cols)
         keys = c.astype(np.int64) * self.n_g + r
         unique = np.unique(keys)
@@ -307,7 +316,7 @@ class AssembledNLP:
         colind = np.searchsorted(cols_u, np.arange(self.n_x + 1))
         sp = ca.Sparsity(self.n_g, self.n_x, colind.tolist(), rows_u.tolist())
         J = ca.MX(sp, ca.mtimes(sparse_dm(A), ca.vertcat(*chunks)))
-        return ca.Function("nlp_jac_g", [self.x, self.p], [self.g, J], ["x", "p"],
+        return ca.Function("nlp_jac_g", [self.x, self.p], [g, J], ["x", "p"],
                            ["g", "jac_g_x"])
 
     def _hessian_function(self) -> ca.Function:
@@ -323,7 +332,7 @@ class AssembledNLP:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
-            ent = grp._map(hk)(grp.local_inputs(self.x), grp.local_params(self.p), w)
+            ent = grp._map(hk, threaded=True)(grp.local_inputs(self.x), grp.local_params(self.p), w)
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
         for t, out in zip(self.dense_terms, self._dense_out):
             gi, gj = t.index[t.triu[0]], t.index[t.triu[1]]
