@@ -211,9 +211,12 @@ def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:
     """(n, 3) gradient of the hull's implicit at body-frame points X (n, 3)."""
     import casadi as ca
 
-    p = ca.SX.sym("p", 3)
-    jac = ca.Function("dphi", [p], [ca.gradient(model.phi(p), p)])
-    return np.asarray(jac.map(len(X))(X.T)).T
+    cache = model.__dict__.setdefault("_contact_gradient_maps", {})  # built once per size
+    if len(X) not in cache:
+        p = ca.SX.sym("p", 3)
+        jac = ca.Function("dphi", [p], [ca.gradient(model.phi(p), p)])
+        cache[len(X)] = jac.map(len(X))
+    return np.asarray(cache[len(X)](X.T)).T
 
 
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
