@@ -590,6 +590,9 @@ _TABLE_BEGIN = "<!-- fuselage-keys:begin"
 _TABLE_END = "<!-- fuselage-keys:end -->"
 
 
+FLAGS = {"tip_fence"}  # 0 / 1 switches among the FuselageParams fields
+
+
 def fuselage_keys_table() -> str:
     """The markdown table of the fuselage keys in docs/file-format.md, from FuselageParams.
 
@@ -612,7 +615,7 @@ def fuselage_keys_table() -> str:
             notes[field.group(1)] = (group, (field.group(2) or "").strip())
     rows = ["| key | default | unit | part | note |", "|---|---|---|---|---|"]
     for f in dataclasses.fields(fuselage.FuselageParams):
-        unit = "degree" if f.name.endswith("_deg") else "m"
+        unit = "degree" if f.name.endswith("_deg") else "" if f.name in FLAGS else "m"
         group, note = notes.get(f.name, ("", ""))
         note = note.replace("|", "\\|")  # a literal |y| inside a table cell
         rows.append(f"| `{f.name}` | {f.default!r} | {unit} | {group} | {note} |")

@@ -2,8 +2,9 @@
 
 The fuselage is one smooth implicit function phi(x, y, z) (body frame: origin
 at the nose, x aft, y starboard, z up; m): the smooth union (smin, blend
-`union_blend`) of five convex parts, each the smooth intersection (smax) of
-planes, cones or boxes, mirrored about y = 0 through a smoothed |y|:
+`union_blend`) of five convex parts (six with the optional tip fence), each
+the smooth intersection (smax) of planes, cones or boxes, mirrored about y = 0
+through a smoothed |y|:
 
   body     boat-like hull and cabin: V bottom (deadrise), sides that lean in
            (wider at the keel than at the roof), a small flat nose face with
@@ -17,6 +18,9 @@ planes, cones or boxes, mirrored about y = 0 through a smoothed |y|:
            that underside and the fuselage side
   wing     stub wings (sponsons) aft of the cabin floor: the rear bags hang
            below and outboard of their tips (the wing tips set the span)
+  fence    optional (tip_fence = 1; off in the bundled model): a plate under
+           each wing tip, its outboard face optionally a concave cradle, for the
+           candidate layout problems/candidates/ac313_1to5_tip_fence.toml
 
 The same code builds the numpy function (meshing) and the CasADi SX
 expression (contact constraints), so mesh and implicit agree. Every field of
@@ -93,6 +97,24 @@ class FuselageParams:
     wing_bottom_z: float = 0.12
     wing_top_z: float = 0.20
     wing_blend: float = 0.03
+    # Off by default (tip_fence = 0: the fuselage is unchanged). A plate under each wing
+    # tip, inboard of the rear bag: a face for the bag to rest on and hold-down anchors
+    # below its axis (docs/model.md section 3, the candidate layout).
+    # stub-wing tip fence (optional)
+    tip_fence: float = 0.0  # 1: the fence is part of the fuselage; 0: no fence
+    tip_fence_outer_y: float = 0.46  # outboard face, |y| (the face the rear bag meets)
+    tip_fence_thickness: float = 0.06  # in y: inboard face at outer_y - thickness
+    tip_fence_bottom_z: float = -0.06  # lower edge of the fence
+    tip_fence_top_z: float = 0.16  # upper edge (inside the wing when above wing_bottom_z)
+    tip_fence_x0: float = 1.65  # fore and aft ends (the wing's chord by default)
+    tip_fence_x1: float = 2.15
+    tip_fence_blend: float = 0.02  # edge rounding
+    # A cylinder (axis along x) cut out of the fence makes its outboard face a concave
+    # cradle round the rear bag.
+    # tip fence cradle (optional)
+    tip_fence_cut_radius: float = 0.0  # 0: no cut (flat face)
+    tip_fence_cut_y: float = 0.6  # |y| of the cut's axis
+    tip_fence_cut_z: float = 0.0  # z of the cut's axis
     # fillets where the parts meet
     union_blend: float = 0.03
 
@@ -107,6 +129,7 @@ class FuselageParams:
             "boom_radius_fwd", "boom_radius_aft", "fairing_half_width", "nacelle_half_span",
             "wing_tip_half_span", "body_blend", "centerline_blend", "boom_blend",
             "fairing_blend", "nacelle_blend", "wing_blend", "union_blend",
+            "tip_fence_thickness", "tip_fence_blend",
         ]  # fmt: skip
         for name in positive:
             if not getattr(self, name) > 0:
@@ -120,6 +143,7 @@ class FuselageParams:
             ("nacelle_inner_half_span", "nacelle_half_span"),
             ("nacelle_underside_z", "nacelle_top_z"), ("wing_x0", "wing_x1"),
             ("wing_bottom_z", "wing_top_z"), ("roof_half_width", "keel_half_width"),
+            ("tip_fence_x0", "tip_fence_x1"), ("tip_fence_bottom_z", "tip_fence_top_z"),
         ]  # fmt: skip
         for a, b in order:
             if not getattr(self, a) < getattr(self, b):
@@ -138,7 +162,10 @@ class FuselageParams:
     def bounds(self):
         """A box (lo, hi), m, that contains the fuselage with a margin."""
         span = max(self.wing_tip_half_span, self.nacelle_half_span, self.keel_half_width)
-        lo = (min(self.nose_x, 0.0) - 0.05, -span - 0.05, self.keel_z - 0.05)
+        if self.tip_fence:
+            span = max(span, self.tip_fence_outer_y)
+        zlo = min(self.keel_z, self.tip_fence_bottom_z) if self.tip_fence else self.keel_z
+        lo = (min(self.nose_x, 0.0) - 0.05, -span - 0.05, zlo - 0.05)
         hi = (self.boom_x1 + 0.05, span + 0.05, self.fairing_top_z + 0.05)
         return lo, hi
 
@@ -233,6 +260,17 @@ def fuselage_phi(p, P: FuselageParams, B=NUMPY):
             P.wing_bottom_z, P.wing_top_z, P.wing_blend, B,
         ),  # fmt: skip
     ]
+    if P.tip_fence:
+        # a box from the fence's lower edge up to tip_fence_top_z (into the wing)
+        zt = P.tip_fence_top_z
+        terms = [
+            ay - P.tip_fence_outer_y, P.tip_fence_outer_y - P.tip_fence_thickness - ay,
+            P.tip_fence_x0 - x, x - P.tip_fence_x1, P.tip_fence_bottom_z - z, z - zt,
+        ]  # fmt: skip
+        if P.tip_fence_cut_radius > 0:
+            rho = B.sqrt((ay - P.tip_fence_cut_y) ** 2 + (z - P.tip_fence_cut_z) ** 2 + 1e-18)
+            terms.append(P.tip_fence_cut_radius - rho)
+        parts.append(smax_all(terms, P.tip_fence_blend, B))
     return smin_all(parts, P.union_blend, B)
 
 
