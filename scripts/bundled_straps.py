@@ -52,28 +52,40 @@ def attach_point(anchor, c, r, x, bracket, sign):
     return circle_point(c, r, x, 0.5 * (a + b), sign)
 
 
-def main(path):
-    prob = load_problem(path, check=False)
+def strap_tables(prob, layout=LAYOUT, log=None):
+    """The [[strap]] tables of prob's bags, one string each, laid out by `layout` (keys
+    "front" and "rear", values as in LAYOUT); |phi(anchor)| of each written to `log`."""
     hull = prob.body.hull
     phi = lambda p: hull_phi_numpy(hull, p)  # noqa: E731
+    tables = []
     for bag in prob.bags:
         c = np.asarray(bag.center, float)
         sign = 1.0 if c[1] > 0 else -1.0
         kind = "front" if "front" in bag.name else "rear"
         for dx in (-STATION, STATION):
-            for (ya, za), bracket in LAYOUT[kind]:
+            for (ya, za), bracket in layout[kind]:
                 seed = np.array([[c[0] + dx + np.sign(dx) * LEAN, sign * ya, za]])
                 anchor = project(phi, seed, iters=20)[0]
                 anchor[0] = seed[0, 0]  # keep the station; re-project in y, z only
                 anchor = project(phi, anchor[None], iters=20)[0]
                 att = attach_point(anchor, c, bag.radius, c[0] + dx, bracket, sign)
-                print("[[strap]]")
-                print(f'bag = "{bag.name}"')
-                print("anchor = [{:.4f}, {:.4f}, {:.4f}]".format(*anchor))
-                print("attach = [{:.4f}, {:.4f}, {:.4f}]".format(*att))
-                print("youngs_modulus = 3.0e9    # polyester webbing, docs/model.md")
-                print("width = 0.075\nthickness = 0.002\nlength = 0.096\nmass = 0.003\n")
-                print(f"# |phi(anchor)| = {abs(phi(anchor[None])[0]):.1e}", file=sys.stderr)
+                tables.append("\n".join([
+                    "[[strap]]",
+                    f'bag = "{bag.name}"',
+                    "anchor = [{:.4f}, {:.4f}, {:.4f}]".format(*anchor),
+                    "attach = [{:.4f}, {:.4f}, {:.4f}]".format(*att),
+                    "youngs_modulus = 3.0e9    # polyester webbing, docs/model.md",
+                    "width = 0.075\nthickness = 0.002\nlength = 0.096\nmass = 0.003\n",
+                ]))  # fmt: skip
+                if log is not None:
+                    print(f"# |phi(anchor)| = {abs(phi(anchor[None])[0]):.1e}", file=log)
+    return tables
+
+
+def main(path):
+    prob = load_problem(path, check=False)
+    for table in strap_tables(prob, LAYOUT, log=sys.stderr):
+        print(table)
 
 
 if __name__ == "__main__":
