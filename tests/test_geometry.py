@@ -34,6 +34,7 @@ from eqsolve.model import Bag, Hull
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
+CANDIDATE = ROOT / "problems" / "candidates" / "ac313_1to5_tip_fence.toml"
 
 
 def _tm(mesh):
@@ -470,3 +471,54 @@ def test_bundled_rigid_curve_rises_and_vanishes_before_90(bundled):
         W = M
     assert W is not None
     assert gz[10] > 0.05 and gz[20] > gz[10] * 1.05 and gz[80] < 0
+
+
+# --- the tip-fence candidate (docs/model.md, section 3) ---------------------------------
+
+
+@pytest.fixture(scope="module")
+def candidate():
+    from eqsolve.problem_file import load_problem
+
+    return load_problem(CANDIDATE)  # with the loader's checks
+
+
+def test_tip_fence_candidate_keeps_the_paper_size_and_clears_its_bags(candidate):
+    hull = candidate.body.hull
+    assert hull.fuselage.tip_fence == 1.0 and hull.fuselage.tip_fence_cut_radius > 0
+    t = _closed_outward(hull_mesh(hull))
+    lo, hi = t.bounds
+    # paper: 3.74 m by 0.92 m by 0.56 m (the bundled test's 1 cm): the fence stays
+    # inside the wing-tip span and above the keel line
+    assert np.allclose(hi - lo, [3.74, 0.92, 0.56], atol=0.01)
+    assert abs(lo[0]) < 0.01
+    assert len(candidate.bags) == 4 and len(candidate.straps) == 16
+    for bag in candidate.bags:
+        assert hull_phi_numpy(hull, bag_mesh(bag).vertices).min() > 0.01  # gap > 1 cm
+    by_name = {b.name: b for b in candidate.bags}
+    for s in candidate.straps:
+        assert abs(float(hull_phi_numpy(hull, np.array([s.anchor]))[0])) < 1e-3
+        bag = by_name[s.bag]
+        rad = math.hypot(s.attach[1] - bag.center[1], s.attach[2] - bag.center[2])
+        assert rad == pytest.approx(bag.radius, abs=1e-4)
+        dist = float(np.linalg.norm(np.subtract(s.anchor, s.attach)))
+        assert dist == pytest.approx(s.length, abs=2e-4)
+
+
+def test_tip_fence_off_is_the_bundled_fuselage(candidate, bundled):
+    """tip_fence = 0 ignores every other tip_fence_* key: the candidate's fuselage with the
+    fence off has exactly the bundled fuselage's phi (and bounds, hence mesh)."""
+    import dataclasses
+
+    from eqsolve.geometry.fuselage import fuselage_phi_numpy
+
+    P = bundled.body.hull.fuselage
+    assert P == FuselageParams()  # the bundled file writes the defaults
+    off = dataclasses.replace(candidate.body.hull.fuselage, tip_fence=0.0)
+    assert off != P  # the fence keys differ, but are unused
+    lo, hi = P.bounds()
+    assert off.bounds() == (lo, hi)
+    pts = np.random.default_rng(5).uniform(lo, hi, size=(20000, 3))
+    assert np.array_equal(fuselage_phi_numpy(pts, off), fuselage_phi_numpy(pts, P))
+    on = fuselage_phi_numpy(pts, candidate.body.hull.fuselage)
+    assert not np.array_equal(on, fuselage_phi_numpy(pts, P))  # and on, it is not
