@@ -158,6 +158,10 @@ def test_impossible_parameters_raise():
         FuselageParams(keel_z=0.5)  # keel above the roof
     with pytest.raises(ValueError):
         FuselageParams(body_blend=0.0)
+    with pytest.raises(ValueError):
+        FuselageParams(tip_fence=0.5)  # a switch: 0 or 1
+    with pytest.raises(ValueError):
+        FuselageParams(tip_fence=1.0, tip_fence_bottom_z=0.2)  # bottom above the top
 
 
 # --- mesh files -------------------------------------------------------------------

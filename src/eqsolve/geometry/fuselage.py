@@ -154,6 +154,10 @@ class FuselageParams:
             raise ValueError("nose_z + nose_face_half_height must be < roof_z (nose face below the roof)")
         if not 0 <= self.deadrise_deg < 45 or not 0 < self.upsweep_deg < 80:
             raise ValueError("deadrise_deg must be in [0, 45) and upsweep_deg in (0, 80)")
+        if self.tip_fence not in (0, 1):
+            raise ValueError(f"tip_fence must be 0 (no fence) or 1, got {self.tip_fence!r}")
+        if self.tip_fence_cut_radius < 0:
+            raise ValueError("tip_fence_cut_radius must be >= 0 (0: a flat fence face)")
         if not -45 < self.nacelle_underside_slope_deg < 45:
             raise ValueError("nacelle_underside_slope_deg must be in (-45, 45)")
         if not self.boom_radius_aft <= self.boom_radius_fwd:
