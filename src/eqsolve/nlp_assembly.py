@@ -10,10 +10,9 @@ handed to IPOPT as `hess_lag`.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Optional
-
-import os
 
 import casadi as ca
 import numpy as np
