@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import drainage, nlp
 from eqsolve.problem_file import load_problem
-from test_nlp_bundled import HEELS, moments, vanishing_angle
+# The bundled tests' curve fixtures, which here take this module's `problem`.
+from test_nlp_bundled import HEELS, flexible, moments, rigid, vanishing_angle  # noqa: F401
 
 CANDIDATE = (
     Path(__file__).resolve().parents[1] / "problems" / "candidates" / "ac313_1to5_tip_fence.toml"
@@ -22,16 +22,6 @@ CANDIDATE = (
 @pytest.fixture(scope="module")
 def problem():
     return load_problem(CANDIDATE)
-
-
-@pytest.fixture(scope="module")
-def flexible(problem):
-    return nlp.solve_curve(problem, HEELS, {})
-
-
-@pytest.fixture(scope="module")
-def rigid(problem):
-    return drainage.solve_curve(problem, HEELS, {})
 
 
 @pytest.mark.slow

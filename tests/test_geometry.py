@@ -340,6 +340,20 @@ def test_bundled_package_copy_is_identical():
     assert pkg.read_bytes() == BUNDLED.read_bytes()
 
 
+def _assert_straps_fit(problem):
+    """Every strap: anchor on the skin, attach point on the bag's design circle, rest
+    length = the anchor-attach distance."""
+    hull = problem.body.hull
+    by_name = {b.name: b for b in problem.bags}
+    for s in problem.straps:
+        assert abs(float(hull_phi_numpy(hull, np.array([s.anchor]))[0])) < 1e-3
+        bag = by_name[s.bag]
+        rad = math.hypot(s.attach[1] - bag.center[1], s.attach[2] - bag.center[2])
+        assert rad == pytest.approx(bag.radius, abs=1e-4)
+        dist = float(np.linalg.norm(np.subtract(s.anchor, s.attach)))
+        assert dist == pytest.approx(s.length, abs=2e-4)
+
+
 def test_bundled_bags_clear_of_hull_and_straps_fit(bundled):
     hull = bundled.body.hull
     assert len(bundled.bags) == 4 and len(bundled.straps) == 16
@@ -348,15 +362,7 @@ def test_bundled_bags_clear_of_hull_and_straps_fit(bundled):
         assert 300 <= len(m.vertices) <= 500
         assert hull_phi_numpy(hull, m.vertices).min() > 0.01  # an initial gap, > 1 cm
         assert _tm(m).volume == pytest.approx(0.0242, rel=0.015)
-    by_name = {b.name: b for b in bundled.bags}
-    for s in bundled.straps:
-        # anchor on the skin, attach point on the bag surface, rest length = distance
-        assert abs(float(hull_phi_numpy(hull, np.array([s.anchor]))[0])) < 1e-3
-        bag = by_name[s.bag]
-        rad = math.hypot(s.attach[1] - bag.center[1], s.attach[2] - bag.center[2])
-        assert rad == pytest.approx(bag.radius, abs=1e-4)
-        dist = float(np.linalg.norm(np.subtract(s.anchor, s.attach)))
-        assert dist == pytest.approx(s.length, abs=2e-4)
+    _assert_straps_fit(bundled)
     # lateral distances of the bag centres to the CG (paper: 0.3423 m and 0.5706 m)
     gy = bundled.body.center_of_gravity[1]
     lat = sorted({round(abs(b.center[1] - gy), 4) for b in bundled.bags if b.center[1] < 0})
@@ -499,14 +505,7 @@ def test_tip_fence_candidate_keeps_the_paper_size_and_clears_its_bags(candidate)
     assert len(candidate.bags) == 4 and len(candidate.straps) == 16
     for bag in candidate.bags:
         assert hull_phi_numpy(hull, bag_mesh(bag).vertices).min() > 0.01  # gap > 1 cm
-    by_name = {b.name: b for b in candidate.bags}
-    for s in candidate.straps:
-        assert abs(float(hull_phi_numpy(hull, np.array([s.anchor]))[0])) < 1e-3
-        bag = by_name[s.bag]
-        rad = math.hypot(s.attach[1] - bag.center[1], s.attach[2] - bag.center[2])
-        assert rad == pytest.approx(bag.radius, abs=1e-4)
-        dist = float(np.linalg.norm(np.subtract(s.anchor, s.attach)))
-        assert dist == pytest.approx(s.length, abs=2e-4)
+    _assert_straps_fit(candidate)
 
 
 def test_tip_fence_off_is_the_bundled_fuselage(candidate, bundled):

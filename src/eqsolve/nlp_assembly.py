@@ -61,8 +61,9 @@ class ElementGroup:
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
 
-    def _map(self, fn: ca.Function, threaded: bool = False) -> ca.Function:
-        if threaded and self.parallel and THREADS > 1:
+    def hessian_map(self, fn: ca.Function) -> ca.Function:
+        """fn mapped over the elements, on THREADS threads for a `parallel` group."""
+        if self.parallel and THREADS > 1:
             return fn.map(self.n_elements, "thread", THREADS)
         return fn.map(self.n_elements)
 
@@ -97,7 +98,7 @@ class ElementGroup:
         but without derivatives: for the NLP's f and g, whose derivatives are the
         assembled functions below); else through the SX kernel (differentiable)."""
         kernel = getattr(self, "_value_kernel", None) if compiled else None
-        f = self._map(kernel) if kernel is not None else self.kernel.map(self.n_elements)
+        f = (kernel or self.kernel).map(self.n_elements)
         return f(self.local_inputs(x), self.local_params(p))
 
     def gradient_kernel(self) -> ca.Function:
@@ -114,7 +115,8 @@ class ElementGroup:
     def values_and_gradients(self, x: ca.MX, p: ca.MX) -> tuple[ca.MX, ca.MX]:
         """((1, n_e) every element's value, (n_loc * n_e, 1) every element's gradient,
         element-major)."""
-        v, gr = self._map(self.gradient_kernel())(self.local_inputs(x), self.local_params(p))
+        gk = self.gradient_kernel().map(self.n_elements)
+        v, gr = gk(self.local_inputs(x), self.local_params(p))
         return v, ca.reshape(gr, -1, 1)
 
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
@@ -331,7 +333,7 @@ class AssembledNLP:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
-            ent = grp._map(hk, threaded=True)(grp.local_inputs(self.x), grp.local_params(self.p), w)
+            ent = grp.hessian_map(hk)(grp.local_inputs(self.x), grp.local_params(self.p), w)
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
         for t, out in zip(self.dense_terms, self._dense_out):
             gi, gj = t.index[t.triu[0]], t.index[t.triu[1]]
