@@ -70,10 +70,38 @@ def test_rigid_nlp_equals_drainage_asymmetric_free_trim():
     assert abs(d.states[2].record["trim_deg"]) > 0.1
 
 
+def test_at_90_deg_trim_is_a_yaw_and_both_methods_hold_it_at_zero():
+    """At heel 90 deg Rx(heel) Ry(trim) turns the body about the vertical by trim
+    (Rx(90) Ry(t) = Rz(t) Rx(90)), so the potential does not depend on trim: both
+    methods hold it at 0 (pose.trim_is_yaw) and agree there; beside 90 deg trim is free."""
+    pts = np.array([[0, -1, -0.5], [0, 1, -0.5], [0, -1, 0.6], [0, 1, 0.6],
+                    [5, -1.2, -0.6], [5, 1.2, -0.6], [5, -1.2, 0.7], [5, 1.2, 0.7],
+                    [7, -0.4, 0.2], [7, 0.4, 0.2], [7, -0.6, 0.8], [7, 0.6, 0.8]], float)
+    tm = trimesh.convex.convex_hull(pts)
+    prob, system = rigid_problem(TriMesh(tm.vertices, tm.faces), 0.35 * tm.volume * RHO,
+                                 (3.0, 0.05, 0.1))
+    rf = drainage.RigidFloat(system)
+    W = rf.weight
+
+    def potential(heel, trim):
+        h, sub = rf.heave(heel, trim, 0.0)
+        return W * rf.cg_world(heel, trim, h)[2] + rf.rho_g * sub.potential_per_rho_g
+
+    side = [potential(np.pi / 2, np.radians(t)) for t in (0.0, 10.0, 35.0)]
+    np.testing.assert_allclose(side, side[0], rtol=1e-12)
+    assert abs(potential(np.radians(80.0), np.radians(10.0)) - potential(np.radians(80.0), 0.0)) \
+        > 1e-6 * abs(side[0])
+    d, n = both_methods(prob, system, [-90.0, 0.0, 80.0, 90.0])
+    assert_same_curve(d, n)
+    for curve in (d, n):
+        assert [s.record["trim_deg"] for s in curve.states][::3] == [0.0, 0.0]
+        assert abs(curve.states[3].record["residuals"]["trim_moment_Nm"]) < 1e-9 * W
+
+
 def test_rigid_nlp_equals_drainage_bundled_model():
     prob = load_problem(_bundled()).with_rigid_bags()
     system = build_system(prob)
-    assert_same_curve(*both_methods(prob, system, [0.0, 10.0, 30.0, 50.0, 70.0]))
+    assert_same_curve(*both_methods(prob, system, [0.0, 10.0, 30.0, 50.0, 70.0, 85.0, 90.0]))
 
 
 def _bundled():

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import hydrostatics as hs
-from .pose import body_to_world, rotation
+from .pose import body_to_world, rotation, trim_is_yaw
 from .results import CurveOutcome, StateOutcome
 from .system import System, build_system
 
@@ -95,8 +95,13 @@ class RigidFloat:
         return sub.centroid[0] - self.cg_world(heel, trim, h)[0], h, sub
 
     def equilibrium(self, heel, trim0, h0) -> RigidState:
-        """Free-trim equilibrium at `heel` (rad), searched outwards from trim0."""
+        """Free-trim equilibrium at `heel` (rad), searched outwards from trim0. At +-90
+        deg trim is a turn about the vertical (pose.trim_is_yaw): held at 0."""
         start = self.evaluations
+        if trim_is_yaw(heel):
+            h, sub = self.heave(heel, 0.0, h0)
+            return RigidState(heel, 0.0, h, sub, self.cg_world(heel, 0.0, h),
+                              self.evaluations - start)
         last_h = [h0]
 
         def f(t):
@@ -177,10 +182,20 @@ def state_record(rf: RigidFloat, st: RigidState, wall_s: float) -> dict:
         "wall_s": float(wall_s),
         "residuals": {
             "vertical_force_N": float(rf.rho_g * st.sub.volume - W),
-            "trim_moment_Nm": float(W * (st.sub.centroid[0] - st.cg_world[0])),
+            "trim_moment_Nm": trim_axis_moment(rf, st),
         },
         "bags": bags,
     }
+
+
+def trim_axis_moment(rf: RigidFloat, st: RigidState) -> float:
+    """Moment of buoyancy and weight about the heeled transverse axis (the axis trim turns
+    about, as equilibrium.final_geometry reports for nlp and relax): cos(heel) times the
+    world pitch couple, and identically 0 at +-90 deg, where trim is a yaw."""
+    F = rf.rho_g * st.sub.volume
+    axis = rotation(st.heel, 0.0) @ np.array([0.0, 1.0, 0.0])
+    couple_y = rf.weight * st.cg_world[0] - F * st.sub.centroid[0]  # about any vertical line
+    return float(axis[1] * couple_y)
 
 
 def world_meshes(rf: RigidFloat, st: RigidState) -> dict:

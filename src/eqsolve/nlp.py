@@ -20,7 +20,7 @@ from .equilibrium import final_geometry
 from .energy.strap import axial_stiffness, strap_tension
 from .geometry.mesh import TriMesh
 from .nlp_model import DISPLACEMENT_SCALE, EquilibriumNLP
-from .pose import body_to_world, rotation
+from .pose import body_to_world, rotation, trim_is_yaw
 from .results import CurveOutcome, StateOutcome
 from .system import build_system, enclosed_volume
 
@@ -86,11 +86,14 @@ class NLPSolver:
     def solve(self, heel, start: Solution | None, x0=None) -> Solution:
         """Cold from x0 (start None), or warm from start's multipliers."""
         lbx, ubx, lbg, ubg = self.model.bounds(heel)
+        held = trim_is_yaw(heel)  # trim held at 0 there (EquilibriumNLP.bounds)
         if start is None:
+            if held and x0[1] != 0.0:
+                x0 = self.model.initial_guess((x0[0], 0.0, heel), self.model.bag_body_vertices(x0))
             solver, args = self.cold, {"x0": x0}
         else:
             # The bags carried rigidly with the body to the new heel: no penetration.
-            h, trim = start.x[0], start.x[1]
+            h, trim = start.x[0], 0.0 if held else start.x[1]
             x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
         r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)

@@ -45,7 +45,7 @@ from .energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_tri
 from .energy.membrane import svk_triangle_kernel
 from .energy.strap import axial_stiffness
 from .nlp_assembly import AssembledNLP, DenseTerm, ElementGroup
-from .pose import body_to_world, rotation, world_to_body
+from .pose import body_to_world, rotation, trim_is_yaw, world_to_body
 from .geometry.mesh import TriMesh
 from .rigid_hydrostatics import RigidHydrostatics
 from .system import System
@@ -374,6 +374,8 @@ class EquilibriumNLP:
         lbg[0] = ubg[0] = heel
         lbx = np.full(self.n_x, -np.inf)
         ubx = np.full(self.n_x, np.inf)
+        if trim_is_yaw(heel):  # trim turns the body about the vertical: held at 0
+            lbx[1] = ubx[1] = 0.0
         for lay in self.layout:
             if lay.contact_row0 >= 0:
                 ubg[lay.contact_row0 : lay.contact_row0 + lay.n_nodes] = np.inf

@@ -32,3 +32,12 @@ def world_to_body(points, heel, trim, h, G):
     """Inverse of body_to_world."""
     R = rotation(heel, trim)
     return (np.asarray(points, float) - np.array([0.0, 0.0, h])) @ R + np.asarray(G, float)
+
+
+def trim_is_yaw(heel) -> bool:
+    """True at heel = +-90 deg (rad here): the body's transverse axis is vertical, so
+    Ry(trim) turns the body about the vertical and the potential does not depend on
+    trim. Every method then holds trim at 0: the body's x axis is level at any trim
+    there, and at trim 0 the righting moment is the moment about the body's own
+    longitudinal axis (docs/theory.md, "Heel 90 deg")."""
+    return abs(abs(float(heel)) - np.pi / 2) < 1e-9
