@@ -1,21 +1,22 @@
-"""The paper's damping study (section 5.1, its Figure 11) with relax: four runs at 30 deg.
+"""The paper's damping study (section 5.1, its Figure 11) with relax: four runs at 50 deg.
 
 The paper compares c = 0, 6000, 22,574 (its critical value) and 100,000 on the rigid
 model. Its absolute numbers belong to its own units and mesh; what carries over is
 their ratio to the critical damping: zeta = 0, 0.266, 1 and 4.43. This script runs,
 with eqsolve's own critical value c_cr (Pa s/m, docs/relax.md, "Damping"),
 
-    eqsolve --method relax --rigid --heel 30 --damping 0            --out DIR/c0
-    eqsolve --method relax --rigid --heel 30 --damping <0.266 c_cr> --out DIR/under
-    eqsolve --method relax --rigid --heel 30 --damping critical     --out DIR/critical
-    eqsolve --method relax --rigid --heel 30 --damping <4.43 c_cr>  --out DIR/over
+    eqsolve --method relax --rigid --heel 50 --damping 0            --out DIR/c0
+    eqsolve --method relax --rigid --heel 50 --damping <0.266 c_cr> --out DIR/under
+    eqsolve --method relax --rigid --heel 50 --damping critical     --out DIR/critical
+    eqsolve --method relax --rigid --heel 50 --damping <4.43 c_cr>  --out DIR/over
 
 overlays the four histories (CG height and righting moment against time) in
 docs/figures/damping_study.png, prints how long each takes to settle and checks that
 the three damped runs end in the same rest state. `--literal` runs the paper's
 numbers as given (6000 and 100000 Pa s/m), which here are 19 and 317 times critical.
 
-    /tmp/venv/bin/python benchmarks/damping_study.py [--work DIR] [--literal] [--flexible]
+    /tmp/venv/bin/python benchmarks/damping_study.py [--work DIR] [--literal] [--flexible] [--figure PNG]
+    (the literal figure: --literal --figure docs/figures/damping_study_literal.png)
 """
 
 from __future__ import annotations
@@ -41,13 +42,13 @@ SETTLE_M = 1e-3
 
 
 def run(args_extra, out: Path) -> dict:
-    cmd = [sys.executable, "-m", "eqsolve", "--method", "relax", "--heel", "30", "--quiet",
+    cmd = [sys.executable, "-m", "eqsolve", "--method", "relax", "--heel", "50", "--quiet",
            "--out", str(out), *args_extra]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode not in (0, 1):  # 1: a state did not settle (the undamped run)
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{done.stderr}")
     doc = json.loads((out / "curve.json").read_text())
-    with open(out / "history_heel_+030.0.csv") as fh:
+    with open(out / "history_heel_+050.0.csv") as fh:
         rows = list(csv.DictReader(fh))
     hist = {k: np.array([float(r[k]) if r[k] != "" else np.nan for r in rows]) for k in rows[0]}
     return {"doc": doc, "history": hist, "command": " ".join(cmd[1:])}
@@ -123,7 +124,7 @@ def main(argv=None):
         ax.set_xlim(0, tmax * 1.05)
     ax_m.legend(loc="best", fontsize="small")
     bags = "flexible" if args.flexible else "rigid"
-    fig.suptitle(f"relax, bundled model, {bags} bags, heel 30 deg: damping study")
+    fig.suptitle(f"relax, bundled model, {bags} bags, heel 50 deg: damping study")
     fig.tight_layout()
     Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.figure)

@@ -34,7 +34,7 @@ from eqsolve.model import Bag, Hull
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-CANDIDATE = ROOT / "problems" / "candidates" / "ac313_1to5_tip_fence.toml"
+NO_FENCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"  # bundled until session 6
 
 
 def _tm(mesh):
@@ -443,11 +443,12 @@ def _float_rigid(problem, heel, x0):
     return x, vol, cb, cgw, parts, M, meshes
 
 
-def test_bundled_model_floats_nose_up_with_bags_partly_immersed(bundled):
-    (h, trim), vol, cb, cgw, parts, M, meshes = _float_rigid(bundled, 0.0, [0.2, 0.0])
-    assert vol * 1000.0 == pytest.approx(M, rel=1e-6)
-    # trimesh's capped slicing agrees on the displaced volume and its centre
-    G = np.array(bundled.body.center_of_gravity)
+def test_clipped_volume_agrees_with_trimesh_capped_slicing(no_fence):
+    """The test's own clip (_clipped_volume) against trimesh's capped slicing, on the
+    no-fence model (with the fence, the waterplane section of the hull has three loops
+    and trimesh's cap needs networkx, which is not a dependency)."""
+    (h, trim), vol, cb, cgw, parts, M, meshes = _float_rigid(no_fence, 0.0, [0.2, 0.0])
+    G = np.array(no_fence.body.center_of_gravity)
     vt, mt = 0.0, np.zeros(3)
     for m in meshes:
         t = trimesh.Trimesh(_world(m.vertices, 0.0, trim, h, G), m.faces, process=False)
@@ -456,6 +457,12 @@ def test_bundled_model_floats_nose_up_with_bags_partly_immersed(bundled):
         mt += s.volume * s.center_mass
     assert vt == pytest.approx(vol, rel=1e-9)
     assert np.allclose(mt / vt, cb, atol=1e-9)
+
+
+def test_bundled_model_floats_nose_up_with_bags_partly_immersed(bundled):
+    (h, trim), vol, cb, cgw, parts, M, meshes = _float_rigid(bundled, 0.0, [0.2, 0.0])
+    assert vol * 1000.0 == pytest.approx(M, rel=1e-6)
+    G = np.array(bundled.body.center_of_gravity)
     assert math.degrees(trim) > 0.5  # positive trim: CG aft of the centre of buoyancy
     for v, bag in zip(parts[1:], bundled.bags):
         frac = v / _tm(bag_mesh(bag)).volume
@@ -483,45 +490,55 @@ def test_bundled_rigid_curve_rises_and_vanishes_before_90(bundled):
     assert gz[10] > 0.05 and gz[20] > gz[10] * 1.05 and gz[80] < 0
 
 
-# --- the tip-fence candidate (docs/model.md, section 3) ---------------------------------
+# --- the tip fence (docs/model.md, section 3) --------------------------------------------
 
 
 @pytest.fixture(scope="module")
-def candidate():
+def no_fence():
     from eqsolve.problem_file import load_problem
 
-    return load_problem(CANDIDATE)  # with the loader's checks
+    return load_problem(NO_FENCE)  # with the loader's checks
 
 
-def test_tip_fence_candidate_keeps_the_paper_size_and_clears_its_bags(candidate):
-    hull = candidate.body.hull
+def test_bundled_tip_fence_keeps_the_paper_size(bundled):
+    from eqsolve.problem_file import load_problem
+
+    load_problem(BUNDLED)  # the loader's checks pass (the test fixture skips them)
+    hull = bundled.body.hull
     assert hull.fuselage.tip_fence == 1.0 and hull.fuselage.tip_fence_cut_radius > 0
     t = _closed_outward(hull_mesh(hull))
     lo, hi = t.bounds
-    # paper: 3.74 m by 0.92 m by 0.56 m (the bundled test's 1 cm): the fence stays
-    # inside the wing-tip span and above the keel line
+    # paper: 3.74 m by 0.92 m by 0.56 m: the fence stays inside the wing-tip span and
+    # above the keel line
     assert np.allclose(hi - lo, [3.74, 0.92, 0.56], atol=0.01)
     assert abs(lo[0]) < 0.01
-    assert len(candidate.bags) == 4 and len(candidate.straps) == 16
-    for bag in candidate.bags:
-        assert hull_phi_numpy(hull, bag_mesh(bag).vertices).min() > 0.01  # gap > 1 cm
-    _assert_straps_fit(candidate)
 
 
-def test_tip_fence_off_is_the_bundled_fuselage(candidate, bundled):
-    """tip_fence = 0 ignores every other tip_fence_* key: the candidate's fuselage with the
-    fence off has exactly the bundled fuselage's phi (and bounds, hence mesh)."""
+def test_bundled_file_is_the_no_fence_file_with_the_tip_fence():
+    """problems/ac313_1to5.toml is what scripts/tip_fence_layout.py writes from the
+    no-fence file (and the package copy the same)."""
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "tip_fence_layout.py"), "--check"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_tip_fence_off_is_the_no_fence_fuselage(bundled, no_fence):
+    """tip_fence = 0 ignores every other tip_fence_* key: the bundled fuselage with the
+    fence off has exactly the no-fence fuselage's phi (and bounds, hence mesh)."""
     import dataclasses
 
     from eqsolve.geometry.fuselage import fuselage_phi_numpy
 
-    P = bundled.body.hull.fuselage
-    assert P == FuselageParams()  # the bundled file writes the defaults
-    off = dataclasses.replace(candidate.body.hull.fuselage, tip_fence=0.0)
+    P = no_fence.body.hull.fuselage
+    assert P == FuselageParams()  # the no-fence file writes the defaults
+    off = dataclasses.replace(bundled.body.hull.fuselage, tip_fence=0.0)
     assert off != P  # the fence keys differ, but are unused
     lo, hi = P.bounds()
     assert off.bounds() == (lo, hi)
     pts = np.random.default_rng(5).uniform(lo, hi, size=(20000, 3))
     assert np.array_equal(fuselage_phi_numpy(pts, off), fuselage_phi_numpy(pts, P))
-    on = fuselage_phi_numpy(pts, candidate.body.hull.fuselage)
+    on = fuselage_phi_numpy(pts, bundled.body.hull.fuselage)
     assert not np.array_equal(on, fuselage_phi_numpy(pts, P))  # and on, it is not

@@ -38,22 +38,24 @@ def moments(curve):
 
 
 @pytest.mark.slow
-def test_rigid_bags_overestimate_stability_up_to_the_maximum(flexible, rigid):
-    """Paper (MODEL.md): rigid bags overestimate stability. Ours: M_flex < M_rigid from
-    5 to 20 deg (about 7-17 % lower), where the bags flatten against the water."""
-    Mf, Mr = moments(flexible), moments(rigid)
-    sel = [HEELS.index(h) for h in (5.0, 10.0, 15.0, 20.0)]
-    assert np.all(np.isfinite(Mf[sel]))
-    assert np.all(Mf[sel] < Mr[sel])
+def test_every_state_converges(flexible, rigid):
+    for heel, f, r in zip(HEELS, moments(flexible), moments(rigid), strict=True):
+        print(f"{heel:5.1f} deg: M flexible {f:8.2f}, rigid {r:8.2f} N m")
+    print(f"vanishing: flexible {vanishing_angle(flexible):.2f}, "
+          f"rigid {vanishing_angle(rigid):.2f} deg")
+    assert all(s.record["converged"] for s in flexible.states)
+    assert all(s.record["converged"] for s in rigid.states)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="not reproduced: from 30 deg our flexible curve lies at or above "
-                          "the rigid one (docs/validation.md, 'Paper findings')", strict=False)
 def test_rigid_bags_overestimate_stability_at_every_heel(flexible, rigid):
+    """Paper (MODEL.md): rigid bags overestimate stability. Ours (session 6, the tip-fence
+    layout): M_flex < M_rigid at every heel from 5 deg, by 6-17 N m at 5-20 deg, thinly
+    (1.3-2.3 N m) at 45-54 deg, 5-14 N m beyond (docs/validation.md)."""
     Mf, Mr = moments(flexible), moments(rigid)
-    ok = np.isfinite(Mf) & (np.array(HEELS) >= 5)
-    assert np.all(Mf[ok] < Mr[ok])
+    sel = np.array(HEELS) >= 5
+    assert np.all(np.isfinite(Mf[sel]))
+    assert np.all(Mf[sel] < Mr[sel])
 
 
 def vanishing_angle(curve):
@@ -66,9 +68,9 @@ def vanishing_angle(curve):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="not reproduced: our flexible curve vanishes at ~67.5 deg, the "
-                          "rigid one at ~64.7 deg (docs/validation.md)", strict=False)
 def test_flexible_curve_vanishes_before_the_rigid_one(flexible, rigid):
+    """Paper: the flexible curve vanishes at a smaller heel. Ours: about 64.5 against
+    65.8 deg."""
     assert vanishing_angle(flexible) < vanishing_angle(rigid)
 
 
@@ -94,14 +96,19 @@ def test_moment_at_zero_heel_from_cg_offset(flexible, problem):
 @pytest.mark.slow
 def test_lifted_bags_contact_falls(flexible):
     """At 40 deg the lifted (starboard) bags' contact forces are small next to the
-    immersed ones' (the paper: they fall to the bags' own weight)."""
+    immersed ones' (the paper: they fall to the bags' own weight). Ours: from 81-92 N at
+    0 deg to 2.8 N (front) and 7.9 N (rear, 1.14 times its weight of 6.96 N: its hanger
+    holds it against the fence)."""
+    by0 = {b["name"]: b for b in flexible.states[0].record["bags"]}
     r = flexible.states[HEELS.index(40.0)].record
     by = {b["name"]: b for b in r["bags"]}
+    w_bag = 0.71 * 9.80665
+    for name in ("front_starboard", "rear_starboard"):
+        assert by[name]["contact_force_N"] < 0.1 * by0[name]["contact_force_N"]
+        assert by[name]["contact_force_N"] < 1.2 * w_bag
     lifted = max(by["front_starboard"]["contact_force_N"], by["rear_starboard"]["contact_force_N"])
-    immersed = max(by["front_port"]["contact_force_N"], by["rear_port"]["contact_force_N"])
-    assert lifted < immersed
-    # the lifted bags' contact forces stay at or below their own weight (0.71 kg)
-    assert lifted <= 0.71 * 9.80665 * 1.05
+    immersed = min(by["front_port"]["contact_force_N"], by["rear_port"]["contact_force_N"])
+    assert lifted < 0.05 * immersed
 
 
 @pytest.mark.slow
@@ -124,8 +131,9 @@ def test_moment_converges_under_mesh_refinement(problem):
 
 def test_rear_bags_are_held_down_at_zero_heel(problem):
     """Default suite (about 15 s): the rear bags, outboard of the wing tips, must carry
-    load through their hold-down straps instead of floating up beside the tips (what
-    the first strap layout did: rear contact 0 N, tensions < 1 N; docs/model.md)."""
+    load through their hold-down straps and rest on the tip fence instead of floating
+    up beside the tips (what the first strap layout did: rear contact 0 N, tensions
+    < 1 N; docs/model.md)."""
     c = nlp.solve_curve(problem, [0.0], {})
     r = c.states[0].record
     assert r["converged"]
@@ -134,10 +142,13 @@ def test_rear_bags_are_held_down_at_zero_heel(problem):
     W_bag = 0.71 * env.gravity
     for name in ("rear_port", "rear_starboard"):
         b = by[name]
-        # buoyancy well above the bag's weight, taken by straps and the wing-tip contact
-        assert b["submerged_volume_m3"] * env.water_density * env.gravity > 10 * W_bag
-        assert sum(b["strap_tension_N"]) > 100.0
-        assert b["contact_force_N"] > 50.0
+        # buoyancy well above the bag's weight, taken by the hold-down straps and the
+        # contact with the fence's cradle (session 6: hold-downs 36 + 49 N, contact 92 N;
+        # the buoyancy net of weight is 98 N)
+        lift = b["submerged_volume_m3"] * env.water_density * env.gravity - W_bag
+        assert lift > 9 * W_bag
+        assert sum(b["strap_tension_N"]) > 0.5 * lift
+        assert b["contact_force_N"] > 0.5 * lift
     # mirror symmetry of the upright state (the CG's 2.1 mm offset aside)
     assert abs(by["rear_port"]["contact_force_N"] - by["rear_starboard"]["contact_force_N"]) \
         < 0.02 * by["rear_port"]["contact_force_N"]

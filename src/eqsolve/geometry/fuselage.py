@@ -18,9 +18,9 @@ through a smoothed |y|:
            that underside and the fuselage side
   wing     stub wings (sponsons) aft of the cabin floor: the rear bags hang
            below and outboard of their tips (the wing tips set the span)
-  fence    optional (tip_fence = 1; off in the bundled model): a plate under
-           each wing tip, its outboard face optionally a concave cradle, for the
-           candidate layout problems/candidates/ac313_1to5_tip_fence.toml
+  fence    optional (tip_fence = 1; on in the bundled model since session 6): a
+           plate under each wing tip, its outboard face optionally a concave
+           cradle that the rear bag rests in
 
 The same code builds the numpy function (meshing) and the CasADi SX
 expression (contact constraints), so mesh and implicit agree. Every field of

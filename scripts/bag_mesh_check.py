@@ -1,11 +1,12 @@
-"""The tip-fence candidate's flexible-minus-rigid moment at three bag mesh sizes.
+"""The bundled model's flexible-minus-rigid moment at three bag mesh sizes.
 
-    PYTHONPATH=src python scripts/candidate_mesh_check.py
+    PYTHONPATH=src python scripts/bag_mesh_check.py
 
-nlp (flexible) and drainage (rigid bags) on problems/candidates/ac313_1to5_tip_fence.toml
+nlp (flexible) and drainage (rigid bags) on problems/ac313_1to5.toml (the tip-fence layout)
 at the heels 0, 10, 20, 30, 40, 45, 50, 55, 60 deg, bag mesh 0.05, 0.04 (default) and
-0.032 m (about 4 minutes). docs/model.md section 3 quotes the output (session 5): at
-55 deg the flexible curve is above the rigid one at 0.05 and 0.032 m.
+0.032 m (about 4 minutes). docs/model.md section 3 quotes the output (session 5, when
+this layout was a candidate): at 55 deg the flexible curve is above the rigid one at
+0.05 and 0.032 m.
 """
 
 import dataclasses
@@ -16,12 +17,12 @@ import numpy as np
 from eqsolve import drainage, nlp
 from eqsolve.problem_file import load_problem
 
-CANDIDATE = Path(__file__).resolve().parents[1] / "problems" / "candidates" / "ac313_1to5_tip_fence.toml"
+BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 HEELS = [0.0, 10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0]
 
 
 def main():
-    base = load_problem(CANDIDATE)
+    base = load_problem(BUNDLED)
     for size in (0.05, 0.04, 0.032):
         p = dataclasses.replace(
             base, bags=tuple(dataclasses.replace(b, mesh_size=size) for b in base.bags))
