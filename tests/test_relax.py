@@ -464,13 +464,12 @@ def test_nlp_matches_stored_relax_curves(bundled, kind):
     with rigid bags, 1 % flexible)."""
     from eqsolve import nlp
 
-    # 0-60 deg: beyond, the bundled model has more than one equilibrium and the two
-    # continuations cross the rear bag's change of seat at different heels (relax -12.2
-    # against nlp -55.1 N m at 70 deg flexible; drainage and relax on different trims at
-    # 90 deg rigid; docs/relax.md)
+    # 0-70 deg (session 6, the tip-fence model: at most 0.50 % flexible, 0.07 % rigid):
+    # the flexible relax state at 80 deg hit its step cap, and at 90 deg nlp and drainage
+    # hold the trim at 0 while relax keeps it free (docs/relax.md)
     doc = _stored(kind)
     prob = bundled.with_rigid_bags() if kind == "rigid" else bundled
-    states = [s for s in doc["states"] if s["heel_deg"] <= 60.0]
+    states = [s for s in doc["states"] if s["heel_deg"] <= 70.0]
     heels = [s["heel_deg"] for s in states]
     Mn = moments(nlp.solve_curve(prob, heels, {}))
     Mr = np.array([s["righting_moment_Nm"] for s in states])
