@@ -58,13 +58,18 @@ def test_rigid_nlp_equals_drainage_cylinder():
     assert_same_curve(*both_methods(prob, system, [0.0, 20.0, 45.0, 70.0]))
 
 
-def test_rigid_nlp_equals_drainage_asymmetric_free_trim():
+def asymmetric_hull_problem():
+    """A wedge-ended barge with an offset CG: it trims at every heel."""
     pts = np.array([[0, -1, -0.5], [0, 1, -0.5], [0, -1, 0.6], [0, 1, 0.6],
                     [5, -1.2, -0.6], [5, 1.2, -0.6], [5, -1.2, 0.7], [5, 1.2, 0.7],
                     [7, -0.4, 0.2], [7, 0.4, 0.2], [7, -0.6, 0.8], [7, 0.6, 0.8]], float)
     tm = trimesh.convex.convex_hull(pts)
-    prob, system = rigid_problem(TriMesh(tm.vertices, tm.faces), 0.35 * tm.volume * RHO,
-                                 (3.0, 0.05, 0.1))
+    return rigid_problem(TriMesh(tm.vertices, tm.faces), 0.35 * tm.volume * RHO,
+                         (3.0, 0.05, 0.1))
+
+
+def test_rigid_nlp_equals_drainage_asymmetric_free_trim():
+    prob, system = asymmetric_hull_problem()
     d, n = both_methods(prob, system, [0.0, 15.0, 30.0, 50.0])
     assert_same_curve(d, n)
     assert abs(d.states[2].record["trim_deg"]) > 0.1
@@ -74,12 +79,7 @@ def test_at_90_deg_trim_is_a_yaw_and_both_methods_hold_it_at_zero():
     """At heel 90 deg Rx(heel) Ry(trim) turns the body about the vertical by trim
     (Rx(90) Ry(t) = Rz(t) Rx(90)), so the potential does not depend on trim: both
     methods hold it at 0 (pose.trim_is_yaw) and agree there; beside 90 deg trim is free."""
-    pts = np.array([[0, -1, -0.5], [0, 1, -0.5], [0, -1, 0.6], [0, 1, 0.6],
-                    [5, -1.2, -0.6], [5, 1.2, -0.6], [5, -1.2, 0.7], [5, 1.2, 0.7],
-                    [7, -0.4, 0.2], [7, 0.4, 0.2], [7, -0.6, 0.8], [7, 0.6, 0.8]], float)
-    tm = trimesh.convex.convex_hull(pts)
-    prob, system = rigid_problem(TriMesh(tm.vertices, tm.faces), 0.35 * tm.volume * RHO,
-                                 (3.0, 0.05, 0.1))
+    prob, system = asymmetric_hull_problem()
     rf = drainage.RigidFloat(system)
     W = rf.weight
 
