@@ -9,6 +9,7 @@ import pytest
 from eqsolve import drainage, nlp
 from eqsolve.problem_file import load_problem
 
+ROOT = Path(__file__).resolve().parents[1]
 BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
 
 
@@ -215,3 +216,51 @@ def test_gated_threaded_kernels_equal_the_plain_sx_derivatives(barge):
                        rtol=1e-10, atol=1e-12)
     Ha, Hr = np.asarray(ca.DM(H_asm).full()), np.asarray(ca.DM(H_ref).full())
     assert np.abs(Ha - Hr).max() <= 1e-9 * np.abs(Hr).max()
+
+
+def test_chain_rule_element_hessians_equal_casadi_hessian_of_the_composition(barge):
+    """The contact and bag-hydrostatics element Hessians, taken by the chain rule
+    (nlp_assembly.chain_rule_hessian), equal ca.hessian of the composed kernel at random
+    elements: on the barge's box hull and on the bundled fuselage with its fence, with
+    wet, cut and dry triangles."""
+    import casadi as ca
+
+    from eqsolve.nlp_assembly import chain_rule_hessian
+    from eqsolve.nlp_model import EquilibriumNLP
+    from eqsolve.system import build_system
+
+    bundled = load_problem(ROOT / "problems" / "ac313_1to5.toml")
+    rng = np.random.default_rng(5)
+    checked = set()
+    for prob in (barge, bundled):
+        system = build_system(prob)
+        rig = drainage.RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+        m = EquilibriumNLP(system, (rig.h, rig.trim, 0.0))
+        x0 = m.initial_guess((rig.h, rig.trim, np.radians(25.0)))
+        for grp in m.groups:
+            if grp.chain is None:
+                continue
+            xs = ca.SX.sym("x", grp.n_local)
+            ps = ca.SX.sym("p", grp.params.shape[1])
+            H_ref = ca.Function("ref", [xs, ps], [ca.hessian(grp.kernel(xs, ps), xs)[0]])
+            H_chain = ca.Function("chain", [xs, ps], [chain_rule_hessian(*grp.chain, xs, ps)])
+            pick = rng.choice(grp.n_elements, 8, replace=False)
+            if grp.zero_when is not None:  # wet and cut triangles, and two dry ones
+                zw = np.asarray(grp.zero_when.map(grp.n_elements)(
+                    x0[grp.index].T, grp.params.T)).ravel()
+                wet, dry = np.flatnonzero(zw < 0), np.flatnonzero(zw >= 0)
+                if len(wet) == 0:  # a lifted bag
+                    continue
+                pick = np.r_[rng.choice(wet, min(6, len(wet)), replace=False),
+                             rng.choice(dry, min(2, len(dry)), replace=False)]
+            ref, chain = [], []
+            for e in pick:
+                # the element's unknowns at a heeled state, its bag shifted and deformed
+                xe = x0[grp.index[e]] + 0.05 * rng.normal(size=grp.n_local)
+                ref.append(np.asarray(H_ref(xe, grp.params[e])))
+                chain.append(np.asarray(H_chain(xe, grp.params[e])))
+            ref, chain = np.array(ref), np.array(chain)
+            assert np.abs(ref).max() > 0
+            assert np.abs(chain - ref).max() <= 1e-10 * np.abs(ref).max()
+            checked.add(grp.name.rsplit("_", 1)[-1])
+    assert checked == {"hydro", "contact"}

@@ -50,6 +50,9 @@ class ElementGroup:
              element's arithmetic; the SX kernel is unchanged.
     parallel : map the compiled Hessian kernel over THREADS threads (costly kernels
              only; for values and gradients the threads cost what they save).
+    chain    : None, or (place, outer): casadi.Functions with kernel(x, p) =
+             outer(place(x, p), p), place (x, p) -> y (n_y, 1) with n_y < n_loc. The
+             element Hessian is then taken by the chain rule (chain_rule_hessian).
     """
 
     name: str
@@ -60,6 +63,7 @@ class ElementGroup:
     p_map: Optional[np.ndarray] = None
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
+    chain: Optional[tuple] = None
 
     def hessian_map(self, fn: ca.Function) -> ca.Function:
         """fn mapped over the elements, on THREADS threads for a `parallel` group."""
@@ -129,10 +133,32 @@ class ElementGroup:
         xs = ca.SX.sym("x", n)
         ps = ca.SX.sym("p", self.params.shape[1])
         ws = ca.SX.sym("w")
-        H, _ = ca.hessian(self.kernel(xs, ps), xs)
+        if self.chain is not None:
+            H = chain_rule_hessian(*self.chain, xs, ps)
+        else:
+            H, _ = ca.hessian(self.kernel(xs, ps), xs)
         entries = ca.vertcat(*[H[int(i), int(j)] for i, j in zip(a, b)])
         self._hess_kernel = ca.Function("elem_hess", [xs, ps, ws], [ws * entries])
         return self._hess_kernel, a, b
+
+
+def chain_rule_hessian(place: ca.Function, outer: ca.Function, xs: ca.SX, ps: ca.SX) -> ca.SX:
+    """The Hessian in x of outer(place(x, p), p), as J' H_y J + sum_k (d outer/d y_k)
+    d2 y_k / dx2 with J = d place / dx and H_y the Hessian of outer in y.
+
+    The same matrix as ca.hessian of the composition, to round-off; but CasADi's
+    forward-over-reverse Hessian of the composition sweeps `outer` (the hull's implicit,
+    the triangle's clipped hydrostatics) once per unknown x, and this once per y: the
+    contact kernel (12 unknowns, 3 y) shrinks from 24,100 to 8,400 instructions, the bag
+    hydrostatics (15 unknowns, 9 y) from 13,200 to 7,200."""
+    y = place(xs, ps)
+    ys = ca.SX.sym("y", y.shape[0])
+    H_y, g_y = ca.hessian(outer(ys, ps), ys)
+    J = ca.jacobian(y, xs)
+    seed = ca.SX.sym("gy", y.shape[0])
+    curv, _ = ca.hessian(ca.dot(seed, y), xs)  # sum_k seed_k d2 y_k / dx2
+    H = ca.mtimes([J.T, H_y, J]) + ca.substitute(curv, seed, g_y)
+    return ca.substitute(H, ys, y)
 
 
 class _Stage(ca.Callback):
@@ -365,13 +391,77 @@ class AssembledNLP:
         )
 
     def solver(self, options: dict) -> ca.Function:
-        nlp = {"x": self.x, "p": self.p, "f": self.f, "g": self.g}
+        """An IPOPT nlpsol of this NLP. IPOPT asks for f at a trial point and, when the
+        point is accepted (nearly always here), for grad f at the same point; likewise g
+        and its Jacobian. The value-and-gradient kernels give both at the price of the
+        gradient, so f and g are read from one evaluation per point (SharedEvaluation):
+        7 ms an iteration less on the bundled model (docs/performance.md)."""
+        if not hasattr(self, "_shared"):
+            f_grad, g_jac = SharedEvaluation(self.grad_f), SharedEvaluation(self.jac_g)
+            self._shared = {
+                "f": SharedOutput("nlp_f_shared", f_grad, [0]),
+                "grad_f": SharedOutput("nlp_grad_f_shared", f_grad, [0, 1]),
+                "g": SharedOutput("nlp_g_shared", g_jac, [0]),
+                "jac_g": SharedOutput("nlp_jac_g_shared", g_jac, [0, 1]),
+            }
+        sh = self._shared
+        nlp = {"x": self.x, "p": self.p, "f": sh["f"](self.x, self.p),
+               "g": sh["g"](self.x, self.p) if self.n_g else self.g}
         opts = dict(options)
         opts["hess_lag"] = self.hess_lag
         # lam_p would need derivatives of f and g in p, which the compiled value kernels
         # do not have; sensitivities come from the KKT system (sensitivity.py).
         opts["calc_lam_p"] = False
         opts["no_nlp_grad"] = True
-        opts["grad_f"] = self.grad_f
-        opts["jac_g"] = self.jac_g
+        opts["grad_f"] = sh["grad_f"]
+        opts["jac_g"] = sh["jac_g"] if self.n_g else self.jac_g
         return ca.nlpsol("equilibrium", "ipopt", nlp, opts)
+
+
+class SharedEvaluation:
+    """fn(x, p), evaluated once per distinct (x, p) and kept for the next caller."""
+
+    def __init__(self, fn: ca.Function):
+        self.fn = fn
+        self.key = None
+        self.out = None
+
+    def __call__(self, x: ca.DM, p: ca.DM):
+        key = (np.asarray(x).tobytes(), np.asarray(p).tobytes())
+        if key != self.key:
+            self.out = self.fn(x, p)
+            self.key = key
+        return self.out
+
+
+class SharedOutput(ca.Callback):
+    """Some outputs of a SharedEvaluation as a CasADi Function of (x, p), with the
+    names and sparsities of the evaluated function's outputs. No derivatives: the NLP
+    is handed its grad f, Jacobian and Hessian."""
+
+    def __init__(self, name: str, shared: SharedEvaluation, outputs):
+        ca.Callback.__init__(self)
+        self.shared, self.outputs, self.fn = shared, list(outputs), shared.fn
+        self.construct(name, {"enable_fd": False})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return len(self.outputs)
+
+    def get_name_in(self, i):
+        return self.fn.name_in(i)
+
+    def get_name_out(self, i):
+        return self.fn.name_out(self.outputs[i])
+
+    def get_sparsity_in(self, i):
+        return self.fn.sparsity_in(i)
+
+    def get_sparsity_out(self, i):
+        return self.fn.sparsity_out(self.outputs[i])
+
+    def eval(self, args):
+        out = self.shared(args[0], args[1])
+        return [out[k] for k in self.outputs]

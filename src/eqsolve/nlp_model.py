@@ -112,6 +112,11 @@ def _kernels(W: float):
     Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
                              p[9:12], Rq) for j in range(3)])
     k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(Xw, p[12]) / W])
+    # The same as place (world vertices) and outer (their hydrostatics), for the
+    # chain-rule element Hessian (nlp_assembly.chain_rule_hessian).
+    y = ca.SX.sym("y", 9)
+    k["bag_hydro_chain"] = (ca.Function("bag_place", [x, p], [Xw]),
+                            ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12]) / W]))
     # Its lowest vertex height: a triangle with none below the water contributes exactly
     # zero (value and derivatives: min(z, 0)^4 and its first two derivatives vanish).
     k["bag_hydro_dry"] = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
@@ -272,7 +277,7 @@ class EquilibriumNLP:
             groups.append(ElementGroup(
                 f"{bag.name}_hydro", k["bag_hydro"], np.hstack([utri, qf]),
                 np.hstack([Xrt, np.tile(C0, (nf, 1)), np.full((nf, 1), self.rho_g)]),
-                zero_when=k["bag_hydro_dry"], parallel=True))
+                zero_when=k["bag_hydro_dry"], parallel=True, chain=k["bag_hydro_chain"]))
             groups.append(ElementGroup(
                 f"{bag.name}_gravity", k["node_gravity"], np.hstack([unode, qn]),
                 np.hstack([Xr, np.tile(C0, (n, 1)), (bs.node_mass * self.g)[:, None]])))
@@ -346,10 +351,13 @@ class EquilibriumNLP:
         Xw = _place(x[6:12], p[0:3] + DISPLACEMENT_SCALE * x[3:6], p[3:6])
         body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
         kern = ca.Function("contact", [x, p], [self.phi(body)])
+        y = ca.SX.sym("y", 3)
+        chain = (ca.Function("contact_place", [x, p], [body]),
+                 ca.Function("contact_phi", [y, p], [self.phi(y)]))
         idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode, qn])
         return ElementGroup(f"{name}_contact", kern, idx,
                             np.hstack([Xr, np.tile(C0, (len(Xr), 1))]),
-                            rows=row0 + np.arange(len(Xr)), parallel=True)
+                            rows=row0 + np.arange(len(Xr)), parallel=True, chain=chain)
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
