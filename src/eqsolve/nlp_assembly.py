@@ -395,7 +395,7 @@ class AssembledNLP:
         point is accepted (nearly always here), for grad f at the same point; likewise g
         and its Jacobian. The value-and-gradient kernels give both at the price of the
         gradient, so f and g are read from one evaluation per point (SharedEvaluation):
-        7 ms an iteration less on the bundled model (docs/performance.md)."""
+        about 4 ms an iteration less on the bundled model (docs/performance.md)."""
         if not hasattr(self, "_shared"):
             f_grad, g_jac = SharedEvaluation(self.grad_f), SharedEvaluation(self.jac_g)
             self._shared = {
