@@ -271,6 +271,14 @@ class AssembledNLP:
         self.hess_lag = self._hessian_function()
         self.grad_f = self._gradient_function()
         self.jac_g = self._jacobian_function()
+        # What solver() hands IPOPT; kept here, as the Callbacks must outlive the solvers.
+        f_grad, g_jac = SharedEvaluation(self.grad_f), SharedEvaluation(self.jac_g)
+        self._shared = {
+            "f": SharedOutput("nlp_f_shared", f_grad, [0]),
+            "grad_f": SharedOutput("nlp_grad_f_shared", f_grad, [0, 1]),
+            "g": SharedOutput("nlp_g_shared", g_jac, [0]),
+            "jac_g": SharedOutput("nlp_jac_g_shared", g_jac, [0, 1]),
+        }
 
     def _compile_kernels(self) -> bool:
         """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
@@ -396,17 +404,9 @@ class AssembledNLP:
         and its Jacobian. The value-and-gradient kernels give both at the price of the
         gradient, so f and g are read from one evaluation per point (SharedEvaluation):
         about 4 ms an iteration less on the bundled model (docs/performance.md)."""
-        if not hasattr(self, "_shared"):
-            f_grad, g_jac = SharedEvaluation(self.grad_f), SharedEvaluation(self.jac_g)
-            self._shared = {
-                "f": SharedOutput("nlp_f_shared", f_grad, [0]),
-                "grad_f": SharedOutput("nlp_grad_f_shared", f_grad, [0, 1]),
-                "g": SharedOutput("nlp_g_shared", g_jac, [0]),
-                "jac_g": SharedOutput("nlp_jac_g_shared", g_jac, [0, 1]),
-            }
         sh = self._shared
         nlp = {"x": self.x, "p": self.p, "f": sh["f"](self.x, self.p),
-               "g": sh["g"](self.x, self.p) if self.n_g else self.g}
+               "g": sh["g"](self.x, self.p)}
         opts = dict(options)
         opts["hess_lag"] = self.hess_lag
         # lam_p would need derivatives of f and g in p, which the compiled value kernels
@@ -414,7 +414,7 @@ class AssembledNLP:
         opts["calc_lam_p"] = False
         opts["no_nlp_grad"] = True
         opts["grad_f"] = sh["grad_f"]
-        opts["jac_g"] = sh["jac_g"] if self.n_g else self.jac_g
+        opts["jac_g"] = sh["jac_g"]
         return ca.nlpsol("equilibrium", "ipopt", nlp, opts)
 
 
@@ -441,7 +441,7 @@ class SharedOutput(ca.Callback):
 
     def __init__(self, name: str, shared: SharedEvaluation, outputs):
         ca.Callback.__init__(self)
-        self.shared, self.outputs, self.fn = shared, list(outputs), shared.fn
+        self.shared, self.outputs = shared, list(outputs)
         self.construct(name, {"enable_fd": False})
 
     def get_n_in(self):
@@ -451,16 +451,16 @@ class SharedOutput(ca.Callback):
         return len(self.outputs)
 
     def get_name_in(self, i):
-        return self.fn.name_in(i)
+        return self.shared.fn.name_in(i)
 
     def get_name_out(self, i):
-        return self.fn.name_out(self.outputs[i])
+        return self.shared.fn.name_out(self.outputs[i])
 
     def get_sparsity_in(self, i):
-        return self.fn.sparsity_in(i)
+        return self.shared.fn.sparsity_in(i)
 
     def get_sparsity_out(self, i):
-        return self.fn.sparsity_out(self.outputs[i])
+        return self.shared.fn.sparsity_out(self.outputs[i])
 
     def eval(self, args):
         out = self.shared(args[0], args[1])

@@ -111,12 +111,13 @@ def _kernels(W: float):
     Rq = rodrigues(x[12:15])
     Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
                              p[9:12], Rq) for j in range(3)])
-    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [hyd(Xw, p[12]) / W])
-    # The same as place (world vertices) and outer (their hydrostatics), for the
-    # chain-rule element Hessian (nlp_assembly.chain_rule_hessian).
+    # As place (world vertices) and outer (their hydrostatics), for the chain-rule
+    # element Hessian (nlp_assembly.chain_rule_hessian).
     y = ca.SX.sym("y", 9)
-    k["bag_hydro_chain"] = (ca.Function("bag_place", [x, p], [Xw]),
-                            ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12]) / W]))
+    place = ca.Function("bag_place", [x, p], [Xw])
+    outer = ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12]) / W])
+    k["bag_hydro_chain"] = (place, outer)
+    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [outer(Xw, p)])
     # Its lowest vertex height: a triangle with none below the water contributes exactly
     # zero (value and derivatives: min(z, 0)^4 and its first two derivatives vanish).
     k["bag_hydro_dry"] = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
@@ -350,10 +351,10 @@ class EquilibriumNLP:
         R = rotation(pose[2], pose[1], ca)
         Xw = _place(x[6:12], p[0:3] + DISPLACEMENT_SCALE * x[3:6], p[3:6])
         body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
-        kern = ca.Function("contact", [x, p], [self.phi(body)])
         y = ca.SX.sym("y", 3)
         chain = (ca.Function("contact_place", [x, p], [body]),
                  ca.Function("contact_phi", [y, p], [self.phi(y)]))
+        kern = ca.Function("contact", [x, p], [chain[1](body, p)])
         idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode, qn])
         return ElementGroup(f"{name}_contact", kern, idx,
                             np.hstack([Xr, np.tile(C0, (len(Xr), 1))]),
