@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import nlp
-from eqsolve.drainage import RigidFloat
-from eqsolve.problem_file import load_problem
-from eqsolve.sensitivity import state_sensitivities
-from eqsolve.system import build_system
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.drainage import RigidFloat
+from eqsolve.model.loader import load_problem
+from eqsolve.methods.nlp.sensitivity import state_sensitivities
+from eqsolve.physics.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
 

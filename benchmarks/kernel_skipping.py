@@ -24,10 +24,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from eqsolve import nlp, nlp_assembly
-from eqsolve.drainage import RigidFloat
-from eqsolve.problem_file import load_problem
-from eqsolve.system import build_system
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import assembly as nlp_assembly
+from eqsolve.methods.drainage import RigidFloat
+from eqsolve.model.loader import load_problem
+from eqsolve.physics.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"

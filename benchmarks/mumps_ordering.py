@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import nlp
-from eqsolve.drainage import RigidFloat
-from eqsolve.problem_file import load_problem
-from eqsolve.system import build_system
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.drainage import RigidFloat
+from eqsolve.model.loader import load_problem
+from eqsolve.physics.system import build_system
 
 BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 ORDERINGS = {"default": 7, "amd": 0, "amf": 2, "pord": 4, "metis": 5}

@@ -22,9 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import drainage, relax, relax_model
-from eqsolve.problem_file import load_problem
-from eqsolve.system import build_system
+from eqsolve.methods import drainage
+from eqsolve.methods.relax import solver as relax
+from eqsolve.methods.relax import model as relax_model
+from eqsolve.model.loader import load_problem
+from eqsolve.physics.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"

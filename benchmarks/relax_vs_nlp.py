@@ -14,8 +14,9 @@ import argparse
 import time
 from pathlib import Path
 
-from eqsolve import nlp, relax
-from eqsolve.problem_file import load_problem
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.relax import solver as relax
+from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import drainage, nlp
-from eqsolve.problem_file import load_problem
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"

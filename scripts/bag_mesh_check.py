@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve import drainage, nlp
-from eqsolve.problem_file import load_problem
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.model.loader import load_problem
 
 BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 HEELS = [0.0, 10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0]

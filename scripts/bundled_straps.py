@@ -15,7 +15,7 @@ import numpy as np
 
 from eqsolve.geometry.implicit import hull_phi_numpy
 from eqsolve.geometry.marching import project
-from eqsolve.problem_file import load_problem
+from eqsolve.model.loader import load_problem
 
 L0 = 0.096  # m, strap length (paper)
 LEAN = 0.03  # m, anchor further from the bag's middle than the attach station (fore/aft hold)

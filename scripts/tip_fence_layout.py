@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bundled_straps import LAYOUT, strap_tables  # noqa: E402
 
-from eqsolve.problem_file import load_problem  # noqa: E402
+from eqsolve.model.loader import load_problem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"

@@ -20,12 +20,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import __version__, cli, output
-from eqsolve.document import build_document, jsonable
+from eqsolve import __version__
+from eqsolve.cli import run as cli
+from eqsolve.report import files as output
+from eqsolve.report.document import build_document, jsonable
 from eqsolve.errors import InputError
 from eqsolve.geometry.mesh import TriMesh
-from eqsolve.progress import Progress
-from eqsolve.results import CurveOutcome, StateOutcome
+from eqsolve.cli.progress import Progress
+from eqsolve.methods.records import CurveOutcome, StateOutcome
 
 BOX_RIGID_BAGS = """\
 name = "box with two side bags"
@@ -236,30 +238,18 @@ def test_error_names_file_and_field(tmp_path, box_file, capsys):
     assert line.startswith(f"eqsolve: error: {bad}: colour")
 
 
-def test_unknown_subcommand_module_is_usage_error(capsys, monkeypatch):
-    import importlib.util
-
-    for name in ("study", "design"):
-        if importlib.util.find_spec(f"eqsolve.{name}") is not None:
-            continue  # written since: its own tests cover it
-        assert cli.main([name, "pressure"]) == 2
-        assert one_error_line(capsys.readouterr().err).startswith(
-            f"eqsolve: error: command line: {name}: "
-        )
-
-
 def test_subcommand_dispatch(monkeypatch, capsys):
     import types
 
     seen = {}
-    fake = types.ModuleType("eqsolve.study")
+    fake = types.ModuleType("eqsolve.studies.pressure")
 
     def study_main(argv):
         seen["argv"] = argv
         return 0
 
     fake.main = study_main
-    monkeypatch.setitem(sys.modules, "eqsolve.study", fake)
+    monkeypatch.setitem(sys.modules, "eqsolve.studies.pressure", fake)
     assert cli.main(["study", "pressure", "--from", "1"]) == 0
     assert seen["argv"] == ["pressure", "--from", "1"]
 
@@ -378,7 +368,7 @@ def synthetic_curve(heels, failed=(), history=False, bags=("port", "stbd")):
 
 @pytest.fixture
 def problem(box_file):
-    from eqsolve.problem_file import load_problem
+    from eqsolve.model.loader import load_problem
 
     return load_problem(box_file, check=False)
 
@@ -519,8 +509,8 @@ def fake_solver(monkeypatch):
             progress(i + 1, len(heels), h)
         return synthetic_curve(heels, failed=seen.get("failed", ()))
 
-    monkeypatch.setattr("eqsolve.solve.solve_curve", solve_curve)
-    monkeypatch.setattr("eqsolve.checks.check_physics", lambda p: seen["checked"].append(p))
+    monkeypatch.setattr("eqsolve.methods.registry.solve_curve", solve_curve)
+    monkeypatch.setattr("eqsolve.model.checks.check_physics", lambda p: seen["checked"].append(p))
     monkeypatch.setattr(cli, "check_method_available", lambda m: None)
     return seen
 
@@ -611,7 +601,7 @@ def test_progress_bar():
 @pytest.fixture
 def drainage():
     try:
-        import eqsolve.drainage  # noqa: F401
+        import eqsolve.methods.drainage  # noqa: F401
     except ImportError as err:
         pytest.skip(f"end-to-end needs the drainage solver, not importable yet: {err}")
 

@@ -67,12 +67,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import nlp
-from eqsolve.drainage import RigidFloat
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.drainage import RigidFloat
 from eqsolve.geometry.implicit import hull_phi_numpy
-from eqsolve.pose import rotation
-from eqsolve.problem_file import load_problem
-from eqsolve.system import build_system
+from eqsolve.physics.pose import rotation
+from eqsolve.model.loader import load_problem
+from eqsolve.physics.system import build_system
 
 PLATE = Path(__file__).parent / "data" / "plate_on_cylinder_bag.toml"
 ON_PLATE = 1e-5  # m: a node with phi below this lies on the plate

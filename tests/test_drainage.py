@@ -7,10 +7,10 @@ import shapely.geometry
 import trimesh
 from scipy.optimize import brentq, fsolve
 
-from eqsolve import drainage
+from eqsolve.methods import drainage
 from eqsolve.geometry.mesh import TriMesh
-from eqsolve.model import Body, Environment, Hull, Problem
-from eqsolve.system import System
+from eqsolve.model.problem import Body, Environment, Hull, Problem
+from eqsolve.physics.system import System
 
 RHO, G_ACC = 1025.0, 9.80665
 
@@ -149,7 +149,7 @@ def test_free_trim_asymmetric_hull_against_independent_solve():
 
     def residual(v):
         h, trim = v
-        from eqsolve.pose import body_to_world
+        from eqsolve.physics.pose import body_to_world
 
         m = trimesh.Trimesh(body_to_world(tm.vertices, heel, trim, h, cg), tm.faces)
         wet = m.slice_plane([0, 0, 0], [0, 0, -1], cap=True)

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from eqsolve.energy import bending, gas, gravity, hydrostatic, membrane, strap
 from eqsolve.energy.common import with_derivatives
-from eqsolve.hydrostatics import hydrostatic_potential, submerged_properties
+from eqsolve.physics.hydrostatics import hydrostatic_potential, submerged_properties
 
 RHO, G = 1025.0, 9.80665
 RHO_G = RHO * G

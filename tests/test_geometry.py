@@ -30,7 +30,7 @@ from eqsolve.geometry import (
     strap_attach_nodes,
 )
 from eqsolve.geometry.implicit import blend_width, smooth_abs
-from eqsolve.model import Bag, Hull
+from eqsolve.model.problem import Bag, Hull
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
@@ -330,7 +330,7 @@ def test_strap_attach_nodes_is_the_nearest_vertex():
 
 @pytest.fixture(scope="module")
 def bundled():
-    from eqsolve.problem_file import load_problem
+    from eqsolve.model.loader import load_problem
 
     return load_problem(BUNDLED, check=False)
 
@@ -370,7 +370,7 @@ def test_bundled_bags_clear_of_hull_and_straps_fit(bundled):
 
 
 def _world(mesh_vertices, heel, trim, h, G):
-    from eqsolve.pose import body_to_world
+    from eqsolve.physics.pose import body_to_world
 
     return body_to_world(mesh_vertices, heel, trim, h, G)
 
@@ -495,13 +495,13 @@ def test_bundled_rigid_curve_rises_and_vanishes_before_90(bundled):
 
 @pytest.fixture(scope="module")
 def no_fence():
-    from eqsolve.problem_file import load_problem
+    from eqsolve.model.loader import load_problem
 
     return load_problem(NO_FENCE)  # with the loader's checks
 
 
 def test_bundled_tip_fence_keeps_the_paper_size(bundled):
-    from eqsolve.problem_file import load_problem
+    from eqsolve.model.loader import load_problem
 
     load_problem(BUNDLED)  # the loader's checks pass (the test fixture skips them)
     hull = bundled.body.hull

@@ -23,7 +23,7 @@ import trimesh
 from shapely.geometry import LineString, Polygon, box
 from shapely.geometry.polygon import orient
 
-from eqsolve import hydrostatics as hs
+from eqsolve.physics import hydrostatics as hs
 
 RHO, G = 1025.0, 9.80665
 EXACT = 1e-12  # relative, for hand formulas on exact polyhedra

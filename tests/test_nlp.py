@@ -7,15 +7,16 @@ import numpy as np
 import pytest
 import trimesh
 
-from eqsolve import drainage, nlp
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.geometry.mesh import TriMesh
-from eqsolve.model import Bag, Body, Environment, Hull, Problem, Strap
-from eqsolve.nlp_assembly import AssembledNLP, ElementGroup
-from eqsolve.problem_file import load_problem
-from eqsolve.system import System, build_system
+from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.methods.nlp.assembly import AssembledNLP, ElementGroup
+from eqsolve.model.loader import load_problem
+from eqsolve.physics.system import System, build_system
 
 RHO, G_ACC = 1025.0, 9.80665
 

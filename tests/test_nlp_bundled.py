@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import drainage, nlp
-from eqsolve.problem_file import load_problem
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.model.loader import load_problem
 
 BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 HEELS = [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0, 60.0, 65.0, 70.0]

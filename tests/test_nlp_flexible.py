@@ -6,8 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import drainage, nlp
-from eqsolve.problem_file import load_problem
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
@@ -87,7 +88,7 @@ def test_cli_nlp_writes_every_contract_field(tmp_path, capsys):
 
     import trimesh
 
-    from eqsolve.cli import main
+    from eqsolve.cli.run import main
 
     out = tmp_path / "run"
     code = main([str(BARGE), "--heel", "0,10", "--out", str(out), "--export-meshes", "--quiet"])
@@ -119,7 +120,7 @@ def test_rodrigues_numpy_and_casadi_agree_and_are_smooth_at_zero():
     derivatives at w = 0, where the series branch stands in."""
     import casadi as ca
 
-    from eqsolve.nlp_model import rodrigues
+    from eqsolve.methods.nlp.model import rodrigues
 
     w = ca.SX.sym("w", 3)
     R = ca.Function("R", [w], [ca.reshape(rodrigues(w), 9, 1)])
@@ -140,8 +141,8 @@ def test_bag_frame_decomposition_round_trip_and_gauge(barge):
     """initial_guess splits a rigidly moved, deformed bag into a shape u and a frame q:
     the world positions come back exactly, and the six gauge rows (sum u = 0,
     sum (X_ref - C0) x u = 0) hold, so q carries the whole rigid motion."""
-    from eqsolve.pose import body_to_world, world_to_body
-    from eqsolve.system import build_system
+    from eqsolve.physics.pose import body_to_world, world_to_body
+    from eqsolve.physics.system import build_system
 
     system = build_system(barge)
     rig = drainage.RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
@@ -170,7 +171,7 @@ def test_gated_threaded_kernels_equal_the_plain_sx_derivatives(barge):
     the plain SX kernels, at a heeled, deformed state with wet, cut and dry triangles."""
     import casadi as ca
 
-    from eqsolve.system import build_system
+    from eqsolve.physics.system import build_system
 
     system = build_system(barge)
     rig = drainage.RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
@@ -225,9 +226,9 @@ def test_chain_rule_element_hessians_equal_casadi_hessian_of_the_composition(bar
     wet, cut and dry triangles."""
     import casadi as ca
 
-    from eqsolve.nlp_assembly import chain_rule_hessian
-    from eqsolve.nlp_model import EquilibriumNLP
-    from eqsolve.system import build_system
+    from eqsolve.methods.nlp.assembly import chain_rule_hessian
+    from eqsolve.methods.nlp.model import EquilibriumNLP
+    from eqsolve.physics.system import build_system
 
     bundled = load_problem(ROOT / "problems" / "ac313_1to5.toml")
     rng = np.random.default_rng(5)

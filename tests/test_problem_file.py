@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve.checks import check_physics
+from eqsolve.model.checks import check_physics
 from eqsolve.errors import InputError
-from eqsolve.model import Bag, Body, Environment, Hull, Problem, Strap
-from eqsolve.problem_file import load_problem
+from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.model.loader import load_problem
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve.drainage import RigidFloat
-from eqsolve.nlp import NLPSolver
-from eqsolve.problem_file import load_problem
-from eqsolve.sensitivity import kkt_derivatives, parameter_jacobians, state_sensitivities
-from eqsolve.system import build_system
+from eqsolve.methods.drainage import RigidFloat
+from eqsolve.methods.nlp.solver import NLPSolver
+from eqsolve.model.loader import load_problem
+from eqsolve.methods.nlp.sensitivity import kkt_derivatives, parameter_jacobians, state_sensitivities
+from eqsolve.physics.system import build_system
 
 BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 RTOL = 0.01
@@ -256,8 +256,8 @@ def test_drainage_states_against_drainage_finite_differences(tmp_path):
     """Sensitivities of drainage states (rigid nlp at the drainage pose) against central
     differences of drainage curves with the body's mass and CG height changed in the
     problem itself: an independent check of the parameter mapping of the NLP."""
-    from eqsolve import drainage
-    from eqsolve.sensitivity import rigid_state_sensitivities
+    from eqsolve.methods import drainage
+    from eqsolve.methods.nlp.sensitivity import rigid_state_sensitivities
 
     prob = box_problem(tmp_path)  # flexible in the file: drainage treats the bags as rigid
     heels = [10.0, 30.0]

@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from eqsolve import stability
+from eqsolve.report import stability
 
 A, B = -0.1, 0.3
 GM0 = A + 2 * B

@@ -15,9 +15,11 @@ import json
 import numpy as np
 import pytest
 
-from eqsolve import cli, design, nlp
-from eqsolve.problem_file import load_problem
-from eqsolve.sensitivity import state_sensitivities
+from eqsolve.cli import run as cli
+from eqsolve.studies import design
+from eqsolve.methods.nlp import solver as nlp
+from eqsolve.model.loader import load_problem
+from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from test_sensitivity import box_toml
 
 SOFT = 3.0e7

@@ -9,12 +9,12 @@ Public API (others code against these names):
     FuselageParams                             the parametric fuselage (fuselage.py)
 """
 
-from .bags import bag_mesh
-from .hull import hull_mesh
-from .fuselage import FuselageParams
-from .implicit import hull_implicit, hull_phi_numpy
-from .mesh import TriMesh
-from .straps import strap_attach_nodes
+from eqsolve.geometry.bags import bag_mesh
+from eqsolve.geometry.hull import hull_mesh
+from eqsolve.geometry.fuselage import FuselageParams
+from eqsolve.geometry.implicit import hull_implicit, hull_phi_numpy
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.geometry.straps import strap_attach_nodes
 
 __all__ = [
     "FuselageParams",

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from .mesh import TriMesh
-from .primitives import _positive, cylinder_mesh, sphere_mesh
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.geometry.primitives import _positive, cylinder_mesh, sphere_mesh
 
 
 def bag_mesh(bag) -> TriMesh:

@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .implicit import NUMPY, smax, smax_all, smin_all, smooth_abs
-from .mesh import TriMesh
+from eqsolve.geometry.implicit import NUMPY, smax, smax_all, smin_all, smooth_abs
+from eqsolve.geometry.mesh import TriMesh
 
 
 @dataclass(frozen=True)
@@ -296,7 +296,7 @@ def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
 
 @functools.lru_cache(maxsize=4)
 def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
-    from .marching import contour
+    from eqsolve.geometry.marching import contour
 
     lo, hi = P.bounds()
     return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from .mesh import TriMesh
-from .primitives import box_mesh, cylinder_mesh, load_mesh_file, sphere_mesh, validate_hull
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.geometry.primitives import box_mesh, cylinder_mesh, load_mesh_file, sphere_mesh, validate_hull
 
 
 def hull_mesh(hull) -> TriMesh:
@@ -27,7 +27,7 @@ def hull_mesh(hull) -> TriMesh:
         return sphere_mesh(hull.center, hull.radius, hull.mesh_size)
     if kind == "mesh":
         return load_mesh_file(hull.file, hull.scale)
-    from .fuselage import FuselageParams, fuselage_mesh
+    from eqsolve.geometry.fuselage import FuselageParams, fuselage_mesh
 
     params = hull.fuselage if hull.fuselage is not None else FuselageParams()
     return fuselage_mesh(params, hull.mesh_size)

@@ -123,8 +123,8 @@ def _unit(axis):
 
 def hull_phi_expression(hull, p, B=NUMPY):
     """phi of a generated hull at p = (x, y, z) with backend B, or None (mesh kind)."""
-    from . import fuselage as _fus
-    from .primitives import validate_hull
+    from eqsolve.geometry import fuselage as _fus
+    from eqsolve.geometry.primitives import validate_hull
 
     validate_hull(hull)
     kind = hull.kind

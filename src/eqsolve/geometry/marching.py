@@ -26,7 +26,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .mesh import TriMesh
+from eqsolve.geometry.mesh import TriMesh
 
 # corner offsets (bit 0: x, bit 1: y, bit 2: z) of the six Kuhn tetrahedra
 _KUHN = np.array(

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .mesh import TriMesh
+from eqsolve.geometry.mesh import TriMesh
 
 SQRT3_2 = math.sqrt(3.0) / 2.0
 

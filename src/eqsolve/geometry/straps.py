@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mesh import TriMesh
+from eqsolve.geometry.mesh import TriMesh
 
 
 def strap_attach_nodes(mesh: TriMesh, points) -> np.ndarray:

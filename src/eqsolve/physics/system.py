@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry.mesh import TriMesh
-from .model import Problem
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.model.problem import Problem
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def enclosed_volume(mesh: TriMesh) -> float:
 
 
 def build_system(problem: Problem) -> System:
-    from .geometry import bag_mesh, hull_mesh, strap_attach_nodes
+    from eqsolve.geometry import bag_mesh, hull_mesh, strap_attach_nodes
 
     hull = hull_mesh(problem.body.hull)
     G = np.asarray(problem.body.center_of_gravity, float)

@@ -8,8 +8,8 @@ from pathlib import PurePath
 
 import numpy as np
 
-from . import __version__
-from .stability import summary
+from eqsolve import __version__
+from eqsolve.report.stability import summary
 
 
 def jsonable(obj):

@@ -44,8 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import InputError
+from eqsolve import __version__
+from eqsolve.errors import InputError
 
 CMDLINE = "command line"
 P_MIN, P_MAX = 1000.0, 50000.0  # Pa gauge: default design range (the paper's study: 5-50 kPa)
@@ -190,9 +190,9 @@ class Evaluator:
     design point is a change of p, not a rebuild."""
 
     def __init__(self, problem, groups, heels_deg):
-        from .drainage import RigidFloat, continuation_order
-        from .nlp import NLPSolver
-        from .system import build_system
+        from eqsolve.methods.drainage import RigidFloat, continuation_order
+        from eqsolve.methods.nlp.solver import NLPSolver
+        from eqsolve.physics.system import build_system
 
         self.problem = problem
         self.groups = groups
@@ -223,8 +223,8 @@ class Evaluator:
         point): only 0 and the required heels, each warm-started from its own state
         there; a failure falls back to the continuation from the neighbouring heel.
         """
-        from .nlp import solve_with_retries
-        from .sensitivity import kkt_derivatives
+        from eqsolve.methods.nlp.solver import solve_with_retries
+        from eqsolve.methods.nlp.sensitivity import kkt_derivatives
 
         t0 = time.perf_counter()
         s = self.solver
@@ -456,7 +456,7 @@ def _unreachable_text(ev, R, evaluator, lo, hi) -> str:
 
 
 def build_parser():
-    from .cli import UsageParser
+    from eqsolve.cli.run import UsageParser
 
     p = UsageParser(prog="eqsolve design", allow_abbrev=False,
                     description="Least bag pressure whose stability curve meets a required "
@@ -492,7 +492,7 @@ def _positive(text, field):
 
 
 def main(argv) -> int:
-    from .cli import check_out_dir, join_heel_value, load, parse_heels
+    from eqsolve.cli.run import check_out_dir, join_heel_value, load, parse_heels
 
     try:
         args = build_parser().parse_args(join_heel_value(list(argv)))
@@ -515,7 +515,7 @@ def main(argv) -> int:
     if not groups or not groups[0].bags:
         raise InputError(problem.file or CMDLINE, "bag", "no flexible bag: the pressure does "
                          "not change the curve of rigid bags")  # fmt: skip
-    from .checks import check_physics
+    from eqsolve.model.checks import check_physics
 
     check_physics(problem.with_pressure(lo))
     result = run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra,
@@ -537,10 +537,10 @@ def designed_problem(problem, evaluator, q):
 def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
                requirement_file=None, quiet=False, stream=None) -> dict:
     """The whole command: SCP, fresh verification, files. Returns the design document."""
-    from .document import build_document, dumps
-    from .drainage import solve_curve as drainage_curve
-    from .output import atomic_write, table_csv, write_results
-    from .solve import solve_curve
+    from eqsolve.report.document import build_document, dumps
+    from eqsolve.methods.drainage import solve_curve as drainage_curve
+    from eqsolve.report.files import atomic_write, table_csv, write_results
+    from eqsolve.methods.registry import solve_curve
 
     stream = sys.stderr if stream is None else stream
     t0 = time.perf_counter()

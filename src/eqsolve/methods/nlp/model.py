@@ -39,16 +39,16 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
-from .energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
-from .energy.gas import gas_kernel
-from .energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
-from .energy.membrane import svk_triangle_kernel
-from .energy.strap import axial_stiffness
-from .nlp_assembly import AssembledNLP, DenseTerm, ElementGroup
-from .pose import body_to_world, rotation, trim_is_yaw, world_to_body
-from .geometry.mesh import TriMesh
-from .rigid_hydrostatics import RigidHydrostatics
-from .system import System
+from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
+from eqsolve.energy.gas import gas_kernel
+from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
+from eqsolve.energy.membrane import svk_triangle_kernel
+from eqsolve.energy.strap import axial_stiffness
+from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
+from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw, world_to_body
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
+from eqsolve.physics.system import System
 
 DISPLACEMENT_SCALE = 0.01  # m: one unit of a node unknown
 STRAP_SCALE = 1e-5  # m: one unit of a strap elongation (100 N stretches a strap ~20 um)
@@ -191,7 +191,7 @@ class EquilibriumNLP:
         flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
         self.phi = None
         if flex and contact:
-            from .geometry import hull_implicit
+            from eqsolve.geometry import hull_implicit
 
             self.phi = hull_implicit(prob.body.hull)
 
@@ -430,7 +430,7 @@ class EquilibriumNLP:
         return (Y - Xr) / s, q
 
     def _volume_ratio(self, lay, body_vertices):
-        from .system import enclosed_volume
+        from eqsolve.physics.system import enclosed_volume
 
         bs = self.system.bags[lay.bag]
         return enclosed_volume(TriMesh(body_vertices, bs.mesh.faces)) / bs.design_volume

@@ -284,7 +284,7 @@ class AssembledNLP:
         """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
         value kernel is used for f and g only (grp.values(compiled=True)). Identical
         kernels (the same term on several bags) are compiled once."""
-        from .jit import compile_kernels
+        from eqsolve.jit import compile_kernels
 
         unique, owner = {}, []
         for grp in self.groups:

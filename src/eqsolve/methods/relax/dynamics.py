@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .relax_model import RelaxModel
+from eqsolve.methods.relax.model import RelaxModel
 
 CHECK_EVERY = 10  # steps between two checks of the stopping criteria
 HISTORY_STRIDE0 = 4  # steps between two history rows at first (doubled as rows fill up)

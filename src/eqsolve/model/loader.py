@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .model import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.errors import InputError
+from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
 
 HULL_KINDS = ("box", "cylinder", "sphere", "mesh", "fuselage")
 BAG_KINDS = ("cylinder", "sphere")
@@ -104,7 +104,7 @@ def load_problem(path, *, check: bool = True) -> Problem:
         sha256=hashlib.sha256(raw).hexdigest(),
     )
     if check:
-        from .checks import check_physics
+        from eqsolve.model.checks import check_physics
 
         check_physics(problem)
     return problem
@@ -213,7 +213,7 @@ def _hull_keys() -> dict:
 
 def _fuselage_params_class():
     try:
-        from .geometry.fuselage import FuselageParams
+        from eqsolve.geometry.fuselage import FuselageParams
     except ImportError:
         return None
     return FuselageParams

@@ -27,8 +27,8 @@ import tempfile
 import casadi as ca
 import numpy as np
 
-from .energy.bending import hinge_bending_kernel
-from .energy.membrane import svk_triangle_kernel
+from eqsolve.energy.bending import hinge_bending_kernel
+from eqsolve.energy.membrane import svk_triangle_kernel
 
 _JIT_DIR = []
 
@@ -186,7 +186,7 @@ class HullImplicit:
     BLOCK = 16
 
     def __init__(self, hull, jit: bool = True):
-        from .geometry import hull_implicit
+        from eqsolve.geometry import hull_implicit
 
         phi = hull_implicit(hull)
         if phi is None:

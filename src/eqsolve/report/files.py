@@ -21,7 +21,7 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
-from .document import dumps, jsonable, sorted_states
+from eqsolve.report.document import dumps, jsonable, sorted_states
 
 
 def atomic_write(path, data) -> Path:

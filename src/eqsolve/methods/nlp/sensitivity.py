@@ -310,7 +310,7 @@ def rigid_state_sensitivities(system, heel, trim, h, with_diagnostics: bool = Tr
     the same system. Returns the fields with None values if the rigid nlp fails."""
     import dataclasses
 
-    from .nlp import NLPSolver
+    from eqsolve.methods.nlp.solver import NLPSolver
 
     if _RIGID["system"] is not system:
         rigid = dataclasses.replace(system, problem=system.problem.with_rigid_bags())

@@ -10,7 +10,7 @@ solve_curve(problem, heels_deg, method, settings, progress) -> CurveOutcome
 
 from __future__ import annotations
 
-from .results import CurveOutcome
+from eqsolve.methods.records import CurveOutcome
 
 METHODS = ("nlp", "relax", "drainage")
 
@@ -18,11 +18,11 @@ METHODS = ("nlp", "relax", "drainage")
 def solve_curve(problem, heels_deg, method, settings=None, progress=None) -> CurveOutcome:
     settings = dict(settings or {})
     if method == "drainage":
-        from .drainage import solve_curve as run
+        from eqsolve.methods.drainage import solve_curve as run
     elif method == "nlp":
-        from .nlp import solve_curve as run
+        from eqsolve.methods.nlp.solver import solve_curve as run
     elif method == "relax":
-        from .relax import solve_curve as run
+        from eqsolve.methods.relax.solver import solve_curve as run
     else:
         raise ValueError(f"unknown method {method!r}")
     return run(problem, list(heels_deg), settings, progress)

@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import InputError
+from eqsolve import __version__
+from eqsolve.errors import InputError
 
 CMDLINE = "command line"
 DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
@@ -39,7 +39,7 @@ STUDIES = ("pressure",)
 
 
 def build_parser():
-    from .cli import DEFAULT_HEELS, UsageParser
+    from eqsolve.cli.run import DEFAULT_HEELS, UsageParser
 
     p = UsageParser(prog="eqsolve study pressure", allow_abbrev=False,
                     description="Stability curves at several bag pressures and with rigid "
@@ -85,7 +85,7 @@ def parse_sensitivity_heels(text, heels) -> list:
     if text is None:
         wanted = [float(v) for v in DEFAULT_SENSITIVITY_HEELS.split(",")]
         return [h for h in wanted if any(abs(h - k) < 1e-9 for k in heels)]
-    from .cli import parse_heels
+    from eqsolve.cli.run import parse_heels
 
     try:
         asked = parse_heels(text)
@@ -110,7 +110,7 @@ def main(argv) -> int:
         got = repr(argv[0]) if argv else "nothing"
         raise InputError(CMDLINE, "study", f"which study? expected one of "
                          f"{', '.join(STUDIES)}, got {got}")  # fmt: skip
-    from .cli import check_out_dir, join_heel_value, load, parse_heels
+    from eqsolve.cli.run import check_out_dir, join_heel_value, load, parse_heels
 
     try:
         args = build_parser().parse_args(join_heel_value(argv[1:]))
@@ -124,7 +124,7 @@ def main(argv) -> int:
     if not problem.bags:
         raise InputError(problem.file or CMDLINE, "bag", "the problem has no bags: a "
                          "pressure study needs at least one")  # fmt: skip
-    from .checks import check_physics
+    from eqsolve.model.checks import check_physics
 
     variants = [(p, problem.with_pressure(p)) for p in pressures]
     for _, v in variants:
@@ -145,10 +145,10 @@ def main(argv) -> int:
 def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, quiet=False,
               stream=None, heel_spec=None) -> dict:
     """Solve every curve, write every file; returns the summary document."""
-    from .document import build_document
-    from .output import atomic_write, write_results
-    from .progress import Progress
-    from .solve import solve_curve
+    from eqsolve.report.document import build_document
+    from eqsolve.report.files import atomic_write, write_results
+    from eqsolve.cli.progress import Progress
+    from eqsolve.methods.registry import solve_curve
 
     stream = sys.stderr if stream is None else stream
     out = Path(out)
@@ -189,7 +189,7 @@ def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, qu
         "curves": curves,
         "n_failed_states": sum(c["n_states"] - c["n_converged"] for c in curves),
     }
-    from .document import dumps
+    from eqsolve.report.document import dumps
 
     atomic_write(out / "pressure_study.png", overlay_png(summary, out))
     atomic_write(out / "summary.csv", summary_csv(summary))
@@ -284,7 +284,7 @@ SUMMARY_KEYS = ["gm0_m", "gm0_waterplane_m", "max_gz_m", "angle_of_max_gz_deg",
 def summary_csv(summary) -> str:
     """One row per curve: label, pressure, the stability summary, max moment, sensitivities
     (sens_<heel>deg_<field>, per bag sens_<heel>deg_per_bag_<bag>)."""
-    from .output import table_csv
+    from eqsolve.report.files import table_csv
 
     rows = []
     for c in summary["curves"]:

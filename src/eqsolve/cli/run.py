@@ -22,14 +22,17 @@ import os
 import sys
 from pathlib import Path
 
-from . import __version__
-from .errors import InputError
+from eqsolve import __version__
+from eqsolve.errors import InputError
 
 CMDLINE = "command line"
 DEFAULT_HEELS = "0:5:90"
 DEFAULT_PROBLEM = "ac313_1to5.toml"  # in the package data, eqsolve/problems/
 METHODS = ("nlp", "relax", "drainage")
 SUBCOMMANDS = ("study", "design")
+SUBCOMMAND_MODULES = {"study": "eqsolve.studies.pressure", "design": "eqsolve.studies.design"}
+METHOD_MODULES = {"nlp": "eqsolve.methods.nlp.solver", "relax": "eqsolve.methods.relax.solver",
+                  "drainage": "eqsolve.methods.drainage"}
 HEEL_LIMIT_DEG = 180.0
 HEEL_TOL_DEG = 1e-9  # STOP counts as reached within this (in units of STEP, relative)
 MAX_STATES = 100_000  # a typo like 0:1e-9:90 is an error, not a hung run
@@ -200,14 +203,14 @@ def check_out_dir(out):
 
 
 def check_method_available(method):
-    if importlib.util.find_spec(f"eqsolve.{method}") is None:
+    if importlib.util.find_spec(METHOD_MODULES[method]) is None:
         raise InputError(CMDLINE, "--method",
                          f"method {method} is not available in this installation")  # fmt: skip
 
 
 def load(path):
     """The problem at `path`, or the bundled default; geometry checks are left to the caller."""
-    from .problem_file import load_problem
+    from eqsolve.model.loader import load_problem
 
     if path is not None:
         return load_problem(path, check=False)
@@ -307,9 +310,9 @@ def fail(err: InputError, stream=None) -> int:
 def run_subcommand(name, argv) -> int:
     """`eqsolve study ...` -> eqsolve.study.main(argv), imported only when asked for."""
     try:
-        module = importlib.import_module(f"eqsolve.{name}")
+        module = importlib.import_module(SUBCOMMAND_MODULES[name])
     except ModuleNotFoundError as err:
-        if err.name != f"eqsolve.{name}":
+        if err.name != SUBCOMMAND_MODULES[name]:
             raise
         return fail(InputError(CMDLINE, name,
                                f"subcommand {name!r} is not available in this version of "
@@ -361,13 +364,13 @@ def run(argv) -> int:
         problem = problem.with_pressure(pressure)
     if args.rigid:
         problem = problem.with_rigid_bags()
-    from .checks import check_physics
+    from eqsolve.model.checks import check_physics
 
     check_physics(problem)
 
-    from .document import build_document, describe_bags, dumps
-    from .progress import Progress
-    from .solve import solve_curve
+    from eqsolve.report.document import build_document, describe_bags, dumps
+    from eqsolve.cli.progress import Progress
+    from eqsolve.methods.registry import solve_curve
 
     solver_settings = {"sensitivity": bool(args.sensitivity)}
     if args.method == "relax":
@@ -387,7 +390,7 @@ def run(argv) -> int:
     document = build_document(problem, args.method, curve, settings)
 
     if out_dir is not None:
-        from .output import write_results
+        from eqsolve.report.files import write_results
 
         try:
             write_results(out_dir, document, curve, export_meshes=args.export_meshes)

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import hydrostatics as hs
-from .pose import body_to_world, rotation
+from eqsolve.physics import hydrostatics as hs
+from eqsolve.physics.pose import body_to_world, rotation
 
 
 @dataclass

@@ -39,12 +39,12 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
-from .energy.gas import gauge_pressure
-from .energy.strap import axial_stiffness
-from .pose import rotation
-from .energy.bending import hinge_rest_parameters, interior_hinges
-from .relax_kernels import BagFaceForces, HingeForces, HullImplicit
-from .system import System
+from eqsolve.energy.gas import gauge_pressure
+from eqsolve.energy.strap import axial_stiffness
+from eqsolve.physics.pose import rotation
+from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
+from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.physics.system import System
 
 # The rigid surfaces carry the uniform centroid pressure on every triangle split this
 # many times into four by its edge midpoints: the same surface, finer pressure
@@ -351,7 +351,7 @@ class RelaxModel:
             moved = np.sqrt(np.max(np.einsum("ij,ij->i", Y - self._cand_Y, Y - self._cand_Y)))
             if moved < 0.25 * CONTACT_MARGIN:
                 return self._cand
-        from .geometry import hull_phi_numpy
+        from eqsolve.geometry import hull_phi_numpy
 
         phi = hull_phi_numpy(self.system.problem.body.hull, Y)
         self._cand = np.flatnonzero(phi < CONTACT_MARGIN)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InputError
+from eqsolve.errors import InputError
 
 # A bag or hull node may sit this far inside the other surface and still count
 # as touching: the meshes are inscribed polyhedra of the design surfaces, and a
@@ -37,7 +37,7 @@ _BLOCK = 500_000
 
 def check_physics(problem) -> None:
     """Raise InputError for the first physical impossibility in `problem`."""
-    from .geometry import bag_mesh, hull_mesh
+    from eqsolve.geometry import bag_mesh, hull_mesh
 
     file = problem.file if problem.file is not None else "problem"
     bags = problem.bags
@@ -198,7 +198,7 @@ def _hull_depth_function(hull, hmesh):
     if hull.kind == "cylinder":
         return lambda p: -_cylinder_sd(p, hull.center, hull.axis, hull.radius, hull.length)
     if hull.kind == "fuselage":
-        from .geometry import hull_phi_numpy
+        from eqsolve.geometry import hull_phi_numpy
 
         return lambda p: -hull_phi_numpy(hull, p)
 

@@ -14,15 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .drainage import RigidFloat, continuation_order, failed_record
-from .energy.gas import gauge_pressure
-from .equilibrium import final_geometry
-from .energy.strap import axial_stiffness, strap_tension
-from .geometry.mesh import TriMesh
-from .nlp_model import DISPLACEMENT_SCALE, EquilibriumNLP
-from .pose import body_to_world, rotation, trim_is_yaw
-from .results import CurveOutcome, StateOutcome
-from .system import build_system, enclosed_volume
+from eqsolve.methods.drainage import RigidFloat, continuation_order, failed_record
+from eqsolve.energy.gas import gauge_pressure
+from eqsolve.physics.residuals import final_geometry
+from eqsolve.energy.strap import axial_stiffness, strap_tension
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
+from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw
+from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.physics.system import build_system, enclosed_volume
 
 IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
 WARM_MAX_ITER = 100
@@ -252,7 +252,7 @@ def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> Cur
             outcomes[i], gm_wp = state_outcome(solver, sol, wall)
             outcomes[i].record["heel_deg"] = float(heels_deg[i])
             if settings.get("sensitivity"):
-                from .sensitivity import state_sensitivities
+                from eqsolve.methods.nlp.sensitivity import state_sensitivities
 
                 outcomes[i].record["sensitivity"] = state_sensitivities(solver, sol)
             last[side] = sol

@@ -28,17 +28,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .drainage import RigidFloat, continuation_order, failed_record
-from .energy.bending import hinge_bending_kernel
-from .energy.gas import gas_kernel
-from .energy.membrane import svk_energy
-from .equilibrium import final_geometry
-from .geometry.mesh import TriMesh
-from .pose import body_to_world
-from .relax_dynamics import StepSettings, relax_state
-from .relax_model import RelaxModel
-from .results import CurveOutcome, StateOutcome
-from .system import build_system
+from eqsolve.methods.drainage import RigidFloat, continuation_order, failed_record
+from eqsolve.energy.bending import hinge_bending_kernel
+from eqsolve.energy.gas import gas_kernel
+from eqsolve.energy.membrane import svk_energy
+from eqsolve.physics.residuals import final_geometry
+from eqsolve.geometry.mesh import TriMesh
+from eqsolve.physics.pose import body_to_world
+from eqsolve.methods.relax.dynamics import StepSettings, relax_state
+from eqsolve.methods.relax.model import RelaxModel
+from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.physics.system import build_system
 
 #: dt = STABILITY_FACTOR * 2 / omega_max (central differences are stable below 2 / omega).
 STABILITY_FACTOR = 0.8

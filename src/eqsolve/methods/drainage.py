@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from . import hydrostatics as hs
-from .pose import body_to_world, rotation, trim_is_yaw
-from .results import CurveOutcome, StateOutcome
-from .system import System, build_system
+from eqsolve.physics import hydrostatics as hs
+from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw
+from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.physics.system import System, build_system
 
 HEAVE_TOL = 1e-13  # m^3 relative to the required volume; the tests ask 1e-6 of M
 TRIM_XTOL = 1e-13  # rad

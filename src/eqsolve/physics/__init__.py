@@ -1,0 +1,7 @@
+"""Physics shared by every method: the pose, the discretised system, exact hydrostatics.
+
+pose.py          the rigid body's pose (world from body frame), numpy and CasADi alike
+system.py        the discretised system: meshes, lumped masses, strap nodes
+hydrostatics.py  exact hydrostatics of closed triangulated surfaces (numpy)
+residuals.py     the independent checks of a solved state from its final geometry alone
+"""

@@ -1,0 +1,6 @@
+"""What a run produces: the stability summary, the results document, files and figures.
+
+stability.py  the stability summary of a GZ curve (pure numpy)
+document.py   the results document (curve.json, --json)
+files.py      the files below --out DIR (atomic writes), the table CSV and the figure
+"""
