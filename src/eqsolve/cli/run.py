@@ -24,6 +24,7 @@ from pathlib import Path
 
 from eqsolve import __version__
 from eqsolve.errors import InputError
+from eqsolve.methods import registry
 
 CMDLINE = "command line"
 DEFAULT_HEELS = "0:5:90"
@@ -358,6 +359,9 @@ def run(argv) -> int:
     damping = parse_damping(args.damping)
     out_dir = check_out_dir(args.out) if args.out else None
     check_method_available(args.method)
+    if args.sensitivity and registry.METHODS[args.method].setting("sensitivity") is None:
+        raise InputError(CMDLINE, "--sensitivity", f"method {args.method} gives no "
+                         "sensitivities (nlp does)")
 
     problem = load(args.problem)
     if pressure is not None:
@@ -372,7 +376,9 @@ def run(argv) -> int:
     from eqsolve.cli.progress import Progress
     from eqsolve.methods.registry import solve_curve
 
-    solver_settings = {"sensitivity": bool(args.sensitivity)}
+    solver_settings = {"sensitivity": True} if args.sensitivity else {}
+    if args.method == "nlp":
+        solver_settings = {"sensitivity": bool(args.sensitivity)}
     if args.method == "relax":
         solver_settings.update(damping=damping, mass_scaling=bool(args.mass_scaling))
     progress = Progress(sys.stderr, enabled=not args.quiet)

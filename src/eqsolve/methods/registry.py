@@ -1,28 +1,193 @@
-"""One entry point for every method: the command line calls only this.
+"""The method registry: one table of the methods, the settings each accepts and their defaults.
 
-solve_curve(problem, heels_deg, method, settings, progress) -> CurveOutcome
-  problem   : eqsolve.model.Problem (rigid / pressure overrides already applied)
-  heels_deg : list of float, ascending
-  method    : "nlp" | "relax" | "drainage"
-  settings  : dict of method options (e.g. {"sensitivity": True, "damping": "critical"})
-  progress  : callable(done: int, total: int, heel_deg: float) or None
+Everything that offers a method to a user reads this table: the command line builds its
+options from it, the Python API and the studies resolve their settings through it, and
+the stamped `settings` of a results document are the resolved values. A setting a method
+does not list is an error naming the setting, never silently ignored. A new method is one
+module with a `solve_curve` and one `Method` row below.
+
+    solve_curve(problem, heels_deg, method, settings, progress) -> CurveOutcome
+      problem   : eqsolve.model.Problem (rigid / pressure overrides already applied)
+      heels_deg : list of float, ascending
+      method    : a name in METHODS
+      settings  : {setting name: value}; missing ones take the registry's default
+      progress  : callable(done: int, total: int, heel_deg: float) or None
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from eqsolve.errors import InputError
+from eqsolve.methods import drainage
+from eqsolve.methods.nlp import solver as nlp_solver
 from eqsolve.methods.records import CurveOutcome
+from eqsolve.methods.relax import solver as relax_solver
 
-METHODS = ("nlp", "relax", "drainage")
+
+def as_bool(value) -> bool:
+    if isinstance(value, bool):
+        return value
+    raise ValueError(f"must be true or false, got {value!r}")
 
 
-def solve_curve(problem, heels_deg, method, settings=None, progress=None) -> CurveOutcome:
-    settings = dict(settings or {})
-    if method == "drainage":
-        from eqsolve.methods.drainage import solve_curve as run
-    elif method == "nlp":
-        from eqsolve.methods.nlp.solver import solve_curve as run
-    elif method == "relax":
-        from eqsolve.methods.relax.solver import solve_curve as run
-    else:
-        raise ValueError(f"unknown method {method!r}")
-    return run(problem, list(heels_deg), settings, progress)
+def as_damping(value):
+    """'critical' or a finite number >= 0 (Pa s/m, the relax damping pressure per velocity)."""
+    if isinstance(value, str) and value.strip().lower() == "critical":
+        return "critical"
+    v = _finite(value, "must be a number >= 0 or 'critical'")
+    if v < 0:
+        raise ValueError(f"must be a number >= 0 or 'critical', got {value!r}")
+    return v
+
+
+def _finite(value, message):
+    if isinstance(value, bool):
+        raise ValueError(f"{message}, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{message}, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{message}, got {value!r}")
+    return v
+
+
+def positive_or_none(value):
+    """None (the method derives it from the problem) or a finite number > 0."""
+    if value is None:
+        return None
+    v = _finite(value, "must be a number > 0")
+    if v <= 0:
+        raise ValueError(f"must be a number > 0, got {value!r}")
+    return v
+
+
+def positive_int_or_none(value):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        raise ValueError(f"must be a whole number > 0, got {value!r}")
+    if int(value) <= 0:
+        raise ValueError(f"must be a whole number > 0, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One option of a method.
+
+    name     : the key in `settings` (and in the stamped results)
+    default  : the value when not given; None where the method derives it from the problem
+               (the help says how)
+    parse    : value -> validated value; raises ValueError with a message for the user
+    help     : one line for --help and docs/cli.md
+    flag     : the command-line option, or None when only the API and studies set it.
+               A bool setting whose default is True gets --X / --no-X.
+    """
+
+    name: str
+    default: Any
+    parse: Callable[[Any], Any]
+    help: str
+    flag: str | None = None
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    summary: str
+    solve_curve: Callable
+    settings: tuple[Setting, ...] = ()
+
+    def setting(self, name) -> Setting | None:
+        return next((s for s in self.settings if s.name == name), None)
+
+    def defaults(self) -> dict:
+        return {s.name: s.default for s in self.settings}
+
+    def resolve(self, given: dict | None, source: str = "settings") -> dict:
+        """Every setting of this method, the given ones validated, the rest defaulted.
+
+        An unknown or invalid setting raises InputError(source, name, why).
+        """
+        given = dict(given or {})
+        out = self.defaults()
+        for name, value in given.items():
+            s = self.setting(name)
+            if s is None:
+                accepted = ", ".join(x.name for x in self.settings) or "none"
+                raise InputError(source, name, f"not a setting of method {self.name} "
+                                 f"(its settings: {accepted})")  # fmt: skip
+            try:
+                out[name] = s.parse(value)
+            except ValueError as err:
+                raise InputError(source, name, str(err)) from None
+        return out
+
+
+SENSITIVITY = Setting(
+    "sensitivity", False, as_bool,
+    "add the derivatives of M and GZ with respect to bag pressure to every state",
+    "--sensitivity",
+)  # fmt: skip
+
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method(
+            "nlp",
+            "minimum of total potential at each imposed heel (CasADi/IPOPT); flexible bags",
+            nlp_solver.solve_curve,
+            (SENSITIVITY,),
+        ),
+        Method(
+            "relax",
+            "the source paper's damped pressure method, time stepped to rest",
+            relax_solver.solve_curve,
+            (
+                Setting("damping", "critical", as_damping,
+                        "damping pressure per velocity, Pa s/m, or 'critical'", "--damping"),
+                Setting("mass_scaling", True, as_bool,
+                        "scale the flexible nodes' masses up to a stable time step",
+                        "--mass-scaling"),
+                Setting("time_step_s", None, positive_or_none,
+                        "target time step of the mass scaling, s (default: derived)"),
+                Setting("max_steps", relax_solver.MAX_STEPS, positive_int_or_none,
+                        "cap on time steps per state"),
+                Setting("max_time_s", relax_solver.MAX_TIME_S, positive_or_none,
+                        "cap on simulated time per state, s"),
+                Setting("ke_tol_J", None, positive_or_none,
+                        "kinetic-energy tolerance, J (default: KE_TOL x weight x hull length)"),
+                Setting("force_tol_N", None, positive_or_none,
+                        "force-residual tolerance, N (default: FORCE_TOL x weight)"),
+                Setting("moment_tol_Nm", None, positive_or_none,
+                        "moment-residual tolerance, N m (default: FORCE_TOL x weight x "
+                        "hull length)"),
+                Setting("contact_stiffness_N_per_m", None, positive_or_none,
+                        "penalty contact stiffness, N/m (default: 0.1 E t of the stiffest "
+                        "bag)"),
+            ),
+        ),
+        Method(
+            "drainage",
+            "every bag rigid at its design shape: classical hydrostatics, free heave and trim",
+            drainage.solve_curve,
+        ),
+    )
+}
+
+
+def method(name: str, source: str = "settings") -> Method:
+    try:
+        return METHODS[name]
+    except KeyError:
+        raise InputError(source, "method", f"unknown method {name!r} "
+                         f"(one of {', '.join(METHODS)})") from None  # fmt: skip
+
+
+def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
+    m = method(method_name)
+    return m.solve_curve(problem, list(heels_deg), m.resolve(settings), progress)

@@ -161,7 +161,7 @@ def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, qu
             stream.write(f"eqsolve study: curve {k + 1}/{len(runs)}: {label}, method "
                          f"{method}\n")  # fmt: skip
             stream.flush()
-        settings = {"sensitivity": method == "nlp"}
+        settings = {"sensitivity": True} if method == "nlp" else {}
         progress = Progress(stream, enabled=not quiet)
         t0 = time.perf_counter()
         try:
