@@ -1,4 +1,4 @@
-"""The command line, the results document and the results files (CONTRACT sections 3, 4).
+"""The command line, the results document and the results files (docs/cli.md, docs/reference.md).
 
 Three layers:
   * parsing and validation, in-process through main([...]) and once as a subprocess;

@@ -546,7 +546,7 @@ BUILDERS = [
 def test_kernels_build_fast_and_map_over_many_elements(builder, p):
     """A fresh build (cache bypassed) of each kernel with its Hessian takes < 1 s, and
     value, gradient and Hessian mapped over 10^4 elements evaluate in < 2 s, finite.
-    The NLP maps these kernels over every element; DESIGN section 3."""
+    The NLP maps these kernels over every element; docs/theory-energy.md."""
     raw = getattr(builder, "__wrapped__", builder)
     t0 = time.perf_counter()
     k = raw()

@@ -34,7 +34,7 @@ from eqsolve.model.problem import Bag, Hull
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-NO_FENCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"  # bundled until session 6
+NO_FENCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"  # the earlier bundled layout
 
 
 def _tm(mesh):

@@ -140,7 +140,7 @@ def trimesh_submerged(mesh):
     """Volume and centroid of mesh below z = 0 by trimesh's capped slice.
 
     The centroid sums signed tetrahedra from the origin here, because
-    trimesh's mass_properties re-centres (DESIGN section 8).
+    trimesh's mass_properties re-centres (docs/theory.md).
     """
     wet = mesh.slice_plane([0, 0, 0], [0, 0, -1], cap=True)
     t = wet.triangles

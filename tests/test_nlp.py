@@ -160,12 +160,12 @@ def test_inflated_sphere_linear_membrane_growth():
     dR = (3 * V / (4 * np.pi)) ** (1 / 3) - R0_eq
     dR_theory = pg_final * R0_eq**2 * (1 - nu) / (2 * E * t)
     assert dR == pytest.approx(dR_theory, rel=0.02)
-    # The gas multiplier of the volume row is the gauge pressure (DESIGN section 8).
+    # The gas multiplier of the volume row is the gauge pressure (docs/theory.md).
     assert float(r["lam_g"][0]) / V0 == pytest.approx(pg_final, rel=1e-6)
 
 
 def test_righting_moment_is_derivative_of_potential_rigid():
-    """M = dPi*/dphi (CONTRACT section 1): central difference of potential_J."""
+    """M = dPi*/dphi (docs/reference.md, frames and signs): central difference of potential_J."""
     prob = load_problem(_bundled()).with_rigid_bags()
     system = build_system(prob)
     h = 0.5

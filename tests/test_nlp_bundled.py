@@ -50,7 +50,7 @@ def test_every_state_converges(flexible, rigid):
 
 @pytest.mark.slow
 def test_rigid_bags_overestimate_stability_at_every_heel(flexible, rigid):
-    """Paper (MODEL.md): rigid bags overestimate stability. Ours (session 6, the tip-fence
+    """Paper (docs/model.md): rigid bags overestimate stability. Ours (the tip-fence
     layout): M_flex < M_rigid at every heel from 5 deg, by 6-17 N m at 5-20 deg, thinly
     (1.3-2.3 N m) at 45-54 deg, 5-14 N m beyond (docs/validation.md)."""
     Mf, Mr = moments(flexible), moments(rigid)
@@ -144,7 +144,7 @@ def test_rear_bags_are_held_down_at_zero_heel(problem):
     for name in ("rear_port", "rear_starboard"):
         b = by[name]
         # buoyancy well above the bag's weight, taken by the hold-down straps and the
-        # contact with the fence's cradle (session 6: hold-downs 36 + 49 N, contact 92 N;
+        # contact with the fence's cradle (hold-downs 36 + 49 N, contact 92 N;
         # the buoyancy net of weight is 98 N)
         lift = b["submerged_volume_m3"] * env.water_density * env.gravity - W_bag
         assert lift > 9 * W_bag

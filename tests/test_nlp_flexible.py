@@ -40,15 +40,15 @@ def test_converges_with_small_independent_residuals(curve, barge):
 
 
 def test_righting_moment_is_derivative_of_potential_flexible(curve):
-    """M = dPi*/dphi (CONTRACT section 1): central difference of potential_J, which
+    """M = dPi*/dphi (docs/reference.md, frames and signs): central difference of potential_J, which
     carries the total potential up to one constant shared by the run."""
     dP = (rec(curve, 10.5)["potential_J"] - rec(curve, 9.5)["potential_J"]) / np.radians(1.0)
     assert rec(curve, 10.0)["righting_moment_Nm"] == pytest.approx(dP, rel=2e-3)
 
 
 def test_isothermal_law_holds_in_results(curve):
-    """(p_gauge + p_atm) V = (p0 + p_atm) V0 exactly (CONTRACT section 4), and the
-    multiplier of the volume definition equals the gauge pressure (DESIGN section 8)."""
+    """(p_gauge + p_atm) V = (p0 + p_atm) V0 exactly (docs/reference.md, results document), and the
+    multiplier of the volume definition equals the gauge pressure (docs/theory.md)."""
     p_atm = 101325.0
     for s in curve.states:
         for b in s.record["bags"]:

@@ -465,7 +465,7 @@ def test_nlp_matches_stored_relax_curves(bundled, kind):
     with rigid bags, 1 % flexible)."""
     from eqsolve.methods.nlp import solver as nlp
 
-    # 0-70 deg (session 6, the tip-fence model: at most 0.50 % flexible, 0.07 % rigid):
+    # 0-70 deg (the tip-fence model: at most 0.50 % flexible, 0.07 % rigid):
     # the flexible relax state at 80 deg hit its step cap, and at 90 deg nlp and drainage
     # hold the trim at 0 while relax keeps it free (docs/relax.md)
     doc = _stored(kind)

@@ -1,4 +1,4 @@
-"""The command line (CONTRACT section 3): parse, validate, call solve_curve, report.
+"""The command line (docs/cli.md): parse, validate, call solve_curve, report.
 
     eqsolve [PROBLEM.toml] --heel SPEC [--method nlp|relax|drainage] [--rigid]
             [--pressure PA] [--out DIR] [--export-meshes] [--sensitivity] [--json]

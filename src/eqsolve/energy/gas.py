@@ -1,6 +1,6 @@
 """Potential of the gas sealed in one bag, as a function of the bag's volume.
 
-The bag's volume enters the NLP as its own unknown V (DESIGN section 2, with
+The bag's volume enters the NLP as its own unknown V (docs/theory-energy.md, with
 the equality constraint V = Vol(x)), so the kernel is a function of V alone.
 With p0 the gauge design pressure at the design volume V0 and p_atm the
 atmospheric pressure (all Pa, volumes m^3):

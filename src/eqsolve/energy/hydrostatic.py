@@ -1,7 +1,7 @@
 """Hydrostatic potential of a closed surface, per triangle, with exact waterline clipping.
 
 For a closed, outward-oriented surface S in world coordinates (z up, still
-water z = 0, water below) the hydrostatic potential is (DESIGN section 2)
+water z = 0, water below) the hydrostatic potential is (docs/theory-energy.md)
 
     Pi_h = rho g * integral over the submerged enclosed volume of (-z) dV
          = -rho g * sum over triangles T of  integral_T F(z) n_z dA,

@@ -18,7 +18,7 @@ through a smoothed |y|:
            that underside and the fuselage side
   wing     stub wings (sponsons) aft of the cabin floor: the rear bags hang
            below and outboard of their tips (the wing tips set the span)
-  fence    optional (tip_fence = 1; on in the bundled model since session 6): a
+  fence    optional (tip_fence = 1; on in the bundled model): a
            plate under each wing tip, its outboard face optionally a concave
            cradle that the rear bag rests in
 

@@ -3,7 +3,7 @@
 At each heel phi the pose (h, trim) is found so that the displaced water weighs as much
 as the system (rho g V_sub = W) and the centre of buoyancy lies under the centre of
 gravity along the world x axis (free trim). Then M = W (Y_G - Y_B), which equals
-dPi*/dphi (CONTRACT section 1) because the water and gravity forces form a couple.
+dPi*/dphi (docs/reference.md, frames and signs) because the water and gravity forces form a couple.
 
 Nested one-dimensional solves are used instead of a 2-D Newton because they are robust
 to 180 deg: heave by safeguarded Newton (dV_sub/dh = -A_waterplane exactly), trim by a

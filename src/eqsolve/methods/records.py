@@ -10,7 +10,7 @@ from typing import Optional
 class StateOutcome:
     """One solved (or failed) heel state.
 
-    record  : the CONTRACT section 4 fields of this state (JSON-ready dict:
+    record  : the docs/reference.md fields of this state (JSON-ready dict:
               heel_deg, righting_moment_Nm, gz_m, trim_deg, cg_height_m, cg_world_m,
               potential_J, converged, iterations, wall_s, residuals, bags, ...)
     meshes  : equilibrium geometry in the world frame, "hull" and one entry per bag

@@ -1,4 +1,4 @@
-"""Read a problem file (CONTRACT section 2) into eqsolve.model objects.
+"""Read a problem file (docs/file-format.md) into eqsolve.model objects.
 
 load_problem(path) -> Problem validates every field and raises only
 InputError(file, field, message), FIELD being a dotted path into the file:

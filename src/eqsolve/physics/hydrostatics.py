@@ -287,8 +287,8 @@ def hydrostatic_potential(triangles, rho: float, g: float) -> float:
     """Hydrostatic potential Pi_h = rho g integral over V_sub of (-z) dV, J.
 
     triangles : (m, 3, 3) float, m; rho kg/m^3; g m/s^2. Equal to
-    -rho g closed integral of F(z) n_z dA with F(z) = min(z, 0)^2 / 2 (DESIGN
-    section 2), evaluated exactly on the clipped wet surface. Its derivative
+    -rho g closed integral of F(z) n_z dA with F(z) = min(z, 0)^2 / 2 (docs/theory-
+    hydrostatics.md), evaluated exactly on the clipped wet surface. Its derivative
     with respect to a rise h of the body is -rho g V_sub.
     """
     return rho * g * submerged_properties(triangles).potential_per_rho_g

@@ -1,4 +1,4 @@
-"""The pose of the rigid body (CONTRACT section 1), for numpy and CasADi alike.
+"""The pose of the rigid body (docs/reference.md, frames and signs), for numpy and CasADi alike.
 
 X = Rx(heel) . Ry(trim) . (x - G) + (0, 0, h), angles in radians here.
 """

@@ -44,7 +44,7 @@ class System:
     bags       : BagSystem per Problem.bags entry, same order
     body_mass  : kg, the rigid body plus half of every strap (lumped on its anchor)
     body_cg    : (3,) m, centre of gravity of body_mass (body frame)
-    G          : (3,) m, the rigid body's CG of the pose (CONTRACT section 1)
+    G          : (3,) m, the rigid body's CG of the pose (docs/reference.md, frames and signs)
     """
 
     problem: Problem

@@ -1,4 +1,4 @@
-"""The results document (CONTRACT section 4): what `--json` prints and DIR/curve.json holds."""
+"""The results document (docs/reference.md, results document): what `--json` prints and DIR/curve.json holds."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def dumps(document) -> str:
 def bag_model(problem, method) -> str:
     """How the bags are modelled in this run: "none" | "rigid" | "flexible" | "mixed".
 
-    drainage treats every bag as rigid (CONTRACT section 3), whatever the file says.
+    drainage treats every bag as rigid (docs/cli.md), whatever the file says.
     """
     if not problem.bags:
         return "none"
@@ -68,7 +68,7 @@ def sorted_states(curve):
 
 
 def build_document(problem, method, curve, settings) -> dict:
-    """The CONTRACT section 4 document of one run.
+    """The docs/reference.md document of one run.
 
     problem  : eqsolve.model.Problem as solved (after --rigid / --pressure)
     method   : "nlp" | "relax" | "drainage"

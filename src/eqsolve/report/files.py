@@ -1,4 +1,4 @@
-"""Results files below `--out DIR` (CONTRACT sections 3 and 4). Every file is atomic.
+"""Results files below `--out DIR` (docs/cli.md and docs/reference.md). Every file is atomic.
 
 DIR/curve.json                       the results document (eqsolve.document)
 DIR/curve.csv                        one row per state, the scalar fields (csv_columns)

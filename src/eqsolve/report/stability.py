@@ -1,4 +1,4 @@
-"""The stability summary of a GZ curve (CONTRACT section 4, "summary"): pure numpy, no I/O.
+"""The stability summary of a GZ curve (docs/reference.md, "summary"): pure numpy, no I/O.
 
 Every value is computed from the converged states only and is None (JSON null) when
 the heels asked for do not reach it: no guess, no extrapolation beyond the samples.
@@ -129,7 +129,7 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
     converged        : (n,) bool; non-converged states are left out of everything
     gm0_waterplane_m : float or None, m, passed through (the solver's waterplane GM0)
 
-    Returns the JSON-ready dict of the CONTRACT section 4 "summary" (module doc).
+    Returns the JSON-ready dict of the "summary" of the results document, docs/reference.md (module doc).
     """
     h, g = _converged_curve(heels_deg, gz_m, converged)
 

@@ -53,7 +53,7 @@ MAX_ITER = 20
 XTOL_REL = 1e-4  # step below this fraction of p_max: converged
 # The linear model aims this fraction of max|R| above the requirement: more than the
 # scatter of M between two converged solves of one state (another continuation path,
-# and before session 4 IPOPT's acceptable exit: ~1e-5 relative), so the fresh curve
+# or an IPOPT exit at its acceptable level: ~1e-5 relative), so the fresh curve
 # verifies it.
 MARGIN_REL = 1e-4
 CHAIN_STEP_DEG = 5.0  # the first evaluation and the verified curve step at most this

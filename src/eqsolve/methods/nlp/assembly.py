@@ -1,7 +1,7 @@
 """Sums of small element functions as one CasADi NLP, with an assembled exact Hessian.
 
 A flat SX graph over tens of thousands of triangles takes minutes to build and its
-Hessian by CasADi's graph colouring is slow (DESIGN section 8). Here every term is an
+Hessian by CasADi's graph colouring is slow (docs/theory.md). Here every term is an
 ElementGroup: one small SX kernel mapped over its elements. Values and first
 derivatives go through CasADi's `map`; the Hessian of the Lagrangian is assembled
 from the kernels' own small dense Hessians with one constant sparse matrix, and is

@@ -249,7 +249,7 @@ def kkt_derivatives(solver, sol, p=None, linear_solver: str = "mumps",
 
 
 def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
-    """The CONTRACT section 4 `sensitivity` fields of one converged nlp state.
+    """The docs/reference.md `sensitivity` fields of one converged nlp state.
 
     d_righting_moment_d_pressure_Nm_per_Pa : dM/dp0 with every bag's design gauge
         pressure raised together (the sum of per_bag), N m / Pa

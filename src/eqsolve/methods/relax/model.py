@@ -1,7 +1,7 @@
 """relax, the model: the forces of the paper's damped pressure method (numpy).
 
 Unknowns (docs/relax.md, "Equations"): the rigid body's heave h (m) and trim theta
-(rad) at the imposed heel phi, pose of CONTRACT section 1,
+(rad) at the imposed heel phi, pose of docs/reference.md, frames and signs,
 
     X = Rx(phi) Ry(theta) (x - G) + (0, 0, h),
 

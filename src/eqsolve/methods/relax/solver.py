@@ -274,7 +274,7 @@ def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> Cur
 
 
 def state_outcome(model: RelaxModel, heel, run, wall_s):
-    """The CONTRACT section 4 record, world meshes and upright GM of a state at rest."""
+    """The docs/reference.md record, world meshes and upright GM of a state at rest."""
     system = model.system
     prob = system.problem
     env = prob.environment
