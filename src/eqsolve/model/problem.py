@@ -92,6 +92,34 @@ class Strap:
 
 
 @dataclass(frozen=True)
+class Opening:
+    """A point of the body that must stay above the water: an exit's sill, a door, an intake."""
+
+    name: str
+    position: Vec3  # body frame, m
+
+
+@dataclass(frozen=True)
+class FailedBag:
+    """A bag that has lost its gas (a load case, not part of the file).
+
+    It gives no buoyancy, stiffness or contact; its mass and its straps' masses ride on the
+    rigid body as one point mass at the bag's `center`, already added to `Problem.body`.
+    """
+
+    bag: Bag
+    straps: tuple[Strap, ...]
+
+    @property
+    def name(self) -> str:
+        return self.bag.name
+
+    @property
+    def point_mass(self) -> float:
+        return self.bag.mass + sum(s.mass for s in self.straps)
+
+
+@dataclass(frozen=True)
 class Problem:
     name: str
     body: Body
@@ -101,6 +129,8 @@ class Problem:
     description: str = ""
     file: Optional[Path] = None  # the problem file, absolute
     sha256: Optional[str] = None  # of the problem file's bytes
+    openings: tuple[Opening, ...] = ()
+    failed: tuple[FailedBag, ...] = ()  # in file order; their masses are in body.mass
 
     @property
     def total_mass(self) -> float:
@@ -114,6 +144,41 @@ class Problem:
         """Every bag's design gauge pressure replaced (the `--pressure` override)."""
         bags = tuple(dataclasses.replace(b, pressure=float(pressure)) for b in self.bags)
         return dataclasses.replace(self, bags=bags)
+
+    def with_failed(self, names) -> "Problem":
+        """Those bags failed: removed with their straps, their masses moved into the body.
+
+        The body's mass grows by each bag's and its straps' masses and its CG moves to the
+        combined centre of mass, the bag's mass taken at the bag's `center`; the total mass
+        and the weight do not change. `names` must be bags of this problem (ValueError).
+        """
+        names = list(names)
+        known = {b.name for b in self.bags}
+        for n in names:
+            if n not in known:
+                raise ValueError(f"no bag named {n!r} (bags: {', '.join(sorted(known))})")
+        if not names:
+            return self
+        chosen = set(names)
+        failed = list(self.failed)
+        mass = self.body.mass
+        moment = [mass * c for c in self.body.center_of_gravity]
+        for b in self.bags:
+            if b.name in chosen:
+                fb = FailedBag(b, self.straps_of(b.name))
+                failed.append(fb)
+                mass += fb.point_mass
+                moment = [m + fb.point_mass * c for m, c in zip(moment, b.center)]
+        cg = tuple(m / mass for m in moment)
+        body = dataclasses.replace(self.body, mass=mass, center_of_gravity=cg)
+        order = {b.name: i for i, b in enumerate(self.bags)}
+        failed.sort(key=lambda f: order.get(f.name, -1))
+        return dataclasses.replace(
+            self, body=body,
+            bags=tuple(b for b in self.bags if b.name not in chosen),
+            straps=tuple(s for s in self.straps if s.bag not in chosen),
+            failed=tuple(failed),
+        )  # fmt: skip
 
     def with_rigid_bags(self) -> "Problem":
         """Every bag rigid at its design shape (the `--rigid` switch)."""
