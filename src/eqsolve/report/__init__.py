@@ -3,4 +3,5 @@
 stability.py  the stability summary of a GZ curve (pure numpy)
 document.py   the results document (curve.json, --json)
 files.py      the files below --out DIR (atomic writes), the table CSV and the figure
+table.py      text lines of the two-sided summary for the terminal table
 """

@@ -1,15 +1,46 @@
-"""The results document (docs/reference.md, results document): what `--json` prints and DIR/curve.json holds."""
+"""The results document (docs/reference.md, results document): what `--json` prints and DIR/curve.json holds.
+
+What this module adds to the solvers' state records:
+
+- bags: every state lists the bags in the problem file's order, each with "failed"
+  (true for a bag of the load case's failed bags). A failed bag's record is the same
+  in every state: volume, submerged volume and contact force 0, no gauge pressure
+  (null), a zero tension per strap, and its design volume and design pressure.
+- openings: every state lists each opening's freeboard, the world z (m) of its body
+  point under the state's pose X = Rx(heel) Ry(trim) (x - G) + (0, 0, h), G the rigid
+  body's centre of gravity, heel, trim and h (cg_height_m) the state's own; null in a
+  state that did not converge. The summary lists each opening's immersion heels
+  (eqsolve.report.stability, "immersion_heels").
+- summary: the single- and two-sided stability summary (eqsolve.report.stability),
+  openings, reserve_buoyancy and its regulatory reference figures.
+- problem.file: the problem file as text that names no machine (problem_file_text).
+"""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
-from pathlib import PurePath
+import tomllib
+from pathlib import Path, PurePath
 
 import numpy as np
 
+import eqsolve
 from eqsolve import __version__
-from eqsolve.report.stability import summary
+from eqsolve.geometry import bag_mesh
+from eqsolve.physics.pose import body_to_world
+from eqsolve.physics.system import enclosed_volume
+from eqsolve.report.stability import (
+    RESERVE_BUOYANCY_MULTIPLE_FLOATS,
+    RESERVE_BUOYANCY_NOTE,
+    RESERVE_BUOYANCY_SINGLE_FLOAT,
+    immersion_heels,
+    reserve_buoyancy,
+    summary,
+)
+
+BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
 
 
 def jsonable(obj):
@@ -67,15 +98,116 @@ def sorted_states(curve):
     return sorted(curve.states, key=lambda s: float(s.record["heel_deg"]))
 
 
-def build_document(problem, method, curve, settings) -> dict:
+def problem_file_text(path, given=None, cwd=None):
+    """How the results document names the problem file: no machine-specific path.
+
+    path  : the problem file (Problem.file, absolute) or None (a problem built in Python)
+    given : the path as the user typed it, if known
+    cwd   : the directory relative paths are taken from (default: the current one)
+
+    A file of the package's bundled problems -> "<bundled>/NAME" (wherever the package
+    is installed); a file below cwd -> its path relative to cwd, with "/" separators
+    ("problems/ac313_1to5.toml" when run from a repository holding it there); any
+    other -> `given` when known, else the path as it is. None -> None.
+    """
+    if path is None:
+        return None
+    p = Path(path).resolve()
+    bundled = (Path(eqsolve.__file__).resolve().parent / "problems").resolve()
+    if p.is_relative_to(bundled):
+        return f"{BUNDLED}/{p.relative_to(bundled).as_posix()}"
+    base = (Path.cwd() if cwd is None else Path(cwd)).resolve()
+    if p.is_relative_to(base):
+        return p.relative_to(base).as_posix()
+    return str(path) if given is None else str(given)
+
+
+def design_volume(bag) -> float:
+    """The enclosed volume (m^3) of the bag's meshed design shape: the bag records'
+    design_volume_m3, computed by the same meshing and volume functions the solvers use."""
+    return enclosed_volume(bag_mesh(bag))
+
+
+def bag_file_order(problem) -> list:
+    """The names of the intact and failed bags in the problem file's order.
+
+    A Problem keeps its intact bags and its failed bags apart, each in file order; the
+    file interleaves them. The order is read back from the problem file when it is
+    the file loaded (same sha256) and names exactly these bags; otherwise (a problem
+    built in Python) the intact bags come first, then the failed ones.
+    """
+    names = [b.name for b in problem.bags] + [f.name for f in problem.failed]
+    if not problem.failed or problem.file is None or problem.sha256 is None:
+        return names
+    try:
+        raw = Path(problem.file).read_bytes()
+        if hashlib.sha256(raw).hexdigest() != problem.sha256:
+            return names
+        listed = [t.get("name") for t in tomllib.loads(raw.decode("utf-8")).get("bag", [])]
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, AttributeError):
+        return names
+    return listed if sorted(listed) == sorted(names) else names
+
+
+def failed_bag_record(failed, volume_m3) -> dict:
+    """The bag record of a failed bag (eqsolve.model.problem.FailedBag), any state."""
+    return {
+        "name": failed.name,
+        "failed": True,
+        "design_volume_m3": float(volume_m3),
+        "design_pressure_Pa": float(failed.bag.pressure),
+        "volume_m3": 0.0,
+        "pressure_gauge_Pa": None,
+        "submerged_volume_m3": 0.0,
+        "contact_force_N": 0.0,
+        "strap_tension_N": [0.0] * len(failed.straps),
+    }
+
+
+def state_bags(records_bags, order, failed_records) -> list:
+    """One state's bags in file order: its intact records marked "failed": false and
+    the failed bags' records at their places."""
+    intact = {b.get("name"): b for b in records_bags or []}
+    out = []
+    for name in order:
+        if name in failed_records:
+            out.append(dict(failed_records[name]))
+        elif name in intact:
+            rec = intact.pop(name)
+            out.append({"name": name, "failed": False, **{k: v for k, v in rec.items()
+                                                            if k != "name"}})
+    # a record the order does not know keeps its place at the end rather than vanish
+    out += [{"name": n, "failed": False, **{k: v for k, v in r.items() if k != "name"}}
+            for n, r in intact.items()]
+    return out
+
+
+def opening_freeboards(problem, record) -> list:
+    """[{"name", "freeboard_m"}] of one state record: the world z of each opening under
+    the state's pose (module doc); freeboard null when the state did not converge."""
+    if not problem.openings:
+        return []
+    pose = [record.get(k) for k in ("heel_deg", "trim_deg", "cg_height_m")]
+    if not record.get("converged") or any(v is None for v in pose):
+        return [{"name": o.name, "freeboard_m": None} for o in problem.openings]
+    heel, trim, h = float(pose[0]), float(pose[1]), float(pose[2])
+    points = np.array([o.position for o in problem.openings], float).reshape(-1, 3)
+    z = body_to_world(points, math.radians(heel), math.radians(trim), h,
+                      problem.body.center_of_gravity)[:, 2]  # fmt: skip
+    return [{"name": o.name, "freeboard_m": float(v)} for o, v in zip(problem.openings, z)]
+
+
+def build_document(problem, method, curve, settings, problem_file_given=None) -> dict:
     """The docs/reference.md document of one run.
 
-    problem  : eqsolve.model.Problem as solved (after --rigid / --pressure)
+    problem  : eqsolve.model.Problem as solved (after --rigid / --pressure / --failed)
     method   : "nlp" | "relax" | "drainage"
-    curve    : eqsolve.results.CurveOutcome
+    curve    : eqsolve.methods.records.CurveOutcome
     settings : the run's settings from the command line (rigid, pressure_override_Pa,
-               method options...); the solver's own curve.settings are added to them,
-               without overriding rigid and pressure_override_Pa.
+               failed_bags, method options...); the solver's own curve.settings are
+               added to them, without overriding rigid and pressure_override_Pa.
+               failed_bags defaults to the problem's failed bags.
+    problem_file_given : the problem path as the user typed it (problem_file_text)
     """
     merged = dict(settings or {})
     for key, value in (curve.settings or {}).items():
@@ -83,22 +215,42 @@ def build_document(problem, method, curve, settings) -> dict:
             merged[key] = value
     merged.setdefault("rigid", False)
     merged.setdefault("pressure_override_Pa", None)
+    merged.setdefault("failed_bags", [f.name for f in problem.failed])
     merged.setdefault("bag_model", bag_model(problem, method))
 
     env = problem.environment
-    records = [jsonable(s.record) for s in sorted_states(curve)]
-    summ = summary(
-        [r["heel_deg"] for r in records],
-        [r.get("gz_m") for r in records],
-        [bool(r.get("converged")) for r in records],
-        curve.gm0_waterplane_m,
+    order = bag_file_order(problem)
+    failed = {f.name: failed_bag_record(f, design_volume(f.bag)) for f in problem.failed}
+    records = []
+    for state in sorted_states(curve):
+        rec = jsonable(state.record)
+        rec["bags"] = state_bags(rec.get("bags"), order, failed)
+        rec["openings"] = opening_freeboards(problem, rec)
+        records.append(rec)
+    heels = [r["heel_deg"] for r in records]
+    converged = [bool(r.get("converged")) for r in records]
+    summ = summary(heels, [r.get("gz_m") for r in records], converged, curve.gm0_waterplane_m)
+    openings = []
+    for j, o in enumerate(problem.openings):
+        free = [r["openings"][j]["freeboard_m"] for r in records]
+        pos, neg = immersion_heels(heels, free, converged, summ["equilibrium_heel_deg"])
+        openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
+                         "immersion_heel_negative_deg": neg})  # fmt: skip
+    summ["openings"] = openings
+    summ["reserve_buoyancy"] = reserve_buoyancy(
+        env.water_density, [design_volume(b) for b in problem.bags], problem.total_mass
     )
+    summ["reserve_buoyancy_reference"] = {
+        "single_float": RESERVE_BUOYANCY_SINGLE_FLOAT,
+        "multiple_floats": RESERVE_BUOYANCY_MULTIPLE_FLOATS,
+        "note": RESERVE_BUOYANCY_NOTE,
+    }
     return jsonable(
         {
             "eqsolve_version": __version__,
             "problem": {
                 "name": problem.name,
-                "file": None if problem.file is None else str(problem.file),
+                "file": problem_file_text(problem.file, problem_file_given),
                 "sha256": problem.sha256,
             },
             "method": method,

@@ -1,6 +1,6 @@
 """Results files below `--out DIR` (docs/cli.md and docs/reference.md). Every file is atomic.
 
-DIR/curve.json                       the results document (eqsolve.document)
+DIR/curve.json                       the results document (eqsolve.report.document)
 DIR/curve.csv                        one row per state, the scalar fields (csv_columns)
 DIR/curve.png                        GZ and righting moment against heel
 DIR/meshes/heel_+030.0/hull.ply      --export-meshes: world-frame equilibrium geometry,
@@ -94,6 +94,7 @@ def flatten_record(rec: dict) -> dict:
 
     cg_world_m -> cg_world_x_m/_y_m/_z_m; residuals.K -> residual_K;
     bags[i].K -> <bag>_K (scalars only: strap_tension_N lists stay in curve.json);
+    openings[i].freeboard_m -> freeboard_<opening>_m;
     sensitivity.K -> sensitivity_K, sensitivity.per_bag.B -> sensitivity_per_bag_B;
     any other scalar field keeps its name.
     """
@@ -115,6 +116,10 @@ def flatten_record(rec: dict) -> dict:
                 for k in keys:
                     if k != "name" and k not in BAG_LISTS and _is_scalar(bag.get(k)):
                         row[f"{name}_{k}"] = bag.get(k)
+        elif key == "openings":
+            for o in value or []:
+                if _is_scalar(o.get("freeboard_m")):
+                    row[f"freeboard_{o.get('name')}_m"] = o.get("freeboard_m")
         elif key == "sensitivity":
             for k, v in (value or {}).items():
                 if isinstance(v, dict):
@@ -248,7 +253,7 @@ def write_results(out_dir, document, curve, export_meshes=False) -> list:
     """Write every results file of one run below out_dir; returns the paths written.
 
     out_dir       : directory (created with its parents if missing)
-    document      : eqsolve.document.build_document(...)
+    document      : eqsolve.report.document.build_document(...)
     curve         : the CurveOutcome the document was built from (meshes, histories)
     export_meshes : also write DIR/meshes/heel_*/{hull,<bag>}.ply
 

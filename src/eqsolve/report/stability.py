@@ -30,6 +30,62 @@ ship_criteria
     resolution MSC.267(85), Part A, 2.2 (2.2.1 areas, 2.2.2 GZ at >= 30 deg,
     2.2.3 angle of max GZ, 2.2.4 GM0), each True/False, None when not computable.
     For reference only: rotorcraft flotation rules set no such criteria.
+
+The two-sided summary (a curve that need not be symmetric, e.g. with a failed bag):
+
+equilibrium_heel_deg
+    The heel nearest 0 where GZ (so M) crosses 0 with positive slope: between two
+    consecutive converged states with GZ < 0 then GZ > 0, by linear interpolation;
+    a state at GZ = 0 whose neighbours (those that exist, at least one) are < 0 below
+    and > 0 above counts as it is (several such states in a row: the one nearest 0).
+    "At 0" means |GZ| <= ZERO_GZ_REL * max|GZ| of the curve, a numerical zero well
+    below the solvers' tolerances. Of two candidates equally near 0, the lower heel.
+    None when the heels asked bracket no such crossing (e.g. 0:5:90 on a curve whose
+    equilibrium lies at a small negative heel).
+sides
+    {"positive": {...}, "negative": {...}}: the curve measured from the equilibrium
+    heel e toward +heel and toward -heel. The restoring lever is L = GZ on the
+    positive side and L = -GZ on the negative side, so that it is positive on both
+    sides of a stable equilibrium. Each side is the point (e, L = 0) followed by the
+    converged states beyond e on that side, in order of increasing distance from e:
+      angle_of_vanishing_stability_deg  the first heel from e where L goes from > 0
+          to <= 0, linearly interpolated between the two states around the change;
+          None when L stays positive up to the last heel asked.
+      range_of_positive_stability_deg  |vanishing - e| (deg, >= 0); None with it.
+      max_gz_m, angle_of_max_gz_deg  the largest sampled L within the range of
+          positive stability (over the whole side when L does not vanish) and its
+          heel; the first of equal maxima, the one nearest e.
+      area_m_rad  integral of L d(phi), phi in rad, from e to the vanishing angle
+          (the whole area under the restoring lever), trapezoid rule through the
+          states between them, both ends at L = 0; None when L does not vanish
+          within the heels asked (the area is not known, and not guessed).
+    Angles are heels as in the states (signed: the negative side's are < 0); the
+    range is a width. A side is None when no heel beyond e was asked on it, and both
+    are None when equilibrium_heel_deg is None (nothing to measure from).
+    For a curve that crosses once per side, the positive side's values equal the
+    single-sided max_gz_m, angle_of_max_gz_deg and angle_of_vanishing_stability_deg
+    of an upright equilibrium; where L dips below 0 before its largest value the
+    single-sided summary looks past the dip, the two-sided one stops at it (beyond
+    it the body heels on by itself).
+
+immersion_heels (the openings of the results document)
+    The first heel from e toward each side where a point's freeboard (height above
+    the water, m) reaches 0: the freeboard at e by linear interpolation between the
+    states around e, then the states beyond e in order; e itself when the point is
+    already at or below the water at e; linear interpolation between the two states
+    around the change; None when not reached within the heels asked, when no heel
+    beyond e was asked on that side, or when e is None.
+
+reserve_buoyancy
+    rho * V_bags / m - 1, V_bags the total design volume of the intact bags (the
+    enclosed volume of each meshed bag at its design shape), m the total mass and rho
+    the problem's water density: the buoyancy the bags alone could give beyond that
+    needed to carry the weight, as a fraction of it. CS 27.751 (a) and CS 29.751 (a)
+    ask the buoyancy of the main floats needed to support the maximum weight in fresh
+    water to be exceeded by 50 % for single floats and 60 % for multiple floats
+    (RESERVE_BUOYANCY_SINGLE_FLOAT, RESERVE_BUOYANCY_MULTIPLE_FLOATS), i.e. a reserve
+    of 0.5 or 0.6 here when rho is that of fresh water (1000 kg/m^3). The hull's own
+    buoyancy is not counted.
 """
 
 from __future__ import annotations
@@ -37,6 +93,9 @@ from __future__ import annotations
 import numpy as np
 
 HEEL_TOL_DEG = 1e-9  # two heels closer than this are the same heel
+# |GZ| at or below this fraction of the curve's max |GZ| is a state at GZ = 0
+# (round-off of a symmetric upright state is ~1e-16 of it)
+ZERO_GZ_REL = 1e-9
 
 # IMO 2008 IS Code (MSC.267(85)) Part A, 2.2: general criteria for ships.
 AREA_0_30_MIN = 0.055  # m rad, 2.2.1
@@ -52,6 +111,19 @@ SHIP_CRITERIA_NOTE = (
     "area 30-40 deg >= 0.030 m rad, GZ >= 0.20 m at a heel >= 30 deg, angle of max GZ "
     ">= 25 deg, GM0 >= 0.15 m. Shown for reference only: rotorcraft flotation "
     "rules set no such criteria. null: not computable from the heels asked."
+)
+
+
+# CS 27.751 (a) / CS 29.751 (a): main-float buoyancy beyond that supporting the maximum
+# weight in fresh water, as a fraction of it.
+RESERVE_BUOYANCY_SINGLE_FLOAT = 0.5
+RESERVE_BUOYANCY_MULTIPLE_FLOATS = 0.6
+RESERVE_BUOYANCY_NOTE = (
+    "reserve_buoyancy = water_density * total design volume of the intact bags / total "
+    "mass - 1 (the hull's buoyancy not counted). CS 27.751 (a) / CS 29.751 (a): the "
+    "buoyancy needed to support the maximum weight in fresh water exceeded by 50 % "
+    "(single float) or 60 % (multiple floats), i.e. 0.5 or 0.6 here with fresh water. "
+    "For reference only: eqsolve does not decide which applies."
 )
 
 
@@ -117,6 +189,129 @@ def vanishing_angle(heels_deg, gz_m, start):
     return None
 
 
+def equilibrium_heel(heels_deg, gz_m):
+    """Heel (deg) nearest 0 where GZ crosses 0 upward, from sorted samples; or None."""
+    n = len(heels_deg)
+    if n == 0:
+        return None
+    tol = ZERO_GZ_REL * float(np.max(np.abs(gz_m)))
+    sign = np.where(gz_m > tol, 1, np.where(gz_m < -tol, -1, 0))
+    candidates = []
+    k = 0
+    while k < n:
+        if sign[k] == 0:  # a run of states at GZ = 0: k .. j-1
+            j = k
+            while j < n and sign[j] == 0:
+                j += 1
+            below_ok = k == 0 or sign[k - 1] < 0
+            above_ok = j == n or sign[j] > 0
+            if below_ok and above_ok and (k > 0 or j < n):
+                run = heels_deg[k:j]
+                candidates.append(float(run[np.argmin(np.abs(run))]))
+            k = j
+            continue
+        if k + 1 < n and sign[k] < 0 and sign[k + 1] > 0:
+            a, b = gz_m[k], gz_m[k + 1]
+            candidates.append(float(heels_deg[k] - a * (heels_deg[k + 1] - heels_deg[k]) / (b - a)))
+        k += 1
+    if not candidates:
+        return None
+    return min(candidates, key=lambda e: (abs(e), e))
+
+
+def _side(heels_deg, values, e, sign):
+    """(x, v): the samples beyond heel e toward sign (+1 / -1), nearest e first."""
+    if sign > 0:
+        keep = heels_deg > e + HEEL_TOL_DEG
+        return heels_deg[keep], values[keep]
+    keep = heels_deg < e - HEEL_TOL_DEG
+    return heels_deg[keep][::-1], values[keep][::-1]
+
+
+def _first_drop(x, v):
+    """(index k, heel) of the first change of v from > 0 to <= 0 between x[k] and x[k+1],
+    linearly interpolated; (None, None) when v does not change so."""
+    for k in range(len(x) - 1):
+        a, b = v[k], v[k + 1]
+        if a > 0.0 and b <= 0.0:
+            return k, float(x[k] + a * (x[k + 1] - x[k]) / (a - b))
+    return None, None
+
+
+def side_summary(heels_deg, gz_m, e, sign):
+    """The summary of one side of a sorted curve from its equilibrium heel e (module doc).
+
+    heels_deg, gz_m : sorted converged samples (deg, m); e : deg; sign : +1 or -1.
+    Returns the JSON-ready dict, or None when no heel beyond e was asked on that side.
+    """
+    xs, gs = _side(heels_deg, gz_m, e, sign)
+    if len(xs) == 0:
+        return None
+    x = np.concatenate([[e], xs])
+    lever = np.concatenate([[0.0], sign * gs])
+    k, vanishing = _first_drop(x, lever)
+    last = len(x) - 1 if k is None else k  # the last sample of the positive range
+    i = 1 + int(np.argmax(lever[1 : last + 1]))  # lever[0] is the equilibrium itself
+    if k is None:
+        span = area_m_rad = None
+    else:
+        span = abs(vanishing - e)
+        xa = np.radians(np.concatenate([x[: k + 1], [vanishing]]))
+        ya = np.concatenate([lever[: k + 1], [0.0]])
+        area_m_rad = float(sign * np.sum(0.5 * (ya[1:] + ya[:-1]) * np.diff(xa)))
+    return {
+        "max_gz_m": float(lever[i]),
+        "angle_of_max_gz_deg": float(x[i]),
+        "angle_of_vanishing_stability_deg": vanishing,
+        "range_of_positive_stability_deg": span,
+        "area_m_rad": area_m_rad,
+    }
+
+
+def two_sided(heels_deg, gz_m):
+    """(equilibrium_heel_deg, sides) of sorted converged samples (module doc)."""
+    e = equilibrium_heel(heels_deg, gz_m)
+    if e is None:
+        return None, {"positive": None, "negative": None}
+    return e, {
+        "positive": side_summary(heels_deg, gz_m, e, +1),
+        "negative": side_summary(heels_deg, gz_m, e, -1),
+    }
+
+
+def immersion_heels(heels_deg, freeboard_m, converged, equilibrium_heel_deg):
+    """(positive, negative): first heel from the equilibrium where freeboard reaches 0.
+
+    heels_deg            : (n,) deg, any order
+    freeboard_m          : (n,) m or None (a state that did not converge)
+    converged            : (n,) bool
+    equilibrium_heel_deg : the summary's equilibrium heel, or None
+    Each is a heel in deg, or None when not reached within the heels asked (module doc).
+    """
+    h, f = _converged_curve(heels_deg, freeboard_m, converged)
+    e = equilibrium_heel_deg
+    if e is None or len(h) == 0 or e < h[0] - HEEL_TOL_DEG or e > h[-1] + HEEL_TOL_DEG:
+        return None, None
+    f_e = float(np.interp(e, h, f))
+    out = []
+    for sign in (+1, -1):
+        xs, fs = _side(h, f, e, sign)
+        if len(xs) == 0:
+            out.append(None)
+        elif f_e <= 0.0:
+            out.append(float(e))
+        else:
+            out.append(_first_drop(np.concatenate([[e], xs]), np.concatenate([[f_e], fs]))[1])
+    return tuple(out)
+
+
+def reserve_buoyancy(water_density, design_volumes_m3, total_mass_kg):
+    """rho * sum(V) / m - 1 (module doc); None when the mass is not positive."""
+    if not total_mass_kg > 0:
+        return None
+    return float(water_density * float(np.sum(design_volumes_m3, dtype=float)) / total_mass_kg - 1.0)
+
+
 def _at_least(value, limit):
     return None if value is None else bool(value >= limit)
 
@@ -164,6 +359,8 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
     if gm0_waterplane_m is not None and np.isfinite(gm0_waterplane_m):
         gm0_wp = float(gm0_waterplane_m)
 
+    equilibrium, sides = two_sided(h, g)
+
     return {
         "gm0_m": gm0,
         "gm0_waterplane_m": gm0_wp,
@@ -183,4 +380,6 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
             "gm0": _at_least(gm0, GM0_MIN),
             "note": SHIP_CRITERIA_NOTE,
         },
+        "equilibrium_heel_deg": equilibrium,
+        "sides": sides,
     }
