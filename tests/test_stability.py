@@ -238,3 +238,27 @@ def test_summary_is_json_ready():
     json.dumps(s, allow_nan=False)
     for v in s.values():
         assert v is None or isinstance(v, (bool, float, dict))
+
+
+def test_single_sided_fields_kept_two_sided_added():
+    s = run(*curve(-90, 5, 90))
+    assert list(s)[:10] == [
+        "gm0_m", "gm0_waterplane_m", "max_gz_m", "angle_of_max_gz_deg",
+        "max_gz_at_end_of_range", "angle_of_vanishing_stability_deg", "area_0_30_m_rad",
+        "area_0_40_m_rad", "area_30_40_m_rad", "ship_criteria",
+    ]  # fmt: skip
+    assert set(s) - set(list(s)[:10]) == {"equilibrium_heel_deg", "sides"}
+    # this odd curve: upright equilibrium, the positive side is the single-sided summary
+    # and the negative side its mirror image
+    assert s["equilibrium_heel_deg"] == 0.0
+    pos, neg = s["sides"]["positive"], s["sides"]["negative"]
+    assert pos["max_gz_m"] == s["max_gz_m"] == neg["max_gz_m"]
+    assert pos["angle_of_vanishing_stability_deg"] == s["angle_of_vanishing_stability_deg"]
+    assert neg["angle_of_vanishing_stability_deg"] == pytest.approx(
+        -pos["angle_of_vanishing_stability_deg"], rel=1e-13)
+    # area to the vanishing angle, against the exact integral (trapezoid bound plus the
+    # interpolated last piece, h^3/8 |GZ''|)
+    h = math.radians(5)
+    pv = math.radians(pos["angle_of_vanishing_stability_deg"])
+    assert abs(pos["area_m_rad"] - exact_area(0, math.degrees(pv))) <= (
+        pv * h * h / 12 * F2 + h**3 / 8 * F2)
