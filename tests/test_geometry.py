@@ -12,7 +12,10 @@ Exact formulas used (cited where used):
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -20,6 +23,7 @@ import casadi as ca
 import numpy as np
 import pytest
 import trimesh
+from scipy.optimize import fsolve
 
 from eqsolve.geometry import (
     FuselageParams,
@@ -29,8 +33,12 @@ from eqsolve.geometry import (
     hull_phi_numpy,
     strap_attach_nodes,
 )
-from eqsolve.geometry.implicit import blend_width, smooth_abs
+from eqsolve.geometry.hulls import fuselage
+from eqsolve.geometry.hulls.fuselage import fuselage_phi_numpy
+from eqsolve.geometry.sdf import blend_width, smooth_abs
+from eqsolve.model.loader import load_problem
 from eqsolve.model.problem import Bag, Hull
+from eqsolve.physics.pose import body_to_world
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
@@ -276,8 +284,6 @@ def test_cylinder_implicit_zero_on_mesh_and_unit_gradient():
 
 
 def test_fuselage_mesh_and_implicit_agree():
-    from eqsolve.geometry import fuselage
-
     hull = HULLS["fuselage"]
     fuselage._fuselage_mesh_cached.cache_clear()  # time the meshing, not the cache
     t0 = time.perf_counter()
@@ -306,8 +312,6 @@ def test_fuselage_mesh_and_implicit_agree():
 
 
 def test_fuselage_params_are_floats_with_defaults():
-    import dataclasses
-
     for f in dataclasses.fields(FuselageParams):
         assert isinstance(f.default, float), f.name
 
@@ -330,8 +334,6 @@ def test_strap_attach_nodes_is_the_nearest_vertex():
 
 @pytest.fixture(scope="module")
 def bundled():
-    from eqsolve.model.loader import load_problem
-
     return load_problem(BUNDLED, check=False)
 
 
@@ -370,8 +372,6 @@ def test_bundled_bags_clear_of_hull_and_straps_fit(bundled):
 
 
 def _world(mesh_vertices, heel, trim, h, G):
-    from eqsolve.physics.pose import body_to_world
-
     return body_to_world(mesh_vertices, heel, trim, h, G)
 
 
@@ -411,8 +411,6 @@ def _clipped_volume(tri):
 
 def _float_rigid(problem, heel, x0):
     """Free heave and trim at fixed heel, every bag rigid (independent drainage)."""
-    from scipy.optimize import fsolve
-
     rho = problem.environment.water_density
     G = np.array(problem.body.center_of_gravity)
     meshes = [hull_mesh(problem.body.hull)] + [bag_mesh(b) for b in problem.bags]
@@ -495,14 +493,10 @@ def test_bundled_rigid_curve_rises_and_vanishes_before_90(bundled):
 
 @pytest.fixture(scope="module")
 def no_fence():
-    from eqsolve.model.loader import load_problem
-
     return load_problem(NO_FENCE)  # with the loader's checks
 
 
 def test_bundled_tip_fence_keeps_the_paper_size(bundled):
-    from eqsolve.model.loader import load_problem
-
     load_problem(BUNDLED)  # the loader's checks pass (the test fixture skips them)
     hull = bundled.body.hull
     assert hull.fuselage.tip_fence == 1.0 and hull.fuselage.tip_fence_cut_radius > 0
@@ -517,9 +511,6 @@ def test_bundled_tip_fence_keeps_the_paper_size(bundled):
 def test_bundled_file_is_the_no_fence_file_with_the_tip_fence():
     """problems/ac313_1to5.toml is what scripts/tip_fence_layout.py writes from the
     no-fence file (and the package copy the same)."""
-    import subprocess
-    import sys
-
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "tip_fence_layout.py"), "--check"],
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -528,10 +519,6 @@ def test_bundled_file_is_the_no_fence_file_with_the_tip_fence():
 def test_tip_fence_off_is_the_no_fence_fuselage(bundled, no_fence):
     """tip_fence = 0 ignores every other tip_fence_* key: the bundled fuselage with the
     fence off has exactly the no-fence fuselage's phi (and bounds, hence mesh)."""
-    import dataclasses
-
-    from eqsolve.geometry.fuselage import fuselage_phi_numpy
-
     P = no_fence.body.hull.fuselage
     assert P == FuselageParams()  # the no-fence file writes the defaults
     off = dataclasses.replace(bundled.body.hull.fuselage, tip_fence=0.0)

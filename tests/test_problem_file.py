@@ -11,13 +11,18 @@ from __future__ import annotations
 import copy
 import dataclasses
 import hashlib
+import inspect
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 
+from eqsolve.geometry import FuselageParams
+from eqsolve.geometry.hulls import fuselage
 from eqsolve.model.checks import check_physics
 from eqsolve.errors import InputError
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
@@ -125,8 +130,6 @@ def edited(edit) -> dict:
 
 
 def _write_box_stl(path: Path, *, drop_face=False, invert=False) -> None:
-    import trimesh
-
     box = trimesh.creation.box(extents=[4.0, 2.0, 1.0])
     if drop_face:
         box.update_faces(np.arange(len(box.faces) - 1))
@@ -232,34 +235,16 @@ def test_check_physics_after_overrides(tmp_path):
     assert info.value.field == "bag[0].pressure"
 
 
-def _bundled_model() -> Path | None:
-    for path in (REPO / "problems" / "ac313_1to5.toml",
-                 REPO / "src" / "eqsolve" / "problems" / "ac313_1to5.toml"):  # fmt: skip
-        if path.exists():
-            return path
-    return None
-
-
-@pytest.mark.skipif(_bundled_model() is None, reason="problems/ac313_1to5.toml not written yet")
 def test_bundled_model_loads():
-    p = load_problem(_bundled_model())
+    p = load_problem(REPO / "problems" / "ac313_1to5.toml")
     assert p.body.mass == 103.73
     assert p.body.center_of_gravity == (1.3209, 0.0021, 0.2123)
     assert len(p.bags) == 4 and len(p.straps) == 16
     assert all(len(p.straps_of(b.name)) == 4 for b in p.bags)
 
 
-def _fuselage_params():
-    try:
-        from eqsolve.geometry.fuselage import FuselageParams
-    except ImportError:
-        return None
-    return FuselageParams
-
-
-@pytest.mark.skipif(_fuselage_params() is None, reason="eqsolve.geometry.fuselage not written yet")
 def test_fuselage_hull_fields_are_those_of_fuselage_params(tmp_path):
-    params = _fuselage_params()
+    params = FuselageParams
     fields = dataclasses.fields(params)
     hull = {"kind": "fuselage", "mesh_size": 0.05}
     data = edited(lambda d: d["body"].update(hull=hull))
@@ -599,11 +584,6 @@ def fuselage_keys_table() -> str:
     Regenerate after a change of FuselageParams:
         python tests/test_problem_file.py > /tmp/table.md   (then paste it in)
     """
-    import inspect
-    import re
-
-    from eqsolve.geometry import fuselage
-
     notes = {}
     group = ""
     for line in inspect.getsource(fuselage.FuselageParams).splitlines():
@@ -622,12 +602,11 @@ def fuselage_keys_table() -> str:
     return "\n".join(rows)
 
 
-@pytest.mark.skipif(_fuselage_params() is None, reason="eqsolve.geometry.fuselage not written yet")
 def test_docs_list_every_fuselage_key_with_its_default():
     text = (REPO / "docs" / "file-format.md").read_text(encoding="utf-8")
     table = text.split(_TABLE_BEGIN)[1].split("-->", 1)[1].split(_TABLE_END)[0].strip()
     documented = [tuple(c.strip() for c in row.split("|")[1:3]) for row in table.splitlines()[2:]]
-    expected = [(f"`{f.name}`", repr(f.default)) for f in dataclasses.fields(_fuselage_params())]
+    expected = [(f"`{f.name}`", repr(f.default)) for f in dataclasses.fields(FuselageParams)]
     assert documented == expected, "regenerate the table: python tests/test_problem_file.py"
 
 

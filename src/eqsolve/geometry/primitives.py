@@ -28,7 +28,7 @@ SQRT3_2 = math.sqrt(3.0) / 2.0
 # --- validation ---------------------------------------------------------------
 
 
-def _positive(name, value):
+def positive(name, value):
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -38,7 +38,7 @@ def _positive(name, value):
     return v
 
 
-def _vec3(name, value):
+def vec3(name, value):
     try:
         a = np.asarray(value, float).reshape(3)
     except (TypeError, ValueError):
@@ -49,36 +49,11 @@ def _vec3(name, value):
 
 
 def unit_axis(value):
-    a = _vec3("axis", value)
+    a = vec3("axis", value)
     n = float(np.linalg.norm(a))
     if not n > 0.0:
         raise ValueError(f"axis {list(a)} is the zero vector")
     return a / n
-
-
-def validate_hull(hull):
-    """Raise ValueError for impossible parameters of a generated hull."""
-    kind = hull.kind
-    if kind == "mesh":
-        if hull.file is None:
-            raise ValueError("a mesh hull needs a file")
-        _positive("scale", hull.scale)
-        return
-    if kind not in ("box", "cylinder", "sphere", "fuselage"):
-        raise ValueError(f"unknown hull kind {kind!r}")
-    _positive("mesh_size", hull.mesh_size)
-    if kind == "fuselage":
-        return
-    _vec3("center", hull.center)
-    if kind == "box":
-        for i, s in enumerate(_vec3("size", hull.size)):
-            _positive(f"size[{i}]", s)
-    elif kind == "sphere":
-        _positive("radius", hull.radius)
-    else:
-        _positive("radius", hull.radius)
-        _positive("length", hull.length)
-        unit_axis(hull.axis)
 
 
 # --- small mesh utilities -----------------------------------------------------
@@ -155,9 +130,9 @@ def cylinder_mesh(center, axis, radius, length, h) -> TriMesh:
     center (3,) m, axis (3,) direction, radius m, length m (overall), h target
     edge length m. See the module docstring for the layout.
     """
-    c = _vec3("center", center)
+    c = vec3("center", center)
     a = unit_axis(axis)
-    r, L, h = _positive("radius", radius), _positive("length", length), _positive("mesh_size", h)
+    r, L, h = positive("radius", radius), positive("length", length), positive("mesh_size", h)
     e1, e2 = _perpendicular_frame(a)
     n = max(8, int(math.ceil(2 * math.pi * r / h)))
     step = 2 * math.pi / n
@@ -225,8 +200,8 @@ def _icosahedron():
 
 def sphere_mesh(center, radius, h) -> TriMesh:
     """Geodesic icosphere, vertices on the sphere; f = ceil(1.1 r / h)."""
-    c = _vec3("center", center)
-    r, h = _positive("radius", radius), _positive("mesh_size", h)
+    c = vec3("center", center)
+    r, h = positive("radius", radius), positive("mesh_size", h)
     freq = max(1, int(math.ceil(1.1 * r / h)))
     iv, ifc = _icosahedron()
     # barycentric lattice of one face: points (i, j) with i + j <= f
@@ -252,9 +227,9 @@ def sphere_mesh(center, radius, h) -> TriMesh:
 
 def box_mesh(center, size, h) -> TriMesh:
     """Axis-aligned box, a structured triangle grid on each face."""
-    c = _vec3("center", center)
-    s = np.array([_positive(f"size[{i}]", x) for i, x in enumerate(_vec3("size", size))])
-    h = _positive("mesh_size", h)
+    c = vec3("center", center)
+    s = np.array([positive(f"size[{i}]", x) for i, x in enumerate(vec3("size", size))])
+    h = positive("mesh_size", h)
     nd = [max(1, int(math.ceil(s[i] / h))) for i in range(3)]
     grids = [np.linspace(-0.5 * s[i], 0.5 * s[i], nd[i] + 1) for i in range(3)]
     verts, faces = [], []
@@ -277,32 +252,3 @@ def box_mesh(center, size, h) -> TriMesh:
     v, f = merge_vertices(np.concatenate(verts), np.concatenate(faces), 1e-9 * float(s.max()))
     v = v + c
     return TriMesh(v, orient_convex(v, f, c))
-
-
-def load_mesh_file(path, scale) -> TriMesh:
-    """A closed, outward mesh read by trimesh and scaled; ValueError otherwise.
-
-    Nothing is repaired: a mesh that is not watertight, not consistently wound,
-    or wound inwards (negative enclosed volume) is refused with the reason.
-    """
-    import trimesh
-
-    try:
-        tm = trimesh.load(str(path), force="mesh", process=True)
-    except Exception as err:  # noqa: BLE001 - any reader failure is bad input
-        raise ValueError(f"cannot read mesh file {path}: {err}") from err
-    if len(getattr(tm, "faces", ())) == 0:
-        raise ValueError(f"mesh file {path} holds no triangles")
-    if not tm.is_watertight:
-        raise ValueError(f"mesh file {path} is not watertight (closed): it cannot enclose a volume")
-    if not tm.is_winding_consistent:
-        raise ValueError(f"mesh file {path} is not consistently wound (mixed face orientations)")
-    v = np.asarray(tm.vertices, float) * float(scale)
-    f = np.asarray(tm.faces, np.int64)
-    vol = float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6)
-    if not vol > 0.0:
-        raise ValueError(
-            f"mesh file {path} encloses a volume of {vol:g} m^3 (after scaling): its normals "
-            "point inwards; reverse the face winding"
-        )
-    return TriMesh(v, f)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from eqsolve.errors import InputError
+from eqsolve.geometry import ParameterError, bag_mesh, bag_signed_distance, hull_kind, hull_mesh
 
 # A bag or hull node may sit this far inside the other surface and still count
 # as touching: the meshes are inscribed polyhedra of the design surfaces, and a
@@ -31,14 +32,10 @@ from eqsolve.errors import InputError
 CONTACT_TOL = 1e-3  # m
 # Strap anchors sit on the skin; a few mm inside is the skin's own thickness.
 ANCHOR_DEPTH_TOL = 5e-3  # m
-# Points compared against a mesh in blocks of this many (point, triangle) pairs.
-_BLOCK = 500_000
 
 
 def check_physics(problem) -> None:
     """Raise InputError for the first physical impossibility in `problem`."""
-    from eqsolve.geometry import bag_mesh, hull_mesh
-
     file = problem.file if problem.file is not None else "problem"
     bags = problem.bags
     for i, bag in enumerate(bags):
@@ -57,15 +54,23 @@ def check_physics(problem) -> None:
             )  # fmt: skip
 
     hull = problem.body.hull
-    if hull.kind == "mesh":
-        _check_mesh_file(file, hull)
+    try:
+        kind = hull_kind(hull)
+        kind.check(hull)  # the kind's own checks (a user's mesh file: closed, outward)
+    except ParameterError as err:
+        raise InputError(file, _hull_field(err), str(err))
+    except ValueError as err:
+        raise InputError(file, "body.hull", str(err))
     try:
         hmesh = hull_mesh(hull)
     except ValueError as err:
-        field = "body.hull.file" if hull.kind == "mesh" else "body.hull"
-        raise InputError(file, field, f"hull mesh: {err}")
+        raise InputError(file, _hull_field(err), f"hull mesh: {err}")
     hull_volume = _check_closed(file, "body.hull", "the hull mesh", hmesh)
-    depth_in_hull = _hull_depth_function(hull, hmesh)
+    # Box, cylinder, sphere: the exact signed distance of the sharp design shape
+    # (stricter at edges than the rounded implicit the solvers use); fuselage: its
+    # implicit, the function the contact constraints use; mesh: the winding number
+    # decides inside, the distance to the nearest triangle is the depth.
+    depth_in_hull = kind.depth(hull, hmesh)
 
     meshes = []
     bag_volumes = []
@@ -136,31 +141,9 @@ def check_physics(problem) -> None:
 # --------------------------------------------------------------------------- the hull
 
 
-def _check_mesh_file(file, hull) -> None:
-    """A user's mesh file: closed, consistently wound, outward (trimesh's own tests)."""
-    import trimesh
-
-    mesh = trimesh.load(hull.file, force="mesh")
-    field = "body.hull.file"
-    if not mesh.is_watertight:
-        edges = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1)
-        raise InputError(
-            file, field,
-            f"mesh {hull.file} is not closed: {len(edges)} edges belong to one triangle only "
-            "(the hull must be watertight to enclose a volume)",
-        )  # fmt: skip
-    if not mesh.is_winding_consistent:
-        raise InputError(
-            file, field,
-            f"mesh {hull.file} is not consistently oriented: neighbouring triangles disagree "
-            "on which side is outside",
-        )  # fmt: skip
-    if not mesh.volume > 0.0:
-        raise InputError(
-            file, field,
-            f"mesh {hull.file} has inward normals (enclosed volume {mesh.volume:.4g} m^3 "
-            "before scaling): flip its faces so that they face the water",
-        )  # fmt: skip
+def _hull_field(err) -> str:
+    key = getattr(err, "key", None)
+    return f"body.hull.{key}" if key else "body.hull"
 
 
 def _check_closed(file, field, what, mesh) -> float:
@@ -179,107 +162,3 @@ def _check_closed(file, field, what, mesh) -> float:
     if not volume > 0.0:
         raise InputError(file, field, f"{what} has inward normals (volume {volume:.4g} m^3)")
     return volume
-
-
-def _hull_depth_function(hull, hmesh):
-    """points (n, 3) body frame -> (n,) m: how deep each point is inside the hull (<= 0 outside).
-
-    Box, cylinder and sphere: the exact signed distance of the sharp design
-    shape (stricter at edges than the rounded implicit the solvers use).
-    Fuselage: minus the hull implicit, a signed distance near the surface and
-    the very function the contact constraints use.
-    Mesh: the winding number of its triangles decides inside, the distance to
-    the nearest triangle is the depth.
-    """
-    if hull.kind == "box":
-        return lambda p: -_box_sd(p, hull.center, hull.size)
-    if hull.kind == "sphere":
-        return lambda p: -_sphere_sd(p, hull.center, hull.radius)
-    if hull.kind == "cylinder":
-        return lambda p: -_cylinder_sd(p, hull.center, hull.axis, hull.radius, hull.length)
-    if hull.kind == "fuselage":
-        from eqsolve.geometry import hull_phi_numpy
-
-        return lambda p: -hull_phi_numpy(hull, p)
-
-    tri = np.asarray(hmesh.triangles, float)
-    lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
-
-    def depth(points):
-        points = np.asarray(points, float).reshape(-1, 3)
-        out = np.zeros(len(points))
-        near = np.all((points >= lo - CONTACT_TOL) & (points <= hi + CONTACT_TOL), axis=1)
-        idx = np.flatnonzero(near)
-        if len(idx) == 0:
-            return out
-        inside = winding_number(tri, points[idx]) > 0.5
-        for k in idx[inside]:
-            out[k] = _distance_to_triangles(tri, points[k])
-        return out
-
-    return depth
-
-
-def winding_number(triangles, points) -> np.ndarray:
-    """Generalised winding number of a closed outward mesh at points: 1 inside, 0 outside.
-
-    triangles : (m, 3, 3) float, m
-    points    : (n, 3) float, m
-    returns   : (n,) float. Van Oosterom and Strackee's solid angle of each
-    triangle, summed over the mesh and divided by 4 pi.
-    """
-    points = np.asarray(points, float).reshape(-1, 3)
-    out = np.empty(len(points))
-    step = max(1, _BLOCK // max(1, len(triangles)))
-    for s in range(0, len(points), step):
-        p = points[s : s + step, None, None, :]
-        a, b, c = (triangles[None, :, k, :] - p[:, :, 0, :] for k in range(3))
-        la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
-        det = np.einsum("ijk,ijk->ij", a, np.cross(b, c))
-        den = (
-            la * lb * lc
-            + np.einsum("ijk,ijk->ij", a, b) * lc
-            + np.einsum("ijk,ijk->ij", b, c) * la
-            + np.einsum("ijk,ijk->ij", c, a) * lb
-        )
-        out[s : s + step] = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
-    return out
-
-
-def _distance_to_triangles(triangles, point) -> float:
-    """Distance (m) from one point (3,) to the nearest of triangles (m, 3, 3)."""
-    import trimesh
-
-    q = np.broadcast_to(np.asarray(point, float), (len(triangles), 3))
-    closest = trimesh.triangles.closest_point(triangles, q)
-    return float(np.linalg.norm(closest - q, axis=1).min())
-
-
-# --------------------------------------------------------------------------- exact shapes
-
-
-def bag_signed_distance(bag, points) -> np.ndarray:
-    """Signed distance (n,) m of points (n, 3) to a bag's design surface, < 0 inside."""
-    if bag.kind == "sphere":
-        return _sphere_sd(points, bag.center, bag.radius)
-    return _cylinder_sd(points, bag.center, bag.axis, bag.radius, bag.length)
-
-
-def _sphere_sd(points, center, radius):
-    return np.linalg.norm(np.asarray(points, float) - center, axis=-1) - radius
-
-
-def _box_sd(points, center, size):
-    q = np.abs(np.asarray(points, float) - center) - 0.5 * np.asarray(size, float)
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-    return outside + np.minimum(q.max(axis=-1), 0.0)
-
-
-def _cylinder_sd(points, center, axis, radius, length):
-    """Closed cylinder with flat ends: `length` overall along the unit `axis`."""
-    d = np.asarray(points, float) - center
-    along = d @ np.asarray(axis, float)
-    radial = np.linalg.norm(d - along[:, None] * np.asarray(axis, float), axis=-1)
-    q = np.stack([radial - radius, np.abs(along) - 0.5 * length], axis=-1)
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-    return outside + np.minimum(q.max(axis=-1), 0.0)

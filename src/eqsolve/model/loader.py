@@ -8,45 +8,39 @@ the first [[bag]] table in the file). The rules are written out in
 docs/file-format.md; this module and that page change together.
 
 Shape rules live here; rules that need geometry (a closed hull, bags clear of
-the hull and of each other, a system that floats) live in eqsolve.checks, which
-load_problem calls last.
+the hull and of each other, a system that floats) live in eqsolve.model.checks,
+which load_problem calls last. The keys and reading of each hull and bag kind
+come from the kind registries (eqsolve.geometry.HULL_KINDS, BAG_KINDS): a
+kind's reader gets the _Table of its section.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import difflib
 import hashlib
 import math
-import re
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from eqsolve.errors import InputError
+from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
+from eqsolve.model.checks import check_physics
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
 
-HULL_KINDS = ("box", "cylinder", "sphere", "mesh", "fuselage")
-BAG_KINDS = ("cylinder", "sphere")
 GAS_LAWS = ("isothermal", "adiabatic")
 
 TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
 BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
-HULL_KEYS = {
-    "box": ("kind", "center", "size", "mesh_size"),
-    "cylinder": ("kind", "center", "axis", "radius", "length", "mesh_size"),
-    "sphere": ("kind", "center", "radius", "mesh_size"),
-    "mesh": ("kind", "file", "scale"),
-    "fuselage": ("kind", "mesh_size"),  # + the fields of FuselageParams
-}
 _BAG_COMMON = (
     "name", "kind", "center", "radius", "pressure", "mass", "rigid",
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
     "gas", "heat_capacity_ratio", "bending_stiffness",
 )  # fmt: skip
-BAG_KEYS = {"cylinder": _BAG_COMMON + ("axis", "length"), "sphere": _BAG_COMMON}
+HULL_KEYS = {name: kind.keys for name, kind in HULL_KINDS.items()}
+BAG_KEYS = {name: _BAG_COMMON + kind.keys for name, kind in BAG_KINDS.items()}
 STRAP_KEYS = (
     "bag", "anchor", "attach", "youngs_modulus", "width", "thickness", "length", "mass",
 )  # fmt: skip
@@ -65,7 +59,7 @@ def load_problem(path, *, check: bool = True) -> Problem:
 
     path  : str or Path; made absolute. Paths inside the file are relative to
             the file's directory.
-    check : run eqsolve.checks.check_physics on the result (default). The
+    check : run eqsolve.model.checks.check_physics on the result (default). The
             command line passes False when it applies --rigid / --pressure
             first and checks the overridden problem itself.
     Raises InputError only.
@@ -104,8 +98,6 @@ def load_problem(path, *, check: bool = True) -> Problem:
         sha256=hashlib.sha256(raw).hexdigest(),
     )
     if check:
-        from eqsolve.model.checks import check_physics
-
         check_physics(problem)
     return problem
 
@@ -178,88 +170,13 @@ def _inertia(t: "_Table"):
 
 
 def _hull(t: "_Table") -> Hull:
-    kind = _kind(t, HULL_KINDS, _hull_keys(), "hull")
-    allowed = _hull_keys()[kind]
-    t.check_keys(allowed, others=_hull_keys(), what=f"a {kind} hull")
-    if kind == "mesh":
-        file = _mesh_file(t)
-        return Hull(kind=kind, file=file, scale=t.number("scale", default=1.0, gt=0.0))
-    mesh_size = t.number("mesh_size", gt=0.0)
-    if kind == "fuselage":
-        return Hull(kind=kind, mesh_size=mesh_size, fuselage=_fuselage(t))
-    center = t.vector("center")
-    if kind == "box":
-        size = t.vector("size", gt=0.0)
-        _mesh_not_coarser(t, mesh_size, min(size), "the smallest side of the box")
-        return Hull(kind=kind, mesh_size=mesh_size, center=center, size=size)
-    radius = t.number("radius", gt=0.0)
-    _mesh_not_coarser(t, mesh_size, radius, "the radius")
-    if kind == "sphere":
-        return Hull(kind=kind, mesh_size=mesh_size, center=center, radius=radius)
-    axis = t.unit_vector("axis")
-    length = t.number("length", gt=0.0)
-    return Hull(
-        kind=kind, mesh_size=mesh_size, center=center, axis=axis, radius=radius, length=length
-    )
-
-
-def _hull_keys() -> dict:
-    keys = dict(HULL_KEYS)
-    params = _fuselage_params_class()
-    if params is not None:
-        keys["fuselage"] = HULL_KEYS["fuselage"] + tuple(f.name for f in dataclasses.fields(params))
-    return keys
-
-
-def _fuselage_params_class():
+    kind = _kind(t, tuple(HULL_KINDS), HULL_KEYS, "hull")
+    t.check_keys(HULL_KEYS[kind], others=HULL_KEYS, what=f"a {kind} hull")
     try:
-        from eqsolve.geometry.fuselage import FuselageParams
-    except ImportError:
-        return None
-    return FuselageParams
-
-
-def _mesh_file(t: "_Table") -> Path:
-    import trimesh  # only a mesh hull needs the reader
-
-    name = t.string("file")
-    path = (t.file.parent / name).resolve()
-    if not path.is_file():
-        raise t.error("file", f"mesh file {name!r} not found (looked for {path})")
-    try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as err:  # noqa: BLE001 - any reader failure is bad input
-        raise t.error("file", f"cannot read mesh file {path}: {err}")
-    if len(getattr(mesh, "faces", ())) == 0:
-        raise t.error("file", f"mesh file {path} holds no triangles")
-    return path
-
-
-def _fuselage(t: "_Table"):
-    params = _fuselage_params_class()
-    if params is None:
-        raise t.error("kind", "the fuselage hull is not available in this installation")
-    given = {}
-    for f in dataclasses.fields(params):
-        if f.name not in t.data:
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise t.error(f.name, "required key is missing")
-            continue
-        if f.default is not dataclasses.MISSING:
-            default = f.default
-        elif f.default_factory is not dataclasses.MISSING:
-            default = f.default_factory()
-        else:
-            default = 0.0  # no default to copy the shape from: a number
-        given[f.name] = _like(t.file, t.field(f.name), t.data[f.name], default)
-    try:
-        return params(**given)
-    except (ValueError, TypeError) as err:
-        # Blame the first key the message names among those the file gives.
-        text = str(err)
-        named = [(m.start(), k) for k in given if (m := re.search(rf"\b{k}\b", text))]
-        field = t.field(min(named)[1]) if named else t.path
-        raise InputError(t.file, field, f"invalid fuselage parameters: {text}")
+        fields = HULL_KINDS[kind].read(t)
+    except ParameterError as err:
+        raise InputError(t.file, t.field(err.key) if err.key else t.path, str(err))
+    return Hull(kind=kind, **fields)
 
 
 def _like(file, field, value, default):
@@ -288,7 +205,7 @@ def _like(file, field, value, default):
 
 
 def _bag(t: "_Table") -> Bag:
-    kind = _kind(t, BAG_KINDS, BAG_KEYS, "bag")
+    kind = _kind(t, tuple(BAG_KINDS), BAG_KEYS, "bag")
     t.check_keys(BAG_KEYS[kind], others=BAG_KEYS, what=f"a {kind} bag")
     name = t.string("name")
     if "/" in name or "\\" in name or any(ord(c) < 32 for c in name) or (
@@ -300,9 +217,11 @@ def _bag(t: "_Table") -> Bag:
             "so no '/', '\\', control characters, '.', '..' or 'hull'",
         )
     center = t.vector("center")
-    axis = t.unit_vector("axis") if kind == "cylinder" else None
     radius = t.number("radius", gt=0.0)
-    length = t.number("length", gt=0.0) if kind == "cylinder" else None
+    try:
+        shape = BAG_KINDS[kind].read(t)  # the kind's own keys (a cylinder's axis, length)
+    except ParameterError as err:
+        raise InputError(t.file, t.field(err.key) if err.key else t.path, str(err))
     pressure = t.number("pressure", gt=0.0, why="a bag at zero or negative gauge pressure is slack")
     mass = t.number("mass", ge=0.0)
     rigid = t.boolean("rigid", default=False)
@@ -313,15 +232,15 @@ def _bag(t: "_Table") -> Bag:
     poisson = t.number("poisson_ratio", default=needed, gt=-1.0, lt=0.5)
     thickness = t.number("thickness", default=needed, gt=0.0)
     mesh_size = t.number("mesh_size", gt=0.0)
-    _mesh_not_coarser(t, mesh_size, radius, "the radius")
+    t.mesh_not_coarser(mesh_size, radius, "the radius")
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
     gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0)
     bending = t.number("bending_stiffness", default=None, ge=0.0)
     return Bag(
         name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
-        mesh_size=mesh_size, axis=axis, length=length, rigid=rigid,
+        mesh_size=mesh_size, rigid=rigid,
         youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
-        gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending,
+        gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending, **shape,
     )  # fmt: skip
 
 
@@ -394,15 +313,6 @@ def _kind(t: "_Table", kinds, keys_by_kind, what) -> str:
     return kind
 
 
-def _mesh_not_coarser(t: "_Table", mesh_size, limit, what) -> None:
-    if mesh_size > limit:
-        raise t.error(
-            "mesh_size",
-            f"{mesh_size:g} m is coarser than {what} ({limit:g} m): "
-            "the mesh would not resolve the shape",
-        )
-
-
 # --------------------------------------------------------------------------- reading values
 
 
@@ -436,6 +346,19 @@ class _Table:
                     f"{'s' if len(owners) > 1 else ''} {', '.join(owners)})",
                 )
             raise self.error(key, f"unknown key {key!r}{_suggest(key, allowed)}")
+
+    def mesh_not_coarser(self, mesh_size, limit, what) -> None:
+        """`mesh_size` (the table's mesh_size key, m) resolves a shape dimension `limit`."""
+        if mesh_size > limit:
+            raise self.error(
+                "mesh_size",
+                f"{mesh_size:g} m is coarser than {what} ({limit:g} m): "
+                "the mesh would not resolve the shape",
+            )
+
+    def like(self, key, default):
+        """The value of `key` checked against the type (and tuple length) of `default`."""
+        return _like(self.file, self.field(key), self.data[key], default)
 
     def _get(self, key, default):
         if key in self.data:

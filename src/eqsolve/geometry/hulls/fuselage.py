@@ -1,4 +1,7 @@
-"""The parametric fuselage of the bundled helicopter model (1:5 AC313 reconstruction).
+"""Hull kind "fuselage": the parametric fuselage of the bundled helicopter model.
+
+A 1:5 AC313 reconstruction; the keys of its [body.hull] table are `mesh_size`
+and the fields of FuselageParams.
 
 The fuselage is one smooth implicit function phi(x, y, z) (body frame: origin
 at the nose, x aft, y starboard, z up; m): the smooth union (smin, blend
@@ -33,12 +36,16 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
-from eqsolve.geometry.implicit import NUMPY, smax, smax_all, smin_all, smooth_abs
+from eqsolve.geometry.kinds import HullKind, ParameterError
+from eqsolve.geometry.marching import contour
 from eqsolve.geometry.mesh import TriMesh
+from eqsolve.geometry.primitives import positive
+from eqsolve.geometry.sdf import NUMPY, smax, smax_all, smin_all, smooth_abs
 
 
 @dataclass(frozen=True)
@@ -296,7 +303,54 @@ def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
 
 @functools.lru_cache(maxsize=4)
 def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
-    from eqsolve.geometry.marching import contour
-
     lo, hi = P.bounds()
     return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)
+
+
+# --------------------------------------------------------------------------- the kind's row
+
+
+def _params(hull) -> FuselageParams:
+    return hull.fuselage if hull.fuselage is not None else FuselageParams()
+
+
+def read(t) -> dict:
+    mesh_size = t.number("mesh_size", gt=0.0)
+    given = {
+        f.name: t.like(f.name, f.default)
+        for f in dataclasses.fields(FuselageParams)
+        if f.name in t.data
+    }
+    try:
+        params = FuselageParams(**given)
+    except (ValueError, TypeError) as err:
+        # Blame the first key the message names among those the file gives.
+        text = str(err)
+        named = [(m.start(), k) for k in given if (m := re.search(rf"\b{k}\b", text))]
+        raise ParameterError(min(named)[1] if named else None, f"invalid fuselage parameters: {text}")
+    return dict(mesh_size=mesh_size, fuselage=params)
+
+
+def validate(hull) -> None:
+    positive("mesh_size", hull.mesh_size)
+
+
+def mesh(hull):
+    return fuselage_mesh(_params(hull), hull.mesh_size)
+
+
+def phi(hull, p, B):
+    return fuselage_phi(p, _params(hull), B)
+
+
+def depth(hull, hmesh):
+    # The very function the contact constraints use: a signed distance near the skin.
+    params = _params(hull)
+    return lambda p: -fuselage_phi_numpy(p, params)
+
+
+KIND = HullKind(
+    name="fuselage",
+    keys=("kind", "mesh_size") + tuple(f.name for f in dataclasses.fields(FuselageParams)),
+    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth,
+)  # fmt: skip

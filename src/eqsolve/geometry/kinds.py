@@ -1,0 +1,75 @@
+"""What a hull kind and a bag kind supply: the rows of the kind registries.
+
+A kind is one module (geometry/hulls/<kind>.py, geometry/bags/<kind>.py) that
+defines one `KIND` row, listed in the registry of its package
+(geometry/hulls/__init__.py, geometry/bags/__init__.py). Everything that
+depends on the kind goes through its row: the keys and reading of its table
+in the problem file, the validation of its parameters, its mesh, its implicit
+description and the distances the physical checks use. Nothing else in
+eqsolve branches on a kind.
+
+`read(table)` receives the problem-file loader's table reader
+(eqsolve.model.loader; its methods number, vector, unit_vector, string,
+like, mesh_not_coarser and its `file`, `data` attributes) and returns the
+kind's fields of model.problem.Hull or Bag as a dict. Kinds raise
+ParameterError (a ValueError that names the key at fault) for bad values, so
+that the loader and the checks blame `body.hull.<key>` or `bag[i].<key>`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+
+class ParameterError(ValueError):
+    """An impossible parameter of a kind; `key` is its key in the table (None: the table)."""
+
+    def __init__(self, key: Optional[str], message: str):
+        super().__init__(message)
+        self.key = key
+
+
+@dataclass(frozen=True)
+class HullKind:
+    """One row of geometry.hulls.HULL_KINDS.
+
+    name     : the `kind` string of [body.hull]
+    keys     : every key its table may hold, "kind" included
+    read     : loader table -> dict of Hull fields (kind excluded)
+    validate : Hull -> None; ValueError (ParameterError) for impossible parameters
+    mesh     : Hull -> TriMesh, closed and outward, body frame (validated first)
+    phi      : (Hull, p, B) -> phi expression at p = (x, y, z) with backend B
+               (geometry.sdf.NUMPY or CASADI), or None: the kind has no implicit
+    depth    : (Hull, TriMesh) -> function points (n, 3) -> (n,) m, how deep each
+               point is inside the hull (<= 0 outside), for the physical checks
+    check    : Hull -> None, the kind's own physical checks before meshing
+               (ParameterError naming the key)
+    """
+
+    name: str
+    keys: tuple[str, ...]
+    read: Callable
+    validate: Callable
+    mesh: Callable
+    phi: Optional[Callable]
+    depth: Callable
+    check: Callable = lambda hull: None
+
+
+@dataclass(frozen=True)
+class BagKind:
+    """One row of geometry.bags.BAG_KINDS.
+
+    name            : the `kind` string of a [[bag]]
+    keys            : the keys of its table besides those every bag has
+    read            : loader table -> dict of the kind's Bag fields
+    mesh            : Bag -> TriMesh of the design shape (ValueError when impossible)
+    signed_distance : (Bag, points (n, 3)) -> (n,) m to the exact design surface, < 0 inside
+    """
+
+    name: str
+    keys: tuple[str, ...]
+    read: Callable
+    mesh: Callable
+    signed_distance: Callable
