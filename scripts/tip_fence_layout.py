@@ -11,7 +11,9 @@ problems/variants/ac313_1to5_no_fence.toml (the bundled model until session 6) w
 * new rear straps (REAR below): at each station one hold-down from the fence's lower
   edge up to the bag's lower inboard flank and one hanger from high on the wing-tip
   face down to the bag's top. The front straps keep the no-fence layout; their attach
-  points follow the raised front bags.
+  points follow the raised front bags,
+* two openings, the cabin doors' sills (OPENINGS below): on the fuselage side at the
+  station and height chosen there, |y| found on the skin of the new file's fuselage.
 
 The straps are laid out by scripts/bundled_straps.py (imported, same rules: anchor seed
 projected onto the skin, attach point on the bag's design circle one rest length away).
@@ -28,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bundled_straps import LAYOUT, strap_tables  # noqa: E402
 
+from eqsolve.geometry import hull_phi_numpy  # noqa: E402
 from eqsolve.model.loader import load_problem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,6 +65,14 @@ REAR = [
     ((0.395, -0.078), (-120.0, -90.0)),  # hold-down: fence's lower edge -> lower inboard flank
 ]
 
+# Cabin-door sills (body frame, m; docs/model.md, "Openings"): the lower edge of the
+# sliding cabin door on each side, at the door's middle station x (beside the CG, aft of
+# the front nacelles and forward of the stub wings) and a height z just above the bags'
+# tops (0.148 m front, 0.159 m rear); |y| is where the fuselage skin is at (x, z).
+OPENINGS = (("cabin_door_port", -1.0), ("cabin_door_starboard", 1.0))
+SILL_X = 1.30
+SILL_Z = 0.17
+
 HEADER = """\
 # The bundled helicopter model: a documented reconstruction of the 1:5 AC313
 # tank model of Aerospace 12(8) 664 (2025). Every value from the paper is
@@ -93,6 +104,35 @@ STRAPS_COMMENT = """\
 # one hanger from high on the wing-tip face down to the bag's top. Every strap
 # is taut and unstressed at the design shape.
 """
+
+
+OPENINGS_COMMENT = """\
+# Openings: the cabin doors' sills, points that must stay above the water (their
+# freeboard is reported in every state). A reconstruction (the paper shows no
+# doors): docs/model.md, "Openings", says where they come from.
+"""
+
+
+def skin_half_width(hull, x, z):
+    """|y| (m) where the hull's skin is at station x and height z: bisection on phi."""
+    lo, hi = 0.0, 1.0  # inside at the centre plane, outside at 1 m
+    assert hull_phi_numpy(hull, [(x, lo, z)])[0] < 0 < hull_phi_numpy(hull, [(x, hi, z)])[0]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if hull_phi_numpy(hull, [(x, mid, z)])[0] < 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def opening_tables(prob):
+    half = round(skin_half_width(prob.body.hull, SILL_X, SILL_Z), 4)
+    return [
+        f'[[opening]]\nname = "{name}"\n'
+        f"position = [{SILL_X:.4f}, {side * half:.4f}, {SILL_Z:.4f}]\n"
+        for name, side in OPENINGS
+    ]
 
 
 def _replace(text, old, new, count=1):
@@ -133,7 +173,7 @@ def bundled_text(source=SOURCE):
         path.write_text(head, encoding="utf-8")
         prob = load_problem(path, check=False)
     tables = strap_tables(prob, {"front": LAYOUT["front"], "rear": REAR})
-    return head + "\n".join(tables)
+    return head + "\n".join(tables) + "\n" + OPENINGS_COMMENT + "\n".join(opening_tables(prob))
 
 
 def main(argv):

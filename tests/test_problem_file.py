@@ -231,7 +231,8 @@ def test_check_physics_after_overrides(tmp_path):
     assert info.value.field == "bag[0]"
     full = load_problem(write(tmp_path, barge(), "full.toml"))
     with pytest.raises(InputError) as info:
-        check_physics(full.with_pressure(0.0))
+        slack = dataclasses.replace(full.bags[0], pressure=0.0)  # with_pressure refuses 0 itself
+        check_physics(dataclasses.replace(full, bags=(slack,) + full.bags[1:]))
     assert info.value.field == "bag[0].pressure"
 
 

@@ -22,6 +22,12 @@ class TriMesh(NamedTuple):
         """(m, 3, 3) float, m: the vertex coordinates of every face."""
         return self.vertices[self.faces]
 
+    @property
+    def enclosed_volume(self) -> float:
+        """m^3: the volume the closed mesh encloses (divergence theorem, sum of det / 6)."""
+        tri = self.triangles
+        return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
+
     def transformed(self, fn) -> "TriMesh":
         """The same connectivity with vertices mapped by fn((n, 3)) -> (n, 3)."""
         return TriMesh(np.asarray(fn(self.vertices), float), self.faces)

@@ -13,9 +13,12 @@ first rule broken, in this order:
   strap[k].anchor       an anchor is on or outside the hull skin (ANCHOR_DEPTH_TOL)
   strap[k].attach       an attach point is on its bag's design surface (within the
                         bag's mesh_size)
+  --failed              with failed bags (Problem.with_failed): the hull and the intact
+                        bags fully immersed displace more than the total mass (the
+                        source is "command line": the failure is a load case, not the file)
   body.mass             hull and bags fully immersed displace more than the total mass
 
-The command line calls it again after --rigid or --pressure overrides the file.
+The command line calls it again after --rigid, --pressure or --failed override the file.
 The rules and tolerances are documented in docs/file-format.md.
 """
 
@@ -32,6 +35,10 @@ from eqsolve.geometry import ParameterError, bag_mesh, bag_signed_distance, hull
 CONTACT_TOL = 1e-3  # m
 # Strap anchors sit on the skin; a few mm inside is the skin's own thickness.
 ANCHOR_DEPTH_TOL = 5e-3  # m
+# Failed bags are a load case of the command line (--failed) or of the Python API's
+# `failed` argument, reported under the option's name.
+FAILED_SOURCE = "command line"
+FAILED_FIELD = "--failed"
 
 
 def check_physics(problem) -> None:
@@ -130,6 +137,15 @@ def check_physics(problem) -> None:
     rho = problem.environment.water_density
     capacity = rho * (hull_volume + sum(bag_volumes))
     need = problem.total_mass
+    if not capacity > need and problem.failed:
+        names = ", ".join(f.name for f in problem.failed)
+        rest = "the hull alone" if not bags else "the hull and the intact bags"
+        raise InputError(
+            FAILED_SOURCE, FAILED_FIELD,
+            f"with {names} failed the system sinks: {rest} displace at most "
+            f"{capacity:.4g} kg fully immersed, the total mass is {need:.4g} kg "
+            f"(body.mass {problem.body.mass:.4g} kg with the failed bags' masses)",
+        )  # fmt: skip
     if not capacity > need:
         raise InputError(
             file, "body.mass",

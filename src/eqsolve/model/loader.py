@@ -3,7 +3,7 @@
 load_problem(path) -> Problem validates every field and raises only
 InputError(file, field, message), FIELD being a dotted path into the file:
 `name`, `environment.gravity`, `body.hull.size`, `bag[2].radius`,
-`strap[0].bag`, `body.inertia[1][2]`. Array indices count from 0 (bag[0] is
+`strap[0].bag`, `opening[1].position`, `body.inertia[1][2]`. Array indices count from 0 (bag[0] is
 the first [[bag]] table in the file). The rules are written out in
 docs/file-format.md; this module and that page change together.
 
@@ -27,11 +27,11 @@ import numpy as np
 from eqsolve.errors import InputError
 from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model.checks import check_physics
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
 
 GAS_LAWS = ("isothermal", "adiabatic")
 
-TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap")
+TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
 BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
 _BAG_COMMON = (
@@ -41,6 +41,7 @@ _BAG_COMMON = (
 )  # fmt: skip
 HULL_KEYS = {name: kind.keys for name, kind in HULL_KINDS.items()}
 BAG_KEYS = {name: _BAG_COMMON + kind.keys for name, kind in BAG_KINDS.items()}
+OPENING_KEYS = ("name", "position")
 STRAP_KEYS = (
     "bag", "anchor", "attach", "youngs_modulus", "width", "thickness", "length", "mass",
 )  # fmt: skip
@@ -86,6 +87,8 @@ def load_problem(path, *, check: bool = True) -> Problem:
     bags = tuple(_bag(t) for t in top.tables("bag"))
     _check_bag_names(path, bags)
     straps = tuple(_strap(t, bags) for t in top.tables("strap"))
+    openings = tuple(_opening(t) for t in top.tables("opening"))
+    _check_opening_names(path, openings)
 
     problem = Problem(
         name=name,
@@ -96,6 +99,7 @@ def load_problem(path, *, check: bool = True) -> Problem:
         description=description,
         file=path,
         sha256=hashlib.sha256(raw).hexdigest(),
+        openings=openings,
     )
     if check:
         check_physics(problem)
@@ -297,6 +301,23 @@ def _strap(t: "_Table", bags) -> Strap:
         length=length,
         mass=t.number("mass", default=0.0, ge=0.0),
     )
+
+
+def _opening(t: "_Table") -> Opening:
+    t.check_keys(OPENING_KEYS)
+    return Opening(name=t.string("name"), position=t.vector("position"))
+
+
+def _check_opening_names(file, openings) -> None:
+    seen = {}
+    for i, opening in enumerate(openings):
+        if opening.name in seen:
+            raise InputError(
+                file, f"opening[{i}].name",
+                f"duplicate opening name {opening.name!r}: opening[{seen[opening.name]}] has it "
+                "already",
+            )  # fmt: skip
+        seen[opening.name] = i
 
 
 def _kind(t: "_Table", kinds, keys_by_kind, what) -> str:

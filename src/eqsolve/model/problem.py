@@ -7,9 +7,18 @@ points in the body frame (origin at the nose, x aft, y starboard, z up).
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
+
+from eqsolve.errors import InputError
+
+# Where the load-case overrides come from when they are bad: the command line's
+# options (the Python API reports its arguments under the same names).
+COMMAND_LINE = "command line"
 
 Vec3 = tuple[float, float, float]
 
@@ -140,23 +149,41 @@ class Problem:
     def weight(self) -> float:
         return self.total_mass * self.environment.gravity
 
-    def with_pressure(self, pressure: float) -> "Problem":
-        """Every bag's design gauge pressure replaced (the `--pressure` override)."""
-        bags = tuple(dataclasses.replace(b, pressure=float(pressure)) for b in self.bags)
+    def with_pressure(self, pressure, *, source=COMMAND_LINE, field="--pressure") -> "Problem":
+        """Design gauge pressures overridden (the `--pressure` option).
+
+        pressure : a number, Pa, for every bag; or a mapping {bag name: Pa} for those bags
+                   (the others keep the file's pressure).
+        Every value must be a finite number > 0, every name a bag of this problem (a
+        failed bag is not: it holds no gas). Else InputError(source, field, message).
+        """
+        if isinstance(pressure, Mapping):
+            wanted = {}
+            for name, value in pressure.items():
+                self._check_bag_name(name, source, field)
+                wanted[name] = _gauge_pressure(value, source, field, f"bag {name!r}: ")
+        else:
+            value = _gauge_pressure(pressure, source, field, "")
+            wanted = {b.name: value for b in self.bags}
+        bags = tuple(
+            dataclasses.replace(b, pressure=wanted[b.name]) if b.name in wanted else b
+            for b in self.bags
+        )
         return dataclasses.replace(self, bags=bags)
 
-    def with_failed(self, names) -> "Problem":
+    def with_failed(self, names, *, source=COMMAND_LINE, field="--failed") -> "Problem":
         """Those bags failed: removed with their straps, their masses moved into the body.
 
         The body's mass grows by each bag's and its straps' masses and its CG moves to the
         combined centre of mass, the bag's mass taken at the bag's `center`; the total mass
-        and the weight do not change. `names` must be bags of this problem (ValueError).
+        and the weight do not change. `names` (an iterable of bag names, repeats ignored)
+        must be bags of this problem that have not failed yet: else
+        InputError(source, field, message). Whether the rest still floats is a physical
+        check (eqsolve.model.checks.check_physics).
         """
         names = list(names)
-        known = {b.name for b in self.bags}
         for n in names:
-            if n not in known:
-                raise ValueError(f"no bag named {n!r} (bags: {', '.join(sorted(known))})")
+            self._check_bag_name(n, source, field)
         if not names:
             return self
         chosen = set(names)
@@ -180,6 +207,15 @@ class Problem:
             failed=tuple(failed),
         )  # fmt: skip
 
+    def _check_bag_name(self, name, source, field) -> None:
+        known = [b.name for b in self.bags]
+        if name in known:
+            return
+        if any(f.name == name for f in self.failed):
+            raise InputError(source, field, f"bag {name!r} has failed: it holds no gas")
+        listed = ", ".join(known) if known else "none"
+        raise InputError(source, field, f"no bag named {name!r} (bags: {listed})")
+
     def with_rigid_bags(self) -> "Problem":
         """Every bag rigid at its design shape (the `--rigid` switch)."""
         bags = tuple(dataclasses.replace(b, rigid=True) for b in self.bags)
@@ -187,3 +223,14 @@ class Problem:
 
     def straps_of(self, bag_name: str) -> tuple[Strap, ...]:
         return tuple(s for s in self.straps if s.bag == bag_name)
+
+
+def _gauge_pressure(value, source, field, what) -> float:
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if not (math.isfinite(v) and v > 0.0):
+        raise InputError(
+            source, field,
+            f"{what}the design gauge pressure must be a finite number > 0 Pa, got {value!r}",
+        )  # fmt: skip
+    return v
