@@ -583,7 +583,7 @@ def fuselage_keys_table() -> str:
     """The markdown table of the fuselage keys in docs/file-format.md, from FuselageParams.
 
     Regenerate after a change of FuselageParams:
-        python tests/test_problem_file.py > /tmp/table.md   (then paste it in)
+        python tests/test_problem_file.py > table.md   (then paste it in)
     """
     notes = {}
     group = ""

@@ -1,10 +1,14 @@
 """The problem: immutable data objects, the TOML loader and the physical checks.
 
-problem.py  what a problem file describes, after validation (Problem, Body, Hull, Bag, Strap)
+problem.py  what a problem file describes, after validation (Problem, Body, Hull, Bag,
+            Strap, Opening), and the load-case overrides (with_pressure, with_failed,
+            with_rigid_bags; FailedBag)
 loader.py   the TOML problem file -> Problem, every field checked, errors naming the field
-checks.py   the physical checks that need geometry (bags inside the hull, straps reachable)
+checks.py   the physical checks that need geometry (bags clear of the hull, straps
+            reachable, the system floats, with failed bags too)
+buoyancy.py the reserve buoyancy of the bags (CS 27/29.751 (a)), from the model alone
 """
 
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.model.problem import Bag, Body, Environment, FailedBag, Hull, Opening, Problem, Strap
 
-__all__ = ["Bag", "Body", "Environment", "Hull", "Problem", "Strap"]
+__all__ = ["Bag", "Body", "Environment", "FailedBag", "Hull", "Opening", "Problem", "Strap"]

@@ -34,7 +34,8 @@ class Environment:
 class Hull:
     """The rigid closed surface of the body.
 
-    kind: "box" | "cylinder" | "sphere" | "mesh" | "fuselage".
+    kind: a key of eqsolve.geometry.HULL_KINDS ("box" | "cylinder" | "sphere" | "mesh" |
+    "fuselage"); each kind uses its own fields:
     box: center, size; cylinder: center, axis, radius, length; sphere: center, radius;
     mesh: file (absolute Path), scale; fuselage: fuselage (FuselageParams).
     """
@@ -48,7 +49,7 @@ class Hull:
     length: Optional[float] = None
     file: Optional[Path] = None
     scale: float = 1.0
-    fuselage: Optional[object] = None  # eqsolve.geometry.fuselage.FuselageParams
+    fuselage: Optional[object] = None  # eqsolve.geometry.FuselageParams
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,7 @@ class Body:
 @dataclass(frozen=True)
 class Bag:
     name: str
-    kind: str  # "cylinder" | "sphere"
+    kind: str  # a key of eqsolve.geometry.BAG_KINDS: "cylinder" | "sphere"
     center: Vec3
     radius: float
     pressure: float  # Pa gauge at the design (stress-free) shape
