@@ -144,6 +144,24 @@ def test_failed_bag_nlp_flexible_equals_the_file_without_it(tmp_path):
 # (below), and an immersed rigid bag gives a fixed buoyancy at its volume centroid.
 BARGE_L, BARGE_B, BARGE_D = 4.0, 2.0, 1.0
 RHO = 1025.0
+
+
+def _side_bag(name, y):
+    return f"""
+[[bag]]
+name = "{name}"
+kind = "cylinder"
+center = [0.0, {y}, -0.33]
+axis = [1.0, 0.0, 0.0]
+radius = 0.12
+length = 3.0
+pressure = 20000.0
+mass = 15.0
+rigid = true
+mesh_size = 0.04
+"""
+
+
 SIDE_BAGS = f"""\
 name = "box barge, two immersed side bags"
 
@@ -159,31 +177,7 @@ kind = "box"
 center = [0.0, 0.0, 0.0]
 size = [{BARGE_L}, {BARGE_B}, {BARGE_D}]
 mesh_size = 0.25
-
-[[bag]]
-name = "port"
-kind = "cylinder"
-center = [0.0, -1.2, -0.33]
-axis = [1.0, 0.0, 0.0]
-radius = 0.12
-length = 3.0
-pressure = 20000.0
-mass = 15.0
-rigid = true
-mesh_size = 0.04
-
-[[bag]]
-name = "starboard"
-kind = "cylinder"
-center = [0.0, 1.2, -0.33]
-axis = [1.0, 0.0, 0.0]
-radius = 0.12
-length = 3.0
-pressure = 20000.0
-mass = 15.0
-rigid = true
-mesh_size = 0.04
-"""
+""" + _side_bag("port", -1.2) + _side_bag("starboard", 1.2)
 
 
 def _volume_and_centroid(mesh):
