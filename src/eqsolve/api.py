@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import copy
 import io
-import dataclasses
 import importlib.resources
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,13 +67,12 @@ class LoadCase:
               fields: Mapping[str, str] | None = None) -> Problem:
         """The problem of this load case, physically checked; errors name `fields`."""
         fields = {"pressure": "pressure", "failed": "failed", **(fields or {})}
-        if self.pressure is not None:
-            problem = _with_pressure(problem, self.pressure, source, fields["pressure"])
+        # failed first: a pressure given for a failed bag is then refused (it holds no gas)
         if self.failed:
-            try:
-                problem = problem.with_failed(self.failed)
-            except ValueError as err:
-                raise InputError(source, fields["failed"], str(err)) from None
+            problem = problem.with_failed(self.failed, source=source, field=fields["failed"])
+        if self.pressure is not None:
+            problem = problem.with_pressure(self.pressure, source=source,
+                                            field=fields["pressure"])
         if self.rigid:
             problem = problem.with_rigid_bags()
         check_physics(problem)
@@ -88,30 +86,6 @@ class LoadCase:
             "pressure_override_Pa": dict(p) if isinstance(p, Mapping) else p,
             "failed_bags": list(self.failed),
         }
-
-
-def _with_pressure(problem, pressure, source, field):
-    names = {b.name for b in problem.bags}
-    if isinstance(pressure, Mapping):
-        for name, value in pressure.items():
-            if name not in names:
-                raise InputError(source, field, f"no bag named {name!r} "
-                                 f"(bags: {', '.join(sorted(names))})")  # fmt: skip
-            _positive_pressure(value, source, field)
-        bags = tuple(dataclasses.replace(b, pressure=float(pressure[b.name]))
-                     if b.name in pressure else b for b in problem.bags)  # fmt: skip
-        return dataclasses.replace(problem, bags=bags)
-    return problem.with_pressure(_positive_pressure(pressure, source, field))
-
-
-def _positive_pressure(value, source, field) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if isinstance(value, bool) or not (v > 0 and v < float("inf")):
-        raise InputError(source, field, f"must be a gauge pressure > 0 Pa, got {value!r}")
-    return v
 
 
 @dataclass

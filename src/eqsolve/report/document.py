@@ -31,14 +31,12 @@ from eqsolve import __version__
 from eqsolve.geometry import bag_mesh
 from eqsolve.physics.pose import body_to_world
 from eqsolve.physics.system import enclosed_volume
-from eqsolve.report.stability import (
-    RESERVE_BUOYANCY_MULTIPLE_FLOATS,
-    RESERVE_BUOYANCY_NOTE,
-    RESERVE_BUOYANCY_SINGLE_FLOAT,
-    immersion_heels,
+from eqsolve.model.buoyancy import (
+    CS_751A_RESERVE_MULTIPLE_FLOATS,
+    CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
-    summary,
 )
+from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
 
@@ -237,12 +235,10 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
                          "immersion_heel_negative_deg": neg})  # fmt: skip
     summ["openings"] = openings
-    summ["reserve_buoyancy"] = reserve_buoyancy(
-        env.water_density, [design_volume(b) for b in problem.bags], problem.total_mass
-    )
+    summ["reserve_buoyancy"] = reserve_buoyancy(problem)
     summ["reserve_buoyancy_reference"] = {
-        "single_float": RESERVE_BUOYANCY_SINGLE_FLOAT,
-        "multiple_floats": RESERVE_BUOYANCY_MULTIPLE_FLOATS,
+        "single_float": CS_751A_RESERVE_SINGLE_FLOAT,
+        "multiple_floats": CS_751A_RESERVE_MULTIPLE_FLOATS,
         "note": RESERVE_BUOYANCY_NOTE,
     }
     return jsonable(

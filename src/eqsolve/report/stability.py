@@ -83,7 +83,7 @@ reserve_buoyancy
     needed to carry the weight, as a fraction of it. CS 27.751 (a) and CS 29.751 (a)
     ask the buoyancy of the main floats needed to support the maximum weight in fresh
     water to be exceeded by 50 % for single floats and 60 % for multiple floats
-    (RESERVE_BUOYANCY_SINGLE_FLOAT, RESERVE_BUOYANCY_MULTIPLE_FLOATS), i.e. a reserve
+    (eqsolve.model.buoyancy), i.e. a reserve
     of 0.5 or 0.6 here when rho is that of fresh water (1000 kg/m^3). The hull's own
     buoyancy is not counted.
 """
@@ -114,10 +114,6 @@ SHIP_CRITERIA_NOTE = (
 )
 
 
-# CS 27.751 (a) / CS 29.751 (a): main-float buoyancy beyond that supporting the maximum
-# weight in fresh water, as a fraction of it.
-RESERVE_BUOYANCY_SINGLE_FLOAT = 0.5
-RESERVE_BUOYANCY_MULTIPLE_FLOATS = 0.6
 RESERVE_BUOYANCY_NOTE = (
     "reserve_buoyancy = water_density * total design volume of the intact bags / total "
     "mass - 1 (the hull's buoyancy not counted). CS 27.751 (a) / CS 29.751 (a): the "
@@ -303,13 +299,6 @@ def immersion_heels(heels_deg, freeboard_m, converged, equilibrium_heel_deg):
         else:
             out.append(_first_drop(np.concatenate([[e], xs]), np.concatenate([[f_e], fs]))[1])
     return tuple(out)
-
-
-def reserve_buoyancy(water_density, design_volumes_m3, total_mass_kg):
-    """rho * sum(V) / m - 1 (module doc); None when the mass is not positive."""
-    if not total_mass_kg > 0:
-        return None
-    return float(water_density * float(np.sum(design_volumes_m3, dtype=float)) / total_mass_kg - 1.0)
 
 
 def _at_least(value, limit):
