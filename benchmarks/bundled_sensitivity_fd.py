@@ -6,7 +6,7 @@ Continuation 0, 5, ... HEEL deg at design pressure P0 (Pa, every bag), the dual
 sensitivity dM/dp of the last state, then the state re-solved warm at P0 +- DP; prints
 both derivatives and their ratio. `strict` switches IPOPT's acceptable exit off for
 the re-solves (docs/sensitivity.md, section 3). Measured: 10000 500 10 -> KKT
-5.9014e-5, FD 5.9020e-5 N m/Pa, ratio 1.0001.
+6.2872e-5, FD 6.2863e-5 N m/Pa, ratio 0.99985.
 """
 
 from __future__ import annotations

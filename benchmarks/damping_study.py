@@ -15,7 +15,7 @@ docs/figures/damping_study.png, prints how long each takes to settle and checks 
 the three damped runs end in the same rest state. `--literal` runs the paper's
 numbers as given (6000 and 100000 Pa s/m), which here are 19 and 317 times critical.
 
-    /tmp/venv/bin/python benchmarks/damping_study.py [--work DIR] [--literal] [--flexible] [--figure PNG]
+    python benchmarks/damping_study.py [--work DIR] [--literal] [--flexible] [--figure PNG]
     (the literal figure: --literal --figure docs/figures/damping_study_literal.png)
 """
 

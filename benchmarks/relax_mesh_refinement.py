@@ -7,7 +7,7 @@ linear pressure. This script refines hull and bags together and prints, per mesh
 the worst difference max |M_relax - M_drainage| / max |M_drainage| over the heels,
 and the observed rate p of error ~ h^p (least squares on log-log).
 
-    /tmp/venv/bin/python benchmarks/relax_mesh_refinement.py [--out FILE.json]
+    python benchmarks/relax_mesh_refinement.py [--out FILE.json]
 
 Run time: a few minutes (the finest fuselage mesh has about 40k triangles).
 """

@@ -1,6 +1,6 @@
 """Wall time of relax against nlp for one state of the bundled model, side by side.
 
-    /tmp/venv/bin/python benchmarks/relax_vs_nlp.py [--heel 30] [--rigid]
+    python benchmarks/relax_vs_nlp.py [--heel 30] [--rigid]
 
 Both methods solve the same heel on the default mesh in this one process, one after
 the other; the script prints each method's wall time for the state (`wall_s` of its

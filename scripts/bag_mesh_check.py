@@ -4,9 +4,8 @@
 
 nlp (flexible) and drainage (rigid bags) on problems/ac313_1to5.toml (the tip-fence layout)
 at the heels 0, 10, 20, 30, 40, 45, 50, 55, 60 deg, bag mesh 0.05, 0.04 (default) and
-0.032 m (about 4 minutes). docs/model.md section 3 quotes the output (session 5, when
-this layout was a candidate): at 55 deg the flexible curve is above the rigid one at
-0.05 and 0.032 m.
+0.032 m (about 4 minutes). docs/model.md, section 3, quotes the output: at 55 deg the
+flexible curve is above the rigid one at 0.05 and 0.032 m.
 """
 
 import dataclasses

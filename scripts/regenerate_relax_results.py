@@ -1,6 +1,6 @@
 """Regenerate the relaxation curves in results/relax/ (the regression data of relax).
 
-    /tmp/venv/bin/python scripts/regenerate_relax_results.py [--only rigid|flexible]
+    python scripts/regenerate_relax_results.py [--only rigid|flexible]
 
 runs, from the repository root, exactly
 

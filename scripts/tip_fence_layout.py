@@ -1,8 +1,8 @@
 """Write the bundled problem file (the tip-fence layout) from the no-fence one.
 
 problems/ac313_1to5.toml and its package copy src/eqsolve/problems/ac313_1to5.toml
-("variant O" of session 5, bundled since session 6; docs/model.md, section 3) are
-problems/variants/ac313_1to5_no_fence.toml (the bundled model until session 6) with
+(the tip-fence layout, "variant O" of docs/model.md, section 3) are
+problems/variants/ac313_1to5_no_fence.toml (the same model without the fence) with
 
 * a tip fence under each stub-wing tip, its outboard face a concave cradle round the
   rear bag ([body.hull] tip_fence*, FENCE below),
