@@ -7,7 +7,7 @@ Prints (and writes benchmarks/bundled_nlp.json):
      model build, build time, time and IPOPT iterations of every state, status;
   2. time per state against the number of unknowns at three bag mesh sizes
      (0.06, 0.05, 0.04 m; states 0, 5, 10 deg), with the fitted exponent;
-The issue's targets: (1) within 60 s including the build, 2 s a state after the
+The targets: the whole curve within 60 s including the build, 2 s a state after the
 first. docs/performance.md records the figures. The relax / nlp wall-time ratio for one
 state is benchmarks/relax_vs_nlp.py.
 """
