@@ -26,23 +26,25 @@ problem: then M is even linear in z, for rigid and flexible bags alike, because 
 potential does not depend on heave or on the bag nodes), and the first-order step of a
 Newton iteration otherwise.
 
-The Newton iteration. At the current height z_k the curve is solved and every state's GZ
-extended linearly, GZ(z) = GZ_k + dGZ/dz (z - z_k) (M and the GM0 of the waterplane
-likewise); the results document of that linear curve is rebuilt with the same summary
-code and the criteria evaluated on it, and the height where the linear model stops
-passing every criterion is found by bisection (to BISECT_TOL_M). That height is z_{k+1}.
-The criterion that fails first just above it binds. It is repeated until the step is
-below NEWTON_TOL_M (one step when the model is exact).
+The Newton iteration. At a solved height z_k every state's GZ is extended linearly,
+GZ(z) = GZ_k + dGZ/dz (z - z_k) (M and the GM0 of the waterplane likewise); the results
+document of that linear curve is rebuilt with the same summary code and the criteria
+evaluated on it, and the height z* where the linear model stops passing every criterion
+is found by bisection (to BISECT_TOL_M). This is the Newton step on the margin of the
+binding criterion (the one that fails first just above z*), taken on every criterion at
+once so that a change of binding criterion within the step is seen.
 
-The bracket. The limit is then confirmed by re-solving the real problem at
-z* - BRACKET_WIDTH_M / 2 (every criterion must pass) and z* + BRACKET_WIDTH_M / 2 (one
-must fail). When the re-solves disagree with the model the bracket is moved by doubling
-steps until it holds, then bisected down to BRACKET_WIDTH_M with re-solves only. A
-verdict that is None (not computable from the heels asked) counts as not passing: the
-limit is where the criteria are shown to pass. Reported: limiting_cg_z_m (the model's
-limit, inside the bracket; the bracket's middle when the model's limit is outside it),
-bracket_low_m, bracket_high_m and binding_criterion (the criterion failing at
-bracket_high_m; several joined by "+").
+The bracket. z* is confirmed by re-solving the real problem at z* - BRACKET_WIDTH_M / 2
+(every criterion must pass) and z* + BRACKET_WIDTH_M / 2 (one must fail). When a re-solve
+disagrees with the model, the model is linearised again at that re-solve and the step
+repeated (at most MAX_NEWTON times); exact models (above) need one step, so three solves
+in all. Should the steps not settle, the bracket is walked by doubling steps until it
+holds and bisected down to BRACKET_WIDTH_M with re-solves only. A verdict that is None
+(not computable from the heels asked) counts as not passing: the limit is where the
+criteria are shown to pass. Reported: limiting_cg_z_m (the model's limit, inside the
+bracket; the bracket's middle when the model's limit is outside it), bracket_low_m,
+bracket_high_m and binding_criterion (the criteria failing at bracket_high_m, joined by
+"+").
 
 When no height within SEARCH_SPAN_M of the start passes (a criterion that does not
 depend on the CG, such as reserve buoyancy, fails) the row has None heights and
@@ -51,7 +53,6 @@ binding_criterion names the criteria that fail at the lowest height tried.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import io
 import math
@@ -66,11 +67,10 @@ from eqsolve.report.criteria import CriteriaSet, evaluate_detailed, load_criteri
 from eqsolve.report.document import build_document
 
 BRACKET_WIDTH_M = 2e-3  # the confirmed bracket's width
-NEWTON_TOL_M = 2e-4  # Newton steps below this end the iteration
 BISECT_TOL_M = 1e-5  # bisection on the linear model
 FIRST_STEP_M = 0.01  # first step of the search for a change of verdict on the model
 SEARCH_SPAN_M = 5.0  # no limit searched further than this from the start
-MAX_NEWTON = 8
+MAX_NEWTON = 4
 MAX_BRACKET_SOLVES = 30
 COLUMNS = ["total_mass_kg", "limiting_cg_z_m", "bracket_low_m", "bracket_high_m",
            "binding_criterion"]  # fmt: skip
@@ -148,7 +148,7 @@ class _LinearModel:
         W = self.s.problem.weight
         states = []
         for st, k in zip(self.states, self.k):
-            rec = copy.deepcopy(st.record)
+            rec = dict(st.record)  # build_document copies what it keeps
             if rec.get("gz_m") is not None and rec.get("converged"):
                 rec["gz_m"] = float(rec["gz_m"]) + k * dz
                 rec["righting_moment_Nm"] = rec["gz_m"] * W
@@ -243,33 +243,26 @@ def _one_mass(base, criteria, heels, method, settings, progress) -> dict:
            "bracket_high_m": None, "binding_criterion": None,
            "body_mass_kg": base.body.mass, "start_cg_z_m": z0}  # fmt: skip
 
-    z, z_model, steps = z0, None, 0
-    for steps in range(1, MAX_NEWTON + 1):
-        dz, failing = _LinearModel(solve_at(z), method, settings, criteria).limit()
+    # Newton: linearise at the latest solve, bracket the model's limit by two re-solves;
+    # where a re-solve disagrees with the model, linearise again there.
+    half = 0.5 * BRACKET_WIDTH_M
+    solved, steps = solve_at(z0), 0
+    while True:
+        steps += 1
+        dz, failing = _LinearModel(solved, method, settings, criteria).limit()
         if dz is None:
             row.update(binding_criterion=failing, newton_steps=steps, solves=len(cache),
                        wall_s=time.perf_counter() - t0)  # fmt: skip
             return row
-        z_model = z + dz
-        if abs(dz) <= NEWTON_TOL_M:
+        z_model = solved.z + dz
+        lo, hi = z_model - half, z_model + half
+        low_ok, high_ok = solve_at(lo).ok, solve_at(hi).ok
+        if (low_ok and not high_ok) or steps >= MAX_NEWTON:
             break
-        z = z_model
+        solved = solve_at(hi if low_ok else lo)
 
-    half = 0.5 * BRACKET_WIDTH_M
-    lo, hi = z_model - half, z_model + half
-    step = BRACKET_WIDTH_M
-    while not solve_at(lo).ok:  # the model was optimistic: walk down
-        hi, lo = lo, lo - step
-        step *= 2.0
-        if len(cache) > MAX_BRACKET_SOLVES:
-            raise RuntimeError("limiting CG: no passing CG height found below the model's "
-                               f"limit {z_model:.6f} m")  # fmt: skip
-    while solve_at(hi).ok:  # pessimistic: walk up
-        lo, hi = hi, hi + step
-        step *= 2.0
-        if len(cache) > MAX_BRACKET_SOLVES:
-            raise RuntimeError("limiting CG: no failing CG height found above the model's "
-                               f"limit {z_model:.6f} m")  # fmt: skip
+    if not (low_ok and not high_ok):
+        lo, hi = _bracket_from(cache, solve_at, z_model)
     while hi - lo > BRACKET_WIDTH_M * (1.0 + 1e-9):
         mid = 0.5 * (lo + hi)
         if solve_at(mid).ok:
@@ -281,6 +274,39 @@ def _one_mass(base, criteria, heels, method, settings, progress) -> dict:
                binding_criterion=_failing(solve_at(hi).results), newton_steps=steps,
                solves=len(cache), wall_s=time.perf_counter() - t0)  # fmt: skip
     return row
+
+
+def _bracket_from(cache, solve_at, z_model):
+    """(lo, hi): a passing and a failing height, lo < hi, from the solves so far (cache),
+    walking by doubling steps from the nearest one when they hold no such pair."""
+    solves = sorted(cache.values(), key=lambda s: s.z)
+    passing = [s.z for s in solves if s.ok]
+    failing = [s.z for s in solves if not s.ok]
+    pairs = [(a.z, b.z) for a, b in zip(solves, solves[1:]) if a.ok and not b.ok]
+    if pairs:  # a pass just below a fail: the pair nearest the model's limit
+        return min(pairs, key=lambda pf: abs(0.5 * (pf[0] + pf[1]) - z_model))
+    step = BRACKET_WIDTH_M
+    if passing:  # everything solved passes: walk up from the highest
+        lo = passing[-1]
+        while True:
+            hi = lo + step
+            if not solve_at(hi).ok:
+                return lo, hi
+            lo, step = hi, 2.0 * step
+            _check_budget(cache)
+    hi = failing[0]  # everything solved fails: walk down from the lowest
+    while True:
+        lo = hi - step
+        if solve_at(lo).ok:
+            return lo, hi
+        hi, step = lo, 2.0 * step
+        _check_budget(cache)
+
+
+def _check_budget(cache):
+    if len(cache) > MAX_BRACKET_SOLVES:
+        raise RuntimeError(f"limiting CG: no change of verdict within {MAX_BRACKET_SOLVES} "
+                           "solves")  # fmt: skip
 
 
 # --------------------------------------------------------------------------- files

@@ -1,0 +1,215 @@
+"""The limiting CG (eqsolve.studies.limiting_cg, docs/criteria.md "limiting CG").
+
+On the barge of tests/data/barge_two_spheres.toml (fore-and-aft symmetric: it never
+trims), raising the rigid body's CG by dz changes the potential by m_b g dz cos(heel) at
+every pose, so GZ(z) = GZ(z0) - (m_b / m_total) sin(heel) (z - z0) exactly, for rigid and
+flexible bags (the added term depends on neither heave nor the bag nodes). The limit of a
+GM0 criterion then has a closed form, and nlp's KKT derivative dM/dz must equal the
+rigid-body relation.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eqsolve.errors import InputError
+from eqsolve.methods.registry import solve_curve
+from eqsolve.model.loader import load_problem
+from eqsolve.report.criteria import evaluate_detailed, parse_criteria
+from eqsolve.report.document import build_document
+from eqsolve.studies.limiting_cg import (
+    BRACKET_WIDTH_M,
+    COLUMNS,
+    limiting_cg,
+    problem_at,
+    write_limiting_cg,
+)
+
+DATA = Path(__file__).parent / "data"
+HEELS = [float(h) for h in range(-5, 91, 5)]
+REACHABLE = parse_criteria("""
+name = "barge: limits the barge reaches"
+[[criterion]]
+name = "gm0"
+kind = "gm0"
+comparison = ">="
+limit = 0.2
+[[criterion]]
+name = "area_0_30"
+kind = "area"
+from = 0.0
+to = 30.0
+comparison = ">="
+limit = 0.03
+[[criterion]]
+name = "gz_at_30_or_more"
+kind = "gz_at_or_beyond"
+angle = 30.0
+comparison = ">="
+limit = 0.08
+""", "barge.toml")  # fmt: skip
+GM0_ONLY = parse_criteria("""
+name = "gm0 only"
+[[criterion]]
+name = "gm0"
+kind = "gm0"
+comparison = ">="
+limit = 0.2
+""", "gm0.toml")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def barge():
+    return load_problem(DATA / "barge_two_spheres.toml")
+
+
+def _verdicts(problem, z, criteria, method="drainage", settings=None):
+    p = problem_at(problem, cg_z_m=z)
+    curve = solve_curve(p, HEELS, method, settings or {})
+    doc = build_document(p, method, curve, settings or {})
+    return {r.criterion.name: r.passed for r in evaluate_detailed(criteria, doc)}, doc
+
+
+def test_bracket_two_mm_above_fails_two_mm_below_passes(barge):
+    rows = limiting_cg(barge, REACHABLE, heels=HEELS, method="drainage")
+    assert len(rows) == 1
+    row = rows[0]
+    assert list(row)[: len(COLUMNS)] == COLUMNS
+    z = row["limiting_cg_z_m"]
+    lo, hi = row["bracket_low_m"], row["bracket_high_m"]
+    assert lo <= z <= hi
+    assert 0.0 < hi - lo <= BRACKET_WIDTH_M + 1e-12
+    assert z > barge.body.center_of_gravity[2]  # the loading as given passes
+    below, _ = _verdicts(barge, z - 2e-3, REACHABLE)
+    above, _ = _verdicts(barge, z + 2e-3, REACHABLE)
+    assert all(v is True for v in below.values()), below
+    failed = [name for name, v in above.items() if v is not True]
+    assert failed and "+".join(failed) == row["binding_criterion"]
+
+
+def test_gm0_limit_in_closed_form(barge):
+    """GM0 by the central difference over +-5 deg falls by share * sin(5 deg) / (5 deg) per
+    metre of CG rise, so the limit of GM0 >= 0.2 m is known before any search."""
+    z0 = barge.body.center_of_gravity[2]
+    share = barge.body.mass / barge.total_mass
+    _, doc0 = _verdicts(barge, z0, GM0_ONLY)
+    chord = math.sin(math.radians(5.0)) / math.radians(5.0)
+    z_exact = z0 + (doc0["summary"]["gm0_m"] - 0.2) / (share * chord)
+
+    row = limiting_cg(barge, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    assert row["binding_criterion"] == "gm0"
+    assert row["limiting_cg_z_m"] == pytest.approx(z_exact, abs=2e-5)
+    assert row["bracket_low_m"] <= z_exact <= row["bracket_high_m"]
+    assert row["newton_steps"] == 1 and row["solves"] == 3  # the linear model is exact
+
+    # the exactness the step relies on: every GZ moves by -share sin(heel) dz
+    dz = row["limiting_cg_z_m"] - z0
+    _, doc1 = _verdicts(barge, z0 + dz, GM0_ONLY)
+    for s0, s1 in zip(doc0["states"], doc1["states"]):
+        assert s1["trim_deg"] == pytest.approx(0.0, abs=1e-9)
+        expected = s0["gz_m"] - share * math.sin(math.radians(s0["heel_deg"])) * dz
+        assert s1["gz_m"] == pytest.approx(expected, abs=1e-9)
+    assert doc1["summary"]["gm0_waterplane_m"] == pytest.approx(
+        doc0["summary"]["gm0_waterplane_m"] - share * dz, abs=1e-9)
+
+
+def test_one_row_per_mass_and_files(barge, tmp_path):
+    masses = [500.0, 620.0]
+    rows = limiting_cg(barge, REACHABLE, masses=masses, heels=HEELS, method="drainage")
+    assert [r["total_mass_kg"] for r in rows] == masses
+    bags = barge.total_mass - barge.body.mass
+    for r in rows:
+        assert r["body_mass_kg"] == pytest.approx(r["total_mass_kg"] - bags, abs=1e-12)
+        assert r["bracket_high_m"] - r["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
+    # a heavier barge floats deeper on the same hull: a different limit
+    assert abs(rows[0]["limiting_cg_z_m"] - rows[1]["limiting_cg_z_m"]) > 5e-3
+
+    paths = write_limiting_cg(tmp_path, rows, problem=barge, criteria=REACHABLE,
+                              method="drainage", heels=HEELS)  # fmt: skip
+    assert sorted(p.name for p in paths) == ["limiting_cg.png", "summary.csv", "summary.json"]
+    with open(tmp_path / "summary.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert list(table[0])[: len(COLUMNS)] == COLUMNS
+    assert float(table[1]["limiting_cg_z_m"]) == rows[1]["limiting_cg_z_m"]
+    meta = json.loads((tmp_path / "summary.json").read_text())
+    assert meta["criteria"]["set"] == "barge.toml" and len(meta["rows"]) == 2
+    assert (tmp_path / "limiting_cg.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_criterion_no_cg_meets(barge):
+    """Reserve buoyancy does not depend on the CG: failing, no height passes."""
+    crit = parse_criteria(GM0_ONLY_TEXT + """
+[[criterion]]
+name = "reserve_buoyancy"
+kind = "reserve_buoyancy"
+comparison = ">="
+limit = 0.6
+""", "r.toml")  # fmt: skip
+    row = limiting_cg(barge, crit, heels=HEELS, method="drainage")[0]
+    assert row["limiting_cg_z_m"] is None and row["bracket_low_m"] is None
+    assert row["binding_criterion"] == "reserve_buoyancy"
+
+
+GM0_ONLY_TEXT = """
+name = "gm0 only"
+[[criterion]]
+name = "gm0"
+kind = "gm0"
+comparison = ">="
+limit = 0.2
+"""
+
+
+def test_bad_mass(barge):
+    with pytest.raises(InputError) as info:
+        limiting_cg(barge, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
+    assert info.value.field == "--masses"
+
+
+def test_nlp_cg_height_derivative_is_the_rigid_body_relation(barge):
+    """Flexible bags: the KKT dM/dz equals -m_b g sin(heel) on a body that does not trim."""
+    heels = [20.0, 40.0]
+    curve = solve_curve(barge, heels, "nlp", {"sensitivity": True})
+    for st in curve.states:
+        r = st.record
+        assert r["converged"]
+        dM = r["sensitivity"]["d_righting_moment_d_cg_height_Nm_per_m"]
+        rigid = -barge.body.mass * barge.environment.gravity * math.sin(
+            math.radians(r["heel_deg"]))
+        assert dM == pytest.approx(rigid, rel=1e-8)
+
+
+@pytest.mark.slow
+def test_limiting_cg_nlp_flexible_bracket(barge):
+    """The same bracket with flexible bags (nlp, its KKT dM/dz as the Newton step)."""
+    heels = [-10.0, 0.0, 10.0, 20.0, 30.0]
+    crit = parse_criteria(GM0_ONLY_TEXT, "gm0.toml")
+    row = limiting_cg(barge, crit, heels=heels, method="nlp")[0]
+    assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
+    for dz, ok in ((-2e-3, True), (2e-3, False)):
+        p = problem_at(barge, cg_z_m=row["limiting_cg_z_m"] + dz)
+        doc = build_document(p, "nlp", solve_curve(p, heels, "nlp", {}), {})
+        assert (doc["summary"]["gm0_m"] >= 0.2) is ok
+    assert np.isfinite(row["limiting_cg_z_m"])
+
+
+@pytest.mark.parametrize("factor", [0.5, 3.0])
+def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
+    """A derivative off by a factor (0.5: every step overshoots twice the distance, so
+    Newton alone cycles; 3: it creeps) still ends in a re-solved pass/fail bracket."""
+    from eqsolve.studies import limiting_cg as mod
+
+    exact = mod._dgz_dz
+    monkeypatch.setattr(mod, "_dgz_dz", lambda *a: factor * exact(*a))
+    row = limiting_cg(barge, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
+    below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY)
+    above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY)
+    assert below == {"gm0": True} and above == {"gm0": False}
+    assert row["solves"] > 3
