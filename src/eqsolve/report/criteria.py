@@ -548,8 +548,10 @@ def _compare(value, limit, comparison):
 def _check_opening(criteria, crit, curve, name, where):
     if curve.opening_names is not None and name not in curve.opening_names:
         known = ", ".join(n for n in curve.opening_names if n) or "none"
-        raise InputError(criteria.file or criteria.set_id, f"{crit.field}.{where}",
-                         f"the problem has no opening named {name!r} (openings: {known})")  # fmt: skip
+        raise InputError(
+            criteria.file or criteria.set_id, f"{crit.field}.{where}",
+            f"the problem has no opening named {name!r} (openings: {known})",
+        )  # fmt: skip
 
 
 def _resolve_end(criteria, crit, curve, end, key):
