@@ -170,6 +170,9 @@ def test_bad_mass(barge):
     with pytest.raises(InputError) as info:
         limiting_cg(barge, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
     assert info.value.field == "--masses"
+    with pytest.raises(InputError) as info:
+        limiting_cg(barge, GM0_ONLY, heels="free", method="drainage")
+    assert info.value.field == "--heel"
 
 
 def test_nlp_cg_height_derivative_is_the_rigid_body_relation(barge):

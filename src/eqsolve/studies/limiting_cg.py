@@ -207,9 +207,13 @@ def limiting_cg(problem, criteria, masses=None, heels=None, method="nlp", settin
     """
     if not isinstance(criteria, CriteriaSet):
         criteria = load_criteria(criteria)
-    if heels is None or len(list(heels)) == 0:
+    try:
+        heels = sorted(float(h) for h in (heels if heels is not None else ()))
+    except (TypeError, ValueError):
+        raise InputError(CMDLINE, "--heel", "the limiting CG needs imposed heels (numbers, "
+                         f"deg), got {heels!r}") from None  # fmt: skip
+    if not heels:
         raise InputError(CMDLINE, "--heel", "no heels to solve")
-    heels = sorted(float(h) for h in heels)
     settings = dict(settings or {})
     if method == "nlp":
         settings.setdefault("sensitivity", True)
