@@ -9,6 +9,7 @@ must give the verdicts of the summary's ship_criteria on every stored curve.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import glob
 import json
 import math
@@ -20,6 +21,7 @@ import pytest
 from eqsolve.errors import InputError
 from eqsolve.methods.registry import solve_curve
 from eqsolve.model.loader import load_problem
+from eqsolve.model.problem import Opening
 from eqsolve.physics.pose import body_to_world
 from eqsolve.report.criteria import (
     bundled_sets,
@@ -36,29 +38,16 @@ STEP = math.radians(5.0)  # the heel step of the barge curve, rad
 DOOR = (2.0, -0.5, 0.1)  # body frame: on the port side, 0.2 m below the deck
 
 
-def _barge_doc(heels):
+def _barge_doc(heels, openings=()):
     problem = load_problem(DATA / "barge_two_spheres.toml")
+    problem = dataclasses.replace(problem, openings=tuple(openings))
     curve = solve_curve(problem, heels, "drainage", {})
     return problem, build_document(problem, "drainage", curve, {})
 
 
-def _with_door(problem, doc):
-    """The document with a `door` opening's freeboard in every state (pose of the docs)."""
-    doc = copy.deepcopy(doc)
-    G = problem.body.center_of_gravity
-    for s in doc["states"]:
-        p = body_to_world(
-            np.array([DOOR]), math.radians(s["heel_deg"]), math.radians(s["trim_deg"]),
-            s["cg_height_m"], G,
-        )[0]  # fmt: skip
-        s["openings"] = [{"name": "door", "freeboard_m": float(p[2])}]
-    return doc
-
-
 @pytest.fixture(scope="module")
 def barge():
-    problem, doc = _barge_doc([float(h) for h in range(-90, 91, 5)])
-    doc = _with_door(problem, doc)
+    problem, doc = _barge_doc([float(h) for h in range(-90, 91, 5)], [Opening("door", DOOR)])
     gz = {s["heel_deg"]: s["gz_m"] for s in doc["states"]}
     return problem, doc, gz
 
@@ -205,8 +194,16 @@ def test_every_kind_against_hand_computation(barge):
     assert res["area_0_vanishing"].value == pytest.approx(a0v, rel=1e-12)
     assert res["area_0_vanishing"].passed is (a0v >= 0.1)
 
-    # the door immerses where its freeboard crosses 0 on the positive side
-    fb = {s["heel_deg"]: s["openings"][0]["freeboard_m"] for s in doc["states"]}
+    # the door's freeboard: the world z of its point under each state's pose
+    G = problem.body.center_of_gravity
+    fb = {}
+    for s in doc["states"]:
+        heel, trim = math.radians(s["heel_deg"]), math.radians(s["trim_deg"])
+        point = body_to_world(np.array([DOOR]), heel, trim, s["cg_height_m"], G)[0]
+        fb[s["heel_deg"]] = float(point[2])
+        assert s["openings"] == [{"name": "door", "freeboard_m": pytest.approx(
+            fb[s["heel_deg"]], abs=1e-12)}]
+    # it immerses where the freeboard crosses 0 on the positive side
     k = next(h for h in sorted(fb) if h >= 0.0 and fb[h] > 0.0 >= fb[h + 5.0])
     door = _crossing(k, fb[k], k + 5.0, fb[k + 5.0])
     assert 0.0 < door < 40.0  # so the door, not 40 deg, ends the area
@@ -228,10 +225,12 @@ def test_every_kind_against_hand_computation(barge):
     assert res["gm0"].value == pytest.approx(gm0, rel=1e-9)
     assert res["gm0"].passed is True
 
-    # equilibrium: GZ crosses 0 upward between 0 and 5 deg (GZ(0) is round-off)
-    eq = _crossing(0.0, gz[0.0], 5.0, gz[5.0])
-    assert abs(eq) < 1e-9
-    assert res["equilibrium_heel"].value == pytest.approx(abs(eq), abs=1e-15)
+    # equilibrium: GZ(0) is round-off (below 1e-9 of the largest |GZ|, a numerical zero)
+    # between GZ < 0 at -5 deg and GZ > 0 at 5 deg: the upright
+    assert abs(gz[0.0]) <= 1e-9 * max(abs(v) for v in gz.values())
+    assert gz[-5.0] < 0.0 < gz[5.0]
+    eq = 0.0
+    assert res["equilibrium_heel"].value == eq
     assert res["equilibrium_heel"].passed is True
     assert res["range_positive"].value == pytest.approx(vanishing - eq, abs=1e-12)
     # negative side: the restoring lever -GZ vanishes between -75 and -80 deg
@@ -325,8 +324,7 @@ limit = 0.0
     assert res["gz_beyond_65"]["value"] is None and res["gz_beyond_65"]["pass"] is None
 
     # no upward zero crossing of GZ within 10..60 deg: no equilibrium, no freeboard there
-    problem, doc = _barge_doc([float(h) for h in range(10, 61, 5)])
-    doc = _with_door(problem, doc)
+    problem, doc = _barge_doc([float(h) for h in range(10, 61, 5)], [Opening("door", DOOR)])
     res = {r["name"]: r for r in evaluate(parse_criteria(EVERY_KIND, "t.toml"), doc)["results"]}
     for name in ("equilibrium_heel", "door_freeboard", "gm0", "area_0_30", "range_positive"):
         assert res[name]["value"] is None and res[name]["pass"] is None, name

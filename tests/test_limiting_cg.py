@@ -216,3 +216,19 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
     above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY)
     assert below == {"gm0": True} and above == {"gm0": False}
     assert row["solves"] > 3
+
+
+def test_an_undecided_criterion_is_not_a_pass(barge):
+    """A range of positive stability beyond the heels asked and above what they cover
+    cannot be shown: no CG height passes, and the row says why."""
+    crit = parse_criteria(GM0_ONLY_TEXT + """
+[[criterion]]
+name = "range"
+kind = "range_of_positive_stability"
+comparison = ">="
+limit = 60.0
+""", "r.toml")  # fmt: skip
+    row = limiting_cg(barge, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
+                      method="drainage")[0]  # fmt: skip
+    assert row["limiting_cg_z_m"] is None
+    assert row["binding_criterion"] == "range (null)"

@@ -403,64 +403,39 @@ class _Curve:
         return self._summary("gm0_m", lambda: stability.slope_at_zero(self.heels, self.gz))
 
     def equilibrium(self):
-        """The heel nearest 0 where GZ crosses 0 upward, linearly interpolated, or None."""
-
-        def compute():
-            h, g = self.heels, self.gz
-            best = None
-            for k in range(len(h) - 1):
-                a, b = g[k], g[k + 1]
-                if (a <= 0.0 < b) or (a < 0.0 <= b):
-                    x = float(h[k] + (0.0 - a) * (h[k + 1] - h[k]) / (b - a))
-                    if best is None or abs(x) < abs(best):
-                        best = x
-            return best
-
-        return self._summary("equilibrium_heel_deg", compute)
-
-    def start_of_sides(self):
-        """Where the sides start: the equilibrium heel, else the upright if sampled."""
-        eq = self.equilibrium()
-        if eq is not None:
-            return eq
-        if len(self.heels) and np.any(np.abs(self.heels) <= HEEL_TOL_DEG):
-            return 0.0
-        return None
+        """The summary's equilibrium heel (stability.equilibrium_heel), or None."""
+        return self._summary(
+            "equilibrium_heel_deg", lambda: stability.equilibrium_heel(self.heels, self.gz)
+        )
 
     def side(self, sign):
-        """{"range_of_positive_stability_deg", "reaches_deg"} of one side (sign +1 or -1).
-
-        The restoring lever is sign * GZ at the angles sign * (heel - start) >= 0; the
-        vanishing angle the first change from + to - after its largest value. reaches_deg:
-        how far the heels asked go on that side (a lower bound when there is no vanishing).
-        """
-        start = self.start_of_sides()
-        if start is None:
+        """stability.side_summary of one side (sign +1 or -1) from the equilibrium heel, plus
+        "reaches_deg": how far the heels asked go on that side while the restoring lever
+        stays positive (a lower bound of the range when it does not vanish), or None."""
+        e = self.equilibrium()
+        if e is None or not len(self.heels):
             return None
-        a = sign * (self.heels - start)
-        keep = a >= -HEEL_TOL_DEG
-        if keep.sum() < 2:
+        out = stability.side_summary(self.heels, self.gz, e, sign)
+        if out is None:
             return None
-        a, lever = a[keep], sign * self.gz[keep]
-        order = np.argsort(a, kind="stable")
-        a, lever = a[order], lever[order]
-        i = int(np.argmax(lever))
-        van = stability.vanishing_angle(a, lever, i)
-        reaches = float(a[-1]) if lever[i] > 0.0 and van is None else None
-        return {"range_of_positive_stability_deg": van, "reaches_deg": reaches}
+        out = dict(out)
+        far = float(np.max(sign * (self.heels - e)))
+        positive = out["max_gz_m"] is not None and out["max_gz_m"] > 0.0
+        out["reaches_deg"] = far if positive and out["range_of_positive_stability_deg"] is None \
+            else None
+        return out
 
     def range_of_positive_stability(self, side):
         """(range deg or None, how far positive stability is known to reach or None)."""
-        sides = self.summary.get("sides")
-        computed = self.side(1.0 if side == "positive" else -1.0)
+        computed = self.side(1 if side == "positive" else -1)
         reaches = None if computed is None else computed["reaches_deg"]
+        sides = self.summary.get("sides")
         if isinstance(sides, dict) and side in sides:
             rec = sides[side]
             value = None if rec is None else rec.get("range_of_positive_stability_deg")
-            return value, (reaches if value is None else None)
-        if computed is None:
-            return None, None
-        return computed["range_of_positive_stability_deg"], reaches
+        else:
+            value = None if computed is None else computed["range_of_positive_stability_deg"]
+        return value, (reaches if value is None else None)
 
     def freeboards(self, name):
         """(heels (n,), freeboard (n,)) of opening `name` over the converged states, or None."""
@@ -476,28 +451,22 @@ class _Curve:
         return np.array(hs), np.array(fb)
 
     def immersion_positive(self, name):
-        """The first heel from the equilibrium toward + where the opening's freeboard reaches 0.
+        """The first heel from the equilibrium toward + where the opening's freeboard is 0.
 
-        Returns (heel or None, known): known False when the document cannot tell at all.
+        Returns (heel or None, known): known False when the document cannot tell (no
+        equilibrium heel, no freeboards), True when None means "beyond the heels asked".
         """
+        if self.equilibrium() is None:
+            return None, False
         for o in self.summary.get("openings") or []:
             if o.get("name") == name and "immersion_heel_positive_deg" in o:
                 return o["immersion_heel_positive_deg"], True
         curve = self.freeboards(name)
-        start = self.start_of_sides()
-        if curve is None or start is None:
+        if curve is None:
             return None, False
         h, fb = curve
-        if h[-1] < start - HEEL_TOL_DEG or h[0] > start + HEEL_TOL_DEG:
-            return None, False
-        x = np.concatenate([[start], h[h > start + HEEL_TOL_DEG]])
-        y = np.interp(x, h, fb)
-        if y[0] <= 0.0:
-            return float(start), True
-        for k in range(len(x) - 1):
-            if y[k] > 0.0 >= y[k + 1]:
-                return float(x[k] + y[k] * (x[k + 1] - x[k]) / (y[k] - y[k + 1])), True
-        return None, True
+        pos, _ = stability.immersion_heels(h, fb, [True] * len(h), self.equilibrium())
+        return pos, True
 
     def reserve_buoyancy(self):
         def compute():
@@ -614,7 +583,7 @@ def _evaluate_one(criteria, crit: Criterion, curve: _Curve) -> CriterionResult:
         value = curve.gm0()
     elif kind == "range_of_positive_stability":
         value, reaches = curve.range_of_positive_stability(crit.params["side"])
-        details = {"start_deg": curve.start_of_sides()}
+        details = {"start_deg": curve.equilibrium()}
         if value is None and reaches is not None:
             details["reaches_beyond_deg"] = reaches
             decided = True if cmp == ">=" and reaches >= limit else None

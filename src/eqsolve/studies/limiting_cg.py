@@ -44,7 +44,7 @@ holds and bisected down to BRACKET_WIDTH_M with re-solves only. A verdict that i
 criteria are shown to pass. Reported: limiting_cg_z_m (the model's limit, inside the
 bracket; the bracket's middle when the model's limit is outside it), bracket_low_m,
 bracket_high_m and binding_criterion (the criteria failing at bracket_high_m, joined by
-"+").
+"+", one whose verdict is None marked " (null)").
 
 When no height within SEARCH_SPAN_M of the start passes (a criterion that does not
 depend on the CG, such as reserve buoyancy, fails) the row has None heights and
@@ -114,7 +114,9 @@ def _all_pass(results) -> bool:
 
 
 def _failing(results) -> str:
-    return "+".join(r.criterion.name for r in results if r.passed is not True)
+    """The criteria that do not pass, joined by "+"; " (null)" marks one not computable."""
+    return "+".join(r.criterion.name + ("" if r.passed is False else " (null)")
+                    for r in results if r.passed is not True)  # fmt: skip
 
 
 def _dgz_dz(problem, document, records) -> np.ndarray:
@@ -152,6 +154,13 @@ class _LinearModel:
             if rec.get("gz_m") is not None and rec.get("converged"):
                 rec["gz_m"] = float(rec["gz_m"]) + k * dz
                 rec["righting_moment_Nm"] = rec["gz_m"] * W
+                # the body stays where it is; its CG point moves up the body z axis, so
+                # the pose's h (the CG's world height) rises by dz cos(heel) cos(trim)
+                # and every body point (an opening) keeps its world position
+                up = math.cos(math.radians(float(rec["heel_deg"]))) * math.cos(
+                    math.radians(float(rec.get("trim_deg") or 0.0)))
+                if rec.get("cg_height_m") is not None:
+                    rec["cg_height_m"] = float(rec["cg_height_m"]) + up * dz
             states.append(StateOutcome(record=rec))
         gm0_wp = self.s.curve.gm0_waterplane_m
         if gm0_wp is not None:
