@@ -29,6 +29,7 @@ from eqsolve.model import loader
 from eqsolve.model.checks import check_physics
 from eqsolve.model.problem import Problem
 from eqsolve.report import files
+from eqsolve.report.criteria import DEFAULT_SET, CriteriaSet, evaluate, load_criteria
 from eqsolve.report.document import build_document
 
 BUNDLED_PROBLEM = "ac313_1to5.toml"  # package data, eqsolve/problems/
@@ -148,6 +149,7 @@ def solve(
     sensitivity: bool = False,
     progress: Optional[Callable] = None,
     settings: Optional[dict] = None,
+    criteria=None,
     *,
     source: str = API,
     fields: Optional[Mapping[str, str]] = None,
@@ -164,6 +166,8 @@ def solve(
     sensitivity    : the pressure derivatives of every state (methods that give them)
     progress       : callable(done, total, heel_deg) or None
     settings       : further method settings by name (the registry's table)
+    criteria       : a bundled criteria set's name, a criteria file, or a loaded
+                     CriteriaSet; None is the default set (docs/criteria.md)
     source, fields : how errors name the input (the command line passes its options)
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
@@ -184,6 +188,8 @@ def solve(
             raise InputError(source, fields["sensitivity"],
                              f"method {method} gives no sensitivities (nlp does)")
         given["sensitivity"] = True
+    criteria_set = criteria if isinstance(criteria, CriteriaSet) else load_criteria(
+        DEFAULT_SET if criteria is None else criteria)  # fmt: skip
     case = LoadCase(pressure, tuple(failed or ()), bool(rigid))
     solved = case.apply(problem, method, source, fields)
     resolved = m.resolve(given, source)
@@ -204,6 +210,7 @@ def solve(
         **resolved,
     }
     document = build_document(solved, method, outcome, stamped)
+    document["summary"]["criteria"] = evaluate(criteria_set, document)
     return Curve(document, outcome, solved)
 
 
