@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -24,7 +24,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.methods.nlp import assembly as nlp_assembly
 from eqsolve.methods.drainage import RigidFloat
 from eqsolve.model.loader import load_problem

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.methods.drainage import RigidFloat
 from eqsolve.model.loader import load_problem
 from eqsolve.physics.system import build_system

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from eqsolve.methods import drainage
-from eqsolve.methods.relax import solver as relax
+from eqsolve.methods.relax import api as relax
 from eqsolve.methods.relax import model as relax_model
 from eqsolve.model.loader import load_problem
 from eqsolve.physics.system import build_system

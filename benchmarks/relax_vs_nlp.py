@@ -14,8 +14,8 @@ import argparse
 import time
 from pathlib import Path
 
-from eqsolve.methods.nlp import solver as nlp
-from eqsolve.methods.relax import solver as relax
+from eqsolve.methods.nlp import api as nlp
+from eqsolve.methods.relax import api as relax
 from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]

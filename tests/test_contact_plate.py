@@ -67,7 +67,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.methods.drainage import RigidFloat
 from eqsolve.geometry.implicit import hull_phi_numpy
 from eqsolve.physics.pose import rotation

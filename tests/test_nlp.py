@@ -8,7 +8,7 @@ import pytest
 import trimesh
 
 from eqsolve.methods import drainage
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.model.loader import load_problem
 
 BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
-from eqsolve.methods.nlp import solver as nlp
+from eqsolve.methods.nlp import api as nlp
 from eqsolve.model.loader import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
-from eqsolve.methods.relax import solver as relax
+from eqsolve.methods.relax import api as relax
 from eqsolve.methods.drainage import RigidFloat
 from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.membrane import svk_forces
@@ -338,7 +338,7 @@ def test_mass_scaling_leaves_the_rest_state(barge):
 def test_live_flexible_relax_vs_nlp_barge(barge):
     """Flexible bags, relax against nlp on the strapped barge (hull refined to 5 cm, the
     uniform-pressure error of its 25 cm default mesh is 6 % at 10 deg): within 1 %."""
-    from eqsolve.methods.nlp import solver as nlp
+    from eqsolve.methods.nlp import api as nlp
 
     prob = remeshed(barge, hull=0.05)
     heels = [20.0]
@@ -437,7 +437,7 @@ def test_uniform_pressure_error_shrinks_with_refinement(bundled):
 def test_flexible_relax_vs_nlp_bundled(bundled):
     """The issue's claim: flexible relax = flexible nlp within 1 % of max |M| at 10, 30
     and 50 deg on the bundled model (default mesh)."""
-    from eqsolve.methods.nlp import solver as nlp
+    from eqsolve.methods.nlp import api as nlp
 
     heels = [10.0, 30.0, 50.0]
     r = relax.solve_curve(bundled, heels, {})
@@ -449,7 +449,7 @@ def test_flexible_relax_vs_nlp_bundled(bundled):
 
 @pytest.mark.slow
 def test_flexible_relax_vs_nlp_bundled_coarse(bundled):
-    from eqsolve.methods.nlp import solver as nlp
+    from eqsolve.methods.nlp import api as nlp
 
     prob = remeshed(bundled, hull=0.1, bags=0.08)
     heels = [10.0, 30.0]
@@ -463,7 +463,7 @@ def test_flexible_relax_vs_nlp_bundled_coarse(bundled):
 def test_nlp_matches_stored_relax_curves(bundled, kind):
     """Regression: nlp against the relaxation curves in results/relax (0.1 % of max |M|
     with rigid bags, 1 % flexible)."""
-    from eqsolve.methods.nlp import solver as nlp
+    from eqsolve.methods.nlp import api as nlp
 
     # 0-70 deg (the tip-fence model: at most 0.50 % flexible, 0.07 % rigid):
     # the flexible relax state at 80 deg hit its step cap, and at 90 deg nlp and drainage

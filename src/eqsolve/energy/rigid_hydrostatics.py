@@ -24,6 +24,7 @@ import numpy as np
 
 from eqsolve.energy.common import with_derivatives
 from eqsolve.energy.hydrostatic import rigid_hydrostatic_triangle_kernel
+from eqsolve.jit import compile_kernels
 
 
 PAD = 64  # cut-triangle batches are padded to a multiple of this
@@ -47,8 +48,6 @@ class RigidHydrostatics:
         self.M = (np.einsum("ta,tb->tab", s, s) + np.einsum("tia,tib->tab", a, a)) / 48.0
         self.n = np.concatenate([np.zeros((len(Y), 1)), self.N], axis=1)  # (m, 4)
         self.params = np.hstack([Y.reshape(-1, 9), self.N, np.full((len(Y), 1), self.rho_g)])
-        from eqsolve.jit import compile_kernels
-
         derivs = with_derivatives(rigid_hydrostatic_triangle_kernel())
         self.kernel = compile_kernels({"rigid_hydro_derivs": derivs})[0]["rigid_hydro_derivs"]
         self._maps = {}

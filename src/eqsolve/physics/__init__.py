@@ -3,5 +3,8 @@
 pose.py          the rigid body's pose (world from body frame), numpy and CasADi alike
 system.py        the discretised system: meshes, lumped masses, strap nodes
 hydrostatics.py  exact hydrostatics of closed triangulated surfaces (numpy)
-residuals.py     the independent checks of a solved state from its final geometry alone
+residuals.py     the independent checks of a solved state from its final geometry alone,
+                 its waterplane GM and trim residual
+rigid.py         the rigid system's equilibrium at a heel (free heave and trim): the
+                 drainage method, and the upright start of nlp and relax
 """

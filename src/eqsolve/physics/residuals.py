@@ -21,7 +21,20 @@ class FinalGeometry:
     @property
     def gm_waterplane(self) -> float:
         """Z_B + I_T / V - Z_G, m: the waterplane GM of this state."""
-        return float(self.sub.centroid[2] + self.sub.i_xx / self.sub.volume - self.cg[2])
+        return gm_waterplane(self.sub, self.cg)
+
+
+def gm_waterplane(sub, cg_world) -> float:
+    """GM = Z_B + I_T / V - Z_G (m), the waterplane formula of naval architecture, of a
+    state's submerged properties `sub` (hydrostatics.Submerged) and world CG."""
+    return float(sub.centroid[2] + sub.i_xx / sub.volume - cg_world[2])
+
+
+def trim_axis_moment(heel, moment) -> float:
+    """The component (N m) of a moment (3,) about the heeled transverse axis Rx(heel) y,
+    the axis trim turns the body about: the trim residual of a state."""
+    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])
+    return float(axis @ moment)
 
 
 def final_geometry(system, hull_w, bag_w, heel, trim, h) -> FinalGeometry:
@@ -46,6 +59,6 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h) -> FinalGeometry:
     c = np.array([0.0, 0.0, h])
     F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
     Mg = np.cross(cg - c, [0.0, 0.0, -W])
-    axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])  # heeled transverse axis
-    residuals = {"vertical_force_N": float(F[2] - W), "trim_moment_Nm": float(axis @ (Mw + Mg))}
+    residuals = {"vertical_force_N": float(F[2] - W),
+                 "trim_moment_Nm": trim_axis_moment(heel, Mw + Mg)}
     return FinalGeometry(sub, per_surface, cg, residuals)

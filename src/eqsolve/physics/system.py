@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from eqsolve.geometry import bag_mesh, hull_mesh, strap_attach_nodes
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.model.problem import Problem
 
@@ -82,8 +83,6 @@ def enclosed_volume(mesh: TriMesh) -> float:
 
 
 def build_system(problem: Problem) -> System:
-    from eqsolve.geometry import bag_mesh, hull_mesh, strap_attach_nodes
-
     hull = hull_mesh(problem.body.hull)
     G = np.asarray(problem.body.center_of_gravity, float)
     body_mass = problem.body.mass

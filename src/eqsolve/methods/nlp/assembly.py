@@ -18,6 +18,8 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
+from eqsolve.jit import compile_kernels
+
 # Threads of the maps of the costly element groups (ElementGroup.parallel); the cheap
 # ones lose more to starting threads than they gain. EQSOLVE_THREADS=1: serial.
 THREADS = int(os.environ.get("EQSOLVE_THREADS") or min(2, os.cpu_count() or 1))
@@ -284,8 +286,6 @@ class AssembledNLP:
         """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
         value kernel is used for f and g only (grp.values(compiled=True)). Identical
         kernels (the same term on several bags) are compiled once."""
-        from eqsolve.jit import compile_kernels
-
         unique, owner = {}, []
         for grp in self.groups:
             for kind, fn in (("v", grp.kernel), ("g", grp.gradient_kernel()),

@@ -38,17 +38,19 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
+from scipy.spatial.transform import Rotation
 
 from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
+from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness
+from eqsolve.geometry import hull_implicit
+from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
 from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw, world_to_body
-from eqsolve.geometry.mesh import TriMesh
-from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
-from eqsolve.physics.system import System
+from eqsolve.physics.system import System, enclosed_volume
 
 DISPLACEMENT_SCALE = 0.01  # m: one unit of a node unknown
 STRAP_SCALE = 1e-5  # m: one unit of a strap elongation (100 N stretches a strap ~20 um)
@@ -66,8 +68,6 @@ def rodrigues(w, lib=ca):
     Below |w| = 1e-3 the series of sin(t)/t and (1 - cos t)/t^2 (exact to 1e-20) stand
     in, and the square root is guarded, so the SX derivatives at w = 0 are finite."""
     if lib is np:
-        from scipy.spatial.transform import Rotation
-
         return Rotation.from_rotvec(np.asarray(w, float)).as_matrix()
     t2 = ca.dot(w, w)
     small = t2 < 1e-6
@@ -174,8 +174,67 @@ class Layout:
     gauge_row0: int = -1  # sum u = 0 (3 rows), sum (X_ref - C0) x u = 0 (3 rows)
 
 
+@dataclass
+class _BagTerms:
+    """What every builder of a flexible bag's terms needs: its layout, data, reference
+    placement and the unknown indices of its nodes, faces and frame."""
+
+    lay: Layout
+    bag: object  # model.problem.Bag
+    bs: object  # physics.system.BagSystem
+    Xr: np.ndarray  # (n, 3) X_ref
+    C0: np.ndarray  # (3,) centroid of X_ref
+    unode: np.ndarray  # (n, 3) unknown index of each node coordinate
+    utri: np.ndarray  # (faces, 9) the same per face
+    qf: np.ndarray  # (faces, 6) the bag frame's unknowns, per face
+    qn: np.ndarray  # (n, 6) the same per node
+
+    @property
+    def name(self):
+        return self.bag.name
+
+    @property
+    def X0(self):
+        return self.bs.mesh.vertices
+
+    @property
+    def faces(self):
+        return self.bs.mesh.faces
+
+    @property
+    def n(self):
+        return self.lay.n_nodes
+
+    @property
+    def nf(self):
+        return len(self.faces)
+
+    @property
+    def X0t(self):
+        return self.X0[self.faces].reshape(-1, 9)
+
+    @property
+    def Xrt(self):
+        return self.Xr[self.faces].reshape(-1, 9)
+
+    @classmethod
+    def of(cls, nlp: "EquilibriumNLP", lay: Layout) -> "_BagTerms":
+        bs = nlp.system.bags[lay.bag]
+        Xr, C0 = nlp._reference(lay)
+        n, nf = lay.n_nodes, len(bs.mesh.faces)
+        unode = lay.u0 + 3 * np.arange(n)[:, None] + np.arange(3)
+        q = lay.q0 + np.arange(6)
+        return cls(lay, nlp.system.problem.bags[lay.bag], bs, Xr, C0, unode,
+                   unode[bs.mesh.faces].reshape(-1, 9), np.tile(q, (nf, 1)), np.tile(q, (n, 1)))
+
+
 class EquilibriumNLP:
     """The NLP of one system (built once; solved at every heel)."""
+
+    #: The builders of a flexible bag's terms, in the order their groups are assembled;
+    #: a new energy term is one energy/ module and one builder here.
+    BAG_TERMS = ("_bag_hydrostatics", "_bag_gravity", "_bag_gauge", "_bag_membrane",
+                 "_bag_bending", "_bag_volume", "_bag_straps", "_bag_contact", "_bag_gas")
 
     def __init__(self, system: System, ref_pose, contact: bool = True):
         """ref_pose: (h, trim, heel) of the reference placement X_ref of the bags."""
@@ -187,15 +246,34 @@ class EquilibriumNLP:
         self.W = system.total_mass * env.gravity
         self.G = np.asarray(system.G, float)
         self.ref_pose = tuple(float(v) for v in ref_pose)
-        k = _kernels(self.W)
+        # solver.contact_gradients: one mapped gradient Function per node count.
+        self.contact_gradient_maps = {}
+        self.k = _kernels(self.W)
         flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
-        self.phi = None
-        if flex and contact:
-            from eqsolve.geometry import hull_implicit
+        self.phi = hull_implicit(prob.body.hull) if flex and contact else None
+        self._lay_out(flex)
+        self.n_bags = len(prob.bags)
+        self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
 
-            self.phi = hull_implicit(prob.body.hull)
+        self.groups, self.dense = [], []
+        # The linear rows (row, column, value): the heel row and r's linear part first.
+        self.lin = ([0, 1, 2, 3], [2, 3, 4, 5], [1.0, 1.0, 1.0, 1.0])
+        self._rigid_hydrostatics()
+        self._rigid_gravity()
+        self._attitude()
+        for lay in self.layout:
+            bag = _BagTerms.of(self, lay)
+            for name in self.BAG_TERMS:
+                getattr(self, name)(bag)
+        lin_r, lin_c, lin_v = self.lin
+        G_lin = sps.csr_matrix((lin_v, (lin_r, lin_c)), shape=(self.n_g, self.n_x))
+        self.nlp = AssembledNLP(self.n_x, self.groups, self.n_g, G_lin, n_p=self.n_p,
+                                dense_terms=self.dense)
 
-        # Unknown and row layout.
+    def _lay_out(self, flex):
+        """Unknowns and rows of every flexible bag (Layout), and the reference placement
+        X_ref of its nodes with its centroid C0."""
+        system = self.system
         n_x, n_row = 6, 4 + len(flex)
         self.layout = []
         for j, i in enumerate(flex):
@@ -220,29 +298,38 @@ class EquilibriumNLP:
         for lay in self.layout:
             Xr = body_to_world(system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
             self._refs[lay.bag] = (Xr, Xr.mean(axis=0))
-        self.n_bags = len(prob.bags)
-        self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
 
-        groups = []
-        G = self.G
-        # Rigid surfaces (the hull and every rigid bag): one numpy term in (h, r).
+    def _linear(self, rows, cols, values):
+        lin_r, lin_c, lin_v = self.lin
+        lin_r += list(rows)
+        lin_c += list(cols)
+        lin_v += list(values)
+
+    # ---- the body's terms ---------------------------------------------------
+
+    def _rigid_hydrostatics(self):
+        """The hull and every rigid bag: one numpy term in (h, r) (energy.rigid_hydrostatics)."""
+        system, prob = self.system, self.system.problem
         rigid_tri = [system.hull.triangles]
         rigid_tri += [system.bags[i].mesh.triangles for i, b in enumerate(prob.bags) if b.rigid]
-        self.rigid_hydro = RigidHydrostatics(np.concatenate(rigid_tri), G, self.rho_g)
+        self.rigid_hydro = RigidHydrostatics(np.concatenate(rigid_tri), self.G, self.rho_g)
         W = self.W
 
         def hull_term(x4):
             v, g, H = self.rigid_hydro.evaluate(x4)
             return v / W, g / W, H / W
 
-        dense = [DenseTerm("rigid_hydro", [0, 3, 4, 5], hull_term)]
-        hr = np.array([0, 3, 4, 5])
-        # Rigid masses: the body (its mass and CG height are NLP parameters), rigid bags.
+        self.dense.append(DenseTerm("rigid_hydro", [0, 3, 4, 5], hull_term))
+
+    def _rigid_gravity(self):
+        """Rigid point masses: the body (its mass and CG height are NLP parameters), half
+        of every strap lumped on its anchor, every rigid bag."""
+        system, prob, G = self.system, self.system.problem, self.G
         pts, masses, pmap = [np.asarray(prob.body.center_of_gravity, float)], [prob.body.mass], []
         pmap.append([-1, -1, self.n_bags + 1, -1, -1, -1, self.n_bags, -1])
         cg_strap = system.body_mass * system.body_cg - prob.body.mass * G
         strap_mass = system.body_mass - prob.body.mass
-        if strap_mass > 0:  # half of every strap, lumped on its anchor
+        if strap_mass > 0:
             pts.append(cg_strap / strap_mass)
             masses.append(strap_mass)
             pmap.append([-1] * 8)
@@ -257,95 +344,92 @@ class EquilibriumNLP:
             [pts, np.tile(G, (len(pts), 1)), np.asarray(masses)[:, None],
              np.full((len(pts), 1), self.g)]
         )
-        groups.append(ElementGroup("rigid_gravity", k["rigid_gravity"], np.tile(hr, (len(pts), 1)),
-                                   par, p_map=np.asarray(pmap, int)))
-        groups.append(ElementGroup("attitude", k["attitude"], np.tile([1, 2], (3, 1)), np.eye(3),
-                                   rows=np.array([1, 2, 3])))
-        # Flexible bags.
-        lin_r, lin_c, lin_v = [0, 1, 2, 3], [2, 3, 4, 5], [1.0, 1.0, 1.0, 1.0]
-        gas_idx, gas_par, gas_map, self.gas_law = [], [], [], []
-        for lay in self.layout:
-            bag, bs = prob.bags[lay.bag], system.bags[lay.bag]
-            X0, faces = bs.mesh.vertices, bs.mesh.faces
-            Xr, C0 = self._reference(lay)
-            n = lay.n_nodes
-            unode = lay.u0 + 3 * np.arange(n)[:, None] + np.arange(3)  # (n, 3)
-            utri = unode[faces].reshape(-1, 9)
-            X0t, Xrt = X0[faces].reshape(-1, 9), Xr[faces].reshape(-1, 9)
-            nf = len(faces)
-            qf = np.tile(lay.q0 + np.arange(6), (nf, 1))
-            qn = np.tile(lay.q0 + np.arange(6), (n, 1))
-            groups.append(ElementGroup(
-                f"{bag.name}_hydro", k["bag_hydro"], np.hstack([utri, qf]),
-                np.hstack([Xrt, np.tile(C0, (nf, 1)), np.full((nf, 1), self.rho_g)]),
-                zero_when=k["bag_hydro_dry"], parallel=True, chain=k["bag_hydro_chain"]))
-            groups.append(ElementGroup(
-                f"{bag.name}_gravity", k["node_gravity"], np.hstack([unode, qn]),
-                np.hstack([Xr, np.tile(C0, (n, 1)), (bs.node_mass * self.g)[:, None]])))
-            # Gauge rows (linear): the shape Y carries no net translation or
-            # infinitesimal rotation of X_ref; the bag frame q carries them.
-            d = (Xr - C0)
-            r0 = lay.gauge_row0
-            for a in range(3):
-                lin_r += [r0 + a] * n
-                lin_c += list(unode[:, a])
-                lin_v += [1.0 / n] * n
-            for a, (b1, b2) in enumerate(((1, 2), (2, 0), (0, 1))):
-                # (d x u)_a = d_b1 u_b2 - d_b2 u_b1
-                lin_r += [r0 + 3 + a] * (2 * n)
-                lin_c += list(unode[:, b2]) + list(unode[:, b1])
-                lin_v += list(d[:, b1] / n) + list(-d[:, b2] / n)
-            groups.append(ElementGroup(
-                f"{bag.name}_membrane", k["membrane"], utri,
-                np.hstack([Xrt, X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
-                                              bag.thickness], (nf, 1))])))
-            D = bag.plate_bending_stiffness
-            if D > 0:
-                hinges = interior_hinges(faces)
-                theta0, l0, A0 = hinge_rest_parameters(X0, hinges)
-                # k_b = D / 2: the discrete-shells weight (energy.bending) for plate stiffness D
-                groups.append(ElementGroup(
-                    f"{bag.name}_bending", k["bending"], unode[hinges].reshape(-1, 12),
-                    np.hstack([Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
-                               theta0[:, None], l0[:, None], A0[:, None]])))
-            groups.append(ElementGroup(
-                f"{bag.name}_volume", k["volume"], utri,
-                np.hstack([Xrt, np.full((nf, 1), 1.0 / bs.design_volume)]),
-                rows=np.full(nf, lay.vol_row)))
-            lin_r.append(lay.vol_row), lin_c.append(lay.v), lin_v.append(1.0)
-            if len(bs.strap_nodes):
-                straps = [prob.straps[i] for i in bs.strap_index]
-                e_idx = lay.e0 + np.arange(lay.n_straps)
-                par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
-                                for st, L0 in zip(straps, bs.strap_rest)])
-                groups.append(ElementGroup(f"{bag.name}_straps", k["strap_energy"],
-                                           e_idx[:, None], par))
-                par = np.array([[*st.anchor, *G, *Xr[j], *C0, L0]
-                                for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
-                idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
-                                 unode[bs.strap_nodes], qn[: len(straps)], e_idx[:, None]])
-                groups.append(ElementGroup(f"{bag.name}_strap_rows", k["strap_row"], idx, par,
-                                           rows=lay.strap_row0 + np.arange(lay.n_straps)))
-            if self.phi is not None:
-                groups.append(self._contact_group(bag.name, unode, qn, Xr, C0,
-                                                  lay.contact_row0))
-            gas = gas_kernel(bag.gas)
-            V0 = bs.design_volume
-            xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
-            kern = ca.Function("gas", [xs, ps], [gas(V0 * xs, ps) / self.W])
-            groups.append(ElementGroup(
-                f"{bag.name}_gas", kern, np.array([[lay.v]]),
-                np.array([[bag.pressure, V0, prob.environment.atmospheric_pressure,
-                           bag.heat_capacity_ratio]]),
-                p_map=np.array([[lay.bag, -1, -1, -1]])))
-        G_lin = sps.csr_matrix((lin_v, (lin_r, lin_c)), shape=(self.n_g, self.n_x))
-        self.groups = groups
-        self.nlp = AssembledNLP(self.n_x, groups, self.n_g, G_lin, n_p=self.n_p,
-                                dense_terms=dense)
+        hr = np.array([0, 3, 4, 5])
+        self.groups.append(ElementGroup("rigid_gravity", self.k["rigid_gravity"],
+                                        np.tile(hr, (len(pts), 1)), par,
+                                        p_map=np.asarray(pmap, int)))
 
-    def _contact_group(self, name, unode, qn, Xr, C0, row0):
+    def _attitude(self):
+        """Rows 1-3: r - r(trim, heel) = 0, their nonlinear part."""
+        self.groups.append(ElementGroup("attitude", self.k["attitude"], np.tile([1, 2], (3, 1)),
+                                        np.eye(3), rows=np.array([1, 2, 3])))
+
+    # ---- a flexible bag's terms (BAG_TERMS) ---------------------------------
+
+    def _bag_hydrostatics(self, b: "_BagTerms"):
+        self.groups.append(ElementGroup(
+            f"{b.name}_hydro", self.k["bag_hydro"], np.hstack([b.utri, b.qf]),
+            np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)), np.full((b.nf, 1), self.rho_g)]),
+            zero_when=self.k["bag_hydro_dry"], parallel=True, chain=self.k["bag_hydro_chain"]))
+
+    def _bag_gravity(self, b: "_BagTerms"):
+        self.groups.append(ElementGroup(
+            f"{b.name}_gravity", self.k["node_gravity"], np.hstack([b.unode, b.qn]),
+            np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]])))
+
+    def _bag_gauge(self, b: "_BagTerms"):
+        """Gauge rows (linear): the shape Y carries no net translation or infinitesimal
+        rotation of X_ref; the bag frame q carries them."""
+        n, unode = b.n, b.unode
+        d = b.Xr - b.C0
+        r0 = b.lay.gauge_row0
+        for a in range(3):
+            self._linear([r0 + a] * n, unode[:, a], [1.0 / n] * n)
+        for a, (b1, b2) in enumerate(((1, 2), (2, 0), (0, 1))):
+            # (d x u)_a = d_b1 u_b2 - d_b2 u_b1
+            self._linear([r0 + 3 + a] * (2 * n), list(unode[:, b2]) + list(unode[:, b1]),
+                         list(d[:, b1] / n) + list(-d[:, b2] / n))
+
+    def _bag_membrane(self, b: "_BagTerms"):
+        bag = b.bag
+        self.groups.append(ElementGroup(
+            f"{b.name}_membrane", self.k["membrane"], b.utri,
+            np.hstack([b.Xrt, b.X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
+                                              bag.thickness], (b.nf, 1))])))
+
+    def _bag_bending(self, b: "_BagTerms"):
+        D = b.bag.plate_bending_stiffness
+        if D <= 0:
+            return
+        hinges = interior_hinges(b.faces)
+        theta0, l0, A0 = hinge_rest_parameters(b.X0, hinges)
+        # k_b = D / 2: the discrete-shells weight (energy.bending) for plate stiffness D
+        self.groups.append(ElementGroup(
+            f"{b.name}_bending", self.k["bending"], b.unode[hinges].reshape(-1, 12),
+            np.hstack([b.Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
+                       theta0[:, None], l0[:, None], A0[:, None]])))
+
+    def _bag_volume(self, b: "_BagTerms"):
+        """The row v - Vol(Y)/V0 = 0: its volume part here, v linear."""
+        lay = b.lay
+        self.groups.append(ElementGroup(
+            f"{b.name}_volume", self.k["volume"], b.utri,
+            np.hstack([b.Xrt, np.full((b.nf, 1), 1.0 / b.bs.design_volume)]),
+            rows=np.full(b.nf, lay.vol_row)))
+        self._linear([lay.vol_row], [lay.v], [1.0])
+
+    def _bag_straps(self, b: "_BagTerms"):
+        bs, lay = b.bs, b.lay
+        if not len(bs.strap_nodes):
+            return
+        straps = [self.system.problem.straps[i] for i in bs.strap_index]
+        e_idx = lay.e0 + np.arange(lay.n_straps)
+        par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
+                        for st, L0 in zip(straps, bs.strap_rest)])
+        self.groups.append(ElementGroup(f"{b.name}_straps", self.k["strap_energy"],
+                                        e_idx[:, None], par))
+        par = np.array([[*st.anchor, *self.G, *b.Xr[j], *b.C0, L0]
+                        for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
+        idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
+                         b.unode[bs.strap_nodes], b.qn[: len(straps)], e_idx[:, None]])
+        self.groups.append(ElementGroup(f"{b.name}_strap_rows", self.k["strap_row"], idx, par,
+                                        rows=lay.strap_row0 + np.arange(lay.n_straps)))
+
+    def _bag_contact(self, b: "_BagTerms"):
         """phi_hull(body-frame position of each node) >= 0; x = [pose; u; q],
         p = [X_ref; C0]."""
+        if self.phi is None:
+            return
         x, p = ca.SX.sym("x", 12), ca.SX.sym("p", 6)
         pose = x[0:3]
         R = rotation(pose[2], pose[1], ca)
@@ -355,10 +439,23 @@ class EquilibriumNLP:
         chain = (ca.Function("contact_place", [x, p], [body]),
                  ca.Function("contact_phi", [y, p], [self.phi(y)]))
         kern = ca.Function("contact", [x, p], [chain[1](body, p)])
-        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), unode, qn])
-        return ElementGroup(f"{name}_contact", kern, idx,
-                            np.hstack([Xr, np.tile(C0, (len(Xr), 1))]),
-                            rows=row0 + np.arange(len(Xr)), parallel=True, chain=chain)
+        Xr = b.Xr
+        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), b.unode, b.qn])
+        self.groups.append(ElementGroup(
+            f"{b.name}_contact", kern, idx, np.hstack([Xr, np.tile(b.C0, (len(Xr), 1))]),
+            rows=b.lay.contact_row0 + np.arange(len(Xr)), parallel=True, chain=chain))
+
+    def _bag_gas(self, b: "_BagTerms"):
+        bag, lay = b.bag, b.lay
+        gas = gas_kernel(bag.gas)
+        V0 = b.bs.design_volume
+        xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
+        kern = ca.Function("gas", [xs, ps], [gas(V0 * xs, ps) / self.W])
+        self.groups.append(ElementGroup(
+            f"{b.name}_gas", kern, np.array([[lay.v]]),
+            np.array([[bag.pressure, V0, self.system.problem.environment.atmospheric_pressure,
+                       bag.heat_capacity_ratio]]),
+            p_map=np.array([[lay.bag, -1, -1, -1]])))
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
@@ -416,8 +513,6 @@ class EquilibriumNLP:
         the gauge rows satisfied: the translation is the centroid's, the rotation the
         one that best maps X_ref - C0 onto Xw - centroid (Kabsch, whose stationarity is
         sum (X_ref - C0) x R^T (Xw - centroid) = 0)."""
-        from scipy.spatial.transform import Rotation
-
         Xr, C0 = self._reference(lay)
         m = Xw.mean(axis=0)
         A, B = Xr - C0, Xw - m
@@ -430,8 +525,6 @@ class EquilibriumNLP:
         return (Y - Xr) / s, q
 
     def _volume_ratio(self, lay, body_vertices):
-        from eqsolve.physics.system import enclosed_volume
-
         bs = self.system.bags[lay.bag]
         return enclosed_volume(TriMesh(body_vertices, bs.mesh.faces)) / bs.design_volume
 

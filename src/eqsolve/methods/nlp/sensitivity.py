@@ -48,14 +48,16 @@ changes quickly with p); strictly complementary it is large.
 
 from __future__ import annotations
 
+import dataclasses
 import time
-import weakref
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
+
+from eqsolve.methods.nlp.ipopt import NLPSolver
 
 TINY = 1e-300  # guards the |lam| / slack ratios
 RATIO_DROP = 1e-8  # |lam| / slack below this: the row is inactive, dlam = 0
@@ -134,16 +136,12 @@ def _to_csc(m) -> sps.csc_matrix:
     )
 
 
-_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def parameter_jacobians(solver) -> _ParameterJacobians:
-    """The (cached) parameter Jacobians of a solver's NLP."""
-    pj = _CACHE.get(solver)
-    if pj is None:
-        pj = _ParameterJacobians(solver.model.nlp)
-        _CACHE[solver] = pj
-    return pj
+    """The parameter Jacobians of a solver's NLP, built on first use and kept on the
+    solver (NLPSolver.parameter_jacobians) for its later states."""
+    if solver.parameter_jacobians is None:
+        solver.parameter_jacobians = _ParameterJacobians(solver.model.nlp)
+    return solver.parameter_jacobians
 
 
 def _ratio(value, lower, upper, lam):
@@ -299,31 +297,34 @@ def state_sensitivities(solver, sol, with_diagnostics: bool = True) -> dict:
     return out
 
 
-_RIGID = {"system": None, "solver": None}
+class RigidSensitivities:
+    """The `sensitivity` fields of drainage states (every bag rigid) of one system: the
+    rigid nlp (six unknowns) is solved at each drainage pose, where it converges in a
+    few iterations, and differentiated like any nlp state. Pressure derivatives are 0
+    (exactly: rigid bags). The rigid nlp is built once, for every state of the system."""
+
+    def __init__(self, system, ref_pose):
+        """ref_pose: (h, trim, heel) of a drainage state of `system`."""
+        self.system = system
+        rigid = dataclasses.replace(system, problem=system.problem.with_rigid_bags())
+        self.solver = NLPSolver(rigid, ref_pose)
+
+    def __call__(self, heel, trim, h, with_diagnostics: bool = True) -> dict:
+        """The fields at the drainage pose (heel, trim in rad, h in m); None values if the
+        rigid nlp fails there."""
+        solver = self.solver
+        sol = solver.solve(heel, None, x0=solver.model.initial_guess((h, trim, heel)))
+        if not sol.success:
+            out = {k: None for k in FIELDS}
+            out["per_bag"] = {b.name: 0.0 for b in self.system.problem.bags}
+            out["d_righting_moment_d_pressure_Nm_per_Pa"] = 0.0
+            out["d_gz_d_pressure_m_per_Pa"] = 0.0
+            if with_diagnostics:
+                out["kkt"] = {"error": f"rigid nlp at the drainage pose: {sol.status}"}
+            return out
+        return state_sensitivities(solver, sol, with_diagnostics)
 
 
 def rigid_state_sensitivities(system, heel, trim, h, with_diagnostics: bool = True) -> dict:
-    """The `sensitivity` fields of a drainage state (every bag rigid): the rigid nlp
-    (six unknowns) is solved at the drainage pose (heel, trim in rad, h in m), where
-    it converges in a few iterations, and differentiated like any nlp state. Pressure
-    derivatives are 0 (exactly: rigid bags). The solver is kept for the next state of
-    the same system. Returns the fields with None values if the rigid nlp fails."""
-    import dataclasses
-
-    from eqsolve.methods.nlp.solver import NLPSolver
-
-    if _RIGID["system"] is not system:
-        rigid = dataclasses.replace(system, problem=system.problem.with_rigid_bags())
-        _RIGID["solver"] = NLPSolver(rigid, (h, trim, 0.0))
-        _RIGID["system"] = system
-    solver = _RIGID["solver"]
-    sol = solver.solve(heel, None, x0=solver.model.initial_guess((h, trim, heel)))
-    if not sol.success:
-        out = {k: None for k in FIELDS}
-        out["per_bag"] = {b.name: 0.0 for b in system.problem.bags}
-        out["d_righting_moment_d_pressure_Nm_per_Pa"] = 0.0
-        out["d_gz_d_pressure_m_per_Pa"] = 0.0
-        if with_diagnostics:
-            out["kkt"] = {"error": f"rigid nlp at the drainage pose: {sol.status}"}
-        return out
-    return state_sensitivities(solver, sol, with_diagnostics)
+    """RigidSensitivities of one drainage state (heel, trim in rad, h in m)."""
+    return RigidSensitivities(system, (h, trim, 0.0))(heel, trim, h, with_diagnostics)

@@ -11,38 +11,24 @@ HullImplicit    phi and grad phi of eqsolve.geometry.hull_implicit at body-frame
 
 Why not call energy.membrane.svk_forces every step: measured on the bundled
 model (3,056 faces), svk_forces takes 16 ms, of which 12 ms is the conversion of
-the numpy inputs to casadi.DM and back. Here the mapped function is compiled
-once per run (CasADi jit with the system C compiler, about 1 s) and evaluated on
-preallocated numpy buffers (Function.buffer): about 0.3 ms. Without a C compiler
-the same mapped Function runs interpreted (about 5 ms) and `jit` is False.
+the numpy inputs to casadi.DM and back. Here the mapped function is compiled to C
+by eqsolve.jit (once; the library is cached) and evaluated on preallocated numpy
+buffers (Function.buffer): about 0.3 ms. Without a C compiler, or with
+EQSOLVE_NO_JIT=1, the same mapped Function runs interpreted (about 5 ms) and `jit`
+is False.
 The tests check the membrane part against svk_forces to round-off.
 """
 
 from __future__ import annotations
 
-import atexit
-import shutil
-import tempfile
-
 import casadi as ca
 import numpy as np
+import scipy.sparse as sps
 
 from eqsolve.energy.bending import hinge_bending_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
-
-_JIT_DIR = []
-
-
-def _jit_options():
-    if not _JIT_DIR:
-        d = tempfile.mkdtemp(prefix="eqsolve_relax_jit_")
-        _JIT_DIR.append(d)
-        atexit.register(shutil.rmtree, d, True)
-    # jit_cleanup off: the directory is removed at exit (CasADi's own removal of the
-    # files at exit comes after and warns otherwise).
-    return {"jit": True, "compiler": "shell", "jit_cleanup": False,
-            "jit_options": {"flags": ["-O2"], "verbose": False, "directory": _JIT_DIR[0] + "/"}}
-
+from eqsolve.geometry import hull_implicit
+from eqsolve.jit import compile_kernels
 
 def _face_function():
     """SX Function of one flexible-bag face, (x (9,) m, p (13,)) -> (f (9,) N, nA (3,) m^2,
@@ -68,24 +54,22 @@ def _face_function():
 
 
 def _compiled_map(fn: ca.Function, n: int, jit: bool):
-    """fn mapped over n columns, the loop itself in generated C code when jit works.
+    """fn mapped over n columns, the loop itself in generated C code when jit works
+    (eqsolve.jit: cached, and off with EQSOLVE_NO_JIT or without a C compiler).
 
     Wrapping the map in an MX Function and compiling that (instead of mapping a
     compiled kernel) removes CasADi's per-call overhead: measured 0.21 ms instead of
     0.73 ms for the SVK gradient of 3,056 faces. Returns (Function, jit used).
     """
-    args = [ca.MX.sym(fn.name_in(i), fn.size1_in(i), n) for i in range(fn.n_in())]
     mapped = fn.map(n)
-    if jit:
-        try:
-            outs = mapped(*args)
-            outs = list(outs) if isinstance(outs, (list, tuple)) else [outs]
-            f = ca.Function(fn.name() + f"_map{n}", args, outs, _jit_options())
-            f(*[np.zeros((fn.size1_in(i), n)) for i in range(fn.n_in())])  # compile now
-            return f, True
-        except Exception:  # no compiler, or it failed: the interpreted map
-            pass
-    return mapped, False
+    if not jit:
+        return mapped, False
+    args = [ca.MX.sym(fn.name_in(i), fn.size1_in(i), n) for i in range(fn.n_in())]
+    outs = mapped(*args)
+    outs = list(outs) if isinstance(outs, (list, tuple)) else [outs]
+    name = fn.name() + f"_map{n}"
+    compiled, ok = compile_kernels({name: ca.Function(name, args, outs)})
+    return (compiled[name], True) if ok else (mapped, False)
 
 
 class BagFaceForces:
@@ -102,8 +86,6 @@ class BagFaceForces:
     """
 
     def __init__(self, faces, X0, E, nu, t, rho_g: float = 0.0, jit: bool = True):
-        import scipy.sparse as sps
-
         faces = np.asarray(faces, int)
         m, n = len(faces), len(X0)
         self._fn, self.jit = _compiled_map(_face_function(), m, jit)
@@ -151,8 +133,6 @@ class HingeForces:
     """
 
     def __init__(self, hinges, params, n, jit: bool = True):
-        import scipy.sparse as sps
-
         hinges = np.asarray(hinges, int).reshape(-1, 4)
         k = len(hinges)
         x = ca.SX.sym("x", 12)
@@ -186,8 +166,6 @@ class HullImplicit:
     BLOCK = 16
 
     def __init__(self, hull, jit: bool = True):
-        from eqsolve.geometry import hull_implicit
-
         phi = hull_implicit(hull)
         if phi is None:
             raise ValueError("a mesh hull has no implicit: relax has no contact with it")

@@ -39,11 +39,12 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
+from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
 from eqsolve.energy.gas import gauge_pressure
 from eqsolve.energy.strap import axial_stiffness
-from eqsolve.physics.pose import rotation
-from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
+from eqsolve.geometry import hull_phi_numpy
 from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.physics.pose import rotation
 from eqsolve.physics.system import System
 
 # The rigid surfaces carry the uniform centroid pressure on every triangle split this
@@ -96,6 +97,11 @@ def _cross(a, b):
     return out
 
 
+def _cat(arrays, empty_shape) -> np.ndarray:
+    """np.concatenate, or an empty array of the given shape when there is nothing."""
+    return np.concatenate(arrays) if arrays else np.zeros(empty_shape)
+
+
 @dataclass
 class Forces:
     """The static forces at one configuration (no damping, no inertia)."""
@@ -119,10 +125,32 @@ class RelaxModel:
         self.p_atm = env.atmospheric_pressure
         self.G = np.asarray(system.G, float)
         self.weight = system.total_mass * env.gravity
+        self.jit = jit
         self.flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
-        rigid_bags = [i for i, b in enumerate(prob.bags) if b.rigid]
+        self.n_flex = len(self.flex)
+        self._rigid_body()
+        self._flexible_nodes()
+        # One builder per term of the flexible bags; a new energy term is one energy/
+        # module and one builder here.
+        self._membrane_and_water()
+        self._bending()
+        self._straps()
+        self._gas()
+        self._contact(contact_stiffness)
+        self._cand = None  # contact candidates
+        self._cand_Y = None
 
-        # ---- the rigid body: hull and rigid bags, body frame
+    def _flex_bags(self):
+        """(j, bag, BagSystem, first node) of every flexible bag, nodes numbered bag after bag."""
+        prob, system = self.system.problem, self.system
+        return [(j, prob.bags[i], system.bags[i], self.node_offsets[j])
+                for j, i in enumerate(self.flex)]
+
+    def _rigid_body(self):
+        """The rigid body: hull and rigid bags, body frame; its pressure elements, mass,
+        CG and pitch inertia."""
+        system, prob = self.system, self.system.problem
+        rigid_bags = [i for i, b in enumerate(prob.bags) if b.rigid]
         tri = np.concatenate([system.hull.triangles]
                              + [system.bags[i].mesh.triangles for i in rigid_bags])
         tri = midpoint_subdivision(tri, RIGID_PRESSURE_SUBDIVISION)
@@ -151,68 +179,24 @@ class RelaxModel:
         self.rig_cg = moment / mass  # body frame
         self.rig_inertia = float(inertia)
 
-        # ---- flexible bags, nodes numbered bag after bag
-        faces, X0, mass_n, E, nu, t, face_bag, node_bag = [], [], [], [], [], [], [], []
-        s_node, s_anchor, s_EA, s_L0, s_bag, s_index = [], [], [], [], [], []
-        hinges, hinge_par, hinge_bag = [], [], []
-        off = 0
-        self.node_offsets = []
-        for j, i in enumerate(self.flex):
-            bag, bs = prob.bags[i], system.bags[i]
-            nv, nf = len(bs.mesh.vertices), len(bs.mesh.faces)
-            self.node_offsets.append(off)
-            faces.append(bs.mesh.faces + off)
-            X0.append(bs.mesh.vertices)
-            mass_n.append(bs.node_mass)
-            E.append(np.full(nf, bag.youngs_modulus))
-            nu.append(np.full(nf, bag.poisson_ratio))
-            t.append(np.full(nf, bag.thickness))
-            face_bag.append(np.full(nf, j))
-            node_bag.append(np.full(nv, j))
-            D = bag.plate_bending_stiffness
-            if D > 0:  # discrete hinges, k_b = D / 2 as in nlp (energy.bending)
-                hg = interior_hinges(bs.mesh.faces)
-                theta0, l0, A0 = hinge_rest_parameters(bs.mesh.vertices, hg)
-                hinges.append(hg + off)
-                hinge_par.append(np.column_stack([np.full(len(hg), D / 2), theta0, l0, A0]))
-                hinge_bag.append(np.full(len(hg), j))
-            for k, n, L0 in zip(bs.strap_index, bs.strap_nodes, bs.strap_rest):
-                st = prob.straps[k]
-                s_node.append(off + n)
-                s_anchor.append(st.anchor)
-                s_EA.append(axial_stiffness(st.youngs_modulus, st.width, st.thickness))
-                s_L0.append(L0)  # the rest length as meshed (System.strap_rest)
-                s_bag.append(j)
-                s_index.append(k)
-            off += nv
-        self.n_nodes = off
-        self.node_offsets.append(off)
-        cat = lambda a, shape: np.concatenate(a) if a else np.zeros(shape)  # noqa: E731
-        self.faces = cat(faces, (0, 3)).astype(int)
-        self.X0 = cat(X0, (0, 3))  # body frame design shape
-        self.node_mass = cat(mass_n, (0,))
-        self.face_E, self.face_nu, self.face_t = cat(E, (0,)), cat(nu, (0,)), cat(t, (0,))
-        self.face_bag = cat(face_bag, (0,)).astype(int)
-        self.node_bag = cat(node_bag, (0,)).astype(int)
-        self.s_node = np.asarray(s_node, int)
-        self.s_anchor = np.asarray(s_anchor, float).reshape(-1, 3)
-        self.s_EA = np.asarray(s_EA, float)
-        self.s_L0 = np.asarray(s_L0, float)
-        self.s_bag = np.asarray(s_bag, int)
-        self.s_index = np.asarray(s_index, int)
-        self.n_flex = len(self.flex)
-        self.hinges = cat(hinges, (0, 4)).astype(int)
-        self.hinge_par = cat(hinge_par, (0, 4))
-        self.hinge_bag = cat(hinge_bag, (0,)).astype(int)
-        self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
-                     prob.bags[i].heat_capacity_ratio) for i in self.flex]
-        # the bags grouped by gas law, for one vectorised gauge_pressure call per law
-        self._gas_groups = []
-        for law in sorted({g[2] for g in self.gas}):
-            idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
-            arr = np.array([self.gas[j] for j in idx], dtype=object)
-            self._gas_groups.append((law, idx, arr[:, 0].astype(float), arr[:, 1].astype(float),
-                                     arr[:, 3].astype(float)))
+    def _flexible_nodes(self):
+        """The nodes and faces of every flexible bag (bag after bag), their masses
+        (gravity) and lumped design areas (damping, water stiffness)."""
+        system = self.system
+        self.node_offsets = [0]
+        for i in self.flex:
+            self.node_offsets.append(self.node_offsets[-1] + len(system.bags[i].mesh.vertices))
+        self.n_nodes = self.node_offsets[-1]
+        bags = self._flex_bags()
+        self.faces = _cat([bs.mesh.faces + off for _, _, bs, off in bags], (0, 3)).astype(int)
+        self.X0 = _cat([bs.mesh.vertices for _, _, bs, _ in bags], (0, 3))  # body frame design
+        self.node_mass = _cat([bs.node_mass for _, _, bs, _ in bags], (0,))
+        self.face_bag = _cat([np.full(len(bs.mesh.faces), j) for j, _, bs, _ in bags],
+                             (0,)).astype(int)
+        self.node_bag = _cat([np.full(len(bs.mesh.vertices), j) for j, _, bs, _ in bags],
+                             (0,)).astype(int)
+        self.face_area0 = np.zeros(0)
+        self.node_area = np.zeros(0)
         if self.n_nodes:
             m = len(self.faces)
             # node <- face sums (1/3 of each face to each of its vertices)
@@ -220,32 +204,80 @@ class RelaxModel:
                                       (self.faces.ravel(), np.repeat(np.arange(m), 3))),
                                      shape=(self.n_nodes, m))
             tri0 = self.X0[self.faces]
-            A0 = 0.5 * np.linalg.norm(np.cross(tri0[:, 1] - tri0[:, 0], tri0[:, 2] - tri0[:, 0]),
-                                      axis=1)
-            self.face_area0 = A0
-            self.node_area = self.S3 @ A0  # lumped design area, m^2
-            self.membrane = BagFaceForces(self.faces, self.X0, self.face_E, self.face_nu,
-                                          self.face_t, self.rho_g, jit=jit)
-            Et = float((self.face_E * self.face_t).max())
-            self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
-                              else float(contact_stiffness))
-            self.contact = None
-            if self.k_contact > 0:
-                try:
-                    self.contact = HullImplicit(prob.body.hull, jit=jit)
-                except ValueError:  # a mesh hull has no implicit: no contact (as nlp)
-                    self.k_contact = 0.0
-            self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=jit)
-                            if len(self.hinges) else None)
-        else:
-            self.bending = None
-            self.face_area0 = np.zeros(0)
-            self.node_area = np.zeros(0)
-            self.membrane = None
-            self.k_contact = 0.0
-            self.contact = None
-        self._cand = None  # contact candidates
-        self._cand_Y = None
+            self.face_area0 = 0.5 * np.linalg.norm(
+                np.cross(tri0[:, 1] - tri0[:, 0], tri0[:, 2] - tri0[:, 0]), axis=1)
+            self.node_area = self.S3 @ self.face_area0  # lumped design area, m^2
+
+    def _membrane_and_water(self):
+        """St Venant-Kirchhoff membrane and the uniform water pressure per face, in one
+        compiled call (kernels.BagFaceForces)."""
+        bags = self._flex_bags()
+        per_face = lambda value: _cat([np.full(len(bs.mesh.faces), value(bag))  # noqa: E731
+                                       for _, bag, bs, _ in bags], (0,))
+        self.face_E = per_face(lambda bag: bag.youngs_modulus)
+        self.face_nu = per_face(lambda bag: bag.poisson_ratio)
+        self.face_t = per_face(lambda bag: bag.thickness)
+        self.membrane = (BagFaceForces(self.faces, self.X0, self.face_E, self.face_nu,
+                                       self.face_t, self.rho_g, jit=self.jit)
+                         if self.n_nodes else None)
+
+    def _bending(self):
+        """Discrete hinges, k_b = D / 2 as in nlp (energy.bending); none where D = 0."""
+        hinges, hinge_par, hinge_bag = [], [], []
+        for j, bag, bs, off in self._flex_bags():
+            D = bag.plate_bending_stiffness
+            if D > 0:
+                hg = interior_hinges(bs.mesh.faces)
+                theta0, l0, A0 = hinge_rest_parameters(bs.mesh.vertices, hg)
+                hinges.append(hg + off)
+                hinge_par.append(np.column_stack([np.full(len(hg), D / 2), theta0, l0, A0]))
+                hinge_bag.append(np.full(len(hg), j))
+        self.hinges = _cat(hinges, (0, 4)).astype(int)
+        self.hinge_par = _cat(hinge_par, (0, 4))
+        self.hinge_bag = _cat(hinge_bag, (0,)).astype(int)
+        self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=self.jit)
+                        if self.n_nodes and len(self.hinges) else None)
+
+    def _straps(self):
+        """Tension-only straps from body anchors to attach nodes."""
+        straps = self.system.problem.straps
+        rows = [(off + n, k, L0, j) for j, _, bs, off in self._flex_bags()
+                for k, n, L0 in zip(bs.strap_index, bs.strap_nodes, bs.strap_rest)]
+        self.s_node = np.asarray([r[0] for r in rows], int)
+        self.s_anchor = np.asarray([straps[r[1]].anchor for r in rows], float).reshape(-1, 3)
+        self.s_EA = np.asarray([axial_stiffness(straps[r[1]].youngs_modulus, straps[r[1]].width,
+                                                straps[r[1]].thickness) for r in rows], float)
+        self.s_L0 = np.asarray([r[2] for r in rows], float)  # as meshed (System.strap_rest)
+        self.s_bag = np.asarray([r[3] for r in rows], int)
+        self.s_index = np.asarray([r[1] for r in rows], int)
+
+    def _gas(self):
+        """Each flexible bag's gas (fixed amount); grouped by gas law, for one vectorised
+        gauge_pressure call per law."""
+        prob, system = self.system.problem, self.system
+        self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
+                     prob.bags[i].heat_capacity_ratio) for i in self.flex]
+        self._gas_groups = []
+        for law in sorted({g[2] for g in self.gas}):
+            idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
+            arr = np.array([self.gas[j] for j in idx], dtype=object)
+            self._gas_groups.append((law, idx, arr[:, 0].astype(float), arr[:, 1].astype(float),
+                                     arr[:, 3].astype(float)))
+
+    def _contact(self, contact_stiffness):
+        """Penalty contact of the flexible nodes with the hull implicit."""
+        self.k_contact = 0.0
+        self.contact = None
+        if not self.n_nodes:
+            return
+        Et = float((self.face_E * self.face_t).max())
+        self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
+                          else float(contact_stiffness))
+        if self.k_contact > 0:
+            try:
+                self.contact = HullImplicit(self.system.problem.body.hull, jit=self.jit)
+            except ValueError:  # a mesh hull has no implicit: no contact (as nlp)
+                self.k_contact = 0.0
 
     # ---------------------------------------------------------------- masses
 
@@ -351,8 +383,6 @@ class RelaxModel:
             moved = np.sqrt(np.max(np.einsum("ij,ij->i", Y - self._cand_Y, Y - self._cand_Y)))
             if moved < 0.25 * CONTACT_MARGIN:
                 return self._cand
-        from eqsolve.geometry import hull_phi_numpy
-
         phi = hull_phi_numpy(self.system.problem.body.hull, Y)
         self._cand = np.flatnonzero(phi < CONTACT_MARGIN)
         self._cand_Y = Y.copy()

@@ -8,7 +8,8 @@ volume, membrane, strap and penalty contact forces. The righting moment is the t
 that holds the heel at rest. It shares the model, the geometry and the constitutive
 laws with nlp, and nothing of nlp's solver. docs/relax.md has the equations.
 
-Settings (solve_curve's `settings` dict; every value used is stamped into the results):
+Settings (solve_curve's `settings` dict, complete: methods.registry holds the defaults;
+every value used is stamped into the results):
 
     damping        "critical" (default) or c >= 0 in Pa s/m (= N s/m^3): the damping
                    pressure on an element is -c v, v the element's velocity
@@ -16,28 +17,27 @@ Settings (solve_curve's `settings` dict; every value used is stamped into the re
                    stable time step (gravity keeps the physical masses)
     time_step_s    target step of the mass scaling (default: the stable step when the
                    flexible nodes weigh DYNAMIC_MASS_RATIO x the rigid body, see plan_steps)
-    max_steps, max_time_s, ke_tol_J, force_tol_N, moment_tol_Nm: stopping (defaults
-                   below; tolerances relative to the weight W and the hull length L)
+    max_steps, max_time_s, ke_tol_J, force_tol_N, moment_tol_Nm: stopping (None
+                   tolerances derived from the weight W and the hull length L, below)
     contact_stiffness_N_per_m: penalty stiffness (default 0.1 E t of the stiffest bag)
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from eqsolve.methods.drainage import RigidFloat, continuation_order, failed_record
 from eqsolve.energy.bending import hinge_bending_kernel
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.membrane import svk_energy
-from eqsolve.physics.residuals import final_geometry
-from eqsolve.geometry.mesh import TriMesh
-from eqsolve.physics.pose import body_to_world
+from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.methods.relax.dynamics import StepSettings, relax_state
 from eqsolve.methods.relax.model import RelaxModel
-from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord, bag_record_head,
+                                      failed_record, rigid_bag_record, world_meshes)
+from eqsolve.physics.residuals import final_geometry
+from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system
 
 #: dt = STABILITY_FACTOR * 2 / omega_max (central differences are stable below 2 / omega).
@@ -192,160 +192,159 @@ def default_time_step(model: RelaxModel, S, rigid_state) -> float:
     return STABILITY_FACTOR * 2.0 / np.sqrt(node_omega2(model, rigid_state, m))
 
 
-def _given(settings, key, default):
-    value = settings.get(key)
-    return default if value is None else value
-
-
 def resolve_settings(problem, settings, hull_extent) -> dict:
-    s = dict(settings or {})
+    """The settings of a run: the given ones, complete (methods.registry holds every
+    default), with the tolerances given as None derived from the problem: KE_TOL W L,
+    FORCE_TOL W and FORCE_TOL W L (W the weight, L = hull_extent, the hull's largest
+    extent). time_step_s and contact_stiffness_N_per_m stay None for plan_steps and
+    RelaxModel to derive."""
     W = problem.weight
-    damping = s.get("damping")
-    if damping is None:
-        damping = "critical"
-    if damping != "critical":
-        damping = float(damping)
-        if not (damping >= 0 and np.isfinite(damping)):
-            raise ValueError(f"damping must be >= 0 or 'critical', got {damping!r}")
-    ms = s.get("mass_scaling")
+
+    def derived(key, default):
+        return float(default if settings[key] is None else settings[key])
+
     return {
-        "damping": damping,
-        "mass_scaling": True if ms is None else bool(ms),
-        "time_step_s": s.get("time_step_s"),
-        "max_steps": int(_given(s, "max_steps", MAX_STEPS)),
-        "max_time_s": float(_given(s, "max_time_s", MAX_TIME_S)),
-        "ke_tol_J": float(_given(s, "ke_tol_J", KE_TOL * W * hull_extent)),
-        "force_tol_N": float(_given(s, "force_tol_N", FORCE_TOL * W)),
-        "moment_tol_Nm": float(_given(s, "moment_tol_Nm", FORCE_TOL * W * hull_extent)),
-        "contact_stiffness_N_per_m": s.get("contact_stiffness_N_per_m"),
+        "damping": settings["damping"],
+        "mass_scaling": bool(settings["mass_scaling"]),
+        "time_step_s": settings["time_step_s"],
+        "max_steps": int(settings["max_steps"]),
+        "max_time_s": float(settings["max_time_s"]),
+        "ke_tol_J": derived("ke_tol_J", KE_TOL * W * hull_extent),
+        "force_tol_N": derived("force_tol_N", FORCE_TOL * W),
+        "moment_tol_Nm": derived("moment_tol_Nm", FORCE_TOL * W * hull_extent),
+        "contact_stiffness_N_per_m": settings["contact_stiffness_N_per_m"],
     }
 
 
-def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
-    """relax at every heel (deg, ascending); see the module docstring for `settings`."""
-    system = system or build_system(problem)
-    extent = float(np.ptp(system.hull.vertices, axis=0).max())
-    opts = resolve_settings(problem, settings, extent)
-    model = RelaxModel(system, contact_stiffness=opts["contact_stiffness_N_per_m"])
-    rigid0 = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
-    plan = plan_steps(model, rigid0, opts)
-    step = StepSettings(plan.damping, plan.dt, plan.node_mass, opts["max_steps"],
-                        opts["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
-                        opts["moment_tol_Nm"])
-    flex_j = {i: j for j, i in enumerate(model.flex)}
-    columns = [(b.name, flex_j.get(i)) for i, b in enumerate(problem.bags)]
+class Relax(ContinuationMethod):
+    """The relax method on one system: the step plan fixed once, each state relaxed to
+    rest from the last state on its side (converged or not, while finite)."""
 
-    order, start = continuation_order(heels_deg)
-    outcomes = [None] * len(heels_deg)
-    last = {}
-    design = (np.array([rigid0.h, rigid0.trim]), model.X0.copy())
-    gm0 = None
-    for done, i in enumerate(order):
-        heel_deg = float(heels_deg[i])
-        heel = np.radians(heel_deg)
-        side = "up" if i >= start else "down"
-        q0, Y0 = last.get(side, design)
-        X0 = model.world_nodes(heel, q0, Y0)
-        t0 = time.perf_counter()
-        run = relax_state(model, heel, q0, X0, step, columns)
-        wall = time.perf_counter() - t0
-        stop = {"kinetic_energy_J": run.kinetic_energy_J, "force_residual_N": run.force_residual_N,
-                "moment_residual_Nm": run.moment_residual_Nm, "reason": run.reason,
-                "time_s": run.time_s, "steps": run.steps}
-        if run.converged:
-            outcome, gm_wp = state_outcome(model, heel, run, wall)
-            outcome.record["heel_deg"] = heel_deg
-            outcome.record["stop"] = stop
-            outcome.history = run.history
-            outcomes[i] = outcome
-            if heel_deg == 0.0:
-                gm0 = gm_wp
-        else:
-            rec = failed_record(heel_deg, wall, f"relax: {run.reason} after {run.steps} steps "
-                                f"({run.time_s:.3g} s simulated)", problem)
-            rec["iterations"] = int(run.steps)
-            rec["stop"] = stop
-            outcomes[i] = StateOutcome(rec, {}, run.history)
+    def __init__(self, problem, settings, system=None):
+        super().__init__(problem)
+        system = system or build_system(problem)
+        extent = float(np.ptp(system.hull.vertices, axis=0).max())
+        opts = resolve_settings(problem, settings, extent)
+        self.model = model = RelaxModel(system, contact_stiffness=opts["contact_stiffness_N_per_m"])
+        rigid0 = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+        self.plan = plan = plan_steps(model, rigid0, opts)
+        self.step = StepSettings(plan.damping, plan.dt, plan.node_mass, opts["max_steps"],
+                                 opts["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
+                                 opts["moment_tol_Nm"])
+        flex_j = {i: j for j, i in enumerate(model.flex)}
+        self.columns = [(b.name, flex_j.get(i)) for i, b in enumerate(problem.bags)]
+        self.design = (np.array([rigid0.h, rigid0.trim]), model.X0.copy())
+
+    def upright(self):
+        return self.design
+
+    def solve_state(self, heel, start) -> Attempt:
+        q0, Y0 = start
+        run = relax_state(self.model, heel, q0, self.model.world_nodes(heel, q0, Y0),
+                          self.step, self.columns)
+        return Attempt(run.converged, (heel, run), f"relax: {run.reason} after {run.steps} "
+                       f"steps ({run.time_s:.3g} s simulated)")
+
+    def converged_outcome(self, attempt, heel_deg, wall_s):
+        heel, run = attempt.result
+        outcome, gm = state_outcome(self.model, heel, run, wall_s, heel_deg)
+        outcome.history = run.history
+        return outcome, gm
+
+    def failed_outcome(self, attempt, heel_deg, wall_s):
+        heel, run = attempt.result
+        rec = failed_record(heel_deg, wall_s, attempt.failure, self.problem, run.steps)
+        rec["stop"] = stop_record(run)
+        return StateOutcome(rec, {}, run.history)
+
+    def next_start(self, attempt):
+        heel, run = attempt.result
         if np.all(np.isfinite(run.q)) and np.all(np.isfinite(run.X)):
-            last[side] = (run.q.copy(), model.body_nodes(heel, run.q, run.X))
-        if progress:
-            progress(done + 1, len(heels_deg), heel_deg)
-    return CurveOutcome(outcomes, plan.settings, gm0)
+            return run.q.copy(), self.model.body_nodes(heel, run.q, run.X)
+        return None
+
+    def curve_settings(self) -> dict:
+        return self.plan.settings
 
 
-def state_outcome(model: RelaxModel, heel, run, wall_s):
-    """The docs/reference.md record, world meshes and upright GM of a state at rest."""
+def stop_record(run) -> dict:
+    """Why and when a state's time stepping stopped (the record's "stop")."""
+    return {"kinetic_energy_J": run.kinetic_energy_J, "force_residual_N": run.force_residual_N,
+            "moment_residual_Nm": run.moment_residual_Nm, "reason": run.reason,
+            "time_s": run.time_s, "steps": run.steps}
+
+
+def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
+    """relax at every heel (deg, ascending); settings complete (methods.registry; the
+    module docstring lists them)."""
+    return Relax(problem, settings, system).solve_curve(heels_deg, progress)
+
+
+def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
+    """(StateOutcome, waterplane GM (m)) of a state at rest; heel_deg: the heel asked for
+    (default: `heel`, rad, in degrees)."""
     system = model.system
     prob = system.problem
     env = prob.environment
     h, trim = float(run.q[0]), float(run.q[1])
-    G, W = model.G, model.weight
-    to_world = lambda v: body_to_world(v, heel, trim, h, G)  # noqa: E731
-    hull_w = system.hull.transformed(to_world)
-    bag_w = []
-    for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
-        if bag.rigid:
-            bag_w.append(bs.mesh.transformed(to_world))
-        else:
-            j = model.flex.index(i)
-            a, b = model.node_offsets[j], model.node_offsets[j + 1]
-            bag_w.append(TriMesh(run.X[a:b].copy(), bs.mesh.faces))
+    W = model.weight
+    bag_world = [None] * len(prob.bags)
+    for j, i in enumerate(model.flex):
+        bag_world[i] = run.X[model.node_offsets[j] : model.node_offsets[j + 1]].copy()
+    meshes = world_meshes(system, heel, trim, h, bag_world)
+    bag_w = [meshes[b.name] for b in prob.bags]
     # Independent residuals, CG and submerged volumes from the final geometry (as nlp).
-    fg = final_geometry(system, hull_w, bag_w, heel, trim, h)
-    sub, per_surface, cg, residuals = fg.sub, fg.per_surface, fg.cg, fg.residuals
+    fg = final_geometry(system, meshes["hull"], bag_w, heel, trim, h)
+    sub, per_surface, cg = fg.sub, fg.per_surface, fg.cg
 
     fr = model.evaluate(heel, run.q, run.X, detail=True)
     potential = W * cg[2] + model.rho_g * sub.potential_per_rho_g
     bags = []
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
-        rec = {"name": bag.name, "design_volume_m3": bs.design_volume,
-               "design_pressure_Pa": bag.pressure,
-               "submerged_volume_m3": float(per_surface[i + 1])}
         if bag.rigid:
-            rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,
-                        "contact_force_N": None, "strap_tension_N": None})
-        else:
-            j = model.flex.index(i)
-            V = float(fr.detail["volume"][j])
-            cf = fr.detail["contact_force"][j]
-            sel = model.s_bag == j
-            T = fr.detail["strap_tension"][sel]
-            rec.update({"volume_m3": V, "pressure_gauge_Pa": float(fr.detail["gauge"][j]),
-                        "contact_force_N": float(np.linalg.norm(cf)),
-                        "contact_force_vector_N": [float(v) for v in cf],
-                        "strap_tension_N": [float(v) for v in T]})
-            # The same energy terms as nlp: membrane, gas, straps.
-            potential += svk_energy(bag_w[i].vertices, bs.mesh.faces, bs.mesh.vertices,
-                                    bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
-            potential += float(gas_kernel(bag.gas)(V, [bag.pressure, bs.design_volume,
-                                                       env.atmospheric_pressure,
-                                                       bag.heat_capacity_ratio]))
-            stretch = np.maximum(T * model.s_L0[sel] / model.s_EA[sel], 0.0)
-            potential += float(np.sum(model.s_EA[sel] / (2 * model.s_L0[sel]) * stretch**2))
-            hsel = model.hinge_bag == j
-            if hsel.any():
-                hg = model.hinges[hsel] - model.node_offsets[j]
-                kern = hinge_bending_kernel().map(int(hsel.sum()))
-                potential += float(np.sum(np.asarray(kern(
-                    bag_w[i].vertices[hg].reshape(-1, 12).T, model.hinge_par[hsel].T))))
+            bags.append(rigid_bag_record(bag, bs, per_surface[i + 1]))
+            continue
+        j = model.flex.index(i)
+        V = float(fr.detail["volume"][j])
+        cf = fr.detail["contact_force"][j]
+        sel = model.s_bag == j
+        T = fr.detail["strap_tension"][sel]
+        rec = bag_record_head(bag, bs)
+        rec.update({"volume_m3": V, "pressure_gauge_Pa": float(fr.detail["gauge"][j]),
+                    "submerged_volume_m3": float(per_surface[i + 1]),
+                    "contact_force_N": float(np.linalg.norm(cf)),
+                    "contact_force_vector_N": [float(v) for v in cf],
+                    "strap_tension_N": [float(v) for v in T]})
         bags.append(rec)
-    record = {
-        "heel_deg": float(np.degrees(heel)),
-        "righting_moment_Nm": float(fr.heel_moment),
-        "gz_m": float(fr.heel_moment / W),
-        "trim_deg": float(np.degrees(trim)),
-        "cg_height_m": h,
-        "cg_world_m": [float(v) for v in cg],
-        "potential_J": float(potential),
-        "converged": True,
-        "iterations": int(run.steps),
-        "wall_s": float(wall_s),
-        "residuals": residuals,
-        "bags": bags,
+        # The same energy terms as nlp: membrane, gas, straps.
+        potential += svk_energy(bag_w[i].vertices, bs.mesh.faces, bs.mesh.vertices,
+                                bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
+        potential += float(gas_kernel(bag.gas)(V, [bag.pressure, bs.design_volume,
+                                                   env.atmospheric_pressure,
+                                                   bag.heat_capacity_ratio]))
+        stretch = np.maximum(T * model.s_L0[sel] / model.s_EA[sel], 0.0)
+        potential += float(np.sum(model.s_EA[sel] / (2 * model.s_L0[sel]) * stretch**2))
+        hsel = model.hinge_bag == j
+        if hsel.any():
+            hg = model.hinges[hsel] - model.node_offsets[j]
+            kern = hinge_bending_kernel().map(int(hsel.sum()))
+            potential += float(np.sum(np.asarray(kern(
+                bag_w[i].vertices[hg].reshape(-1, 12).T, model.hinge_par[hsel].T))))
+    record = StateRecord(
+        heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
+        righting_moment_Nm=fr.heel_moment,
+        weight_N=W,
+        trim_rad=trim,
+        cg_height_m=h,
+        cg_world_m=cg,
+        potential_J=potential,
+        iterations=run.steps,
+        wall_s=wall_s,
+        residuals=fg.residuals,
+        bags=bags,
         # -(x-moment) of all external forces on the whole system (uniform water pressure
         # and gravity): equal to the holding torque at rest, the difference says how near.
-        "whole_system_moment_Nm": fr.detail["whole_system_moment"],
-    }
-    meshes = {"hull": hull_w}
-    meshes.update({b.name: m for b, m in zip(prob.bags, bag_w)})
-    return StateOutcome(record, meshes), fg.gm_waterplane
+        whole_system_moment_Nm=fr.detail["whole_system_moment"],
+        extra={"stop": stop_record(run)},
+    )
+    return StateOutcome(record.as_record(), meshes), fg.gm_waterplane

@@ -1,0 +1,129 @@
+"""IPOPT on the equilibrium NLP: cold and warm solves of one heel state, and the
+path-following that halves a continuation step that fails (solve_with_retries)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from eqsolve.methods.nlp.model import EquilibriumNLP
+from eqsolve.physics.pose import trim_is_yaw
+
+IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
+WARM_MAX_ITER = 100
+
+IPOPT_OPTIONS = {
+    "ipopt.tol": IPOPT_TOL,
+    # No "acceptable level" stop: every state converges to tol or is retried. (Before
+    # the bag frames of nlp_model, IPOPT crawled at a dual infeasibility of 1e-8..1e-7
+    # near a bag floating on slack straps and stopped there after 3 such iterations;
+    # such a stop could end on another of the nearly degenerate equilibria,
+    # docs/sensitivity.md. With the frames the pressure study converges fully in all 60
+    # states, M within 0.016 N m of the acceptable-level runs.)
+    "ipopt.acceptable_iter": 0,
+    # IPOPT can still end at the acceptable level when it cannot go on from a point that
+    # meets these (reported as Solved_To_Acceptable_Level): keep them tight.
+    "ipopt.acceptable_tol": 1e-7,
+    "ipopt.acceptable_constr_viol_tol": 1e-7,
+    "ipopt.acceptable_compl_inf_tol": 1e-7,
+    "ipopt.max_iter": 300,
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.linear_solver": "mumps",
+    # AMD ordering: 57-60 ms of IPOPT/MUMPS per iteration on the bundled model against
+    # 66-68 ms with MUMPS' automatic choice (METIS 63, PORD 66, AMF 72), side by side.
+    "ipopt.mumps_pivot_order": 0,
+    "ipopt.mu_strategy": "adaptive",
+    "print_time": False,
+}
+WARM_OPTIONS = {
+    # A continuation step that needs more than this is crawling (a bag on slack straps,
+    # or changing its seat); halved steps get there sooner (solve_with_retries).
+    "ipopt.max_iter": WARM_MAX_ITER,
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_mult_bound_push": 1e-9,
+    "ipopt.mu_init": 1e-6,
+}
+
+
+@dataclass
+class Solution:
+    heel: float
+    x: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+    f: float
+    iterations: int
+    status: str
+    success: bool
+
+
+class NLPSolver:
+    """Builds the NLP once, then solves heel states."""
+
+    def __init__(self, system, ref_pose, contact=True, options=None):
+        self.model = EquilibriumNLP(system, ref_pose, contact=contact)
+        self.p = self.model.parameters()
+        self.cold = self.model.nlp.solver({**IPOPT_OPTIONS, **(options or {})})
+        self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
+        # Built by sensitivity.parameter_jacobians on first use, kept for later states.
+        self.parameter_jacobians = None
+
+    def solve(self, heel, start: Solution | None, x0=None) -> Solution:
+        """Cold from x0 (start None), or warm from start's multipliers."""
+        lbx, ubx, lbg, ubg = self.model.bounds(heel)
+        held = trim_is_yaw(heel)  # trim held at 0 there (EquilibriumNLP.bounds)
+        if start is None:
+            if held and x0[1] != 0.0:
+                x0 = self.model.initial_guess((x0[0], 0.0, heel), self.model.bag_body_vertices(x0))
+            solver, args = self.cold, {"x0": x0}
+        else:
+            # The bags carried rigidly with the body to the new heel: no penetration.
+            h, trim = start.x[0], 0.0 if held else start.x[1]
+            x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
+            solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
+        r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
+        st = solver.stats()
+        ok = bool(st["success"]) or st["return_status"] == "Solved_To_Acceptable_Level"
+        x = np.asarray(r["x"]).ravel()
+        ok = ok and np.all(np.isfinite(x))
+        return Solution(heel, x, np.asarray(r["lam_g"]).ravel(), np.asarray(r["lam_x"]).ravel(),
+                        float(r["f"]), int(st["iter_count"]), st["return_status"], ok)
+
+
+MIN_STEP_FRACTION = 1 / 2  # the smallest sub-step, as a fraction of the step asked
+
+
+def solve_with_retries(solver: NLPSolver, heel, prev: Solution, design_x0) -> tuple[Solution, int]:
+    """Path-following from prev to heel: warm solves capped at WARM_OPTIONS' max_iter;
+    a step that fails is halved (down to MIN_STEP_FRACTION of the whole), one that
+    succeeds lets the next step double again. If even the smallest step fails: cold
+    from the design shape at the target heel.
+
+    Where a bag changes its seat the branch being followed can end and no step is small
+    enough: hence the floor on the step and the cold solve. (Before the bag frames of
+    nlp_model, the bundled 0:5:90 went cold at 70 deg; now every state is reached warm
+    in one step, docs/performance.md.)"""
+    total = 0
+    span = heel - prev.heel
+    step = span
+    cur = prev
+    while True:
+        left = heel - cur.heel
+        target = heel if abs(left) <= abs(step) * (1 + 1e-9) else cur.heel + step
+        sol = solver.solve(target, cur)
+        total += sol.iterations
+        if sol.success:
+            if target == heel:
+                return sol, total
+            cur = sol
+            step = span if abs(2 * step) > abs(span) else 2 * step
+        else:
+            step = (target - cur.heel) / 2
+            if abs(step) < abs(span) * MIN_STEP_FRACTION * (1 - 1e-9):
+                break
+    x0 = solver.model.initial_guess((design_x0[0], design_x0[1], heel))
+    sol = solver.solve(heel, None, x0=x0)
+    return sol, total + sol.iterations
