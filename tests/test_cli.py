@@ -4,8 +4,7 @@ Three layers:
   * parsing and validation, in-process through main([...]) and once as a subprocess;
   * the document and the writers, on a synthetic CurveOutcome whose values are known
     (a fake solver stands in for solve_curve and check_physics where noted);
-  * end to end with the drainage solver on a small box problem (skipped, with the
-    reason, only while eqsolve.drainage cannot be imported).
+  * end to end with the drainage solver on a small box problem.
 """
 
 import csv
@@ -21,12 +20,14 @@ import numpy as np
 import pytest
 
 from eqsolve import __version__
-from eqsolve.cli import run as cli
+from eqsolve.cli import common, run, study
+from eqsolve.cli import main as eqsolve_main
 from eqsolve.report import files as output
 from eqsolve.report.document import build_document, jsonable
 from eqsolve.errors import InputError
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.cli.progress import Progress
+from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 
 BOX_RIGID_BAGS = """\
@@ -144,23 +145,23 @@ def one_error_line(err: str):
     ],
 )
 def test_heel_range(spec, n, first, last):
-    heels = cli.parse_heels(spec)
+    heels = common.parse_heels(spec)
     assert len(heels) == n and heels[0] == first and heels[-1] == last
     assert heels == sorted(heels)
     assert np.allclose(np.diff(heels), heels[1] - heels[0]) if n > 1 else True
 
 
 def test_heel_range_values_are_clean():
-    assert cli.parse_heels("0:0.1:0.3") == [0.0, 0.1, 0.2, 0.3]
-    assert cli.parse_heels("-10:5:0")[-1] == 0.0
-    assert math.copysign(1.0, cli.parse_heels("-10:5:0")[-1]) == 1.0  # not -0.0
+    assert common.parse_heels("0:0.1:0.3") == [0.0, 0.1, 0.2, 0.3]
+    assert common.parse_heels("-10:5:0")[-1] == 0.0
+    assert math.copysign(1.0, common.parse_heels("-10:5:0")[-1]) == 1.0  # not -0.0
 
 
 def test_heel_list():
-    assert cli.parse_heels("0,10,35") == [0.0, 10.0, 35.0]
-    assert cli.parse_heels("35, 0,10,10, 0") == [0.0, 10.0, 35.0]
-    assert cli.parse_heels("-5") == [-5.0]
-    assert cli.parse_heels("180,-180") == [-180.0, 180.0]
+    assert common.parse_heels("0,10,35") == [0.0, 10.0, 35.0]
+    assert common.parse_heels("35, 0,10,10, 0") == [0.0, 10.0, 35.0]
+    assert common.parse_heels("-5") == [-5.0]
+    assert common.parse_heels("180,-180") == [-180.0, 180.0]
 
 
 @pytest.mark.parametrize(
@@ -170,7 +171,7 @@ def test_heel_list():
 )  # fmt: skip
 def test_heel_bad(spec):
     with pytest.raises(InputError) as e:
-        cli.parse_heels(spec)
+        common.parse_heels(spec)
     assert e.value.file == "command line" and e.value.field == "--heel"
 
 
@@ -203,6 +204,10 @@ def _bad_cases(tmp_path, box_file):
         [b, "--method", "relax", "--damping", "soft"],
         [b, "--method", "drainage", "--damping", "critical"],
         [b, "--mass-scaling"],
+        [b, "--no-mass-scaling"],
+        [b, "--method", "drainage", "--sensitivity"],
+        [b, "--method", "relax", "--sensitivity"],
+        [b, "--method", "nlp", "--damping", "1"],
         [b, "--bogus"],
         [b, b],
         [b, "--out", str(a_file)],
@@ -217,7 +222,7 @@ def _bad_cases(tmp_path, box_file):
 
 def test_every_bad_input_is_one_line_and_exit_2(tmp_path, box_file, capsys):
     for argv in _bad_cases(tmp_path, box_file):
-        rc = cli.main(argv + ["--quiet"])
+        rc = eqsolve_main(argv + ["--quiet"])
         out, err = capsys.readouterr()
         assert rc == 2, (argv, err)
         one_error_line(err)
@@ -225,42 +230,46 @@ def test_every_bad_input_is_one_line_and_exit_2(tmp_path, box_file, capsys):
 
 
 def test_error_names_file_and_field(tmp_path, box_file, capsys):
-    assert cli.main([str(box_file), "--heel", "10:5:0"]) == 2
+    assert eqsolve_main([str(box_file), "--heel", "10:5:0"]) == 2
     assert one_error_line(capsys.readouterr().err).startswith(
         "eqsolve: error: command line: --heel: "
     )
-    assert cli.main([str(box_file), "--method", "fem"]) == 2
+    assert eqsolve_main([str(box_file), "--method", "fem"]) == 2
     assert "command line: --method: " in capsys.readouterr().err
     bad = tmp_path / "unknown.toml"
     bad.write_text("colour = 'red'\n" + BOX_RIGID_BAGS)
-    assert cli.main([str(bad)]) == 2
+    assert eqsolve_main([str(bad)]) == 2
     line = one_error_line(capsys.readouterr().err)
     assert line.startswith(f"eqsolve: error: {bad}: colour")
 
 
-def test_subcommand_dispatch(monkeypatch, capsys):
-    import types
-
+def test_subcommand_dispatch(tmp_path, monkeypatch, capsys):
+    """`study` starts the subcommand; `./study`, a file of that name, is a problem file."""
     seen = {}
-    fake = types.ModuleType("eqsolve.studies.pressure")
 
-    def study_main(argv):
-        seen["argv"] = argv
+    def execute_pressure(args):
+        seen["args"] = args
         return 0
 
-    fake.main = study_main
-    monkeypatch.setitem(sys.modules, "eqsolve.studies.pressure", fake)
-    assert cli.main(["study", "pressure", "--from", "1"]) == 0
-    assert seen["argv"] == ["pressure", "--from", "1"]
+    monkeypatch.setattr(study, "execute_pressure", execute_pressure)
+    assert eqsolve_main(["study", "pressure", "--out", str(tmp_path / "o"), "--heel",
+                         "-10,0"]) == 0  # fmt: skip
+    assert seen["args"].heel == "-10,0" and seen["args"].out == str(tmp_path / "o")
 
-    def failing(argv):
-        raise InputError("command line", "study", "bad study")
+    assert eqsolve_main(["study"]) == 2
+    assert one_error_line(capsys.readouterr().err).startswith(
+        "eqsolve: error: command line: study: which study?")
 
-    fake.main = failing
-    assert cli.main(["study"]) == 2
-    assert one_error_line(capsys.readouterr().err) == (
-        "eqsolve: error: command line: study: bad study"
-    )
+    def execute_run(args):
+        seen["run"] = args.problem
+        return 0
+
+    monkeypatch.setattr(run, "execute", execute_run)
+    monkeypatch.chdir(tmp_path)
+    assert eqsolve_main(["./study", "--heel", "0"]) == 0
+    assert seen["run"] == "./study"
+    assert eqsolve_main(["run", "./design"]) == 0 and seen["run"] == "./design"
+    assert eqsolve_main([]) == 0 and seen["run"] is None  # the bundled problem
 
 
 def test_out_dir_untouched_on_bad_input(tmp_path, box_file, capsys):
@@ -278,7 +287,7 @@ def test_out_dir_untouched_on_bad_input(tmp_path, box_file, capsys):
         [str(tmp_path / "missing.toml")],
         [str(box_file), "--method", "fem"],
     ):
-        assert cli.main(argv + ["--out", str(out), "--export-meshes"]) == 2
+        assert eqsolve_main(argv + ["--out", str(out), "--export-meshes"]) == 2
         one_error_line(capsys.readouterr().err)
         assert sorted(p.name for p in out.iterdir()) == ["curve.json"]
         assert keep.read_text() == "precious"
@@ -287,7 +296,7 @@ def test_out_dir_untouched_on_bad_input(tmp_path, box_file, capsys):
 
 def test_out_dir_not_created_on_bad_input(tmp_path, box_file, capsys):
     out = tmp_path / "new" / "results"
-    assert cli.main([str(box_file), "--heel", "0:5", "--out", str(out)]) == 2
+    assert eqsolve_main([str(box_file), "--heel", "0:5", "--out", str(out)]) == 2
     capsys.readouterr()
     assert not (tmp_path / "new").exists()
 
@@ -307,9 +316,9 @@ def test_subprocess_bad_input(box_file):
 
 def test_negative_heel_start_as_separate_argument(monkeypatch):
     # `--heel -90:10:90` must not be taken for an option
-    assert cli.join_heel_value(["--heel", "-90:10:90", "x"]) == ["--heel=-90:10:90", "x"]
-    args = cli.build_parser().parse_args(cli.join_heel_value(["--heel", "-10,0,10"]))
-    assert cli.parse_heels(args.heel) == [-10.0, 0.0, 10.0]
+    assert common.join_heel_value(["--heel", "-90:10:90", "x"]) == ["--heel=-90:10:90", "x"]
+    args = run.build_parser().parse_args(common.join_heel_value(["--heel", "-10,0,10"]))
+    assert common.parse_heels(args.heel) == [-10.0, 0.0, 10.0]
 
 
 # --------------------------------------------------------------------------- synthetic runs
@@ -511,7 +520,6 @@ def fake_solver(monkeypatch):
 
     monkeypatch.setattr("eqsolve.methods.registry.solve_curve", solve_curve)
     monkeypatch.setattr("eqsolve.model.checks.check_physics", lambda p: seen["checked"].append(p))
-    monkeypatch.setattr(cli, "check_method_available", lambda m: None)
     return seen
 
 
@@ -519,7 +527,7 @@ def test_cli_table_and_overrides(tmp_path, fake_solver, capsys, monkeypatch):
     flex = tmp_path / "flex.toml"
     flex.write_text(BOX_FLEXIBLE_BAGS)
     monkeypatch.chdir(tmp_path)
-    rc = cli.main([str(flex), "--heel", "0,10,35", "--pressure", "15000", "--sensitivity"])
+    rc = eqsolve_main([str(flex), "--heel", "0,10,35", "--pressure", "15000", "--sensitivity"])
     out, err = capsys.readouterr()
     assert rc == 0
     lines = out.splitlines()
@@ -536,7 +544,7 @@ def test_cli_table_and_overrides(tmp_path, fake_solver, capsys, monkeypatch):
     assert fake_solver["settings"]["sensitivity"] is True
     assert sorted(os.listdir(tmp_path)) == ["flex.toml"]  # nothing written without --out
 
-    rc = cli.main([str(flex), "--heel", "0:10:20", "--rigid", "--quiet"])
+    rc = eqsolve_main([str(flex), "--heel", "0:10:20", "--rigid", "--quiet"])
     out, err = capsys.readouterr()
     assert rc == 0 and err == ""
     assert "method nlp, rigid bags" in out.splitlines()[0]
@@ -546,7 +554,7 @@ def test_cli_table_and_overrides(tmp_path, fake_solver, capsys, monkeypatch):
 def test_cli_json_and_exit_1(tmp_path, box_file, fake_solver, capsys):
     fake_solver["failed"] = (10.0,)
     out_dir = tmp_path / "res"
-    rc = cli.main([str(box_file), "--heel", "0:10:40", "--method", "relax", "--damping", "0.5",
+    rc = eqsolve_main([str(box_file), "--heel", "0:10:40", "--method", "relax", "--damping", "0.5",
                    "--mass-scaling", "--json", "--quiet", "--out", str(out_dir)])
     out, err = capsys.readouterr()
     assert rc == 1
@@ -559,9 +567,18 @@ def test_cli_json_and_exit_1(tmp_path, box_file, fake_solver, capsys):
     assert "did not converge" in err
     assert len(list(csv.DictReader(io.StringIO((out_dir / "curve.csv").read_text())))) == 5
 
-    rc = cli.main([str(box_file), "--heel", "0:10:40", "--method", "relax", "--json",
-                   "--quiet"])  # fmt: skip
-    assert json.loads(capsys.readouterr().out)["settings"]["damping"] == "critical"
+    # without the options: the registry's defaults, passed to the solver and stamped
+    rc = eqsolve_main([str(box_file), "--heel", "0:10:40", "--method", "relax", "--json",
+                       "--quiet"])  # fmt: skip
+    settings = json.loads(capsys.readouterr().out)["settings"]
+    defaults = registry.METHODS["relax"].defaults()
+    assert defaults["mass_scaling"] is True and defaults["damping"] == "critical"
+    assert fake_solver["settings"] == defaults
+    assert {k: settings[k] for k in defaults} == defaults
+    rc = eqsolve_main([str(box_file), "--heel", "0", "--method", "relax", "--no-mass-scaling",
+                       "--json", "--quiet"])  # fmt: skip
+    assert json.loads(capsys.readouterr().out)["settings"]["mass_scaling"] is False
+    assert fake_solver["settings"]["mass_scaling"] is False
 
 
 def test_progress_bar():
@@ -598,17 +615,9 @@ def test_progress_bar():
 # --------------------------------------------------------------------------- end to end
 
 
-@pytest.fixture
-def drainage():
-    try:
-        import eqsolve.methods.drainage  # noqa: F401
-    except ImportError as err:
-        pytest.skip(f"end-to-end needs the drainage solver, not importable yet: {err}")
-
-
-def test_end_to_end_drainage(tmp_path, box_file, drainage, capsys):
+def test_end_to_end_drainage(tmp_path, box_file, capsys):
     out = tmp_path / "run"
-    rc = cli.main([str(box_file), "--method", "drainage", "--heel", "0:10:40", "--out",
+    rc = eqsolve_main([str(box_file), "--method", "drainage", "--heel", "0:10:40", "--out",
                    str(out), "--export-meshes", "--json", "--quiet"])  # fmt: skip
     stdout, err = capsys.readouterr()
     assert rc == 0, err
@@ -651,8 +660,8 @@ def test_end_to_end_drainage(tmp_path, box_file, drainage, capsys):
     assert hull.bounds[0][2] < 0.0 < hull.bounds[1][2]
 
 
-def test_end_to_end_overrides_stamped(box_file, drainage, capsys):
-    rc = cli.main([str(box_file), "--method", "drainage", "--heel", "0,20", "--pressure",
+def test_end_to_end_overrides_stamped(box_file, capsys):
+    rc = eqsolve_main([str(box_file), "--method", "drainage", "--heel", "0,20", "--pressure",
                    "30000", "--rigid", "--json", "--quiet"])  # fmt: skip
     out, err = capsys.readouterr()
     assert rc == 0, err
@@ -662,7 +671,7 @@ def test_end_to_end_overrides_stamped(box_file, drainage, capsys):
     assert all(b["design_pressure_Pa"] == 30000.0 for s in doc["states"] for b in s["bags"])
 
 
-def test_end_to_end_drainage_table(tmp_path, box_file, drainage):
+def test_end_to_end_drainage_table(tmp_path, box_file):
     r = subprocess.run(
         [sys.executable, "-m", "eqsolve", str(box_file), "--method", "drainage",
          "--heel", "-20:10:20", "--pressure", "30000"],
@@ -683,8 +692,7 @@ def test_heel_labels_that_would_collide_get_more_digits():
 def test_default_problem_is_the_bundled_one():
     import importlib.resources
 
-    ref = importlib.resources.files("eqsolve").joinpath("problems", cli.DEFAULT_PROBLEM)
-    if not ref.is_file():
-        pytest.skip(f"bundled problems/{cli.DEFAULT_PROBLEM} not written yet")
-    p = cli.load(None)
-    assert p.file is not None and p.file.name == cli.DEFAULT_PROBLEM
+    ref = importlib.resources.files("eqsolve").joinpath("problems", common.DEFAULT_PROBLEM)
+    assert ref.is_file()
+    p = common.load(None)
+    assert p.file is not None and p.file.name == common.DEFAULT_PROBLEM

@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pytest
 
-from eqsolve.cli import run as cli
+from eqsolve.cli import main as eqsolve_main
 from eqsolve.studies import design
 from eqsolve.methods.nlp import solver as nlp
 from eqsolve.model.loader import load_problem
@@ -70,7 +70,7 @@ def test_study_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, soft_b
         (["study", "volume", "--out", str(out)], "study"),
         (["study", "pressure", str(soft_box)], "--out"),
     ):  # fmt: skip
-        assert cli.main(argv) == 2
+        assert eqsolve_main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and err.startswith("eqsolve: error: command line: ")
         assert field in err
@@ -81,7 +81,7 @@ def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sen
     out = tmp_path / "study"
     argv = ["study", "pressure", str(soft_box), "--pressures", "40e3,20e3", "--heel",
             "0:10:20", "--sensitivity-heels", "10,20", "--out", str(out), "--quiet"]
-    assert cli.main(argv) == 0
+    assert eqsolve_main(argv) == 0
     text = capsys.readouterr().out
     assert "pressure study" in text and "rigid" in text
     for sub in ("pressure_020000Pa", "pressure_040000Pa", "rigid"):
@@ -161,7 +161,7 @@ def test_design_bad_input(tmp_path, capsys, soft_box):
         (["design", str(soft_box), "--require", str(req), "--out", str(tmp_path / "o"),
           "--max-iter", "0"], "--max-iter"),
     ):  # fmt: skip
-        assert cli.main(argv) == 2
+        assert eqsolve_main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and field in err
     assert not (tmp_path / "o").exists()
@@ -185,7 +185,7 @@ def test_design_finds_the_least_pressure(tmp_path, capsys, soft_box, target):
     heels, M8, G8 = target
     req = write_requirement(tmp_path / "req.csv", heels, M8)
     out = tmp_path / "design"
-    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(soft_box), "--require", str(req), "--out", str(out),
                    "--quiet"])  # fmt: skip
     text = capsys.readouterr().out
     assert rc == 0, text
@@ -209,7 +209,7 @@ def test_design_reports_an_unreachable_requirement(tmp_path, capsys, target):
     f.write_text(box_toml(youngs_modulus=SOFT, pressure=design.P_MAX))
     req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
     out = tmp_path / "design"
-    rc = cli.main(["design", str(f), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(f), "--require", str(req), "--out", str(out),
                    "--quiet", "--max-iter", "8"])  # fmt: skip
     text = capsys.readouterr().out
     assert rc == 1
@@ -230,7 +230,7 @@ def test_design_climbs_to_the_maximum_pressure_before_giving_up(tmp_path, soft_b
     heels, M8, _ = target
     req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
     out = tmp_path / "design"
-    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(soft_box), "--require", str(req), "--out", str(out),
                    "--quiet", "--max-iter", "8"])  # fmt: skip
     assert rc == 1
     doc = json.loads((out / "design.json").read_text())

@@ -2,7 +2,7 @@
 
 import sys
 
-from eqsolve.cli.run import main
+from eqsolve.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

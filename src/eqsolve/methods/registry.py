@@ -66,13 +66,19 @@ def positive_or_none(value):
 
 
 def positive_int_or_none(value):
+    """None (the method's own default) or a whole number > 0; the command line gives text."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+    v = value
+    if isinstance(value, str):
+        try:
+            v = float(value)
+        except ValueError:
+            raise ValueError(f"must be a whole number > 0, got {value!r}") from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+            or v != int(v) or int(v) <= 0:
         raise ValueError(f"must be a whole number > 0, got {value!r}")
-    if int(value) <= 0:
-        raise ValueError(f"must be a whole number > 0, got {value!r}")
-    return int(value)
+    return int(v)
 
 
 @dataclass(frozen=True)
@@ -85,7 +91,10 @@ class Setting:
     parse    : value -> validated value; raises ValueError with a message for the user
     help     : one line for --help and docs/cli.md
     flag     : the command-line option, or None when only the API and studies set it.
-               A bool setting whose default is True gets --X / --no-X.
+               A bool setting is a switch: --X when its default is False, --X / --no-X
+               when it is True. Any other setting takes one value, given to `parse` as
+               the text typed.
+    metavar  : the value's name in --help (default: the flag's name in capitals)
     """
 
     name: str
@@ -93,6 +102,11 @@ class Setting:
     parse: Callable[[Any], Any]
     help: str
     flag: str | None = None
+    metavar: str | None = None
+
+    @property
+    def is_switch(self) -> bool:
+        return isinstance(self.default, bool)
 
 
 @dataclass(frozen=True)
@@ -149,7 +163,8 @@ METHODS: dict[str, Method] = {
             relax_solver.solve_curve,
             (
                 Setting("damping", "critical", as_damping,
-                        "damping pressure per velocity, Pa s/m, or 'critical'", "--damping"),
+                        "damping pressure per velocity, Pa s/m, or 'critical' (the heave "
+                        "mode's critical damping)", "--damping", "C|critical"),
                 Setting("mass_scaling", True, as_bool,
                         "scale the flexible nodes' masses up to a stable time step",
                         "--mass-scaling"),

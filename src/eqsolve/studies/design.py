@@ -1,8 +1,6 @@
-"""`eqsolve design`: the least bag pressure whose curve meets a required righting moment.
+"""The design loop: the least bag pressure whose curve meets a required righting moment.
 
-    eqsolve design [PROBLEM.toml] --require FILE.csv [--per-pair] --out DIR
-                   [--p-min PA] [--p-max PA] [--max-iter N] [--heel SPEC] [--quiet]
-
+The command line is `eqsolve design` (eqsolve.cli.design); this module solves and writes.
 FILE.csv has the columns heel_deg,min_righting_moment_Nm. The design variables are one
 gauge pressure for every flexible bag, or with --per-pair one per pair of mirrored bags
 (same x and z, opposite y: front and rear on the bundled model). Rigid bags keep their
@@ -28,15 +26,14 @@ Sequential convex programming with a trust region (docs/sensitivity.md):
 
 Finally the curve at the design pressures is solved afresh by the curve solver
 (DIR/verified/, the same files as `eqsolve --out`), and the requirement is checked on
-it. Exit code 0 when the requirement is met on that curve, 1 when it is unreachable,
-not verified or the iteration cap was hit, 2 for bad input.
+it: the status is "met" only when that curve meets it.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
-import sys
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -46,8 +43,14 @@ import numpy as np
 
 from eqsolve import __version__
 from eqsolve.errors import InputError
+from eqsolve.methods import registry
+from eqsolve.methods.drainage import RigidFloat, continuation_order
+from eqsolve.methods.nlp.sensitivity import kkt_derivatives
+from eqsolve.methods.nlp.solver import NLPSolver, solve_with_retries
+from eqsolve.physics.system import build_system
+from eqsolve.report.document import build_document, dumps
+from eqsolve.report.files import atomic_write, table_csv, write_results
 
-CMDLINE = "command line"
 P_MIN, P_MAX = 1000.0, 50000.0  # Pa gauge: default design range (the paper's study: 5-50 kPa)
 MAX_ITER = 20
 XTOL_REL = 1e-4  # step below this fraction of p_max: converged
@@ -190,10 +193,6 @@ class Evaluator:
     design point is a change of p, not a rebuild."""
 
     def __init__(self, problem, groups, heels_deg):
-        from eqsolve.methods.drainage import RigidFloat, continuation_order
-        from eqsolve.methods.nlp.solver import NLPSolver
-        from eqsolve.physics.system import build_system
-
         self.problem = problem
         self.groups = groups
         self.heels = list(heels_deg)
@@ -223,9 +222,6 @@ class Evaluator:
         point): only 0 and the required heels, each warm-started from its own state
         there; a failure falls back to the continuation from the neighbouring heel.
         """
-        from eqsolve.methods.nlp.solver import solve_with_retries
-        from eqsolve.methods.nlp.sensitivity import kkt_derivatives
-
         t0 = time.perf_counter()
         s = self.solver
         s.p = self.base_p.copy()
@@ -283,6 +279,7 @@ class DesignResult:
 
 def _lp_step(ev: Evaluation, R, margin, c, lo, hi, delta, p_ref, m_ref):
     """The steering step of the linearised subproblem: (q_new, theta_lin, duals) or None."""
+    # cvxpy takes 1.7 s to import: only the design loop pays it, not every command
     import cvxpy as cp
 
     k = len(ev.q)
@@ -314,7 +311,7 @@ def _lp_step(ev: Evaluation, R, margin, c, lo, hi, delta, p_ref, m_ref):
 
 
 def _solve_lp(problem):
-    import cvxpy as cp
+    import cvxpy as cp  # as in _lp_step
 
     # Clarabel: HiGHS writes its banner to stdout whatever its options say.
     solver = "CLARABEL" if "CLARABEL" in cp.installed_solvers() else None
@@ -452,82 +449,10 @@ def _unreachable_text(ev, R, evaluator, lo, hi) -> str:
             f"of the required {R[a]:.4g} N m by {sf[a]:.4g} N m ({100 * sf[a] / abs(R[a]):.3g} %)")
 
 
-# --------------------------------------------------------------------------- CLI
-
-
-def build_parser():
-    from eqsolve.cli.run import UsageParser
-
-    p = UsageParser(prog="eqsolve design", allow_abbrev=False,
-                    description="Least bag pressure whose stability curve meets a required "
-                    "minimum righting moment (sequential convex programming).")  # fmt: skip
-    p.add_argument("problem", nargs="?", metavar="PROBLEM.toml",
-                   help="problem file (default: the bundled model)")
-    p.add_argument("--require", metavar="FILE.csv", required=True,
-                   help="columns heel_deg,min_righting_moment_Nm")
-    p.add_argument("--per-pair", action="store_true",
-                   help="one pressure per pair of mirrored bags instead of one for all")
-    p.add_argument("--out", metavar="DIR", required=True, help="write the design below DIR")
-    p.add_argument("--p-min", metavar="PA", default=str(P_MIN),
-                   help=f"lowest gauge pressure allowed, Pa (default {P_MIN:g})")
-    p.add_argument("--p-max", metavar="PA", default=str(P_MAX),
-                   help=f"highest gauge pressure allowed, Pa (default {P_MAX:g})")
-    p.add_argument("--max-iter", metavar="N", default=str(MAX_ITER),
-                   help=f"iteration cap (default {MAX_ITER})")
-    p.add_argument("--heel", metavar="SPEC", default=None,
-                   help="heels of the verified curve in DIR/verified besides the required "
-                   "ones and every 5 deg from 0 to them")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    return p
-
-
-def _positive(text, field):
-    try:
-        v = float(text)
-    except ValueError:
-        raise InputError(CMDLINE, field, f"must be a number > 0, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise InputError(CMDLINE, field, f"must be a number > 0, got {text!r}")
-    return v
-
-
-def main(argv) -> int:
-    from eqsolve.cli.run import check_out_dir, join_heel_value, load, parse_heels
-
-    try:
-        args = build_parser().parse_args(join_heel_value(list(argv)))
-    except SystemExit as done:
-        return int(done.code or 0)
-    lo, hi = _positive(args.p_min, "--p-min"), _positive(args.p_max, "--p-max")
-    if not lo < hi:
-        raise InputError(CMDLINE, "--p-min", f"must be below --p-max ({lo:g} >= {hi:g})")
-    try:
-        max_iter = int(args.max_iter)
-    except ValueError:
-        max_iter = 0
-    if max_iter < 1:
-        raise InputError(CMDLINE, "--max-iter", f"must be an integer >= 1, got {args.max_iter!r}")
-    extra = parse_heels(args.heel) if args.heel is not None else []
-    heels, R = read_requirement(args.require)
-    out = check_out_dir(args.out)
-    problem = load(args.problem)
-    groups = pressure_groups(problem, args.per_pair)
-    if not groups or not groups[0].bags:
-        raise InputError(problem.file or CMDLINE, "bag", "no flexible bag: the pressure does "
-                         "not change the curve of rigid bags")  # fmt: skip
-    from eqsolve.model.checks import check_physics
-
-    check_physics(problem.with_pressure(lo))
-    result = run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra,
-                        requirement_file=args.require, quiet=args.quiet)
-    sys.stdout.write(format_report(result))
-    sys.stdout.flush()
-    return 0 if result["status"] == "met" else 1
+# --------------------------------------------------------------------------- run
 
 
 def designed_problem(problem, evaluator, q):
-    import dataclasses
-
     p = evaluator.bag_pressures(q)
     bags = tuple(dataclasses.replace(b, pressure=float(v))
                  for b, v in zip(problem.bags, p, strict=True))
@@ -535,26 +460,11 @@ def designed_problem(problem, evaluator, q):
 
 
 def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
-               requirement_file=None, quiet=False, stream=None) -> dict:
-    """The whole command: SCP, fresh verification, files. Returns the design document."""
-    from eqsolve.report.document import build_document, dumps
-    from eqsolve.methods.drainage import solve_curve as drainage_curve
-    from eqsolve.report.files import atomic_write, table_csv, write_results
-    from eqsolve.methods.registry import solve_curve
-
-    stream = sys.stderr if stream is None else stream
+               requirement_file=None, log=None) -> dict:
+    """The whole design: SCP, fresh verification, files below `out`. Returns the design
+    document (design.json). `log`: None or callable(row), called with every iteration's
+    row of iterations.csv as it is decided."""
     t0 = time.perf_counter()
-
-    def log(row):
-        if not quiet:
-            qs = ", ".join(f"{v:.1f}" for v in row["q_Pa"])
-            sf = row["shortfall_Nm"]
-            stream.write(f"eqsolve design: iteration {row['iteration']}: q = [{qs}] Pa, "
-                         f"shortfall {'-' if sf is None else format(sf, '.4g')} N m, "
-                         f"{'accepted' if row['accepted'] else 'rejected'}"
-                         f"{', ' + row['note'] if row['note'] else ''}\n")  # fmt: skip
-            stream.flush()
-
     evaluator = Evaluator(problem, groups, heels)
     q0 = [float(np.mean([problem.bags[i].pressure for i in g.bags])) for g in groups]
     result = design(evaluator, R, q0, lo, hi, max_iter=max_iter, log=log)
@@ -562,8 +472,9 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     # Verification: the curve at the design pressures, solved afresh by the curve solver.
     final = designed_problem(problem, evaluator, result.q)
     v_heels = sorted(set(continuation_heels(heels)) | set(extra_heels))
-    curve = solve_curve(final, v_heels, "nlp", {})
-    doc = build_document(final, "nlp", curve, {"design": True})
+    settings = registry.method("nlp").resolve({})
+    curve = registry.solve_curve(final, v_heels, "nlp", dict(settings))
+    doc = build_document(final, "nlp", curve, {"design": True, **settings})
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_results(out / "verified", doc, curve)
@@ -581,7 +492,7 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
         status = "not_verified"
         message = ("the design loop met the requirement but the curve solved afresh at "
                    "those pressures does not (another equilibrium branch)")
-    rigid = drainage_curve(problem.with_rigid_bags(), list(heels), {})
+    rigid = registry.solve_curve(problem.with_rigid_bags(), list(heels), "drainage")
     rigid_M = {s.record["heel_deg"]: s.record.get("righting_moment_Nm") for s in rigid.states}
     above_rigid = [h for h, r in zip(heels, R, strict=True)
                    if rigid_M.get(h) is not None and r > rigid_M[h]]  # fmt: skip
@@ -631,19 +542,3 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     atomic_write(out / "iterations.csv", table_csv(rows, ["iteration", "accepted"]))
     atomic_write(out / "design.json", dumps(document))
     return document
-
-
-def format_report(doc) -> str:
-    lines = [f"eqsolve {doc['eqsolve_version']}: design of {doc['problem']['name']}: "
-             f"{doc['status']} after {doc['n_iterations']} iterations"]  # fmt: skip
-    lines.append("  " + doc["message"])
-    lines.append("  pressures: " + ", ".join(f"{k} {v:.1f} Pa"
-                                            for k, v in doc["pressures_Pa"].items()))
-    lines.append(f"{'heel_deg':>9} {'required_Nm':>12} {'M_Nm':>12} {'margin_Nm':>11} {'met':>4}")
-    for v in doc["verified"]:
-        M = v["righting_moment_Nm"]
-        lines.append(f"{v['heel_deg']:9.2f} {v['min_righting_moment_Nm']:12.4f} "
-                     f"{'-' if M is None else format(M, '12.4f'):>12} "
-                     f"{'-' if M is None else format(v['margin_Nm'], '11.4f'):>11} "
-                     f"{'yes' if v['met'] else 'no':>4}")  # fmt: skip
-    return "\n".join(lines) + "\n"

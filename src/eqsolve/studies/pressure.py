@@ -1,100 +1,32 @@
-"""`eqsolve study pressure`: the stability curve at several bag pressures, and rigid bags.
-
-    eqsolve study pressure [PROBLEM.toml] [--pressures LIST] [--heel SPEC] --out DIR
-                           [--sensitivity-heels LIST] [--rigid-method drainage|nlp]
-                           [--quiet]
+"""The pressure study: the stability curve at several bag pressures, and with rigid bags.
 
 For every pressure (every bag's design gauge pressure set to it, as `--pressure`
-does) the nlp curve with `--sensitivity`, then the rigid-bag curve (`--rigid-method`,
-default drainage: rigid nlp reproduces it). Below DIR:
+does) the nlp curve with sensitivities, then the rigid-bag curve (drainage by default:
+rigid nlp reproduces it). Below DIR:
 
     DIR/pressure_005000Pa/...   one results folder per pressure (curve.json, .csv, .png:
     DIR/rigid/...               exactly what `eqsolve --pressure P --sensitivity` writes)
     DIR/pressure_study.png      GZ against heel of every curve, and dM/dp against heel
     DIR/summary.csv             one row per curve: the stability summary, the maximum
     DIR/summary.json            righting moment and its heel, the sensitivities at the
-                                --sensitivity-heels (summary.json also has every setting)
+                                sensitivity heels (summary.json also has every setting)
 
-Exit codes as the main command: 0 every state of every curve converged, 1 a state did
-not (it is still written), 2 bad input (one `eqsolve: error:` line, nothing written).
+The command line `eqsolve study pressure` (eqsolve.cli.study) validates the input and
+reports; this module solves and writes.
 """
 
 from __future__ import annotations
 
 import io
-import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from eqsolve import __version__
-from eqsolve.errors import InputError
-
-CMDLINE = "command line"
-DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
-DEFAULT_SENSITIVITY_HEELS = "10,30,60"
-STUDIES = ("pressure",)
-
-
-def build_parser():
-    from eqsolve.cli.run import DEFAULT_HEELS, UsageParser
-
-    p = UsageParser(prog="eqsolve study pressure", allow_abbrev=False,
-                    description="Stability curves at several bag pressures and with rigid "
-                    "bags, one overlay plot and a summary table.")  # fmt: skip
-    p.add_argument("problem", nargs="?", metavar="PROBLEM.toml",
-                   help="problem file (default: the bundled model)")
-    p.add_argument("--pressures", default=DEFAULT_PRESSURES, metavar="LIST",
-                   help=f"comma list of gauge pressures, Pa (default {DEFAULT_PRESSURES})")
-    p.add_argument("--heel", default=DEFAULT_HEELS, metavar="SPEC",
-                   help=f"heels as for eqsolve (default {DEFAULT_HEELS})")
-    p.add_argument("--sensitivity-heels", default=None, metavar="LIST",
-                   help="heels whose sensitivities go into the summary; each must be one "
-                   f"of --heel (default: those of {DEFAULT_SENSITIVITY_HEELS} that are)")
-    p.add_argument("--rigid-method", choices=("drainage", "nlp"), default="drainage",
-                   help="method of the rigid-bag reference curve (default drainage)")
-    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    return p
-
-
-def parse_pressures(text) -> list:
-    """Sorted unique gauge pressures > 0 (Pa) from a comma list."""
-    field = "--pressures"
-    parts = [s.strip() for s in str(text).split(",")]
-    if not parts or any(s == "" for s in parts):
-        raise InputError(CMDLINE, field, f"{text!r}: give a comma list of pressures in Pa, "
-                         "e.g. 5e3,10e3,20e3")  # fmt: skip
-    out = set()
-    for s in parts:
-        try:
-            v = float(s)
-        except ValueError:
-            raise InputError(CMDLINE, field, f"{text!r}: {s!r} is not a number") from None
-        if not (math.isfinite(v) and v > 0):
-            raise InputError(CMDLINE, field, f"{text!r}: every pressure must be a gauge "
-                             f"pressure > 0 Pa, got {s!r}")  # fmt: skip
-        out.add(v)
-    return sorted(out)
-
-
-def parse_sensitivity_heels(text, heels) -> list:
-    field = "--sensitivity-heels"
-    if text is None:
-        wanted = [float(v) for v in DEFAULT_SENSITIVITY_HEELS.split(",")]
-        return [h for h in wanted if any(abs(h - k) < 1e-9 for k in heels)]
-    from eqsolve.cli.run import parse_heels
-
-    try:
-        asked = parse_heels(text)
-    except InputError as err:
-        raise InputError(CMDLINE, field, err.message) from None
-    for h in asked:
-        if not any(abs(h - k) < 1e-9 for k in heels):
-            raise InputError(CMDLINE, field, f"heel {h:g} deg is not one of --heel")
-    return asked
+from eqsolve.methods import registry
+from eqsolve.report.document import build_document, dumps
+from eqsolve.report.files import atomic_write, table_csv, write_results
 
 
 def label_dir(pressure) -> str:
@@ -104,70 +36,35 @@ def label_dir(pressure) -> str:
     return f"pressure_{pressure:013.6f}Pa"
 
 
-def main(argv) -> int:
-    argv = list(argv)
-    if not argv or argv[0] not in STUDIES:
-        got = repr(argv[0]) if argv else "nothing"
-        raise InputError(CMDLINE, "study", f"which study? expected one of "
-                         f"{', '.join(STUDIES)}, got {got}")  # fmt: skip
-    from eqsolve.cli.run import check_out_dir, join_heel_value, load, parse_heels
+def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, heel_spec=None,
+              progress=None) -> dict:
+    """Solve every curve, write every file below `out`; returns the summary document.
 
-    try:
-        args = build_parser().parse_args(join_heel_value(argv[1:]))
-    except SystemExit as done:  # --help
-        return int(done.code or 0)
-    pressures = parse_pressures(args.pressures)
-    heels = parse_heels(args.heel)
-    sens_heels = parse_sensitivity_heels(args.sensitivity_heels, heels)
-    out = check_out_dir(args.out)
-    problem = load(args.problem)
-    if not problem.bags:
-        raise InputError(problem.file or CMDLINE, "bag", "the problem has no bags: a "
-                         "pressure study needs at least one")  # fmt: skip
-    from eqsolve.model.checks import check_physics
-
-    variants = [(p, problem.with_pressure(p)) for p in pressures]
-    for _, v in variants:
-        check_physics(v)
-    rigid = problem.with_rigid_bags()
-    check_physics(rigid)
-    outcome = run_study(problem, variants, rigid, heels, sens_heels, args.rigid_method, out,
-                        quiet=args.quiet, heel_spec=str(args.heel))
-    sys.stdout.write(format_summary(outcome))
-    sys.stdout.flush()
-    failed = outcome["n_failed_states"]
-    if failed:
-        sys.stderr.write(f"eqsolve: warning: {failed} states did not converge\n")
-        return 1
-    return 0
-
-
-def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, quiet=False,
-              stream=None, heel_spec=None) -> dict:
-    """Solve every curve, write every file; returns the summary document."""
-    from eqsolve.report.document import build_document
-    from eqsolve.report.files import atomic_write, write_results
-    from eqsolve.cli.progress import Progress
-    from eqsolve.methods.registry import solve_curve
-
-    stream = sys.stderr if stream is None else stream
+    variants   : [(pressure Pa, problem at that pressure)], ascending pressure
+    rigid      : the problem with every bag rigid, solved by `rigid_method`
+    sens_heels : heels (of `heels`) whose sensitivities go into the summary
+    progress   : None or callable(curve, n_curves, label, method, done, total, heel_deg),
+                 called with done = 0 (heel_deg None) when a curve starts and after
+                 every state of it
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs = [(f"{p:g} Pa", p, label_dir(p), v, "nlp") for p, v in variants]
     runs.append(("rigid", None, "rigid", rigid, rigid_method))
     curves = []
     for k, (label, p, sub, prob, method) in enumerate(runs):
-        if not quiet:
-            stream.write(f"eqsolve study: curve {k + 1}/{len(runs)}: {label}, method "
-                         f"{method}\n")  # fmt: skip
-            stream.flush()
-        settings = {"sensitivity": True} if method == "nlp" else {}
-        progress = Progress(stream, enabled=not quiet)
+        step = None
+        if progress is not None:
+            progress(k + 1, len(runs), label, method, 0, len(heels), None)
+
+            def step(done, total, heel_deg, k=k, label=label, method=method):
+                progress(k + 1, len(runs), label, method, done, total, heel_deg)
+
+        # the nlp curves carry the sensitivities; every other setting at its default
+        m = registry.method(method)
+        settings = m.resolve({"sensitivity": True} if m.setting("sensitivity") else {})
         t0 = time.perf_counter()
-        try:
-            curve = solve_curve(prob, heels, method, dict(settings), progress)
-        finally:
-            progress.close()
+        curve = registry.solve_curve(prob, heels, method, dict(settings), step)
         wall = time.perf_counter() - t0
         doc = build_document(prob, method, curve, {
             "rigid": p is None, "pressure_override_Pa": p, "heel_spec": heel_spec,
@@ -189,8 +86,6 @@ def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, qu
         "curves": curves,
         "n_failed_states": sum(c["n_states"] - c["n_converged"] for c in curves),
     }
-    from eqsolve.report.document import dumps
-
     atomic_write(out / "pressure_study.png", overlay_png(summary, out))
     atomic_write(out / "summary.csv", summary_csv(summary))
     atomic_write(out / "summary.json", dumps(summary))
@@ -284,8 +179,6 @@ SUMMARY_KEYS = ["gm0_m", "gm0_waterplane_m", "max_gz_m", "angle_of_max_gz_deg",
 def summary_csv(summary) -> str:
     """One row per curve: label, pressure, the stability summary, max moment, sensitivities
     (sens_<heel>deg_<field>, per bag sens_<heel>deg_per_bag_<bag>)."""
-    from eqsolve.report.files import table_csv
-
     rows = []
     for c in summary["curves"]:
         row = {"label": c["label"], "pressure_Pa": c["pressure_Pa"], "method": c["method"],
@@ -310,6 +203,7 @@ def summary_csv(summary) -> str:
 
 def overlay_png(summary, out=None) -> bytes:
     """GZ against heel of every curve (top) and dM/dp against heel (bottom)."""
+    # matplotlib (0.6 s to import) only when a figure is drawn, as report.files does
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -353,24 +247,3 @@ def _colours(n):
 
     cm = colormaps["viridis"]
     return [cm(0.9 * k / max(n - 1, 1)) for k in range(n)]
-
-
-def format_summary(summary) -> str:
-    """stdout: one line per curve."""
-    lines = [f"eqsolve {summary['eqsolve_version']}: pressure study of "
-             f"{summary['problem']['name']}: {len(summary['curves'])} curves, "
-             f"{len(summary['heels_deg'])} heels each"]  # fmt: skip
-    lines.append(f"{'curve':>12} {'GM0_m':>9} {'max_GZ_m':>9} {'at_deg':>7} "
-                 f"{'vanish_deg':>10} {'area0-30':>9} {'converged':>9}")  # fmt: skip
-
-    def f(v, fmt):
-        return "-" if v is None else format(v, fmt)
-
-    for c in summary["curves"]:
-        s = c["summary"]
-        lines.append(f"{c['label']:>12} {f(s['gm0_m'], '9.5f'):>9} {f(s['max_gz_m'], '9.5f'):>9} "
-                     f"{f(s['angle_of_max_gz_deg'], '7.1f'):>7} "
-                     f"{f(s['angle_of_vanishing_stability_deg'], '10.2f'):>10} "
-                     f"{f(s['area_0_30_m_rad'], '9.5f'):>9} "
-                     f"{c['n_converged']:>4}/{c['n_states']:<4}")  # fmt: skip
-    return "\n".join(lines) + "\n"

@@ -1,0 +1,180 @@
+"""`eqsolve study STUDY ...`: studies of many curves (eqsolve.studies).
+
+    eqsolve study pressure [PROBLEM.toml] [--pressures LIST] [--heel SPEC] --out DIR
+                           [--sensitivity-heels LIST] [--rigid-method drainage|nlp]
+                           [--quiet]
+
+A study is one sub-parser below `study` and one `execute_*` here; the algorithm and its
+files are in eqsolve.studies. Exit codes as the main command: 0 every state of every
+curve converged, 1 a state did not (it is still written), 2 bad input (one
+`eqsolve: error:` line, nothing written).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from eqsolve.cli.common import (
+    CMDLINE,
+    DEFAULT_HEELS,
+    add_problem_argument,
+    add_quiet_option,
+    check_out_dir,
+    load,
+    out,
+    parse_heels,
+    warn,
+)
+from eqsolve.cli.progress import Progress
+from eqsolve.errors import InputError
+from eqsolve.model import checks
+from eqsolve.studies import pressure
+
+SUMMARY = "studies of many curves: pressure"
+DESCRIPTION = "Studies of many stability curves. `eqsolve study STUDY --help` for each."
+DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
+DEFAULT_SENSITIVITY_HEELS = "10,30,60"
+
+
+def add_arguments(p) -> None:
+    studies = p.add_subparsers(dest="study", title="studies")
+    sp = studies.add_parser(
+        "pressure", help="the curve at several bag pressures, and with rigid bags",
+        description="Stability curves at several bag pressures and with rigid bags, one "
+        "overlay plot and a summary table.",
+    )  # fmt: skip
+    add_pressure_arguments(sp)
+    sp.set_defaults(execute=execute_pressure)
+
+
+def execute(args) -> int:
+    """`eqsolve study` without a study."""
+    raise InputError(CMDLINE, "study", "which study? expected one of pressure, got nothing")
+
+
+# --------------------------------------------------------------------------- pressure
+
+
+def add_pressure_arguments(p) -> None:
+    add_problem_argument(p)
+    p.add_argument("--pressures", default=DEFAULT_PRESSURES, metavar="LIST",
+                   help=f"comma list of gauge pressures, Pa (default {DEFAULT_PRESSURES})")
+    p.add_argument("--heel", default=DEFAULT_HEELS, metavar="SPEC",
+                   help=f"heels as for eqsolve (default {DEFAULT_HEELS})")
+    p.add_argument("--sensitivity-heels", default=None, metavar="LIST",
+                   help="heels whose sensitivities go into the summary; each must be one "
+                   f"of --heel (default: those of {DEFAULT_SENSITIVITY_HEELS} that are)")
+    p.add_argument("--rigid-method", choices=("drainage", "nlp"), default="drainage",
+                   help="method of the rigid-bag reference curve (default drainage)")
+    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
+    add_quiet_option(p)
+
+
+def parse_pressures(text) -> list:
+    """Sorted unique gauge pressures > 0 (Pa) from a comma list."""
+    field = "--pressures"
+    parts = [s.strip() for s in str(text).split(",")]
+    if not parts or any(s == "" for s in parts):
+        raise InputError(CMDLINE, field, f"{text!r}: give a comma list of pressures in Pa, "
+                         "e.g. 5e3,10e3,20e3")  # fmt: skip
+    values = set()
+    for s in parts:
+        try:
+            v = float(s)
+        except ValueError:
+            raise InputError(CMDLINE, field, f"{text!r}: {s!r} is not a number") from None
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(CMDLINE, field, f"{text!r}: every pressure must be a gauge "
+                             f"pressure > 0 Pa, got {s!r}")  # fmt: skip
+        values.add(v)
+    return sorted(values)
+
+
+def parse_sensitivity_heels(text, heels) -> list:
+    field = "--sensitivity-heels"
+    if text is None:
+        wanted = [float(v) for v in DEFAULT_SENSITIVITY_HEELS.split(",")]
+        return [h for h in wanted if any(abs(h - k) < 1e-9 for k in heels)]
+    asked = parse_heels(text, field)
+    for h in asked:
+        if not any(abs(h - k) < 1e-9 for k in heels):
+            raise InputError(CMDLINE, field, f"heel {h:g} deg is not one of --heel")
+    return asked
+
+
+class StudyProgress:
+    """The study's progress callback on stderr: a line per curve, then the per-state
+    progress of eqsolve.cli.progress for that curve."""
+
+    def __init__(self, stream=None, enabled=True):
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = enabled
+        self.bar = None
+
+    def __call__(self, curve, n_curves, label, method, done, total, heel_deg):
+        if not self.enabled:
+            return
+        if done == 0:
+            self.close()
+            self.stream.write(f"eqsolve study: curve {curve}/{n_curves}: {label}, method "
+                              f"{method}\n")  # fmt: skip
+            self.stream.flush()
+            self.bar = Progress(self.stream)
+            return
+        self.bar(done, total, heel_deg)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def execute_pressure(args) -> int:
+    pressures = parse_pressures(args.pressures)
+    heels = parse_heels(args.heel)
+    sens_heels = parse_sensitivity_heels(args.sensitivity_heels, heels)
+    out_dir = check_out_dir(args.out)
+    problem = load(args.problem)
+    if not problem.bags:
+        raise InputError(problem.file or CMDLINE, "bag", "the problem has no bags: a "
+                         "pressure study needs at least one")  # fmt: skip
+    variants = [(p, problem.with_pressure(p)) for p in pressures]
+    for _, v in variants:
+        checks.check_physics(v)
+    rigid = problem.with_rigid_bags()
+    checks.check_physics(rigid)
+    progress = StudyProgress(enabled=not args.quiet)
+    try:
+        summary = pressure.run_study(problem, variants, rigid, heels, sens_heels,
+                                     args.rigid_method, out_dir, heel_spec=str(args.heel),
+                                     progress=progress)  # fmt: skip
+    finally:
+        progress.close()
+    out(format_summary(summary))
+    failed = summary["n_failed_states"]
+    if failed:
+        warn(f"{failed} states did not converge")
+        return 1
+    return 0
+
+
+def format_summary(summary) -> str:
+    """stdout: one line per curve."""
+    lines = [f"eqsolve {summary['eqsolve_version']}: pressure study of "
+             f"{summary['problem']['name']}: {len(summary['curves'])} curves, "
+             f"{len(summary['heels_deg'])} heels each"]  # fmt: skip
+    lines.append(f"{'curve':>12} {'GM0_m':>9} {'max_GZ_m':>9} {'at_deg':>7} "
+                 f"{'vanish_deg':>10} {'area0-30':>9} {'converged':>9}")  # fmt: skip
+
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    for c in summary["curves"]:
+        s = c["summary"]
+        lines.append(f"{c['label']:>12} {f(s['gm0_m'], '9.5f'):>9} {f(s['max_gz_m'], '9.5f'):>9} "
+                     f"{f(s['angle_of_max_gz_deg'], '7.1f'):>7} "
+                     f"{f(s['angle_of_vanishing_stability_deg'], '10.2f'):>10} "
+                     f"{f(s['area_0_30_m_rad'], '9.5f'):>9} "
+                     f"{c['n_converged']:>4}/{c['n_states']:<4}")  # fmt: skip
+    return "\n".join(lines) + "\n"
