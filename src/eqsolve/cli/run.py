@@ -12,6 +12,7 @@ error naming it. docs/cli.md is the reference of every option, file and column.
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -341,3 +342,25 @@ def format_summary(s) -> list:
 
 def _val(v, fmt, unit, na):
     return na if v is None else f"{v:{fmt}} {unit}"
+
+
+def method_settings_table() -> str:
+    """The markdown table of every method's settings, as docs/cli.md shows it."""
+    rows = ["| method | setting | option | default | meaning |", "|---|---|---|---|---|"]
+    for m in registry.METHODS.values():
+        if not m.settings:
+            rows.append(f"| {m.name} | (none) | | | |")
+        for s in m.settings:
+            if s.flag is None:
+                option = "(Python only)"
+            elif s.is_switch and s.default:
+                option = f"`{s.flag}` / `--no-{s.flag[2:]}`"
+            elif s.is_switch:
+                option = f"`{s.flag}`"
+            else:
+                option = f"`{s.flag} {s.metavar or s.flag[2:].replace('-', '_').upper()}`"
+            default = f"`{json.dumps(s.default)}`"
+            meaning = s.help.replace("|", "\\|")
+            rows.append(f"| {m.name} | `{s.name}` | {option.replace('|', chr(92) + '|')} | "
+                        f"{default} | {meaning} |")
+    return "\n".join(rows) + "\n"

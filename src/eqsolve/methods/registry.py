@@ -175,12 +175,14 @@ METHODS: dict[str, Method] = {
                 Setting("max_time_s", relax_solver.MAX_TIME_S, positive_or_none,
                         "cap on simulated time per state, s"),
                 Setting("ke_tol_J", None, positive_or_none,
-                        "kinetic-energy tolerance, J (default: KE_TOL x weight x hull length)"),
+                        f"kinetic-energy tolerance, J (default: {relax_solver.KE_TOL:g} "
+                        "x weight x hull length)"),
                 Setting("force_tol_N", None, positive_or_none,
-                        "force-residual tolerance, N (default: FORCE_TOL x weight)"),
+                        f"force-residual tolerance, N (default: "
+                        f"{relax_solver.FORCE_TOL:g} x weight)"),
                 Setting("moment_tol_Nm", None, positive_or_none,
-                        "moment-residual tolerance, N m (default: FORCE_TOL x weight x "
-                        "hull length)"),
+                        f"moment-residual tolerance, N m (default: {relax_solver.FORCE_TOL:g} x "
+                        "weight x hull length)"),
                 Setting("contact_stiffness_N_per_m", None, positive_or_none,
                         "penalty contact stiffness, N/m (default: 0.1 E t of the stiffest "
                         "bag)"),
