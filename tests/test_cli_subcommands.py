@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from eqsolve.cli import commands, common, run
+from eqsolve.cli import commands, common, run, study
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
@@ -246,3 +246,54 @@ def test_docs_method_settings_table_is_the_registry():
     table = run.method_settings_table()
     text = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
     assert table in text, "docs/cli.md, section Method settings, should read:\n" + table
+
+
+def test_only_the_command_line_prints_or_parses_arguments():
+    """Outside eqsolve/cli/ no module imports argparse or eqsolve.cli, calls print or
+    writes to sys.stdout / sys.stderr: the library reports through return values and
+    callbacks."""
+    import ast
+
+    src = Path(__file__).resolve().parents[1] / "src" / "eqsolve"
+    offenders = []
+    for f in sorted(src.rglob("*.py")):
+        rel = f.relative_to(src).as_posix()
+        if rel.startswith("cli/") or rel == "__main__.py":
+            continue
+        for node in ast.walk(ast.parse(f.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            if any(n == "argparse" or n.startswith("eqsolve.cli") for n in names):
+                offenders.append(f"{rel}: imports {names}")
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "print":
+                offenders.append(f"{rel}:{node.lineno}: print")
+            if (isinstance(node, ast.Attribute) and node.attr in ("stdout", "stderr")
+                    and getattr(node.value, "id", None) == "sys"):
+                offenders.append(f"{rel}:{node.lineno}: sys.{node.attr}")
+    assert offenders == []
+
+
+def test_study_progress_lines():
+    """The study's callback: a line per curve, then one line per state of that curve."""
+    import io
+
+    s = io.StringIO()
+    p = study.StudyProgress(s)
+    p(1, 2, "5000 Pa", "nlp", 0, 2, None)
+    p(1, 2, "5000 Pa", "nlp", 1, 2, 0.0)
+    p(2, 2, "rigid", "drainage", 0, 1, None)
+    p(2, 2, "rigid", "drainage", 1, 1, 10.0)
+    p.close()
+    lines = s.getvalue().splitlines()
+    assert lines[0] == "eqsolve study: curve 1/2: 5000 Pa, method nlp"
+    assert lines[1].startswith("eqsolve: state 1/2 heel   +0.0 deg done, ")
+    assert lines[2] == "eqsolve study: curve 2/2: rigid, method drainage"
+    assert lines[3].startswith("eqsolve: state 1/1 heel  +10.0 deg done, ")
+    quiet = io.StringIO()
+    q = study.StudyProgress(quiet, enabled=False)
+    q(1, 1, "rigid", "drainage", 0, 1, None)
+    q.close()
+    assert quiet.getvalue() == ""

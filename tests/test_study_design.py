@@ -9,7 +9,6 @@ of 3e7 Pa (E t = 66 kN/m): the bags grow with pressure (hoop strain p r / (E t) 
 from __future__ import annotations
 
 import csv
-import inspect
 import json
 
 import numpy as np
@@ -17,9 +16,7 @@ import pytest
 
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.studies import design
-from eqsolve.methods.nlp import solver as nlp
 from eqsolve.model.loader import load_problem
-from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from test_sensitivity import box_toml
 
 SOFT = 3.0e7
@@ -30,29 +27,6 @@ def soft_box(tmp_path_factory):
     f = tmp_path_factory.mktemp("soft") / "soft_box.toml"
     f.write_text(box_toml(youngs_modulus=SOFT))
     return f
-
-
-@pytest.fixture
-def sensitivity_hook(monkeypatch):
-    """Every converged nlp state gets its `sensitivity` record when settings asks for it:
-    the three lines asked of nlp.solve_curve, installed here while they are not there."""
-    if "sensitivity" in inspect.getsource(nlp.solve_curve):
-        return
-    orig_curve, orig_outcome = nlp.solve_curve, nlp.state_outcome
-    on = {"value": False}
-
-    def state_outcome(solver, sol, wall_s):
-        out = orig_outcome(solver, sol, wall_s)
-        if on["value"]:
-            out[0].record["sensitivity"] = state_sensitivities(solver, sol)
-        return out
-
-    def solve_curve(problem, heels_deg, settings, progress=None, system=None):
-        on["value"] = bool(settings.get("sensitivity"))
-        return orig_curve(problem, heels_deg, settings, progress, system)
-
-    monkeypatch.setattr(nlp, "state_outcome", state_outcome)
-    monkeypatch.setattr(nlp, "solve_curve", solve_curve)
 
 
 # ------------------------------------------------------------------ study
@@ -77,7 +51,7 @@ def test_study_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, soft_b
     assert not out.exists()
 
 
-def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sensitivity_hook):
+def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box):
     out = tmp_path / "study"
     argv = ["study", "pressure", str(soft_box), "--pressures", "40e3,20e3", "--heel",
             "0:10:20", "--sensitivity-heels", "10,20", "--out", str(out), "--quiet"]
