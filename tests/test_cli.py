@@ -8,6 +8,7 @@ Three layers:
 """
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eqsolve import __version__
+from eqsolve import __version__, api
 from eqsolve.cli import common, run, study
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.report import files as output
@@ -509,17 +510,22 @@ def test_atomic_write_replaces_whole_or_not_at_all(tmp_path, monkeypatch):
 
 @pytest.fixture
 def fake_solver(monkeypatch):
-    """solve_curve and check_physics replaced; records what the command line passed."""
+    """Every method's solve_curve and the physical checks replaced; records what the
+    command line passed."""
     seen = {"checked": []}
 
-    def solve_curve(problem, heels, method, settings, progress):
-        seen.update(problem=problem, heels=list(heels), method=method, settings=settings)
-        for i, h in enumerate(heels):
-            progress(i + 1, len(heels), h)
-        return synthetic_curve(heels, failed=seen.get("failed", ()))
+    def fake(method):
+        def solve_curve(problem, heels, settings, progress=None):
+            seen.update(problem=problem, heels=list(heels), method=method, settings=settings)
+            for i, h in enumerate(heels):
+                progress(i + 1, len(heels), h)
+            return synthetic_curve(heels, failed=seen.get("failed", ()))
 
-    monkeypatch.setattr("eqsolve.methods.registry.solve_curve", solve_curve)
-    monkeypatch.setattr("eqsolve.model.checks.check_physics", lambda p: seen["checked"].append(p))
+        return solve_curve
+
+    for name, m in list(registry.METHODS.items()):
+        monkeypatch.setitem(registry.METHODS, name, dataclasses.replace(m, solve_curve=fake(name)))
+    monkeypatch.setattr(api, "check_physics", lambda p: seen["checked"].append(p))
     return seen
 
 

@@ -217,8 +217,9 @@ def _without_wall(record):
 
 
 def test_relax_flexible_state_cli_equals_library(tmp_path, coarse_barge, capsys):
-    """The command line's defaults are the library's: the same settings (mass scaling on,
-    the same time step) and the same state to the last bit, wall time aside."""
+    """The command line's defaults are the library's: the stamped settings are the
+    registry's resolved settings with what the solver reports it used (mass scaling on,
+    the same time step), and the state is the same to the last bit, wall time aside."""
     out_dir = tmp_path / "cli"
     rc = eqsolve_main([str(coarse_barge), "--method", "relax", "--heel", "10", "--quiet",
                        "--out", str(out_dir)])  # fmt: skip
@@ -226,15 +227,19 @@ def test_relax_flexible_state_cli_equals_library(tmp_path, coarse_barge, capsys)
     cli_doc = json.loads((out_dir / "curve.json").read_text())
 
     problem = load_problem(coarse_barge)
-    settings = registry.METHODS["relax"].resolve({})
-    curve = registry.solve_curve(problem, [10.0], "relax", settings)
-    lib_doc = build_document(problem, "relax", curve, {
-        "rigid": False, "pressure_override_Pa": None, "heel_spec": "10", **settings})  # fmt: skip
+    resolved = registry.METHODS["relax"].resolve({})
+    curve = registry.solve_curve(problem, [10.0], "relax", resolved)
+    used = jsonable(curve.settings)
 
-    assert cli_doc["settings"] == lib_doc["settings"]
-    assert cli_doc["settings"]["mass_scaling"] is True
-    for key, value in jsonable(curve.settings).items():  # what the solver itself used
-        assert cli_doc["settings"][key] == value, key
+    stamped = cli_doc["settings"]
+    assert stamped["mass_scaling"] is True and used["mass_scaling"] is True
+    for key, value in jsonable(resolved).items():
+        assert stamped[key] == used.get(key, value), key
+    for key, value in used.items():
+        assert stamped[key] == value, key
+    assert (stamped["rigid"], stamped["pressure_override_Pa"], stamped["heel_spec"]) == (
+        False, None, "10")
+    lib_doc = build_document(problem, "relax", curve, {})
     (cli_state,), (lib_state,) = cli_doc["states"], lib_doc["states"]
     assert cli_state["converged"] is True
     assert _without_wall(cli_state) == _without_wall(lib_state)

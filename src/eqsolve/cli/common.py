@@ -14,15 +14,14 @@ import os
 import sys
 from pathlib import Path
 
+from eqsolve import heels
+from eqsolve.api import BUNDLED_PROBLEM
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
 
 CMDLINE = "command line"
 DEFAULT_HEELS = "0:5:90"
-DEFAULT_PROBLEM = "ac313_1to5.toml"  # in the package data, eqsolve/problems/
-HEEL_LIMIT_DEG = 180.0
-HEEL_TOL_DEG = 1e-9  # STOP counts as reached within this (in units of STEP, relative)
-MAX_STATES = 100_000  # a typo like 0:1e-9:90 is an error, not a hung run
+DEFAULT_PROBLEM = BUNDLED_PROBLEM  # in the package data, eqsolve/problems/
 
 
 # --------------------------------------------------------------------------- argparse
@@ -94,50 +93,10 @@ def number(text, field, what) -> float:
     return v
 
 
-def parse_heels(spec, field="--heel") -> list:
-    """Heels in degrees, ascending, from START:STEP:STOP or a comma list.
-
-    START:STEP:STOP : STEP > 0, START <= STOP, START, START+STEP, ... up to STOP
-                      inclusive (STOP counts as reached within 1e-9 STEP).
-    a,b,c           : sorted ascending, duplicates removed (one value is a list too).
-    Every heel in [-180, 180]. Raises InputError("command line", field, ...).
-    """
-    text = "" if spec is None else str(spec).strip()
-    if not text:
-        raise InputError(CMDLINE, field, "empty heel specification: give START:STEP:STOP "
-                         "(e.g. 0:5:90) or a comma list (e.g. 0,10,35)")  # fmt: skip
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise InputError(CMDLINE, field, f"{text!r}: a range is START:STEP:STOP, "
-                             "three numbers (e.g. 0:5:90)")  # fmt: skip
-        start, step, stop = (number(s.strip(), field, f"{text!r}: {name} must be a number")
-                             for s, name in zip(parts, ("START", "STEP", "STOP")))  # fmt: skip
-        if not step > 0:
-            raise InputError(CMDLINE, field, f"{text!r}: STEP must be > 0, got {step:g}")
-        if not start <= stop:
-            raise InputError(CMDLINE, field, f"{text!r}: START must be <= STOP, "
-                             f"got {start:g} > {stop:g}")  # fmt: skip
-        count = math.floor((stop - start) / step + HEEL_TOL_DEG) + 1
-        if count > MAX_STATES:
-            raise InputError(CMDLINE, field, f"{text!r}: {count} states, more than "
-                             f"{MAX_STATES}: is STEP a typo?")  # fmt: skip
-        heels = [start + k * step for k in range(count)]
-        # k * step in binary floating point: 0.1 * 3 is 0.30000000000000004
-        heels = [round(h, 9) + 0.0 for h in heels]
-        if abs(heels[-1] - stop) <= HEEL_TOL_DEG * step:
-            heels[-1] = stop + 0.0
-    else:
-        parts = [s.strip() for s in text.split(",")]
-        if any(s == "" for s in parts):
-            raise InputError(CMDLINE, field, f"{text!r}: empty entry in the comma list")
-        heels = sorted({number(s, field, f"{text!r}: every heel must be a number") + 0.0
-                        for s in parts})  # fmt: skip
-    bad = [h for h in heels if abs(h) > HEEL_LIMIT_DEG]
-    if bad:
-        raise InputError(CMDLINE, field, f"{text!r}: heel {bad[0]:g} deg is outside "
-                         f"[-{HEEL_LIMIT_DEG:g}, {HEEL_LIMIT_DEG:g}]")  # fmt: skip
-    return heels
+def parse_heels(spec, field="--heel", allow_free=False):
+    """Heels in degrees, ascending, from START:STEP:STOP or a comma list (eqsolve.heels);
+    errors name the option `field` of the command line."""
+    return heels.parse_heels(spec, CMDLINE, field, allow_free=allow_free)
 
 
 def check_out_dir(out, field="--out") -> Path:

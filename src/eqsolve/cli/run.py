@@ -16,7 +16,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from eqsolve import __version__
+from eqsolve import __version__, api
 from eqsolve.cli.common import (
     CMDLINE,
     DEFAULT_HEELS,
@@ -34,9 +34,7 @@ from eqsolve.cli.common import (
 from eqsolve.cli.progress import Progress
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
-from eqsolve.model import checks
-from eqsolve.report import files
-from eqsolve.report.document import build_document, describe_bags, dumps
+from eqsolve.report.document import describe_bags, dumps
 
 SUMMARY = "the stability curve of one problem (the default command)"
 DESCRIPTION = (
@@ -92,15 +90,6 @@ def read_pressure(args):
     if not v > 0:
         raise InputError(CMDLINE, "--pressure", f"must be a gauge pressure > 0 Pa, got {text!r}")
     return v
-
-
-def apply_load_case(problem, rigid: bool, pressure):
-    """The problem as solved: --pressure, then --rigid."""
-    if pressure is not None:
-        problem = problem.with_pressure(pressure)
-    if rigid:
-        problem = problem.with_rigid_bags()
-    return problem
 
 
 def add_output_options(p) -> None:
@@ -206,15 +195,6 @@ class RunRequest:
     json: bool
     quiet: bool
 
-    def stamped_settings(self) -> dict:
-        """The `settings` of the results document, before the solver adds its own."""
-        return {
-            "rigid": bool(self.rigid or self.method == "drainage"),
-            "pressure_override_Pa": self.pressure,
-            "heel_spec": self.heel_spec,
-            **self.method_settings,
-        }
-
 
 def read_request(args) -> RunRequest:
     heels = read_heels(args)
@@ -226,22 +206,29 @@ def read_request(args) -> RunRequest:
                       bool(args.json), bool(args.quiet))  # fmt: skip
 
 
+#: The options that stand for eqsolve.solve's arguments, so that its errors name them.
+FIELDS = {"heels": "--heel", "method": "--method", "pressure": "--pressure",
+          "failed": "--failed", "heeling_moment": "--heeling-moment",
+          "sensitivity": "--sensitivity"}  # fmt: skip
+
+
 def execute(args) -> int:
     req = read_request(args)
-    problem = apply_load_case(load(req.problem_file), req.rigid, req.pressure)
-    checks.check_physics(problem)
-
+    problem = load(req.problem_file)
     progress = Progress(enabled=not req.quiet)
     try:
-        curve = registry.solve_curve(problem, req.heels, req.method,
-                                     dict(req.method_settings), progress)
+        # the Python API's own path: the same load case, settings and stamped document
+        curve = api.solve(problem, req.heels, req.method, rigid=req.rigid,
+                          pressure=req.pressure, settings=req.method_settings,
+                          progress=progress, source=CMDLINE, fields=FIELDS,
+                          heel_spec=req.heel_spec)  # fmt: skip
     finally:
         progress.close()
-    document = build_document(problem, req.method, curve, req.stamped_settings())
+    document = curve.document
 
     if req.out_dir is not None:
         try:
-            files.write_results(req.out_dir, document, curve, export_meshes=req.export_meshes)
+            curve.write(req.out_dir, export_meshes=req.export_meshes)
         except OSError as err:
             raise InputError(CMDLINE, "--out", f"cannot write the results below "
                              f"{req.out_dir}: {err.strerror or err}")  # fmt: skip
@@ -249,7 +236,7 @@ def execute(args) -> int:
     if req.json:
         out(dumps(document))
     else:
-        out(format_table(document, describe_bags(problem, req.method)))
+        out(format_table(document, describe_bags(curve.problem, req.method)))
 
     failed = [s["heel_deg"] for s in document["states"] if not s.get("converged")]
     if failed:
