@@ -9,17 +9,14 @@ of 3e7 Pa (E t = 66 kN/m): the bags grow with pressure (hoop strain p r / (E t) 
 from __future__ import annotations
 
 import csv
-import inspect
 import json
 
 import numpy as np
 import pytest
 
-from eqsolve.cli import run as cli
+from eqsolve.cli import main as eqsolve_main
 from eqsolve.studies import design
-from eqsolve.methods.nlp import solver as nlp
 from eqsolve.model.loader import load_problem
-from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from test_sensitivity import box_toml
 
 SOFT = 3.0e7
@@ -30,29 +27,6 @@ def soft_box(tmp_path_factory):
     f = tmp_path_factory.mktemp("soft") / "soft_box.toml"
     f.write_text(box_toml(youngs_modulus=SOFT))
     return f
-
-
-@pytest.fixture
-def sensitivity_hook(monkeypatch):
-    """Every converged nlp state gets its `sensitivity` record when settings asks for it:
-    the three lines asked of nlp.solve_curve, installed here while they are not there."""
-    if "sensitivity" in inspect.getsource(nlp.solve_curve):
-        return
-    orig_curve, orig_outcome = nlp.solve_curve, nlp.state_outcome
-    on = {"value": False}
-
-    def state_outcome(solver, sol, wall_s):
-        out = orig_outcome(solver, sol, wall_s)
-        if on["value"]:
-            out[0].record["sensitivity"] = state_sensitivities(solver, sol)
-        return out
-
-    def solve_curve(problem, heels_deg, settings, progress=None, system=None):
-        on["value"] = bool(settings.get("sensitivity"))
-        return orig_curve(problem, heels_deg, settings, progress, system)
-
-    monkeypatch.setattr(nlp, "state_outcome", state_outcome)
-    monkeypatch.setattr(nlp, "solve_curve", solve_curve)
 
 
 # ------------------------------------------------------------------ study
@@ -70,18 +44,18 @@ def test_study_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, soft_b
         (["study", "volume", "--out", str(out)], "study"),
         (["study", "pressure", str(soft_box)], "--out"),
     ):  # fmt: skip
-        assert cli.main(argv) == 2
+        assert eqsolve_main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and err.startswith("eqsolve: error: command line: ")
         assert field in err
     assert not out.exists()
 
 
-def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box, sensitivity_hook):
+def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box):
     out = tmp_path / "study"
     argv = ["study", "pressure", str(soft_box), "--pressures", "40e3,20e3", "--heel",
             "0:10:20", "--sensitivity-heels", "10,20", "--out", str(out), "--quiet"]
-    assert cli.main(argv) == 0
+    assert eqsolve_main(argv) == 0
     text = capsys.readouterr().out
     assert "pressure study" in text and "rigid" in text
     for sub in ("pressure_020000Pa", "pressure_040000Pa", "rigid"):
@@ -161,7 +135,7 @@ def test_design_bad_input(tmp_path, capsys, soft_box):
         (["design", str(soft_box), "--require", str(req), "--out", str(tmp_path / "o"),
           "--max-iter", "0"], "--max-iter"),
     ):  # fmt: skip
-        assert cli.main(argv) == 2
+        assert eqsolve_main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and field in err
     assert not (tmp_path / "o").exists()
@@ -185,7 +159,7 @@ def test_design_finds_the_least_pressure(tmp_path, capsys, soft_box, target):
     heels, M8, G8 = target
     req = write_requirement(tmp_path / "req.csv", heels, M8)
     out = tmp_path / "design"
-    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(soft_box), "--require", str(req), "--out", str(out),
                    "--quiet"])  # fmt: skip
     text = capsys.readouterr().out
     assert rc == 0, text
@@ -209,7 +183,7 @@ def test_design_reports_an_unreachable_requirement(tmp_path, capsys, target):
     f.write_text(box_toml(youngs_modulus=SOFT, pressure=design.P_MAX))
     req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
     out = tmp_path / "design"
-    rc = cli.main(["design", str(f), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(f), "--require", str(req), "--out", str(out),
                    "--quiet", "--max-iter", "8"])  # fmt: skip
     text = capsys.readouterr().out
     assert rc == 1
@@ -230,7 +204,7 @@ def test_design_climbs_to_the_maximum_pressure_before_giving_up(tmp_path, soft_b
     heels, M8, _ = target
     req = write_requirement(tmp_path / "req.csv", [20.0], [M8[1] + 80.0])
     out = tmp_path / "design"
-    rc = cli.main(["design", str(soft_box), "--require", str(req), "--out", str(out),
+    rc = eqsolve_main(["design", str(soft_box), "--require", str(req), "--out", str(out),
                    "--quiet", "--max-iter", "8"])  # fmt: skip
     assert rc == 1
     doc = json.loads((out / "design.json").read_text())
