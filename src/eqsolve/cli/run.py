@@ -33,7 +33,10 @@ from eqsolve.cli.common import (
 )
 from eqsolve.cli.progress import Progress
 from eqsolve.errors import InputError
+from eqsolve.heels import FREE
 from eqsolve.methods import registry
+from eqsolve.report.criteria import load_criteria
+from eqsolve.report.table import format_load_case_summary
 from eqsolve.report.document import describe_bags, dumps
 
 SUMMARY = "the stability curve of one problem (the default command)"
@@ -68,28 +71,75 @@ def add_heel_options(p) -> None:
     g.add_argument(
         "--heel", default=DEFAULT_HEELS, metavar="SPEC",
         help="START:STEP:STOP (inclusive) or a comma list, degrees in [-180, 180] "
-        f"(default {DEFAULT_HEELS})",
+        f"(default {DEFAULT_HEELS}), or 'free': one state with heel an unknown, the "
+        "floating attitude (nlp, drainage)",
     )  # fmt: skip
+    g.add_argument("--heeling-moment", metavar="NM",
+                   help="with --heel free: a constant moment about the world +x axis, N m, "
+                   "that turns the body toward +heel (wind, a towing load)")
 
 
-def read_heels(args) -> list:
-    return parse_heels(args.heel)
+def read_heels(args):
+    """A list of heels (deg, ascending) or heels.FREE."""
+    return parse_heels(args.heel, "--heel", allow_free=True)
+
+
+def read_heeling_moment(args, heels):
+    if args.heeling_moment is None:
+        return None
+    if heels != FREE:
+        raise InputError(CMDLINE, "--heeling-moment", "applies to --heel free only (the "
+                         "heel is then the unknown that the moment sets)")  # fmt: skip
+    return number(args.heeling_moment, "--heeling-moment", "must be a number, N m")
 
 
 def add_load_options(p) -> None:
     g = p.add_argument_group("load case")
     g.add_argument("--rigid", action="store_true", help="treat every bag as rigid")
-    g.add_argument("--pressure", metavar="PA", help="design gauge pressure of every bag, Pa")
+    g.add_argument("--pressure", metavar="PA|NAME=PA[,NAME=PA...]",
+                   help="design gauge pressure of every bag, Pa, or of the bags named")
+    g.add_argument("--failed", metavar="NAME[,NAME...]",
+                   help="those bags have failed (lost their gas); their mass stays on the "
+                   "body at the bag's center")
+    g.add_argument("--criteria", metavar="FILE.toml|NAME",
+                   help="the stability criteria to evaluate: a criteria file or a bundled "
+                   "set (imo-2008-is-2.2, the default; rotorcraft-example)")
 
 
 def read_pressure(args):
+    """None, a number (every bag) or {bag name: Pa}; the names are checked against the
+    problem when it is loaded."""
     text = args.pressure
     if text is None:
         return None
-    v = number(text, "--pressure", "must be a gauge pressure > 0 Pa")
-    if not v > 0:
-        raise InputError(CMDLINE, "--pressure", f"must be a gauge pressure > 0 Pa, got {text!r}")
-    return v
+    what = "must be a gauge pressure > 0 Pa, or NAME=PA[,NAME=PA...]"
+    if "=" not in text:
+        v = number(text, "--pressure", what)
+        if not v > 0:
+            raise InputError(CMDLINE, "--pressure", f"{what}, got {text!r}")
+        return v
+    pressures = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(CMDLINE, "--pressure", f"{what}, got {text!r}")
+        if name in pressures:
+            raise InputError(CMDLINE, "--pressure", f"bag {name!r} given twice")
+        v = number(value.strip(), "--pressure", f"{name}: {what}")
+        if not v > 0:
+            raise InputError(CMDLINE, "--pressure", f"{name}: {what}, got {value!r}")
+        pressures[name] = v
+    return pressures
+
+
+def read_failed(args) -> tuple:
+    if args.failed is None:
+        return ()
+    names = [n.strip() for n in args.failed.split(",")]
+    if not all(names):
+        raise InputError(CMDLINE, "--failed", f"a comma list of bag names, got {args.failed!r}")
+    return tuple(names)
 
 
 def add_output_options(p) -> None:
@@ -189,7 +239,10 @@ class RunRequest:
     method: str
     method_settings: dict  # registry-resolved
     rigid: bool
-    pressure: float | None
+    pressure: object  # None, Pa for every bag, or {bag name: Pa}
+    failed: tuple
+    heeling_moment: float | None
+    criteria: str | None
     out_dir: Path | None
     export_meshes: bool
     json: bool
@@ -198,12 +251,22 @@ class RunRequest:
 
 def read_request(args) -> RunRequest:
     heels = read_heels(args)
+    heeling_moment = read_heeling_moment(args, heels)
     pressure = read_pressure(args)
+    failed = read_failed(args)
+    criteria = read_criteria(args)
     out_dir = read_out_dir(args)
     method, settings = read_method(args)
     return RunRequest(args.problem, str(args.heel), heels, method, settings,
-                      bool(args.rigid), pressure, out_dir, bool(args.export_meshes),
-                      bool(args.json), bool(args.quiet))  # fmt: skip
+                      bool(args.rigid), pressure, failed, heeling_moment, criteria, out_dir,
+                      bool(args.export_meshes), bool(args.json), bool(args.quiet))  # fmt: skip
+
+
+def read_criteria(args):
+    """The criteria set, loaded now so that a bad file is an error before any solve."""
+    if args.criteria is None:
+        return None
+    return load_criteria(args.criteria)
 
 
 #: The options that stand for eqsolve.solve's arguments, so that its errors name them.
@@ -219,7 +282,9 @@ def execute(args) -> int:
     try:
         # the Python API's own path: the same load case, settings and stamped document
         curve = api.solve(problem, req.heels, req.method, rigid=req.rigid,
-                          pressure=req.pressure, settings=req.method_settings,
+                          pressure=req.pressure, failed=req.failed,
+                          heeling_moment=req.heeling_moment, criteria=req.criteria,
+                          settings=req.method_settings,
                           progress=progress, source=CMDLINE, fields=FIELDS,
                           heel_spec=req.heel_spec)  # fmt: skip
     finally:
@@ -287,7 +352,33 @@ def format_table(document, bags_text) -> str:
             f"{'yes' if s.get('converged') else 'no':>9}"
         )
     lines += format_summary(document["summary"])
+    if _has_load_case(document):
+        lines += format_load_case_summary(document["summary"])
+    lines += format_criteria(document["summary"])
     return "\n".join(lines) + "\n"
+
+
+def _has_load_case(document) -> bool:
+    """The two-sided lines matter when the curve may be asymmetric or has openings."""
+    s = document["settings"]
+    heels = [st.get("heel_deg") for st in document["states"]]
+    return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), dict)
+                or document["summary"].get("openings") or s.get("heeling_moment_Nm")
+                or any(st.get("heel_free") for st in document["states"])
+                or any(h is not None and h < 0 for h in heels))  # fmt: skip
+
+
+def format_criteria(summary) -> list:
+    """The criteria of summary.criteria: value, limit, verdict (n/a when not computable)."""
+    c = summary.get("criteria")
+    if not c:
+        return []
+    lines = [f"criteria ({c['set']}):"]
+    for r in c["results"]:
+        verdict = "n/a" if r["pass"] is None else "pass" if r["pass"] else "fail"
+        value = "-" if r["value"] is None else f"{r['value']:.5g}"
+        lines.append(f"  {r['name']:<34} {value:>12} (limit {r['limit']:g})  {verdict}")
+    return lines
 
 
 def format_summary(s) -> list:
@@ -310,6 +401,8 @@ def format_summary(s) -> list:
     ]  # fmt: skip
     lines = ["stability summary (converged states only):"]
     lines += [f"  {k:<30} {v}" for k, v in rows]
+    if s.get("criteria"):
+        return lines  # format_criteria lists them, with values and limits
     c = s.get("ship_criteria") or {}
     lines.append("ship criteria, for reference only (IMO 2008 IS Code, MSC.267(85) Part A "
                  "2.2; rotorcraft flotation rules set none):")  # fmt: skip
