@@ -29,9 +29,11 @@ from eqsolve.cli.common import (
 from eqsolve.cli.progress import Progress
 from eqsolve.errors import InputError
 from eqsolve.model import checks
-from eqsolve.studies import pressure
+from eqsolve.methods import registry
+from eqsolve.report.criteria import DEFAULT_SET, load_criteria
+from eqsolve.studies import limiting_cg, pressure
 
-SUMMARY = "studies of many curves: pressure"
+SUMMARY = "studies of many curves: pressure, limiting-cg"
 DESCRIPTION = "Studies of many stability curves. `eqsolve study STUDY --help` for each."
 DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
 DEFAULT_SENSITIVITY_HEELS = "10,30,60"
@@ -46,11 +48,21 @@ def add_arguments(p) -> None:
     )  # fmt: skip
     add_pressure_arguments(sp)
     sp.set_defaults(execute=execute_pressure)
+    sp = studies.add_parser(
+        "limiting-cg", help="the highest CG at which every criterion passes, per mass",
+        description="The limiting CG (max VCG) curve: for each total mass the highest "
+        "body-frame CG z of the rigid body at which every criterion passes, found by a "
+        "Newton step on the CG-height derivative and confirmed by re-solving on both sides "
+        "of the limit (docs/criteria.md).",
+    )  # fmt: skip
+    add_limiting_cg_arguments(sp)
+    sp.set_defaults(execute=execute_limiting_cg)
 
 
 def execute(args) -> int:
     """`eqsolve study` without a study."""
-    raise InputError(CMDLINE, "study", "which study? expected one of pressure, got nothing")
+    raise InputError(CMDLINE, "study", "which study? expected one of pressure, limiting-cg, "
+                     "got nothing")
 
 
 # --------------------------------------------------------------------------- pressure
@@ -177,4 +189,84 @@ def format_summary(summary) -> str:
                      f"{f(s['angle_of_vanishing_stability_deg'], '10.2f'):>10} "
                      f"{f(s['area_0_30_m_rad'], '9.5f'):>9} "
                      f"{c['n_converged']:>4}/{c['n_states']:<4}")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- limiting-cg
+
+
+def add_limiting_cg_arguments(p) -> None:
+    add_problem_argument(p)
+    p.add_argument("--criteria", default=DEFAULT_SET, metavar="FILE.toml|NAME",
+                   help=f"criteria file or bundled set (default {DEFAULT_SET})")
+    p.add_argument("--masses", default=None, metavar="LIST",
+                   help="comma list of total masses, kg (default: the problem's own)")
+    p.add_argument("--heel", default=DEFAULT_HEELS, metavar="SPEC",
+                   help=f"heels solved at every CG height (default {DEFAULT_HEELS})")
+    p.add_argument("--method", choices=tuple(registry.METHODS), default="nlp",
+                   help="default nlp (its KKT sensitivities give the CG-height derivative)")
+    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
+    add_quiet_option(p)
+
+
+def parse_masses(text):
+    if text is None:
+        return None
+    parts = [s.strip() for s in str(text).split(",")]
+    values = []
+    for s in parts:
+        try:
+            v = float(s)
+        except ValueError:
+            v = float("nan")
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(CMDLINE, "--masses", f"{text!r}: every total mass must be a "
+                             f"number > 0 kg, got {s!r}")  # fmt: skip
+        values.append(v)
+    return sorted(set(values))
+
+
+def execute_limiting_cg(args) -> int:
+    criteria = load_criteria(args.criteria)
+    masses = parse_masses(args.masses)
+    heels = parse_heels(args.heel)
+    out_dir = check_out_dir(args.out)
+    problem = load(args.problem)
+    checks.check_physics(problem)
+    if masses is not None:
+        body_and_rest = problem.total_mass - problem.body.mass
+        for m in masses:
+            if not m > body_and_rest:
+                raise InputError(CMDLINE, "--masses", f"{m:g} kg is not more than the bags' "
+                                 f"and straps' own {body_and_rest:g} kg")  # fmt: skip
+    log = (lambda line: warn_progress(line)) if not args.quiet else None
+    rows = limiting_cg.limiting_cg(problem, criteria, masses=masses, heels=heels,
+                                   method=args.method, progress=log)  # fmt: skip
+    limiting_cg.write_limiting_cg(out_dir, rows, problem=problem, criteria=criteria,
+                                  method=args.method, heels=heels)  # fmt: skip
+    out(format_limiting_cg(rows))
+    missing = [r for r in rows if r.get("limiting_cg_z_m") is None]
+    if missing:
+        warn(f"{len(missing)} of {len(rows)} masses have no CG height at which every "
+             "criterion passes")  # fmt: skip
+        return 1
+    return 0
+
+
+def warn_progress(line) -> None:
+    sys.stderr.write(f"eqsolve study: {line}\n")
+    sys.stderr.flush()
+
+
+def format_limiting_cg(rows) -> str:
+    lines = [f"{'total_mass_kg':>14} {'limiting_cg_z_m':>16} {'bracket_low_m':>14} "
+             f"{'bracket_high_m':>15}  binding criterion"]  # fmt: skip
+
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    for r in rows:
+        lines.append(f"{f(r['total_mass_kg'], '14.3f'):>14} {f(r['limiting_cg_z_m'], '16.5f'):>16} "
+                     f"{f(r['bracket_low_m'], '14.5f'):>14} {f(r['bracket_high_m'], '15.5f'):>15}"
+                     f"  {r.get('binding_criterion') or '-'}")  # fmt: skip
     return "\n".join(lines) + "\n"

@@ -405,7 +405,7 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
     from pathlib import Path
 
     from eqsolve import __version__
-    from eqsolve.report.document import dumps
+    from eqsolve.report.document import dumps, problem_file_text
     from eqsolve.report.files import atomic_write
 
     out = Path(out_dir)
@@ -416,7 +416,7 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
         "eqsolve_version": __version__,
         "problem": None if problem is None else {
             "name": problem.name,
-            "file": None if problem.file is None else str(problem.file),
+            "file": problem_file_text(problem.file),
             "sha256": problem.sha256,
             "total_mass_kg": problem.total_mass,
             "cg_z_m": problem.body.center_of_gravity[2],
