@@ -35,7 +35,7 @@ from eqsolve.cli.progress import Progress
 from eqsolve.errors import InputError
 from eqsolve.heels import FREE
 from eqsolve.methods import registry
-from eqsolve.report.criteria import load_criteria
+from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.report.table import format_load_case_summary
 from eqsolve.report.document import describe_bags, dumps
 
@@ -373,7 +373,11 @@ def format_criteria(summary) -> list:
     c = summary.get("criteria")
     if not c:
         return []
-    lines = [f"criteria ({c['set']}):"]
+    title = f"criteria {c['set']}"
+    if c["set"] == DEFAULT_SET:
+        title += (" (IMO 2008 IS Code, MSC.267(85) Part A 2.2, for reference only: rotorcraft "
+                  "flotation rules set none)")
+    lines = [f"{title}:"]
     for r in c["results"]:
         verdict = "n/a" if r["pass"] is None else "pass" if r["pass"] else "fail"
         value = "-" if r["value"] is None else f"{r['value']:.5g}"
