@@ -6,27 +6,48 @@ gravity along the world x axis (free trim). Then M = W (Y_G - Y_B), which equals
 dPi*/dphi (docs/reference.md, frames and signs) because the water and gravity forces form a couple.
 
 The equilibrium itself (physics.rigid.RigidFloat) is shared: nlp and relax start from
-its upright state.
+its upright state. solve_free finds the floating attitude, heel an unknown too, under a
+constant heeling moment M_h: the heel where M = M_h (free_equilibrium).
 """
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
 
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord,
-                                      continuation_order, rigid_bag_record, world_meshes)
+from eqsolve.methods.skeleton import (CAPSIZES, HEEL_LIMIT_FREE_DEG, Attempt,
+                                      ContinuationMethod, StateRecord, continuation_order,
+                                      failed_record, rigid_bag_record, world_meshes)
 from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.residuals import gm_waterplane, trim_axis_moment
 from eqsolve.physics.rigid import HEAVE_TOL, TRIM_XTOL, RigidFloat, RigidState
 from eqsolve.physics.system import build_system
 
-# studies.design imports these two from here.
-__all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve"]
+# studies.design imports RigidFloat and continuation_order from here.
+__all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve", "solve_free"]
 
-def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float) -> StateRecord:
+
+def righting_moment(rf: RigidFloat, st: RigidState) -> float:
+    """M = W (Y_G - Y_B), N m: buoyancy and weight form a couple."""
+    return rf.weight * (st.cg_world[1] - st.sub.centroid[1])
+
+
+def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
+                 heeling_moment=None) -> StateRecord:
+    """The record of an equilibrium; heeling_moment (N m): the state is the floating
+    attitude under it (heel free)."""
     system = rf.system
     W = rf.weight
+    M = righting_moment(rf, st)
+    residuals = {
+        "vertical_force_N": float(rf.rho_g * st.sub.volume - W),
+        "trim_moment_Nm": trim_residual(rf, st),
+    }
+    if heeling_moment is not None:
+        residuals["heel_moment_Nm"] = float(M - heeling_moment)
     per_surface = hs.submerged_volume_per_surface(
         rf.world_triangles(st.heel, st.trim, st.h), rf.face_counts
     )
@@ -34,7 +55,7 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float)
             for i, (bag, bs) in enumerate(zip(system.problem.bags, system.bags))]
     return StateRecord(
         heel_deg=heel_deg,
-        righting_moment_Nm=W * (st.cg_world[1] - st.sub.centroid[1]),
+        righting_moment_Nm=M if heeling_moment is None else heeling_moment,
         weight_N=W,
         trim_rad=st.trim,
         cg_height_m=st.h,
@@ -42,11 +63,9 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float)
         potential_J=W * st.cg_world[2] + rf.rho_g * st.sub.potential_per_rho_g,
         iterations=st.evaluations,
         wall_s=wall_s,
-        residuals={
-            "vertical_force_N": float(rf.rho_g * st.sub.volume - W),
-            "trim_moment_Nm": trim_residual(rf, st),
-        },
+        residuals=residuals,
         bags=bags,
+        heel_free=heeling_moment is not None,
     )
 
 
@@ -89,3 +108,94 @@ class Drainage(ContinuationMethod):
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
     """drainage at every heel (deg, ascending); it has no settings."""
     return Drainage(problem, system).solve_curve(heels_deg, progress)
+
+
+class Capsize(Exception):
+    """No floating attitude: the heeling moment exceeds the largest righting moment."""
+
+
+FREE_HEEL_MAX_STEP_DEG = 5.0  # the longest step of the march toward the floating attitude
+FREE_HEEL_XTOL = 1e-13  # rad
+
+
+def free_equilibrium(rf: RigidFloat, upright: RigidState, heeling_moment: float) -> RigidState:
+    """The floating attitude: heel such that M(heel) = heeling_moment, heave and trim
+    free (nested: RigidFloat.equilibrium at each heel), on the branch reached from
+    `upright`.
+
+    The heel is marched toward the side the unbalanced moment turns it, each step 1.5
+    times the secant (first: the upright stiffness W GM0) prediction of the root, at
+    most FREE_HEEL_MAX_STEP_DEG, until M - M_h changes sign; then Brent's method. If M
+    stops growing toward M_h first (past its maximum, when the maximum, searched
+    between the last three heels, stays below M_h) or the heel leaves
+    +-HEEL_LIMIT_FREE_DEG: Capsize."""
+    last = [upright]
+    solved = {0.0: upright}  # heel -> equilibrium: Brent asks again for the bracket's ends
+
+    def f(phi):
+        phi = float(phi)
+        if phi not in solved:
+            solved[phi] = last[0] = rf.equilibrium(phi, last[0].trim, last[0].h)
+        return righting_moment(rf, solved[phi]) - heeling_moment
+
+    f0 = righting_moment(rf, upright) - heeling_moment
+    if f0 == 0.0:
+        return upright
+    s = 1.0 if f0 < 0 else -1.0  # M < M_h: the body heels toward +heel
+    max_step, limit = np.radians(FREE_HEEL_MAX_STEP_DEG), np.radians(HEEL_LIMIT_FREE_DEG)
+    slope = rf.weight * gm_waterplane(upright.sub, upright.cg_world)
+    seen = [(0.0, f0)]
+    bracket = None
+    while bracket is None:
+        phi_a, f_a = seen[-1]
+        if abs(phi_a) >= limit:
+            raise Capsize(CAPSIZES)
+        step = 1.5 * abs(f_a) / slope if slope > 0 else max_step
+        phi = s * min(abs(phi_a) + min(step, max_step), limit)
+        fk = f(phi)
+        if fk == 0.0 or np.sign(fk) != np.sign(f_a):
+            bracket = (phi_a, phi)
+        elif s * (fk - f_a) <= 0:
+            # M stopped growing: is its maximum above M_h between the last heels?
+            lo, hi = sorted((seen[-2][0] if len(seen) > 1 else phi_a, phi))
+            best = minimize_scalar(lambda t: -s * f(t), bounds=(lo, hi), method="bounded",
+                                   options={"xatol": 1e-3})
+            if s * f(best.x) < 0:
+                raise Capsize(CAPSIZES)
+            bracket = (phi_a, best.x)
+        else:
+            slope = (fk - f_a) / (phi - phi_a) * s
+            seen.append((phi, fk))
+    phi = bracket[1]
+    if bracket[0] != bracket[1]:
+        phi = brentq(f, min(bracket), max(bracket), xtol=FREE_HEEL_XTOL,
+                     rtol=4 * np.finfo(float).eps, maxiter=200)
+    return solved.get(float(phi)) or rf.equilibrium(phi, last[0].trim, last[0].h)
+
+
+def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
+               system=None) -> CurveOutcome:
+    """The floating attitude under a constant heeling moment (N m, heels toward +heel):
+    one state with heel free, from the upright equilibrium (free_equilibrium)."""
+    d = Drainage(problem, system)
+    M_h = float(heeling_moment_Nm)
+    t0 = time.perf_counter()
+    start = d.rf.evaluations
+    upright = d.upright()
+    try:
+        st = free_equilibrium(d.rf, upright, M_h)
+        failure = None
+    except (Capsize, RuntimeError) as err:
+        st, failure = None, str(err)
+    wall = time.perf_counter() - t0
+    if st is None:
+        outcome = StateOutcome(failed_record(None, wall, failure, problem, heel_free=True))
+    else:
+        st.evaluations = d.rf.evaluations - start
+        record = state_record(d.rf, st, np.degrees(st.heel), wall, heeling_moment=M_h)
+        outcome = StateOutcome(record.as_record(), world_meshes(d.system, st.heel, st.trim, st.h))
+    if progress:
+        progress(1, 1, outcome.record["heel_deg"])
+    settings_out = {**d.curve_settings(), "heeling_moment_Nm": M_h,
+                    "heel_limit_deg": HEEL_LIMIT_FREE_DEG}
+    return CurveOutcome([outcome], settings_out, gm_waterplane(upright.sub, upright.cg_world))

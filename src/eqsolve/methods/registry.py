@@ -12,6 +12,11 @@ module with a `solve_curve` and one `Method` row below.
       method    : a name in METHODS
       settings  : {setting name: value}; missing ones take the registry's default
       progress  : callable(done: int, total: int, heel_deg: float) or None
+
+    solve_free(problem, method, settings, heeling_moment_Nm, progress) -> CurveOutcome
+      the floating attitude: one state with heel an unknown (record "heel_free": true)
+      under a constant heeling moment (N m, toward +heel); methods whose row has no
+      solve_free (relax) raise InputError
 """
 
 from __future__ import annotations
@@ -101,6 +106,9 @@ class Method:
     summary: str
     solve_curve: Callable
     settings: tuple[Setting, ...] = ()
+    #: solve_free(problem, settings, heeling_moment_Nm, progress, system) -> CurveOutcome:
+    #: the floating attitude (heel free), or None when the method has none.
+    solve_free: Callable | None = None
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -142,6 +150,7 @@ METHODS: dict[str, Method] = {
             "minimum of total potential at each imposed heel (CasADi/IPOPT); flexible bags",
             nlp_solver.solve_curve,
             (SENSITIVITY,),
+            solve_free=nlp_solver.solve_free,
         ),
         Method(
             "relax",
@@ -175,6 +184,7 @@ METHODS: dict[str, Method] = {
             "drainage",
             "every bag rigid at its design shape: classical hydrostatics, free heave and trim",
             drainage.solve_curve,
+            solve_free=drainage.solve_free,
         ),
     )
 }
@@ -191,3 +201,15 @@ def method(name: str, source: str = "settings") -> Method:
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
     return m.solve_curve(problem, list(heels_deg), m.resolve(settings), progress)
+
+
+def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
+               progress=None) -> CurveOutcome:
+    """The floating attitude (one state, heel free) under a constant heeling moment (N m,
+    heeling toward +heel); a method without one is an InputError."""
+    m = method(method_name)
+    if m.solve_free is None:
+        with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
+        raise InputError("settings", "heel", f"method {m.name} has no free heel "
+                         f"(methods with one: {with_free})")  # fmt: skip
+    return m.solve_free(problem, m.resolve(settings), heeling_moment_Nm, progress)

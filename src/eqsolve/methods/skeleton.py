@@ -16,6 +16,11 @@ state on that side, and reports progress.
 A state's record is a StateRecord (typed) turned into the JSON-ready dict of
 docs/reference.md in one place, StateRecord.as_record; a bag that is part of the body
 is rigid_bag_record; a state not reached is failed_record.
+
+The floating attitude (heel an unknown too, under a constant heeling moment M_h that
+heels toward +heel) is one state: its righting moment is M_h, its residuals add
+heel_moment_Nm (the righting moment of its final geometry minus M_h), and where no
+equilibrium exists it is the failed record with CAPSIZES as its failure.
 """
 
 from __future__ import annotations
@@ -29,6 +34,12 @@ import numpy as np
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.physics.pose import body_to_world
+
+
+CAPSIZES = "capsizes: heeling moment above the maximum righting moment"
+#: The floating attitude is sought within +-HEEL_LIMIT_FREE_DEG of upright (at 90 deg
+#: trim turns into a yaw, physics.pose.trim_is_yaw); reaching it is capsizing.
+HEEL_LIMIT_FREE_DEG = 89.0
 
 
 def continuation_order(heels_deg):
@@ -59,7 +70,8 @@ class Attempt:
 class StateRecord:
     """The fields of one converged state (docs/reference.md, "states"); SI units.
 
-    righting_moment_Nm and weight_N give gz_m; solver_status (nlp) and
+    righting_moment_Nm and weight_N give gz_m; heel_free: heel was an unknown (the
+    floating attitude, free_state_record), not imposed; solver_status (nlp) and
     whole_system_moment_Nm (relax) appear only when set; extra holds further fields
     appended after the rest (relax's stop, nlp's sensitivity).
     """
@@ -75,6 +87,7 @@ class StateRecord:
     wall_s: float
     residuals: dict
     bags: list
+    heel_free: bool = False
     solver_status: Optional[str] = None
     whole_system_moment_Nm: Optional[float] = None
     extra: dict = field(default_factory=dict)
@@ -83,6 +96,7 @@ class StateRecord:
         M = self.righting_moment_Nm
         rec = {
             "heel_deg": float(self.heel_deg),
+            "heel_free": bool(self.heel_free),
             "righting_moment_Nm": float(M),
             "gz_m": float(M / self.weight_N),
             "trim_deg": float(np.degrees(self.trim_rad)),
@@ -103,10 +117,12 @@ class StateRecord:
         return rec
 
 
-def failed_record(heel_deg, wall, reason, problem, iterations=None) -> dict:
-    """A state the solver did not reach: every number null, converged false."""
+def failed_record(heel_deg, wall, reason, problem, iterations=None, heel_free=False) -> dict:
+    """A state the solver did not reach: every number null (the heel too when it was an
+    unknown), converged false."""
     return {
-        "heel_deg": float(heel_deg),
+        "heel_deg": None if heel_deg is None else float(heel_deg),
+        "heel_free": bool(heel_free),
         "righting_moment_Nm": None,
         "gz_m": None,
         "trim_deg": None,

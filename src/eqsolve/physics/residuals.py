@@ -37,14 +37,16 @@ def trim_axis_moment(heel, moment) -> float:
     return float(axis @ moment)
 
 
-def final_geometry(system, hull_w, bag_w, heel, trim, h) -> FinalGeometry:
+def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) -> FinalGeometry:
     """Hydrostatics, CG and residuals of a state.
 
     hull_w, bag_w : the world-frame hull mesh and the list of world bag meshes
     heel, trim (rad), h (m): the body's pose
     The residuals are the net vertical force of water pressure and gravity on the whole
     system and their moment about the heeled transverse axis through (0, 0, h):
-    straps, contact and gas are internal and cancel.
+    straps, contact and gas are internal and cancel. With a heeling moment (N m, the
+    floating attitude) also heel_moment_Nm: the righting moment of the same forces
+    (minus their x-moment) less the heeling moment.
     """
     env = system.problem.environment
     W = system.total_mass * env.gravity
@@ -61,4 +63,6 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h) -> FinalGeometry:
     Mg = np.cross(cg - c, [0.0, 0.0, -W])
     residuals = {"vertical_force_N": float(F[2] - W),
                  "trim_moment_Nm": trim_axis_moment(heel, Mw + Mg)}
+    if heeling_moment is not None:
+        residuals["heel_moment_Nm"] = float(-(Mw + Mg)[0] - heeling_moment)
     return FinalGeometry(sub, per_surface, cg, residuals)

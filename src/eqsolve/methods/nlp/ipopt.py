@@ -63,8 +63,8 @@ class Solution:
 class NLPSolver:
     """Builds the NLP once, then solves heel states."""
 
-    def __init__(self, system, ref_pose, contact=True, options=None):
-        self.model = EquilibriumNLP(system, ref_pose, contact=contact)
+    def __init__(self, system, ref_pose, contact=True, options=None, heeling=False):
+        self.model = EquilibriumNLP(system, ref_pose, contact=contact, heeling=heeling)
         self.p = self.model.parameters()
         self.cold = self.model.nlp.solver({**IPOPT_OPTIONS, **(options or {})})
         self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
@@ -84,11 +84,32 @@ class NLPSolver:
             h, trim = start.x[0], 0.0 if held else start.x[1]
             x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
-        r = solver(p=self.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
+        return self._run(heel, solver, self.p, (lbx, ubx, lbg, ubg), args)
+
+    def solve_free(self, start: Solution, heeling_moment: float, heel_limit: float,
+                   warm: bool = True) -> Solution:
+        """The floating attitude (heel free within +-heel_limit rad) under a constant
+        heeling moment (N m), from a converged state `start` (primal, and with `warm`
+        its multipliers, the heel row's set to 0 as it is free now). Needs a solver built
+        with heeling=True."""
+        p = self.p.copy()
+        p[-1] = heeling_moment / self.model.W
+        args = {"x0": start.x}
+        if warm:
+            lam_g = start.lam_g.copy()
+            lam_g[0] = 0.0
+            args.update(lam_g0=lam_g, lam_x0=start.lam_x)
+        solver = self.warm if warm else self.cold
+        return self._run(None, solver, p, self.model.bounds_free(heel_limit), args)
+
+    def _run(self, heel, solver, p, bounds, args) -> Solution:
+        lbx, ubx, lbg, ubg = bounds
+        r = solver(p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
         st = solver.stats()
         ok = bool(st["success"]) or st["return_status"] == "Solved_To_Acceptable_Level"
         x = np.asarray(r["x"]).ravel()
         ok = ok and np.all(np.isfinite(x))
+        heel = float(x[2]) if heel is None else heel
         return Solution(heel, x, np.asarray(r["lam_g"]).ravel(), np.asarray(r["lam_x"]).ravel(),
                         float(r["f"]), int(st["iter_count"]), st["return_status"], ok)
 

@@ -236,8 +236,10 @@ class EquilibriumNLP:
     BAG_TERMS = ("_bag_hydrostatics", "_bag_gravity", "_bag_gauge", "_bag_membrane",
                  "_bag_bending", "_bag_volume", "_bag_straps", "_bag_contact", "_bag_gas")
 
-    def __init__(self, system: System, ref_pose, contact: bool = True):
-        """ref_pose: (h, trim, heel) of the reference placement X_ref of the bags."""
+    def __init__(self, system: System, ref_pose, contact: bool = True, heeling: bool = False):
+        """ref_pose: (h, trim, heel) of the reference placement X_ref of the bags;
+        heeling: add the potential -M_h heel of a constant heeling moment M_h, whose
+        M_h / W is the last NLP parameter (the floating attitude, bounds_free)."""
         self.system = system
         prob = system.problem
         env = prob.environment
@@ -253,7 +255,9 @@ class EquilibriumNLP:
         self.phi = hull_implicit(prob.body.hull) if flex and contact else None
         self._lay_out(flex)
         self.n_bags = len(prob.bags)
-        self.n_p = self.n_bags + 2  # pressures, body mass, body CG z
+        self.heeling = heeling
+        # pressures, body mass, body CG z (, heeling moment / W)
+        self.n_p = self.n_bags + 2 + int(heeling)
 
         self.groups, self.dense = [], []
         # The linear rows (row, column, value): the heel row and r's linear part first.
@@ -261,6 +265,8 @@ class EquilibriumNLP:
         self._rigid_hydrostatics()
         self._rigid_gravity()
         self._attitude()
+        if heeling:
+            self._heeling_moment()
         for lay in self.layout:
             bag = _BagTerms.of(self, lay)
             for name in self.BAG_TERMS:
@@ -353,6 +359,15 @@ class EquilibriumNLP:
         """Rows 1-3: r - r(trim, heel) = 0, their nonlinear part."""
         self.groups.append(ElementGroup("attitude", self.k["attitude"], np.tile([1, 2], (3, 1)),
                                         np.eye(3), rows=np.array([1, 2, 3])))
+
+    def _heeling_moment(self):
+        """-(M_h / W) heel: the work of a constant heeling moment, M_h / W the last NLP
+        parameter."""
+        x, p = ca.SX.sym("x", 1), ca.SX.sym("p", 1)
+        kern = ca.Function("heeling_moment", [x, p], [-p[0] * x[0]])
+        self.groups.append(ElementGroup("heeling_moment", kern, np.array([[2]]),
+                                        np.array([[0.0]]),
+                                        p_map=np.array([[self.n_p - 1]])))
 
     # ---- a flexible bag's terms (BAG_TERMS) ---------------------------------
 
@@ -471,7 +486,8 @@ class EquilibriumNLP:
     def parameters(self) -> np.ndarray:
         prob = self.system.problem
         return np.array([b.pressure for b in prob.bags]
-                        + [prob.body.mass, prob.body.center_of_gravity[2]], float)
+                        + [prob.body.mass, prob.body.center_of_gravity[2]]
+                        + [0.0] * int(self.heeling), float)
 
     def bounds(self, heel: float):
         """(lbx, ubx, lbg, ubg) of the state at `heel` (rad)."""
@@ -489,6 +505,14 @@ class EquilibriumNLP:
             # No bound e >= 0: min EA/(2 L0) e^2 over e >= L - L0 already gives
             # e = max(L - L0, 0), and a slack strap then sits strictly inside (e = 0,
             # row slack > 0) instead of on a bound with a zero multiplier (degenerate).
+        return lbx, ubx, lbg, ubg
+
+    def bounds_free(self, heel_limit: float):
+        """(lbx, ubx, lbg, ubg) of the floating attitude: the heel row free, the heel
+        bounded to +-heel_limit (rad)."""
+        lbx, ubx, lbg, ubg = self.bounds(0.0)
+        lbg[0], ubg[0] = -np.inf, np.inf
+        lbx[2], ubx[2] = -heel_limit, heel_limit
         return lbx, ubx, lbg, ubg
 
     def initial_guess(self, pose, bag_body=None) -> np.ndarray:

@@ -21,16 +21,20 @@ from eqsolve.methods.nlp.ipopt import IPOPT_TOL, NLPSolver, Solution, solve_with
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord, bag_record_head,
+from eqsolve.errors import InputError
+from eqsolve.methods.skeleton import (CAPSIZES, HEEL_LIMIT_FREE_DEG, Attempt, ContinuationMethod,
+                                      StateRecord, bag_record_head, failed_record,
                                       rigid_bag_record, world_meshes)
 from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system, enclosed_volume
 
-def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None):
+def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None,
+                  heeling_moment=None):
     """(StateOutcome, waterplane GM (m)) of a converged state; heel_deg: the heel asked
-    for (default: the solution's own)."""
+    for (default: the solution's own); heeling_moment (N m): the state is the floating
+    attitude under it (heel free)."""
     model = solver.model
     system = model.system
     prob = system.problem
@@ -41,7 +45,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
     meshes = world_meshes(system, heel, trim, h,
                           [body_to_world(v, heel, trim, h, model.G) for v in bag_body])
     fg = final_geometry(system, meshes["hull"], [meshes[b.name] for b in prob.bags],
-                        heel, trim, h)
+                        heel, trim, h, heeling_moment)
     per_surface = fg.per_surface
     R = rotation(heel, trim)
     bags = []
@@ -76,7 +80,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         bags.append(rec)
     record = StateRecord(
         heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
-        righting_moment_Nm=-sol.lam_g[0] * W,
+        righting_moment_Nm=-sol.lam_g[0] * W if heeling_moment is None else heeling_moment,
         weight_N=W,
         trim_rad=trim,
         cg_height_m=h,
@@ -86,6 +90,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         wall_s=wall_s,
         residuals=fg.residuals,
         bags=bags,
+        heel_free=heeling_moment is not None,
         solver_status=sol.status,
     )
     return StateOutcome(record.as_record(), meshes), fg.gm_waterplane
@@ -138,18 +143,66 @@ class NLP(ContinuationMethod):
         return outcome, gm
 
     def curve_settings(self) -> dict:
-        model = self.solver.model
-        return {
-            "ipopt_tol": IPOPT_TOL,
-            "displacement_scale_m": DISPLACEMENT_SCALE,
-            "contact": model.phi is not None,
-            "n_unknowns": model.n_x,
-            "n_constraints": model.n_g,
-            "build_s": self.build_s,
-        }
+        return stamped_settings(self.solver, self.build_s)
+
+
+def stamped_settings(solver: NLPSolver, build_s: float) -> dict:
+    """What an nlp run stamps into the results' settings."""
+    model = solver.model
+    return {
+        "ipopt_tol": IPOPT_TOL,
+        "displacement_scale_m": DISPLACEMENT_SCALE,
+        "contact": model.phi is not None,
+        "n_unknowns": model.n_x,
+        "n_constraints": model.n_g,
+        "build_s": build_s,
+    }
 
 
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
     """nlp at every heel (deg, ascending); settings complete (methods.registry): with
     "sensitivity" true every converged state gets its derivatives (sensitivity.py)."""
     return NLP(problem, settings, system).solve_curve(heels_deg, progress)
+
+
+def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
+               system=None) -> CurveOutcome:
+    """The floating attitude under a constant heeling moment (N m, heels toward +heel):
+    the NLP without its heel row and with -M_h heel added to the potential, from the
+    upright state (warm, then cold if that fails). No minimum within
+    +-HEEL_LIMIT_FREE_DEG (IPOPT fails, runs out of iterations, or ends on the bound):
+    the capsize record."""
+    if settings["sensitivity"]:
+        raise InputError("settings", "sensitivity", "not available with a free heel")
+    t0 = time.perf_counter()
+    system = system or build_system(problem)
+    rigid = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+    solver = NLPSolver(system, (rigid.h, rigid.trim, 0.0), heeling=True)
+    build_s = time.perf_counter() - t0
+    M_h = float(heeling_moment_Nm)
+    limit = np.radians(HEEL_LIMIT_FREE_DEG)
+    sol0 = solver.solve(0.0, None, x0=solver.model.initial_guess((rigid.h, rigid.trim, 0.0)))
+    gm0, sol, iterations = None, None, sol0.iterations
+    if sol0.success:
+        gm0 = state_outcome(solver, sol0, 0.0, 0.0)[1]
+        for warm in (True, False):
+            sol = solver.solve_free(sol0, M_h, limit, warm=warm)
+            iterations += sol.iterations
+            if sol.success:
+                break
+    wall = time.perf_counter() - t0 - build_s
+    if sol is None:
+        record = failed_record(None, wall, f"IPOPT: {sol0.status}", problem, sol0.iterations,
+                               heel_free=True)
+        outcome = StateOutcome(record)
+    elif not sol.success or abs(sol.x[2]) >= limit * (1 - 1e-6):
+        outcome = StateOutcome(failed_record(None, wall, CAPSIZES, problem, iterations,
+                                             heel_free=True))
+    else:
+        sol.iterations = iterations
+        outcome = state_outcome(solver, sol, wall, heeling_moment=M_h)[0]
+    if progress:
+        progress(1, 1, outcome.record["heel_deg"])
+    settings_out = {**stamped_settings(solver, build_s), "heeling_moment_Nm": M_h,
+                    "heel_limit_deg": HEEL_LIMIT_FREE_DEG}
+    return CurveOutcome([outcome], settings_out, gm0)
