@@ -305,9 +305,9 @@ def execute(args) -> int:
 
     failed = [s["heel_deg"] for s in document["states"] if not s.get("converged")]
     if failed:
-        heels_txt = ", ".join(f"{h:g}" for h in failed)
+        heels_txt = ", ".join("free" if h is None else f"{h:g} deg" for h in failed)
         warn(f"{len(failed)} of {len(document['states'])} states did not converge "
-             f"(heel {heels_txt} deg)")  # fmt: skip
+             f"(heel {heels_txt})")  # fmt: skip
         return 1
     return 0
 

@@ -93,7 +93,12 @@ def describe_bags(problem, method) -> str:
 
 def sorted_states(curve):
     """The StateOutcomes of a CurveOutcome in ascending heel."""
-    return sorted(curve.states, key=lambda s: float(s.record["heel_deg"]))
+    # a free-heel state that found no equilibrium has no heel: it goes last
+    def key(s):
+        h = s.record.get("heel_deg")
+        return (h is None, 0.0 if h is None else float(h))
+
+    return sorted(curve.states, key=key)
 
 
 def problem_file_text(path, given=None, cwd=None):
