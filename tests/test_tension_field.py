@@ -355,3 +355,54 @@ def test_inflated_beam_approaches_collapse_while_svk_keeps_stiffening(beams):
         assert s.success
         assert s.moment == pytest.approx(svb.linear_moment(s.theta), rel=0.02)
     assert c_sv[-1].moment > 3.9 * Mc
+
+
+def test_inflated_sphere_grows_as_membrane_theory():
+    """The sealed sphere of test_nlp's SVK check (here 162 nodes), with the tension-field
+    membrane: taut everywhere (equibiaxial tension), so it must grow by
+    dR = p R^2 (1 - nu) / (2 E t) (thin-shell membrane theory; Timoshenko and
+    Woinowsky-Krieger, Theory of Plates and Shells, ch. 14), p the final gauge pressure
+    of the isothermal gas, within 1 % (0.37 % on this mesh), and as SVK's sphere to
+    1e-8 (its stress is SVK's there; eps = 1 % of the hoop strain)."""
+    import trimesh
+
+    from eqsolve.energy.gas import gas_kernel
+    from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel
+
+    R, E, nu, t, p0, patm = 0.5, 2.0e8, 0.3, 0.001, 20000.0, 101325.0
+    eps = 0.01 * p0 * R / (2 * E * t)
+    s = trimesh.creation.icosphere(subdivisions=2, radius=R)
+    X0, faces = np.asarray(s.vertices), np.asarray(s.faces)
+    V0 = float(np.einsum("ij,ij->i", X0[faces[:, 0]],
+                         np.cross(X0[faces[:, 1]], X0[faces[:, 2]])).sum() / 6)
+    scale = 1e-3
+    u = ca.SX.sym("u", X0.size)
+    X = ca.reshape(ca.DM(X0.T) + scale * ca.reshape(u, 3, -1), -1, 1)
+    vol = enclosed_volume_triangle_kernel()
+    grows = {}
+    for name, kern, mat in (("tf", KERNEL, [E, nu, t, eps]),
+                            ("svk", membrane.svk_triangle_kernel(), [E, nu, t])):
+        W, V = 0, 0
+        for f in faces:
+            xt = ca.vertcat(*[X[3 * a: 3 * a + 3] for a in f])
+            W += kern(xt, ca.DM(np.r_[X0[f].ravel(), mat]))
+            V += vol(xt, ca.DM(0, 1))
+        # the volume as its own unknown v = V/V0 (as in the NLP): the gas term of
+        # Vol(u) itself would make the Hessian dense
+        v = ca.SX.sym("v")
+        Pi = W + gas_kernel()(V0 * v, ca.DM([p0, V0, patm, 1.4]))
+        pins = [0, 1, 2, 4, 5, 8]  # node 0 fully, two coordinates of node 1, one of node 2
+        S = ca.nlpsol("sphere", "ipopt",
+                      {"x": ca.vertcat(u, v), "f": Pi / (p0 * V0),
+                       "g": ca.vertcat(V / V0 - v, u[pins])},
+                      {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-12,
+                       "ipopt.sb": "yes"})
+        r = S(x0=np.r_[np.zeros(X0.size), 1.0], lbg=0, ubg=0)
+        assert S.stats()["success"]
+        Vf = V0 * float(r["x"][-1])
+        pg = (p0 + patm) * V0 / Vf - patm
+        R0 = (3 * V0 / (4 * np.pi)) ** (1 / 3)
+        dR = (3 * Vf / (4 * np.pi)) ** (1 / 3) - R0
+        assert dR == pytest.approx(pg * R0**2 * (1 - nu) / (2 * E * t), rel=0.01)
+        grows[name] = dR
+    assert grows["tf"] == pytest.approx(grows["svk"], rel=1e-8)
