@@ -224,7 +224,7 @@ def test_gradient_and_hessian_against_central_differences(name):
 @pytest.mark.parametrize("eps", [1e-3, 1e-5, 1e-8])
 def test_hessian_stays_of_svk_size_whatever_the_width(eps):
     """The Hessian is bounded by 1.3 times SVK's at the same state (stated:
-    d2 sp(z)^2/dz2 < 2.5, the cone's curvature times a stress ~ E rho), for widths of
+    d2 sp(z)^2/dz2 <= 2.09, the cone's curvature times a stress ~ E rho), for widths of
     1e-3 to 1e-8 and states on and near the switches: no 1/eps stiffness for IPOPT."""
     p = np.r_[X0.ravel(), E_Y, NU, T, eps]
     rng = np.random.default_rng(6)

@@ -26,7 +26,7 @@ Regularisation, one width eps in strain (the kernel's 13th parameter):
 
 The kernel is then C-infinity (no guard needed: the square root's argument is
 >= eps^2), and its Hessian stays of the size of SVK's, whatever eps: the second
-derivative of sp(z)^2 is below 2.5 (exactly 2 for z^2) and the square root's
+derivative of sp(z)^2 is at most 2.09 (2 for z^2) and the square root's
 curvature 1/rho is multiplied by a stress of order E rho. What it costs, in
 strain units (derived in docs/tension-field.md and tested):
 
