@@ -9,8 +9,10 @@ description and the distances the physical checks use. Nothing else in
 eqsolve branches on a kind.
 
 `read(table)` receives the problem-file loader's table reader
-(eqsolve.model.loader; its methods number, vector, unit_vector, string,
-like, mesh_not_coarser and its `file`, `data` attributes) and returns the
+(eqsolve.model.loader; its methods number, length, thickness, vector,
+unit_vector, string, like, mesh_not_coarser, check_extent and its `file`,
+`data` attributes; length and vector apply the documented bounds of
+docs/robustness.md) and returns the
 kind's fields of model.problem.Hull or Bag as a dict. Kinds raise
 ParameterError (a ValueError that names the key at fault) for bad values, so
 that the loader and the checks blame `body.hull.<key>` or `bag[i].<key>`.
@@ -45,6 +47,10 @@ class HullKind:
                point is inside the hull (<= 0 outside), for the physical checks
     check    : Hull -> None, the kind's own physical checks before meshing
                (ParameterError naming the key)
+    estimate : Hull -> (triangles, grid_cells), floats: what meshing it would cost,
+               computed without meshing (grid_cells: the cells of a meshing grid
+               over its bounding box, 0 when the kind has none), so that the work
+               caps (eqsolve.model.bounds) refuse a problem before any memory is spent
     """
 
     name: str
@@ -55,6 +61,7 @@ class HullKind:
     phi: Optional[Callable]
     depth: Callable
     check: Callable = lambda hull: None
+    estimate: Callable = lambda hull: (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -66,6 +73,8 @@ class BagKind:
     read            : loader table -> dict of the kind's Bag fields
     mesh            : Bag -> TriMesh of the design shape (ValueError when impossible)
     signed_distance : (Bag, points (n, 3)) -> (n,) m to the exact design surface, < 0 inside
+    estimate        : Bag -> float, the number of triangles its mesh would have,
+                      computed without meshing (for the work caps)
     """
 
     name: str
@@ -73,3 +82,4 @@ class BagKind:
     read: Callable
     mesh: Callable
     signed_distance: Callable
+    estimate: Callable = lambda bag: 0.0

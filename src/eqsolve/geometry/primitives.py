@@ -56,6 +56,41 @@ def unit_axis(value):
     return a / n
 
 
+# --- triangle counts, estimated before meshing ---------------------------------
+# Closed forms of the meshers below, in floats, so that an absurd size gives a huge
+# number instead of an exhausted memory. They count what the mesher would make to
+# within a few per cent (tests/test_geometry.py compares them with the meshes).
+
+
+def _fceil(x: float) -> float:
+    return float(math.ceil(x)) if x < 1e15 else float(x)
+
+
+def cylinder_triangles(radius, length, h) -> float:
+    """About how many triangles cylinder_mesh(., ., radius, length, h) makes."""
+    r, L, h = positive("radius", radius), positive("length", length), positive("mesh_size", h)
+    n = max(8.0, _fceil(2 * math.pi * r / h))
+    ring = SQRT3_2 * 2 * r * math.sin(math.pi / n)  # the barrel's ring spacing
+    m = max(1.0, round(L / ring) if L / ring < 1e15 else L / ring)
+    k = max(1.0, round(r / ring) if r / ring < 1e15 else r / ring)
+    return 2.0 * n * m + 2.0 * n * k
+
+
+def sphere_triangles(radius, h) -> float:
+    """How many triangles sphere_mesh(., radius, h) makes: 20 f^2."""
+    r, h = positive("radius", radius), positive("mesh_size", h)
+    f = max(1.0, _fceil(1.1 * r / h))
+    return 20.0 * f * f
+
+
+def box_triangles(size, h) -> float:
+    """How many triangles box_mesh(., size, h) makes: two per grid square of each face."""
+    s = [positive(f"size[{i}]", x) for i, x in enumerate(vec3("size", size))]
+    h = positive("mesh_size", h)
+    n = [max(1.0, _fceil(x / h)) for x in s]
+    return 4.0 * (n[0] * n[1] + n[1] * n[2] + n[0] * n[2])
+
+
 # --- small mesh utilities -----------------------------------------------------
 
 

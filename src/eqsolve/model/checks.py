@@ -1,8 +1,11 @@
 """Physical sanity checks on a loaded problem: the rules that need geometry.
 
-check_physics(problem) raises InputError(problem.file, field, message) for the
-first rule broken, in this order:
+check_physics(problem, max_elements=None) raises InputError(problem.file, field,
+message) for the first rule broken, in this order:
 
+  body.hull.mesh_size   the meshes the problem asks for stay within the work caps
+  bag[i].mesh_size      (eqsolve.model.bounds.check_elements: estimated, not meshed;
+  body.hull.file        max_elements raises the cap, as --max-elements does)
   bag[i].pressure       a design gauge pressure > 0 (again: --pressure may change it)
   bag[i]                a flexible bag has at least one strap (else it floats away)
   body.hull.file        a mesh hull is closed (watertight), consistently wound and
@@ -28,6 +31,7 @@ import numpy as np
 
 from eqsolve.errors import InputError
 from eqsolve.geometry import ParameterError, bag_mesh, bag_signed_distance, hull_kind, hull_mesh
+from eqsolve.model.bounds import check_elements
 
 # A bag or hull node may sit this far inside the other surface and still count
 # as touching: the meshes are inscribed polyhedra of the design surfaces, and a
@@ -41,9 +45,14 @@ FAILED_SOURCE = "command line"
 FAILED_FIELD = "--failed"
 
 
-def check_physics(problem) -> None:
-    """Raise InputError for the first physical impossibility in `problem`."""
+def check_physics(problem, max_elements=None) -> None:
+    """Raise InputError for the first physical impossibility in `problem`.
+
+    max_elements: the cap on the triangles of all meshes together (None:
+    eqsolve.model.bounds.MAX_ELEMENTS), checked on estimates before anything is meshed.
+    """
     file = problem.file if problem.file is not None else "problem"
+    check_elements(problem, max_elements)
     bags = problem.bags
     for i, bag in enumerate(bags):
         if not bag.pressure > 0.0:

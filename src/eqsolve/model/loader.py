@@ -18,7 +18,11 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import json
 import math
+import os
+import re
+import stat
 import tomllib
 from pathlib import Path
 
@@ -26,6 +30,8 @@ import numpy as np
 
 from eqsolve.errors import InputError
 from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
+from eqsolve.model import bounds as B
+from eqsolve.model.bounds import check_elements
 from eqsolve.model.checks import check_physics
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
 
@@ -55,32 +61,43 @@ _RESERVED_BAG_NAMES = ("hull", ".", "..")
 _MISSING = object()
 
 
-def load_problem(path, *, check: bool = True) -> Problem:
+def load_problem(path, *, check: bool = True, max_elements=None) -> Problem:
     """The validated problem in the TOML file at `path`.
 
-    path  : str or Path; made absolute. Paths inside the file are relative to
-            the file's directory.
-    check : run eqsolve.model.checks.check_physics on the result (default). The
-            command line passes False when it applies --rigid / --pressure
-            first and checks the overridden problem itself.
+    path         : str or Path; made absolute. Paths inside the file are relative to
+                   the file's directory. It must be a regular file of at most
+                   bounds.MAX_PROBLEM_BYTES (not a directory, FIFO or device).
+    check        : run eqsolve.model.checks.check_physics on the result (default). The
+                   command line passes False when it applies --rigid / --pressure
+                   first and checks the overridden problem itself.
+    max_elements : the cap on the triangles of all meshes (None: bounds.MAX_ELEMENTS;
+                   the command line's --max-elements). The estimate from the sizes is
+                   checked even with check=False: it meshes nothing.
     Raises InputError only.
     """
-    path = Path(path).expanduser().resolve()
+    path = Path(path).expanduser()
     try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise InputError(path, "file", f"cannot read the problem file: {err.strerror or err}")
+        path = path.resolve()
+    except (OSError, RuntimeError) as err:  # RuntimeError: a symlink loop (Python 3.11)
+        raise InputError(path.absolute(), "file", f"cannot read the problem file: {_why(err)}")
+    raw = _read_problem_file(path)
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as err:
-        raise InputError(path, "<toml>", f"not UTF-8 text: {err}")
+        raise InputError(path, "<toml>", f"not UTF-8 text: {_one_line(err)}")
     except tomllib.TOMLDecodeError as err:
-        raise InputError(path, "<toml>", f"malformed TOML: {err}")
+        raise InputError(path, "<toml>", f"malformed TOML: {_one_line(err)}")
+    except RecursionError:
+        raise InputError(path, "<toml>", "malformed TOML: arrays or tables nested too deeply")
+    except Exception as err:  # noqa: BLE001 - e.g. ValueError: an integer of 5 000 digits
+        raise InputError(path, "<toml>", f"cannot parse the TOML: {_one_line(err)}")
 
     top = _Table(path, "", data)
     top.check_keys(TOP_KEYS)
     name = top.string("name")
-    description = top.string("description", default="", nonempty=False)
+    description = top.string(
+        "description", default="", nonempty=False, max_chars=B.MAX_DESCRIPTION_CHARS
+    )
     env_table = top.table("environment", required=False)
     environment = _environment(env_table) if env_table is not None else Environment()
     body = _body(top.table("body", required=True))
@@ -101,9 +118,74 @@ def load_problem(path, *, check: bool = True) -> Problem:
         sha256=hashlib.sha256(raw).hexdigest(),
         openings=openings,
     )
+    check_elements(problem, max_elements)
     if check:
-        check_physics(problem)
+        check_physics(problem, max_elements=max_elements)
     return problem
+
+
+def _read_problem_file(path: Path) -> bytes:
+    """The bytes of the problem file: a regular file of at most MAX_PROBLEM_BYTES.
+
+    stat first, so that a directory, a FIFO (which would block) or a device such as
+    /dev/zero (which never ends) is refused before it is opened; opened non-blocking
+    and checked again on the descriptor, in case the name changed in between.
+    """
+    try:
+        info = os.stat(path)
+    except OSError as err:
+        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
+    _check_regular(path, info)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as err:
+        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
+    try:
+        _check_regular(path, os.fstat(fd))
+        chunks, size = [], 0
+        while size <= B.MAX_PROBLEM_BYTES:
+            chunk = os.read(fd, B.MAX_PROBLEM_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as err:
+        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
+    finally:
+        os.close(fd)
+    if size > B.MAX_PROBLEM_BYTES:
+        raise InputError(path, "file", _too_big(size))
+    return b"".join(chunks)
+
+
+def _check_regular(path, info) -> None:
+    mode = info.st_mode
+    if stat.S_ISDIR(mode):
+        raise InputError(path, "file", "is a directory, not a problem file")
+    if not stat.S_ISREG(mode):
+        what = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else
+                "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+                "a socket" if stat.S_ISSOCK(mode) else "not a regular file")  # fmt: skip
+        raise InputError(path, "file", f"is {what}: the problem file must be a regular file")
+    if info.st_size > B.MAX_PROBLEM_BYTES:
+        raise InputError(path, "file", _too_big(info.st_size))
+
+
+def _too_big(size) -> str:
+    return (
+        f"the problem file is {size}{'+' if size > B.MAX_PROBLEM_BYTES else ''} bytes, more "
+        f"than the limit of {B.MAX_PROBLEM_BYTES} bytes (1 MiB)"
+    )
+
+
+def _why(err) -> str:
+    return _one_line(getattr(err, "strerror", None) or err)
+
+
+def _one_line(text) -> str:
+    """An error text on one line, at most 500 characters."""
+    out = " ".join(str(text).split()) or "unknown error"
+    return out if len(out) <= 500 else out[:497] + "..."
 
 
 # --------------------------------------------------------------------------- sections
@@ -113,17 +195,21 @@ def _environment(t: "_Table") -> Environment:
     t.check_keys(ENVIRONMENT_KEYS)
     d = Environment()
     return Environment(
-        water_density=t.number("water_density", default=d.water_density, gt=0.0),
-        gravity=t.number("gravity", default=d.gravity, gt=0.0),
-        atmospheric_pressure=t.number(
-            "atmospheric_pressure", default=d.atmospheric_pressure, gt=0.0
+        water_density=t.number(
+            "water_density", default=d.water_density, gt=0.0,
+            ge=B.WATER_DENSITY[0], le=B.WATER_DENSITY[1],
         ),
+        gravity=t.number("gravity", default=d.gravity, gt=0.0, ge=B.GRAVITY[0], le=B.GRAVITY[1]),
+        atmospheric_pressure=t.number(
+            "atmospheric_pressure", default=d.atmospheric_pressure, gt=0.0,
+            ge=B.ATMOSPHERIC_PRESSURE[0], le=B.ATMOSPHERIC_PRESSURE[1],
+        ),  # fmt: skip
     )
 
 
 def _body(t: "_Table") -> Body:
     t.check_keys(BODY_KEYS)
-    mass = t.number("mass", gt=0.0)
+    mass = t.number("mass", gt=0.0, le=B.MAX_MASS)
     cog = t.vector("center_of_gravity")
     inertia = _inertia(t) if "inertia" in t.data else None
     hull = _hull(t.table("hull", required=True))
@@ -146,6 +232,12 @@ def _inertia(t: "_Table"):
         m.append([_as_number(t.file, f"{field}[{i}][{j}]", v) for j, v in enumerate(row)])
     a = np.array(m)
     scale = float(np.abs(a).max())
+    if scale > B.MAX_INERTIA:
+        i, j = np.unravel_index(int(np.argmax(np.abs(a))), a.shape)
+        raise InputError(
+            t.file, f"{field}[{i}][{j}]",
+            f"must be at most {B.MAX_INERTIA:g} kg m^2 in magnitude, got {a[i, j]:g}",
+        )  # fmt: skip
     if scale == 0.0:
         raise InputError(t.file, field, "must be positive definite, got all zeros")
     asym = float(np.abs(a - a.T).max())
@@ -205,7 +297,13 @@ def _like(file, field, value, default):
         return tuple(
             _like(file, f"{field}[{i}]", v, d) for i, (v, d) in enumerate(zip(value, default))
         )
-    return _as_number(file, field, value)
+    # Parameters read this way are lengths (m) or angles (degrees): the coordinate bound.
+    out = _as_number(file, field, value)
+    if not abs(out) <= B.MAX_COORDINATE:
+        raise InputError(
+            file, field, f"must be at most {B.MAX_COORDINATE:g} in magnitude, got {out:g}"
+        )
+    return out
 
 
 def _bag(t: "_Table") -> Bag:
@@ -221,25 +319,28 @@ def _bag(t: "_Table") -> Bag:
             "so no '/', '\\', control characters, '.', '..' or 'hull'",
         )
     center = t.vector("center")
-    radius = t.number("radius", gt=0.0)
+    radius = t.length("radius")
     try:
         shape = BAG_KINDS[kind].read(t)  # the kind's own keys (a cylinder's axis, length)
     except ParameterError as err:
         raise InputError(t.file, t.field(err.key) if err.key else t.path, str(err))
-    pressure = t.number("pressure", gt=0.0, why="a bag at zero or negative gauge pressure is slack")
-    mass = t.number("mass", ge=0.0)
+    pressure = t.number(
+        "pressure", gt=0.0, le=B.MAX_PRESSURE,
+        why="a bag at zero or negative gauge pressure is slack",
+    )  # fmt: skip
+    mass = t.number("mass", ge=0.0, le=B.MAX_MASS)
     rigid = t.boolean("rigid", default=False)
     # Material: needed by a flexible bag; checked but unused when rigid, so that
     # one file serves flexible and rigid runs.
     needed = _MISSING if not rigid else None
-    youngs = t.number("youngs_modulus", default=needed, gt=0.0)
+    youngs = t.number("youngs_modulus", default=needed, gt=0.0, le=B.MAX_MODULUS)
     poisson = t.number("poisson_ratio", default=needed, gt=-1.0, lt=0.5)
-    thickness = t.number("thickness", default=needed, gt=0.0)
-    mesh_size = t.number("mesh_size", gt=0.0)
+    thickness = t.thickness("thickness", default=needed)
+    mesh_size = t.length("mesh_size")
     t.mesh_not_coarser(mesh_size, radius, "the radius")
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
-    gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0)
-    bending = t.number("bending_stiffness", default=None, ge=0.0)
+    gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0, le=B.MAX_HEAT_CAPACITY_RATIO)
+    bending = t.number("bending_stiffness", default=None, ge=0.0, le=B.MAX_BENDING_STIFFNESS)
     return Bag(
         name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
         mesh_size=mesh_size, rigid=rigid,
@@ -282,7 +383,7 @@ def _strap(t: "_Table", bags) -> Strap:
     attach = t.vector("attach")
     distance = math.dist(anchor, attach)
     if "length" in t.data:
-        length = t.number("length", gt=0.0)
+        length = t.length("length")
     elif distance > 0.0:
         length = distance
     else:
@@ -295,11 +396,11 @@ def _strap(t: "_Table", bags) -> Strap:
         bag=bag,
         anchor=anchor,
         attach=attach,
-        youngs_modulus=t.number("youngs_modulus", gt=0.0),
-        width=t.number("width", gt=0.0),
-        thickness=t.number("thickness", gt=0.0),
+        youngs_modulus=t.number("youngs_modulus", gt=0.0, le=B.MAX_MODULUS),
+        width=t.length("width"),
+        thickness=t.thickness("thickness"),
         length=length,
-        mass=t.number("mass", default=0.0, ge=0.0),
+        mass=t.number("mass", default=0.0, ge=0.0, le=B.MAX_MASS),
     )
 
 
@@ -346,6 +447,10 @@ class _Table:
         self.data = data
 
     def field(self, key: str) -> str:
+        # A key that is not a bare TOML key (spaces, dots, control characters) is shown
+        # quoted, as TOML writes it, so the field stays unambiguous and on one line.
+        if not _BARE_KEY.fullmatch(key):
+            key = json.dumps(key)
         return f"{self.path}.{key}" if self.path else key
 
     def error(self, key: str, message: str) -> InputError:
@@ -388,36 +493,57 @@ class _Table:
             raise self.error(key, "required key is missing")
         return default
 
-    def number(self, key, default=_MISSING, gt=None, ge=None, lt=None, why=None):
+    def number(self, key, default=_MISSING, gt=None, ge=None, lt=None, le=None, why=None):
+        """A finite number; gt, ge, lt, le its bounds (the first broken one is reported).
+
+        `why` explains the lower bounds; an upper bound `le` is a documented physical
+        bound (docs/robustness.md).
+        """
         value = self._get(key, default)
         if key not in self.data:
             return value
-        value = _as_number(self.file, self.field(key), value)
-        bad = (
-            (gt is not None and not value > gt and f"> {gt:g}")
-            or (ge is not None and not value >= ge and f">= {ge:g}")
-            or (lt is not None and not value < lt and f"< {lt:g}")
-        )
-        if bad:
-            if gt is not None and lt is not None:
-                bad = f"in ({gt:g}, {lt:g})"
-            tail = f": {why}" if why else ""
-            raise self.error(key, f"must be {bad}, got {value:g}{tail}")
+        value = _check_range(self.file, self.field(key), value, gt, ge, lt, le, why)
         return value
 
-    def vector(self, key, n=3, gt=None):
+    def length(self, key, default=_MISSING):
+        """A length in [MIN_LENGTH, MAX_LENGTH] m: a size, radius, length or mesh size."""
+        return self.number(key, default, gt=0.0, ge=B.MIN_LENGTH, le=B.MAX_LENGTH)
+
+    def thickness(self, key, default=_MISSING):
+        """A skin or strap thickness in [MIN_THICKNESS, MAX_THICKNESS] m."""
+        return self.number(key, default, gt=0.0, ge=B.MIN_THICKNESS, le=B.MAX_THICKNESS)
+
+    def vector(self, key, n=3, gt=None, length=False):
+        """n numbers; each a coordinate (|x| <= MAX_COORDINATE), or with length=True
+        a length in [MIN_LENGTH, MAX_LENGTH] (a box's size); gt: a lower bound."""
         value = self._get(key, _MISSING)
         if not isinstance(value, list) or len(value) != n:
             raise self.error(key, f"must be an array of {n} numbers, got {_describe(value)}")
-        out = tuple(
-            _as_number(self.file, f"{self.field(key)}[{i}]", v) for i, v in enumerate(value)
-        )
-        for i, v in enumerate(out):
-            if gt is not None and not v > gt:
-                raise InputError(
-                    self.file, f"{self.field(key)}[{i}]", f"must be > {gt:g}, got {v:g}"
-                )
-        return out
+        out = []
+        for i, v in enumerate(value):
+            field = f"{self.field(key)}[{i}]"
+            if length:
+                out.append(_check_range(self.file, field, v, gt, B.MIN_LENGTH, None, B.MAX_LENGTH))
+            else:
+                x = _check_range(self.file, field, v, gt)
+                if not abs(x) <= B.MAX_COORDINATE:
+                    raise InputError(
+                        self.file, field,
+                        f"must be at most {B.MAX_COORDINATE:g} m in magnitude (the bound on "
+                        f"every coordinate), got {x:g}",
+                    )  # fmt: skip
+                out.append(x)
+        return tuple(out)
+
+    def check_extent(self, key, points, what) -> None:
+        """Every coordinate of `points` (array-like, m) within MAX_COORDINATE, else an
+        error naming `key` (for shapes whose points are not keys of the file)."""
+        worst = float(np.abs(np.asarray(points, float)).max(initial=0.0))
+        if not worst <= B.MAX_COORDINATE:
+            raise self.error(
+                key, f"{what} reaches a coordinate of {worst:g} m, more than the limit of "
+                f"{B.MAX_COORDINATE:g} m",
+            )  # fmt: skip
 
     def unit_vector(self, key):
         v = self.vector(key)
@@ -426,12 +552,18 @@ class _Table:
             raise self.error(key, "must be a nonzero direction, got [0, 0, 0]")
         return tuple(c / norm for c in v)
 
-    def string(self, key, default=_MISSING, nonempty=True, choices=None):
+    def string(self, key, default=_MISSING, nonempty=True, choices=None, max_chars=None):
+        """A string of at most max_chars (None: MAX_NAME_CHARS) characters."""
         value = self._get(key, default)
         if key not in self.data:
             return value
         if not isinstance(value, str):
             raise self.error(key, f"must be a string, got {_describe(value)}")
+        limit = B.MAX_NAME_CHARS if max_chars is None else max_chars
+        if len(value) > limit:
+            raise self.error(
+                key, f"is {len(value)} characters long, more than the limit of {limit}"
+            )
         if nonempty and not value.strip():
             raise self.error(key, "must not be empty")
         if choices is not None and value not in choices:
@@ -465,6 +597,27 @@ class _Table:
         return [_Table(self.file, f"{self.field(key)}[{i}]", v) for i, v in enumerate(value)]
 
 
+def _check_range(file, field, value, gt=None, ge=None, lt=None, le=None, why=None):
+    """`value` as a finite float within the bounds given, else InputError naming field."""
+    value = _as_number(file, field, value)
+    bad = (
+        (gt is not None and not value > gt and f"> {gt:g}")
+        or (ge is not None and not value >= ge and f">= {ge:g}")
+        or (lt is not None and not value < lt and f"< {lt:g}")
+    )
+    if bad:
+        if gt is not None and lt is not None:
+            bad = f"in ({gt:g}, {lt:g})"
+        tail = f": {why}" if why else ""
+        raise InputError(file, field, f"must be {bad}, got {value:g}{tail}")
+    if le is not None and not value <= le:
+        raise InputError(file, field, f"must be <= {le:g} (the documented bound), got {value:g}")
+    return value
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
 def _as_number(file, field, value) -> float:
     # bool is an int in Python; `true` for a length is a mistake, not 1.0.
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -487,7 +640,7 @@ def _describe(value) -> str:
     if isinstance(value, float):
         return f"float {value}"
     if isinstance(value, str):
-        return f"string {value!r}"
+        return f"string {value!r}" if len(value) <= 60 else f"a string of {len(value)} characters"
     if isinstance(value, list):
         return f"an array of {len(value)} value{'s' if len(value) != 1 else ''}"
     if isinstance(value, dict):

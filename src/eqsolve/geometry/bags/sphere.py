@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from eqsolve.geometry.kinds import BagKind
-from eqsolve.geometry.primitives import sphere_mesh
+from eqsolve.geometry.primitives import sphere_mesh, sphere_triangles
 from eqsolve.geometry.sdf import sphere_distance
 
 
@@ -19,6 +19,11 @@ def signed_distance(bag, points):
     return sphere_distance(points, bag.center, bag.radius)
 
 
+def estimate(bag):
+    return sphere_triangles(bag.radius, bag.mesh_size)
+
+
 KIND = BagKind(
     name="sphere", keys=(), read=read, mesh=mesh, signed_distance=signed_distance,
+    estimate=estimate,
 )  # fmt: skip

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from eqsolve.geometry.kinds import HullKind
-from eqsolve.geometry.primitives import positive, vec3, box_mesh
+from eqsolve.geometry.primitives import box_mesh, box_triangles, positive, vec3
 from eqsolve.geometry.sdf import blend_width, box_distance, box_phi
 
 
 def read(t) -> dict:
-    mesh_size = t.number("mesh_size", gt=0.0)
+    mesh_size = t.length("mesh_size")
     center = t.vector("center")
-    size = t.vector("size", gt=0.0)
+    size = t.vector("size", gt=0.0, length=True)
     t.mesh_not_coarser(mesh_size, min(size), "the smallest side of the box")
     return dict(mesh_size=mesh_size, center=center, size=size)
 
@@ -26,6 +26,10 @@ def mesh(hull):
     return box_mesh(hull.center, hull.size, hull.mesh_size)
 
 
+def estimate(hull):
+    return box_triangles(hull.size, hull.mesh_size), 0.0
+
+
 def phi(hull, p, B):
     k = blend_width(hull.mesh_size, min(hull.size))
     return box_phi(p, hull.center, hull.size, k, B)
@@ -37,5 +41,5 @@ def depth(hull, hmesh):
 
 KIND = HullKind(
     name="box", keys=("kind", "center", "size", "mesh_size"),
-    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth,
+    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth, estimate=estimate,
 )  # fmt: skip

@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 from eqsolve.geometry.kinds import HullKind
-from eqsolve.geometry.primitives import positive, vec3, cylinder_mesh, unit_axis
+from eqsolve.geometry.primitives import cylinder_mesh, cylinder_triangles, positive, unit_axis, vec3
 from eqsolve.geometry.sdf import blend_width, cylinder_distance, cylinder_phi
 
 
 def read(t) -> dict:
-    mesh_size = t.number("mesh_size", gt=0.0)
+    mesh_size = t.length("mesh_size")
     center = t.vector("center")
-    radius = t.number("radius", gt=0.0)
+    radius = t.length("radius")
     t.mesh_not_coarser(mesh_size, radius, "the radius")
     axis = t.unit_vector("axis")
-    length = t.number("length", gt=0.0)
+    length = t.length("length")
     return dict(mesh_size=mesh_size, center=center, axis=axis, radius=radius, length=length)
 
 
@@ -29,6 +29,10 @@ def mesh(hull):
     return cylinder_mesh(hull.center, hull.axis, hull.radius, hull.length, hull.mesh_size)
 
 
+def estimate(hull):
+    return cylinder_triangles(hull.radius, hull.length, hull.mesh_size), 0.0
+
+
 def phi(hull, p, B):
     r, L = float(hull.radius), float(hull.length)
     k = blend_width(hull.mesh_size, min(2 * r, L))
@@ -41,5 +45,5 @@ def depth(hull, hmesh):
 
 KIND = HullKind(
     name="cylinder", keys=("kind", "center", "axis", "radius", "length", "mesh_size"),
-    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth,
+    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth, estimate=estimate,
 )  # fmt: skip

@@ -169,16 +169,79 @@ class FuselageParams:
             raise ValueError("nacelle_underside_slope_deg must be in (-45, 45)")
         if not self.boom_radius_aft <= self.boom_radius_fwd:
             raise ValueError("boom_radius_aft must be <= boom_radius_fwd")
+        # nose_x is the forward-most plane of the model and boom_x1 its aft end: every
+        # part lies between them (a part beyond them is a typo, and would leave the
+        # meshing box).
+        starts = ["boom_x0", "fairing_x0", "nacelle_x0", "wing_x0"]
+        ends = ["body_aft_x", "fairing_x1", "nacelle_x1", "wing_x1"]
+        if self.tip_fence:
+            starts.append("tip_fence_x0")
+            ends.append("tip_fence_x1")
+        for name in starts:
+            if not self.nose_x <= getattr(self, name):
+                raise ValueError(
+                    f"{name} ({getattr(self, name)!r}) must be >= nose_x ({self.nose_x!r}): "
+                    "nose_x is the forward-most plane of the fuselage"
+                )
+        for name in ends:
+            if not getattr(self, name) <= self.boom_x1:
+                raise ValueError(
+                    f"{name} ({getattr(self, name)!r}) must be <= boom_x1 ({self.boom_x1!r}): "
+                    "boom_x1 is the aft end of the fuselage"
+                )
+
+    def smallest_feature(self):
+        """(m, what): the thinnest part the mesh must resolve (the not-coarser rule)."""
+        sizes = [
+            (self.boom_radius_aft, "the tail boom's aft radius boom_radius_aft"),
+            (self.wing_top_z - self.wing_bottom_z, "the wing thickness wing_top_z - wing_bottom_z"),
+            (self.nacelle_top_z - self.nacelle_underside_z,
+             "the nacelle thickness nacelle_top_z - nacelle_underside_z"),
+        ]  # fmt: skip
+        if self.tip_fence:
+            sizes.append((self.tip_fence_thickness, "the tip fence thickness tip_fence_thickness"))
+        return min(sizes)
 
     def bounds(self):
-        """A box (lo, hi), m, that contains the fuselage with a margin."""
-        span = max(self.wing_tip_half_span, self.nacelle_half_span, self.keel_half_width)
+        """A box (lo, hi), m, that contains the fuselage with a margin.
+
+        Every part's own extent counts (the parts of the bundled model all lie
+        within the keel, the fairing top, the nose, the boom end and the wing tips,
+        but other parameters may place a part beyond them).
+        """
+        span = max(
+            self.wing_tip_half_span, self.nacelle_half_span, self.keel_half_width,
+            self.roof_half_width, self.fairing_half_width, self.boom_radius_fwd,
+        )  # fmt: skip
         if self.tip_fence:
             span = max(span, self.tip_fence_outer_y)
-        zlo = min(self.keel_z, self.tip_fence_bottom_z) if self.tip_fence else self.keel_z
-        lo = (min(self.nose_x, 0.0) - 0.05, -span - 0.05, zlo - 0.05)
-        hi = (self.boom_x1 + 0.05, span + 0.05, self.fairing_top_z + 0.05)
+        slope = math.tan(math.radians(self.nacelle_underside_slope_deg))
+        nacelle_low = self.nacelle_underside_z - max(
+            0.0, (self.nacelle_half_span - self.nacelle_underside_y) * slope
+        )
+        zlo = min(
+            self.keel_z, self.wing_bottom_z, nacelle_low, self.boom_axis_z - self.boom_radius_fwd
+        )
+        zhi = max(
+            self.fairing_top_z, self.roof_z, self.wing_top_z, self.nacelle_top_z,
+            self.boom_axis_z + self.boom_radius_fwd,
+        )  # fmt: skip
+        if self.tip_fence:
+            zlo, zhi = min(zlo, self.tip_fence_bottom_z), max(zhi, self.tip_fence_top_z)
+        xlo = min(self.nose_x, 0.0, self.boom_x0, self.fairing_x0, self.nacelle_x0, self.wing_x0)
+        xhi = max(self.boom_x1, self.body_aft_x, self.fairing_x1, self.nacelle_x1, self.wing_x1)
+        lo = (xlo - 0.05, -span - 0.05, zlo - 0.05)
+        hi = (xhi + 0.05, span + 0.05, zhi + 0.05)
         return lo, hi
+
+    def grid_shape(self, h):
+        """The number of nodes along x, y, z of the meshing grid at edge h (floats)."""
+        lo, hi = self.bounds()
+        return tuple(max(2.0, _fceil((b - a + 2 * h) / h) + 1.0) for a, b in zip(lo, hi))
+
+
+def _fceil(x):
+    return float(math.ceil(x)) if x < 1e15 else float(x)
 
 
 def _line(p1, p2, inside):
@@ -304,7 +367,31 @@ def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
 @functools.lru_cache(maxsize=4)
 def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
     lo, hi = P.bounds()
-    return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)
+    try:
+        return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)
+    except RuntimeError as err:
+        # Parameters that pass their own checks can still describe parts that touch
+        # in a knife edge the grid cannot resolve: bad input, not a defect.
+        raise ParameterError(
+            None,
+            f"the fuselage could not be meshed at mesh_size {h:g} m ({err}): its parts "
+            "meet in features finer than the mesh; try a smaller mesh_size or check the "
+            "fuselage parameters",
+        ) from None
+
+
+# Triangles per (m^2 of the meshing box's surface / h^2): measured 1.7-1.8 on the
+# bundled fuselage from h = 0.05 to 0.01 m; 2 keeps the estimate on the safe side.
+TRIANGLES_PER_BOX_AREA = 2.0
+
+
+def fuselage_estimate(P: FuselageParams, h: float):
+    """(triangles, grid cells) of fuselage_mesh(P, h), estimated without meshing."""
+    lo, hi = P.bounds()
+    a, b, c = (y - x for x, y in zip(lo, hi))
+    triangles = TRIANGLES_PER_BOX_AREA * 2.0 * (a * b + b * c + a * c) / (h * h)
+    nx, ny, nz = P.grid_shape(h)
+    return triangles, (nx - 1.0) * (ny - 1.0) * (nz - 1.0)
 
 
 # --------------------------------------------------------------------------- the kind's row
@@ -315,7 +402,7 @@ def _params(hull) -> FuselageParams:
 
 
 def read(t) -> dict:
-    mesh_size = t.number("mesh_size", gt=0.0)
+    mesh_size = t.length("mesh_size")
     given = {
         f.name: t.like(f.name, f.default)
         for f in dataclasses.fields(FuselageParams)
@@ -328,6 +415,8 @@ def read(t) -> dict:
         text = str(err)
         named = [(m.start(), k) for k in given if (m := re.search(rf"\b{k}\b", text))]
         raise ParameterError(min(named)[1] if named else None, f"invalid fuselage parameters: {text}")
+    feature, what = params.smallest_feature()
+    t.mesh_not_coarser(mesh_size, feature, f"{what} of the fuselage")
     return dict(mesh_size=mesh_size, fuselage=params)
 
 
@@ -337,6 +426,10 @@ def validate(hull) -> None:
 
 def mesh(hull):
     return fuselage_mesh(_params(hull), hull.mesh_size)
+
+
+def estimate(hull):
+    return fuselage_estimate(_params(hull), hull.mesh_size)
 
 
 def phi(hull, p, B):
@@ -352,5 +445,5 @@ def depth(hull, hmesh):
 KIND = HullKind(
     name="fuselage",
     keys=("kind", "mesh_size") + tuple(f.name for f in dataclasses.fields(FuselageParams)),
-    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth,
+    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth, estimate=estimate,
 )  # fmt: skip

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from eqsolve.geometry.kinds import HullKind
-from eqsolve.geometry.primitives import positive, vec3, sphere_mesh
+from eqsolve.geometry.primitives import positive, sphere_mesh, sphere_triangles, vec3
 from eqsolve.geometry.sdf import sphere_distance, sphere_phi
 
 
 def read(t) -> dict:
-    mesh_size = t.number("mesh_size", gt=0.0)
+    mesh_size = t.length("mesh_size")
     center = t.vector("center")
-    radius = t.number("radius", gt=0.0)
+    radius = t.length("radius")
     t.mesh_not_coarser(mesh_size, radius, "the radius")
     return dict(mesh_size=mesh_size, center=center, radius=radius)
 
@@ -25,6 +25,10 @@ def mesh(hull):
     return sphere_mesh(hull.center, hull.radius, hull.mesh_size)
 
 
+def estimate(hull):
+    return sphere_triangles(hull.radius, hull.mesh_size), 0.0
+
+
 def phi(hull, p, B):
     return sphere_phi(p, hull.center, float(hull.radius), B)
 
@@ -35,5 +39,5 @@ def depth(hull, hmesh):
 
 KIND = HullKind(
     name="sphere", keys=("kind", "center", "radius", "mesh_size"),
-    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth,
+    read=read, validate=validate, mesh=mesh, phi=phi, depth=depth, estimate=estimate,
 )  # fmt: skip
