@@ -26,9 +26,11 @@ import trimesh
 from scipy.optimize import fsolve
 
 from eqsolve.geometry import (
+    BAG_KINDS,
     FuselageParams,
     bag_mesh,
     hull_implicit,
+    hull_kind,
     hull_mesh,
     hull_phi_numpy,
     strap_attach_nodes,
@@ -99,6 +101,39 @@ def test_bag_mesh_closed_outward_well_shaped(kind):
     _closed_outward(m)
     # membrane elements: no slivers (structured rings / geodesic sphere)
     assert _quality(m).min() > 0.5
+
+
+@pytest.mark.parametrize("kind", sorted(HULLS))
+def test_hull_triangle_estimate_matches_the_mesh(kind):
+    """The estimate the work caps use (before meshing) is the mesh's count: the closed
+    forms of the primitive meshers to 1 %; the fuselage's area rule from above, within
+    a factor 1.5 (docs/robustness.md)."""
+    hull = HULLS[kind]
+    triangles, cells = hull_kind(hull).estimate(hull)
+    n = len(hull_mesh(hull).faces)
+    if kind == "fuselage":
+        assert n <= triangles <= 1.5 * n
+        nx, ny, nz = hull.fuselage.grid_shape(hull.mesh_size)
+        assert cells == (nx - 1) * (ny - 1) * (nz - 1) > 0
+    else:
+        assert abs(triangles - n) <= 0.01 * n and cells == 0.0
+
+
+@pytest.mark.parametrize("kind, h", [("cylinder", 0.04), ("cylinder", 0.013), ("sphere", 0.04),
+                                     ("sphere", 0.011)])  # fmt: skip
+def test_bag_triangle_estimate_matches_the_mesh(kind, h):
+    bag = _bag(kind=kind, mesh_size=h)
+    n = len(bag_mesh(bag).faces)
+    assert abs(BAG_KINDS[kind].estimate(bag) - n) <= 0.01 * n
+
+
+def test_fuselage_bounds_hold_every_part():
+    """A part moved beyond the bundled extremes (a wing below the keel) stays inside
+    the meshing box, so the mesh still closes."""
+    p = FuselageParams(wing_bottom_z=-0.3, wing_top_z=-0.1)
+    lo, hi = p.bounds()
+    assert lo[2] <= -0.3 - 0.05 + 1e-12
+    _closed_outward(hull_mesh(Hull(kind="fuselage", mesh_size=0.05, fuselage=p)))
 
 
 def test_box_volume_exact():
