@@ -7,16 +7,30 @@ DIR/meshes/heel_+030.0/hull.ply      --export-meshes: world-frame equilibrium ge
 DIR/meshes/heel_+030.0/<bag>.ply     one directory per state (heel_label)
 DIR/history_heel_+030.0.csv          relax: the time history of each state
 
-Atomic: each file is written to a hidden temporary file in its own directory and
-moved over the target with os.replace, so a reader sees the old file or the whole
-new one, never a part; a failed write leaves no temporary file behind.
+All or nothing (write_results, write_files): every file of a run is first written
+to a staging folder inside DIR (DIR/.eqsolve-staging-XXXXXXXX), and only when all
+are written are they moved into place, each with os.replace (so a reader sees the
+old file or the whole new one, never a part), curve.json last. A failure before
+that leaves DIR exactly as it was; a failure while moving (a read-only meshes/
+folder) puts back the files already replaced, from hard links to the old ones kept
+in the staging folder. The staging folder is removed either way. Files get the
+user's umask (0666 & ~umask), not mkstemp's 0600.
+
+Single files (atomic_write): written to a hidden temporary file in the target's own
+directory and moved over it with os.replace; a failed write leaves nothing behind.
+
+File names derived from bag names (safe_name) are valid on every common file
+system: no separator or NUL, at most NAME_BYTES bytes of UTF-8 (a longer name is
+cut and given a hash of the whole, so two long names stay distinct).
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import os
+import shutil
 import tempfile
 from collections import Counter
 from pathlib import Path
@@ -24,16 +38,29 @@ from pathlib import Path
 from eqsolve.report.document import dumps, jsonable, sorted_states
 
 
-def atomic_write(path, data) -> Path:
-    """Write str (UTF-8) or bytes to path atomically; returns the path."""
-    path = Path(path)
-    if isinstance(data, str):
-        data = data.encode("utf-8")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+STAGING_PREFIX = ".eqsolve-staging-"
+# Bytes of a file name made from a bag name, before its extension: room is left for
+# ".ply" / ".vtu" and for atomic_write's ".<name>.XXXXXXXX.tmp" within the 255 bytes
+# that ext4, APFS, NTFS and most others allow.
+NAME_BYTES = 200
+
+
+def file_mode() -> int:
+    """0o666 with the user's umask applied: the mode open() would give a new file."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _write_new(path: Path, data: bytes, mode: int) -> None:
+    """Write bytes to a temporary file next to `path`, chmod it, move it over `path`."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:NAME_BYTES]}.", suffix=".tmp",
+                               dir=path.parent)  # fmt: skip
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
+            os.fchmod(f.fileno(), mode)
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
@@ -42,7 +69,99 @@ def atomic_write(path, data) -> Path:
         except FileNotFoundError:
             pass
         raise
+
+
+def _as_bytes(data) -> bytes:
+    if callable(data):
+        data = data()
+    return data.encode("utf-8") if isinstance(data, str) else bytes(data)
+
+
+def atomic_write(path, data) -> Path:
+    """Write str (UTF-8) or bytes to path atomically, with the user's umask; returns it."""
+    path = Path(path)
+    _write_new(path, _as_bytes(data), file_mode())
     return path
+
+
+def write_files(out_dir, entries) -> list:
+    """Write files below out_dir all together, or none; returns their paths.
+
+    entries : (relative path, data) in the order to write and move them, the last
+              one moved last (the file whose presence says the others are complete);
+              data is str (UTF-8), bytes, or a function returning either (called
+              while staging, so a figure that fails to draw changes nothing).
+    out_dir is created with its parents if missing (and removed again on failure).
+    Raises the error that stopped it (OSError for the file system), after putting
+    DIR back as it was.
+    """
+    out = Path(out_dir)
+    mode = file_mode()
+    created = []  # folders this call made
+    staging = None
+    moved = []  # (target, backup or None): what to undo
+    try:
+        _make_dirs(out, created)
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
+        staged = []
+        for i, (rel, data) in enumerate(entries):
+            rel = Path(rel)
+            if rel.is_absolute() or ".." in rel.parts:
+                raise ValueError(f"results file {rel} is not below the results folder")
+            tmp = staging / f"{i:06d}.new"
+            _write_new(tmp, _as_bytes(data), mode)
+            staged.append((tmp, out / rel))
+        # Every target checked, and every folder made, before anything is replaced.
+        for _, target in staged:
+            created = _make_dirs(target.parent, created)
+            if target.is_dir() and not target.is_symlink():
+                raise IsADirectoryError(21, "is a directory, not a results file", str(target))
+        for n, (tmp, target) in enumerate(staged):
+            backup = None
+            if os.path.lexists(target):
+                backup = staging / f"{n:06d}.old"
+                try:
+                    os.link(target, backup, follow_symlinks=False)
+                except (OSError, NotImplementedError):  # a file system without hard links
+                    shutil.copy2(target, backup, follow_symlinks=False)
+            os.replace(tmp, target)
+            moved.append((target, backup))
+    except BaseException:
+        for target, backup in reversed(moved):
+            try:
+                if backup is not None:
+                    os.replace(backup, target)
+                else:
+                    os.unlink(target)
+            except OSError:
+                pass  # nothing more can be done; the original error is what matters
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        for d in reversed(created):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+        raise
+    shutil.rmtree(staging, ignore_errors=True)
+    return [target for target, _ in moved]
+
+
+def _make_dirs(path: Path, created: list) -> list:
+    """mkdir -p, recording each folder it made (to remove them again on failure)."""
+    missing = []
+    p = Path(path)
+    while not os.path.lexists(p):
+        missing.append(p)
+        if p.parent == p:
+            break
+        p = p.parent
+    for d in reversed(missing):
+        d.mkdir()
+        created.append(d)
+    if not Path(path).is_dir():
+        raise NotADirectoryError(20, "not a directory", str(path))
+    return created
 
 
 def heel_label(heel_deg) -> str:
@@ -60,9 +179,22 @@ def _unique_labels(heels):
 
 
 def safe_name(name) -> str:
-    """A bag name usable as a file name (path separators and NUL replaced by _)."""
-    s = "".join("_" if c in "/\\\0" else c for c in str(name))
-    return "_" if s in ("", ".", "..") else s
+    """A bag name usable as a file name (before its extension).
+
+    Path separators, NUL and other control characters become _; "", "." and ".."
+    become _; a name longer than NAME_BYTES bytes of UTF-8 is cut on a character
+    boundary and ends in "~" and 10 hex digits of its SHA-256, so distinct long
+    names stay distinct.
+    """
+    s = "".join("_" if c in "/\\" or ord(c) < 32 or ord(c) == 127 else c for c in str(name))
+    if s in ("", ".", ".."):
+        return "_"
+    raw = s.encode("utf-8")
+    if len(raw) <= NAME_BYTES:
+        return s
+    tag = "~" + hashlib.sha256(raw).hexdigest()[:10]
+    head = raw[: NAME_BYTES - len(tag)].decode("utf-8", errors="ignore")
+    return head + tag
 
 
 # ---------------------------------------------------------------- curve.csv
@@ -250,34 +382,30 @@ def ply_bytes(mesh) -> bytes:
 
 
 def write_results(out_dir, document, curve, export_meshes=False) -> list:
-    """Write every results file of one run below out_dir; returns the paths written.
+    """Write every results file of one run below out_dir, all or none; returns the paths.
 
     out_dir       : directory (created with its parents if missing)
     document      : eqsolve.report.document.build_document(...)
     curve         : the CurveOutcome the document was built from (meshes, histories)
     export_meshes : also write DIR/meshes/heel_*/{hull,<bag>}.ply
 
-    curve.json is written last, so its presence means every other file is complete.
+    Staged, then moved into place together (write_files), curve.json last, so its
+    presence means every other file is complete; a failure leaves DIR as it was.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
     states = sorted_states(curve)
     labels = _unique_labels([s.record["heel_deg"] for s in states])
-
-    written.append(atomic_write(out / "curve.csv", curve_csv(document["states"])))
-    written.append(atomic_write(out / "curve.png", curve_png(document)))
-
+    entries = [
+        ("curve.csv", lambda: curve_csv(document["states"])),
+        ("curve.png", lambda: curve_png(document)),
+    ]
     for state, label in zip(states, labels):
         if state.history:
             names = [b.get("name") for b in (state.record.get("bags") or [])]
-            path = out / f"history_{label}.csv"
-            written.append(atomic_write(path, history_csv(state.history, names)))
+            entries.append((f"history_{label}.csv",
+                            lambda h=state.history, n=names: history_csv(h, n)))  # fmt: skip
         if export_meshes and state.meshes:
-            d = out / "meshes" / label
-            d.mkdir(parents=True, exist_ok=True)
             for name, mesh in state.meshes.items():
-                written.append(atomic_write(d / f"{safe_name(name)}.ply", ply_bytes(mesh)))
-
-    written.append(atomic_write(out / "curve.json", dumps(document)))
-    return written
+                entries.append((Path("meshes") / label / f"{safe_name(name)}.ply",
+                                lambda m=mesh: ply_bytes(m)))  # fmt: skip
+    entries.append(("curve.json", lambda: dumps(document)))
+    return write_files(out_dir, entries)
