@@ -625,3 +625,23 @@ def test_reference_length_is_the_hull_extent_along_x():
     from eqsolve.physics.acceptance import reference_length
 
     assert reference_length(box_mesh((2.0, 0.0, 0.0), (4.0, 1.0, 0.6), 0.25).vertices) == 4.0
+
+
+def test_docs_state_the_bounds_the_code_applies():
+    """docs/robustness.md and docs/file-format.md quote the constants of model.bounds."""
+    from eqsolve.physics import acceptance
+
+    robustness = (Path(__file__).parents[1] / "docs" / "robustness.md").read_text()
+    file_format = (Path(__file__).parents[1] / "docs" / "file-format.md").read_text()
+    B = bounds
+    assert B.MAX_PROBLEM_BYTES == 1 << 20 and "1 MiB" in robustness and "1 MiB" in file_format
+    assert B.MAX_MESH_FILE_BYTES == 64 << 20 and "64 MiB" in robustness
+    assert f"{B.MAX_ELEMENTS:,}".replace(",", " ") in robustness
+    assert f"{B.GRID_CELLS_PER_ELEMENT} x the triangle cap" in robustness
+    for doc in (robustness, file_format):
+        assert f"\\|x\\| <= {B.MAX_COORDINATE:.0e}".replace("e+0", "e") in doc
+        assert f"[{B.MIN_LENGTH:.0e}, {B.MAX_LENGTH:.0e}] m".replace("e-0", "e-").replace(
+            "e+0", "e") in doc  # fmt: skip
+        assert f"[{B.WATER_DENSITY[0]:g}, {B.WATER_DENSITY[1]:.0e}]".replace("e+0", "e") in doc
+    assert acceptance.FORCE_RTOL == acceptance.MOMENT_RTOL == 1e-3
+    assert "<= 1e-3 W and" in robustness and "1e-3 W L" in robustness
