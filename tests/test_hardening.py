@@ -645,3 +645,12 @@ def test_docs_state_the_bounds_the_code_applies():
         assert f"[{B.WATER_DENSITY[0]:g}, {B.WATER_DENSITY[1]:.0e}]".replace("e+0", "e") in doc
     assert acceptance.FORCE_RTOL == acceptance.MOMENT_RTOL == 1e-3
     assert "<= 1e-3 W and" in robustness and "1e-3 W L" in robustness
+
+
+def test_a_pressure_override_beyond_the_bound_names_the_option(tmp_path):
+    problem = load_problem(_write(tmp_path, _barge_spheres()))
+    for value in (1.0e300, {"port": 2.0e9}):
+        with pytest.raises(InputError) as info:
+            problem.with_pressure(value)
+        assert info.value.field == "--pressure" and "1e+09" in info.value.message
+    assert problem.with_pressure(1.0e9).bags[0].pressure == 1.0e9

@@ -31,7 +31,8 @@ WATER_DENSITY = (1.0, 1.0e5)  # kg/m^3: from a gas to beyond mercury (13 546)
 GRAVITY = (1.0e-3, 1.0e3)  # m/s^2
 ATMOSPHERIC_PRESSURE = (1.0, 1.0e9)  # Pa
 MAX_MASS = 1.0e9  # kg: body, bag or strap
-MAX_PRESSURE = 1.0e9  # Pa gauge: a bag's design pressure (and --pressure)
+# Pa gauge: a bag's design pressure, in the file and in --pressure (problem.py)
+from eqsolve.model.problem import MAX_GAUGE_PRESSURE as MAX_PRESSURE  # noqa: E402
 MAX_MODULUS = 1.0e13  # Pa: Young's moduli (diamond is 1.2e12)
 MAX_BENDING_STIFFNESS = 1.0e12  # N m
 MAX_HEAT_CAPACITY_RATIO = 3.0  # an ideal gas has gamma <= 5/3

@@ -234,4 +234,15 @@ def _gauge_pressure(value, source, field, what) -> float:
             source, field,
             f"{what}the design gauge pressure must be a finite number > 0 Pa, got {value!r}",
         )  # fmt: skip
+    if v > MAX_GAUGE_PRESSURE:
+        raise InputError(
+            source, field,
+            f"{what}the design gauge pressure must be <= {MAX_GAUGE_PRESSURE:g} Pa (the "
+            f"documented bound), got {value!r}",
+        )  # fmt: skip
     return v
+
+
+# The bound of a bag's design pressure in the file (eqsolve.model.bounds.MAX_PRESSURE,
+# docs/robustness.md), for the overrides too; bounds.py imports it from here.
+MAX_GAUGE_PRESSURE = 1.0e9  # Pa
