@@ -171,6 +171,7 @@ def test_a_fuselage_grid_too_fine_is_refused_before_meshing(tmp_path, monkeypatc
         (lambda d: d.update(environment={"gravity": 1.0e300}), "environment.gravity"),
         (lambda d: d["strap"][0].update(anchor=[1.9, -0.5, 1.0e5]), "strap[0].anchor[2]"),
         (lambda d: d.update(name="x" * 300), "name"),
+        (lambda d: d["bag"][0].update(name="p" * 300), "bag[0].name"),
     ],
 )  # fmt: skip
 def test_extreme_numbers_are_refused_by_the_documented_bounds(tmp_path, edit, field):
