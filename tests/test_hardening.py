@@ -584,7 +584,7 @@ def test_a_vertical_force_residual_of_4e269_n_is_not_converged():
 
     rec = _record(residuals={"vertical_force_N": 4e269, "trim_moment_Nm": 0.0})
     ok, why = accept_state(rec, W_BARGE, L_BARGE)
-    assert not ok and "vertical_force_N" in why and "4e+269 N" in why and "5.5 N" in why
+    assert not ok and "vertical_force_N" in why and "4e+269 N" in why and "55 N" in why
 
 
 def test_the_residual_tolerances_are_relative_to_the_weight_and_length():
@@ -644,8 +644,8 @@ def test_docs_state_the_bounds_the_code_applies():
         assert f"[{B.MIN_LENGTH:.0e}, {B.MAX_LENGTH:.0e}] m".replace("e-0", "e-").replace(
             "e+0", "e") in doc  # fmt: skip
         assert f"[{B.WATER_DENSITY[0]:g}, {B.WATER_DENSITY[1]:.0e}]".replace("e+0", "e") in doc
-    assert acceptance.FORCE_RTOL == acceptance.MOMENT_RTOL == 1e-3
-    assert "<= 1e-3 W and" in robustness and "1e-3 W L" in robustness
+    assert acceptance.FORCE_RTOL == acceptance.MOMENT_RTOL == 1e-2
+    assert "<= 1e-2 W and" in robustness and "1e-2 W L" in robustness
 
 
 def test_a_pressure_override_beyond_the_bound_names_the_option(tmp_path):
@@ -655,3 +655,18 @@ def test_a_pressure_override_beyond_the_bound_names_the_option(tmp_path):
             problem.with_pressure(value)
         assert info.value.field == "--pressure" and "1e+09" in info.value.message
     assert problem.with_pressure(1.0e9).bags[0].pressure == 1.0e9
+
+
+def test_states_a_method_solved_are_accepted():
+    """drainage on the barge: every converged state passes, with residuals at rounding."""
+    import eqsolve
+    from eqsolve.geometry import hull_mesh
+    from eqsolve.physics.acceptance import accept_state, reference_length
+
+    problem = load_problem(DATA / "barge_two_spheres.toml")
+    doc = eqsolve.solve(problem, heels="0:30:90", method="drainage").to_dict()
+    length = reference_length(hull_mesh(problem.body.hull).vertices)
+    assert length == 4.0
+    for state in doc["states"]:
+        assert state["converged"] and accept_state(state, doc["weight_N"], length) == (True, None)
+        assert abs(state["residuals"]["vertical_force_N"]) < 1e-9 * doc["weight_N"]

@@ -12,19 +12,24 @@ accept_state(record, weight_N, length_m) -> (converged, failure) is true only wh
        |residuals.trim_moment_Nm|   <= MOMENT_RTOL x W x L
    W the total weight (N), L the hull's length (m, reference_length).
 
-FORCE_RTOL and MOMENT_RTOL are 1e-3: ten times looser than the strictest of the
-methods' own stopping tests (relax: 1e-4 W and 1e-4 W L; nlp and drainage are far
-tighter), so that a state a method has really solved always passes, while a
-"solution" that balances nothing (4e269 N on a 5.5 kN weight, a NaN) never does.
-docs/robustness.md states the rule. Pure: no solver, no printing.
+FORCE_RTOL and MOMENT_RTOL are 1e-2. The independent residuals measure a state
+against the exact clipped volumes of its final meshes, so besides the solver's
+stopping error they hold the difference between a method's own discretisation of
+the water load and that exact one. Measured: drainage and nlp below 3e-9 W on the
+test problems and the bundled model; relax, whose nodal water load differs most,
+1.7e-3 W on tests/data/plate_on_cylinder_bag.toml at 10 deg (its own stopping test,
+1e-4 W on its own forces, passed). 1e-2 leaves a margin of 6 over that, so a state a
+method has really solved passes, while a "solution" that balances nothing (4e269 N
+on a 5.5 kN weight, a NaN) never does. docs/robustness.md states the rule. Pure: no
+solver, no printing.
 """
 
 from __future__ import annotations
 
 import math
 
-FORCE_RTOL = 1e-3  # of the weight
-MOMENT_RTOL = 1e-3  # of weight x hull length
+FORCE_RTOL = 1e-2  # of the weight
+MOMENT_RTOL = 1e-2  # of weight x hull length
 REPORTED = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m", "potential_J")
 REPORTED_VECTORS = ("cg_world_m",)
 RESIDUALS = ("vertical_force_N", "trim_moment_Nm")
