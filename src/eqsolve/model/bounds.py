@@ -14,9 +14,10 @@ stay meaningful.
 
 from __future__ import annotations
 
-import math
-
+# Two bounds live where they are applied and are listed here with the others.
 from eqsolve.errors import InputError
+from eqsolve.geometry.hulls.mesh_file import MAX_MESH_FILE_BYTES, MESH_SCALE  # noqa: F401
+from eqsolve.model.problem import MAX_GAUGE_PRESSURE as MAX_PRESSURE  # noqa: F401
 
 # --- the problem file itself
 MAX_PROBLEM_BYTES = 1 << 20  # 1 MiB: the bundled model is 5 kB
@@ -31,14 +32,14 @@ WATER_DENSITY = (1.0, 1.0e5)  # kg/m^3: from a gas to beyond mercury (13 546)
 GRAVITY = (1.0e-3, 1.0e3)  # m/s^2
 ATMOSPHERIC_PRESSURE = (1.0, 1.0e9)  # Pa
 MAX_MASS = 1.0e9  # kg: body, bag or strap
-# Pa gauge: a bag's design pressure, in the file and in --pressure (problem.py)
-from eqsolve.model.problem import MAX_GAUGE_PRESSURE as MAX_PRESSURE  # noqa: E402
+# MAX_PRESSURE (imported above): 1e9 Pa gauge, a bag's design pressure in the file
+# and in --pressure (model/problem.py applies it to the overrides)
 MAX_MODULUS = 1.0e13  # Pa: Young's moduli (diamond is 1.2e12)
 MAX_BENDING_STIFFNESS = 1.0e12  # N m
 MAX_HEAT_CAPACITY_RATIO = 3.0  # an ideal gas has gamma <= 5/3
 MAX_INERTIA = 1.0e15  # kg m^2: |every entry| of body.inertia
-# A mesh hull's scale factor and the size of its file (geometry/hulls/mesh_file.py).
-from eqsolve.geometry.hulls.mesh_file import MAX_MESH_FILE_BYTES, MESH_SCALE  # noqa: E402
+# MESH_SCALE, MAX_MESH_FILE_BYTES (imported above): a mesh hull's scale factor in
+# [1e-6, 1e6] and its file at most 64 MiB (geometry/hulls/mesh_file.py)
 
 # --- work caps
 # Triangles of all meshes together (hull and bags), estimated from the sizes. The
