@@ -1,0 +1,672 @@
+"""Hostile input, faults and false results (issue 19): each example gives its clean outcome.
+
+In-process: the loader and the physical checks raise one InputError naming the field
+(the command line prints it as one `eqsolve: error:` line, exit 2); the results writer
+leaves DIR as it was when a run fails; the last-resort guard turns an escaped
+exception into one line and a log file; the acceptance rule refuses a state whose
+numbers are not finite or whose residuals are large. The bounds are those of
+docs/robustness.md (eqsolve.model.bounds).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import os
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eqsolve.errors import InputError
+from eqsolve.model import bounds
+from eqsolve.model.checks import check_physics
+from eqsolve.model.loader import load_problem
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_problem_file import barge, dumps  # noqa: E402
+
+DATA = Path(__file__).parent / "data"
+BUNDLED = Path(__file__).parents[1] / "src" / "eqsolve" / "problems" / "ac313_1to5.toml"
+
+
+def _barge_spheres() -> dict:
+    """The barge of the issue: mass 560, CG [2, 0, 0.05], box [2, 0, 0] of [4, 1, 0.6]."""
+    return tomllib.loads((DATA / "barge_two_spheres.toml").read_text())
+
+
+def _fuselage() -> dict:
+    return tomllib.loads(BUNDLED.read_text())
+
+
+def _write(tmp_path, data, name="problem.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else dumps(data), encoding="utf-8")
+    return path
+
+
+def _input_error(path, field, *, max_elements=None) -> InputError:
+    """load_problem then check_physics (as the command line runs them): one InputError."""
+    with pytest.raises(InputError) as info:
+        problem = load_problem(path, check=False, max_elements=max_elements)
+        check_physics(problem, max_elements=max_elements)
+    err = info.value
+    assert err.field == field, str(err)
+    assert "\n" not in str(err) and len(str(err)) < 1000, str(err)
+    return err
+
+
+def _edited(data, edit):
+    data = copy.deepcopy(data)
+    edit(data)
+    return data
+
+
+# --------------------------------------------------------------------------- resources
+
+
+def test_box_hull_mesh_size_1e_4_is_refused_with_the_estimate(tmp_path):
+    data = _edited(_barge_spheres(), lambda d: d["body"]["hull"].update(mesh_size=1.0e-4))
+    err = _input_error(_write(tmp_path, data), "body.hull.mesh_size")
+    # box_mesh makes 4 (n0 n1 + n1 n2 + n0 n2) triangles, n = ceil(side / h)
+    assert "2.8e+09 triangles" in err.message and "--max-elements" in err.message
+
+
+def test_bag_mesh_size_1e_4_is_refused(tmp_path):
+    data = _edited(_barge_spheres(), lambda d: d["bag"][1].update(mesh_size=1.0e-4))
+    err = _input_error(_write(tmp_path, data), "bag[1].mesh_size")
+    assert "9.68e+07 triangles" in err.message  # 20 f^2, f = ceil(1.1 r / h) = 2200
+
+
+def test_cylinder_bag_of_1e5_m_is_refused(tmp_path):
+    data = _edited(barge(), lambda d: d["bag"][0].update(length=1.0e5))
+    err = _input_error(_write(tmp_path, data), "bag[0].length")
+    assert "<= 10000" in err.message
+
+
+def test_box_of_1000_km_is_refused(tmp_path):
+    data = _edited(_barge_spheres(), lambda d: d["body"]["hull"].update(size=[1.0e6, 1.0, 0.6]))
+    _input_error(_write(tmp_path, data), "body.hull.size[0]")
+
+
+def test_dev_zero_is_not_a_problem_file():
+    if not os.path.exists("/dev/zero"):
+        pytest.skip("no /dev/zero")
+    err = _input_error("/dev/zero", "file")
+    assert "device" in err.message
+
+
+def test_a_fifo_does_not_block(tmp_path):
+    fifo = tmp_path / "problem.toml"
+    os.mkfifo(fifo)
+    err = _input_error(fifo, "file")
+    assert "FIFO" in err.message
+
+
+def test_a_directory_is_not_a_problem_file(tmp_path):
+    err = _input_error(tmp_path, "file")
+    assert "directory" in err.message
+
+
+def test_a_problem_file_above_the_size_cap(tmp_path):
+    path = _write(tmp_path, dumps(_barge_spheres()) + "#" * bounds.MAX_PROBLEM_BYTES)
+    err = _input_error(path, "file")
+    assert str(bounds.MAX_PROBLEM_BYTES) in err.message
+
+
+def test_the_element_cap_is_a_parameter(tmp_path):
+    # A sphere bag of r = 0.2 m at h = 0.03 m: f = ceil(7.33) = 8, 20 f^2 = 1280
+    # triangles; the hull has 496 (box), the other bag 180 (f = 3).
+    data = _edited(_barge_spheres(), lambda d: d["bag"][0].update(mesh_size=0.03))
+    path = _write(tmp_path, data)
+    err = _input_error(path, "bag[0].mesh_size", max_elements=1000)
+    assert "1280 triangles" in err.message and "limit of 1000" in err.message
+    # Within each part's cap, but not together: the largest part is named.
+    err = _input_error(path, "bag[0].mesh_size", max_elements=1500)
+    assert "1956 triangles" in err.message and "together" in err.message
+    problem = load_problem(path, max_elements=2000)  # raised: loads and checks
+    assert problem.bags[0].mesh_size == 0.03
+
+
+def test_the_element_cap_must_be_a_positive_integer(tmp_path):
+    path = _write(tmp_path, _barge_spheres())
+    for bad in (0, -5, 1.5, True):
+        with pytest.raises(InputError) as info:
+            load_problem(path, max_elements=bad)
+        assert info.value.field == "--max-elements"
+
+
+def test_a_fuselage_grid_too_fine_is_refused_before_meshing(tmp_path, monkeypatch):
+    import eqsolve.geometry.marching as marching
+
+    def no_meshing(*args, **kwargs):
+        raise AssertionError("meshed before the estimate refused it")
+
+    monkeypatch.setattr(marching, "contour", no_meshing)
+    data = _edited(_fuselage(), lambda d: d["body"]["hull"].update(mesh_size=0.002))
+    err = _input_error(_write(tmp_path, data), "body.hull.mesh_size")
+    assert "triangles" in err.message or "cells" in err.message
+
+
+# --------------------------------------------------------------------------- bounds
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (lambda d: d["environment"].update(water_density=1.0e300), "environment.water_density"),
+        (lambda d: d["body"].update(center_of_gravity=[1.0e300, 0.0, 0.05]),
+         "body.center_of_gravity[0]"),
+        (lambda d: d["bag"][0].update(center=[2.0, -1.0e6, 0.0], rigid=True),
+         "bag[0].center[1]"),
+        (lambda d: d["body"].update(mass=1.0e300), "body.mass"),
+        (lambda d: d["bag"][0].update(pressure=1.0e300), "bag[0].pressure"),
+        (lambda d: d["bag"][0].update(youngs_modulus=1.0e300), "bag[0].youngs_modulus"),
+        (lambda d: d["bag"][0].update(thickness=5.0), "bag[0].thickness"),
+        (lambda d: d["bag"][0].update(radius=1.0e-9), "bag[0].radius"),
+        (lambda d: d.update(environment={"gravity": 1.0e300}), "environment.gravity"),
+        (lambda d: d["strap"][0].update(anchor=[1.9, -0.5, 1.0e5]), "strap[0].anchor[2]"),
+        (lambda d: d.update(name="x" * 300), "name"),
+        (lambda d: d["bag"][0].update(name="p" * 300), "bag[0].name"),
+    ],
+)  # fmt: skip
+def test_extreme_numbers_are_refused_by_the_documented_bounds(tmp_path, edit, field):
+    _input_error(_write(tmp_path, _edited(_barge_spheres(), edit)), field)
+
+
+def test_the_bounds_admit_the_test_problems_and_the_bundled_model():
+    for path in (DATA / "barge_two_spheres.toml", DATA / "plate_on_cylinder_bag.toml", BUNDLED):
+        load_problem(path)
+
+
+# --------------------------------------------------------------------------- loader escapes
+
+
+def test_fuselage_wing_ahead_of_the_nose_is_refused(tmp_path):
+    data = _edited(_fuselage(), lambda d: d["body"]["hull"].update(wing_x0=-1.0))
+    err = _input_error(_write(tmp_path, data), "body.hull.wing_x0")
+    assert "nose_x" in err.message
+
+
+def test_fuselage_mesh_size_1e300_is_refused(tmp_path):
+    data = _edited(_fuselage(), lambda d: d["body"]["hull"].update(mesh_size=1.0e300))
+    _input_error(_write(tmp_path, data), "body.hull.mesh_size")
+
+
+def test_fuselage_mesh_coarser_than_its_thinnest_part_is_refused(tmp_path):
+    data = _edited(_fuselage(), lambda d: d["body"]["hull"].update(mesh_size=0.5))
+    err = _input_error(_write(tmp_path, data), "body.hull.mesh_size")
+    assert "coarser" in err.message and "boom_radius_aft" in err.message
+
+
+def test_a_fuselage_that_cannot_be_meshed_names_body_hull(tmp_path, monkeypatch):
+    import eqsolve.geometry.hulls.fuselage as fuselage
+
+    def fails(*args, **kwargs):
+        raise RuntimeError("marching tetrahedra did not give a closed manifold surface")
+
+    monkeypatch.setattr(fuselage, "contour", fails)
+    fuselage._fuselage_mesh_cached.cache_clear()
+    # a mesh size no other test uses, so that no cached mesh answers
+    data = _edited(_fuselage(), lambda d: d["body"]["hull"].update(mesh_size=0.0499))
+    try:
+        err = _input_error(_write(tmp_path, data), "body.hull")
+    finally:
+        fuselage._fuselage_mesh_cached.cache_clear()
+    assert "could not be meshed" in err.message
+
+
+def test_5000_nested_arrays_are_one_toml_error(tmp_path):
+    path = _write(tmp_path, "x = " + "[" * 5000 + "]" * 5000 + "\n")
+    err = _input_error(path, "<toml>")
+    assert "nested" in err.message
+
+
+def test_a_5000_digit_integer_is_one_toml_error(tmp_path):
+    path = _write(tmp_path, 'name = "x"\nmass = ' + "9" * 5000 + "\n")
+    _input_error(path, "<toml>")
+
+
+def test_a_symlink_loop_is_refused(tmp_path):
+    loop = tmp_path / "problem.toml"
+    loop.symlink_to(tmp_path / "other.toml")
+    (tmp_path / "other.toml").symlink_to(loop)
+    err = _input_error(loop, "file")
+    assert "cannot read" in err.message
+
+
+def test_a_mesh_file_name_of_300_characters_names_the_field(tmp_path):
+    data = _edited(_barge_spheres(), lambda d: d["body"].update(hull={"kind": "mesh",
+                                                                     "file": "h" * 300 + ".stl"}))
+    err = _input_error(_write(tmp_path, data), "body.hull.file")
+    assert "name too long" in err.message.lower() or "cannot open" in err.message
+
+
+def test_a_mesh_file_that_is_a_fifo_does_not_block(tmp_path):
+    os.mkfifo(tmp_path / "hull.stl")
+    data = _edited(_barge_spheres(), lambda d: d["body"].update(hull={"kind": "mesh",
+                                                                     "file": "hull.stl"}))
+    err = _input_error(_write(tmp_path, data), "body.hull.file")
+    assert "not a regular file" in err.message
+
+
+def test_a_key_with_a_newline_stays_on_one_line(tmp_path):
+    path = _write(tmp_path, dumps(_barge_spheres()) + '\n[environment2]\n"a\\nb" = 1\n')
+    with pytest.raises(InputError) as info:
+        load_problem(path)
+    assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------- results files
+
+
+def _results(bag_names=("port", "stbd"), heels=(0.0, 10.0)):
+    """A document and a curve of the shape write_results reads (no solve)."""
+    from types import SimpleNamespace
+
+    from eqsolve.geometry.primitives import box_mesh
+
+    cube = box_mesh((0.0, 0.0, 0.0), (0.2, 0.2, 0.2), 0.1)
+    states, records = [], []
+    for h in heels:
+        rec = {"heel_deg": h, "righting_moment_Nm": 10.0 * h, "gz_m": 0.01 * h, "trim_deg": 0.0,
+               "cg_height_m": 0.1, "cg_world_m": [0.0, 0.0, 0.1], "potential_J": -1.0,
+               "converged": True, "iterations": 3, "wall_s": 0.1,
+               "residuals": {"vertical_force_N": 0.0, "trim_moment_Nm": 0.0},
+               "bags": [{"name": b, "volume_m3": 0.008} for b in bag_names]}  # fmt: skip
+        records.append(rec)
+        meshes = {"hull": cube, **{b: cube for b in bag_names}}
+        states.append(SimpleNamespace(record=rec, history=None, meshes=meshes))
+    document = {"problem": {"name": "cube"}, "method": "drainage",
+                "settings": {"bag_model": "rigid"}, "states": records, "summary": {}}  # fmt: skip
+    return document, SimpleNamespace(states=states)
+
+
+def _snapshot(d: Path) -> dict:
+    """Every path below d: its kind, mode and (files) SHA-256 of its bytes."""
+    out = {}
+    for p in sorted(d.rglob("*")):
+        st = p.lstat()
+        digest = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None
+        out[str(p.relative_to(d))] = (p.is_dir(), st.st_mode, digest)
+    return out
+
+
+def _earlier_results(tmp_path) -> Path:
+    from eqsolve.report.files import write_results
+
+    out = tmp_path / "out"
+    document, curve = _results(heels=(0.0, 5.0))
+    write_results(out, document, curve, export_meshes=True)
+    (out / "notes.txt").write_text("mine\n")
+    return out
+
+
+def test_results_are_written_together_and_nothing_is_left_behind(tmp_path):
+    from eqsolve.report.files import write_results
+
+    out = _earlier_results(tmp_path)
+    document, curve = _results(heels=(0.0, 10.0))
+    written = write_results(out, document, curve, export_meshes=True)
+    assert written[-1] == out / "curve.json"  # moved last
+    assert json.loads((out / "curve.json").read_text()) == json.loads(json.dumps(document))
+    assert (out / "meshes" / "heel_+010.0" / "port.ply").is_file()
+    assert (out / "notes.txt").read_text() == "mine\n"  # not this run's: untouched
+    assert [p for p in out.iterdir() if p.name.startswith(".")] == []
+
+
+def test_a_failure_after_the_first_staged_file_leaves_dir_byte_for_byte(tmp_path, monkeypatch):
+    import eqsolve.report.files as files
+
+    out = _earlier_results(tmp_path)
+    before = _snapshot(out)
+    real = files._write_new
+    calls = []
+
+    def fail_second(path, data, mode):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        real(path, data, mode)
+
+    monkeypatch.setattr(files, "_write_new", fail_second)
+    document, curve = _results(heels=(0.0, 10.0))
+    with pytest.raises(OSError, match="No space"):
+        files.write_results(out, document, curve, export_meshes=True)
+    assert len(calls) == 2
+    assert _snapshot(out) == before
+
+
+def test_a_failure_while_moving_into_place_puts_the_old_files_back(tmp_path, monkeypatch):
+    import eqsolve.report.files as files
+
+    out = _earlier_results(tmp_path)
+    before = _snapshot(out)
+    real = os.replace
+    moves = []
+
+    def fail_third_move(src, dst):
+        if not str(src).endswith(".new"):
+            return real(src, dst)  # staging a file, or putting an old one back
+        moves.append(dst)
+        if len(moves) == 3:
+            raise PermissionError(13, "Permission denied", str(dst))
+        return real(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", fail_third_move)
+    document, curve = _results(heels=(0.0, 10.0))
+    with pytest.raises(PermissionError):
+        files.write_results(out, document, curve, export_meshes=True)
+    assert len(moves) == 3
+    assert _snapshot(out) == before
+
+
+@pytest.mark.parametrize("obstacle", ["curve.json is a directory", "meshes is a file"])
+def test_an_obstacle_in_dir_changes_nothing(tmp_path, obstacle):
+    from eqsolve.report.files import write_results
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "curve.csv").write_text("earlier\n")
+    if obstacle == "curve.json is a directory":
+        (out / "curve.json").mkdir()
+    else:
+        (out / "meshes").write_text("not a folder\n")
+    before = _snapshot(out)
+    document, curve = _results()
+    with pytest.raises(OSError):
+        write_results(out, document, curve, export_meshes=True)
+    assert _snapshot(out) == before
+
+
+def test_a_failed_write_into_a_new_dir_removes_it(tmp_path, monkeypatch):
+    import eqsolve.report.files as files
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the figure could not be drawn")
+
+    monkeypatch.setattr(files, "curve_png", broken)
+    document, curve = _results()
+    with pytest.raises(RuntimeError):
+        files.write_results(tmp_path / "new" / "out", document, curve)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600)])
+def test_results_files_get_the_users_umask(tmp_path, umask, mode):
+    from eqsolve.report.files import atomic_write, write_results
+
+    old = os.umask(umask)
+    try:
+        document, curve = _results()
+        write_results(tmp_path / "out", document, curve, export_meshes=True)
+        atomic_write(tmp_path / "single.csv", "x\n")
+    finally:
+        os.umask(old)
+    files = [p for p in tmp_path.rglob("*") if p.is_file()]
+    assert len(files) == 3 + 2 * 3 + 1
+    assert {p.stat().st_mode & 0o777 for p in files} == {mode}
+
+
+def test_bag_names_become_valid_file_names():
+    from eqsolve.report.files import NAME_BYTES, safe_name
+
+    long_a, long_b = "a" * 299 + "x", "a" * 299 + "y"
+    for name in (long_a, "名" * 300, "a/b\\c\0d\ne"):
+        s = safe_name(name)
+        assert len((s + ".ply").encode("utf-8")) <= 255 and len(s.encode()) <= NAME_BYTES
+        assert not any(c in s for c in "/\\\0\n")
+    assert safe_name(long_a) != safe_name(long_b)
+    assert safe_name("port") == "port" and safe_name("..") == "_"
+
+
+def test_a_300_character_bag_name_is_written(tmp_path):
+    from eqsolve.report.files import safe_name, write_results
+
+    name = "b" * 300
+    document, curve = _results(bag_names=(name,))
+    write_results(tmp_path, document, curve, export_meshes=True)
+    assert (tmp_path / "meshes" / "heel_+010.0" / f"{safe_name(name)}.ply").is_file()
+
+
+# --------------------------------------------------------------------------- the guard
+
+
+def _boom(argv):
+    def inner():
+        raise ZeroDivisionError("float division by zero\nin the waterplane GM")
+
+    inner()
+
+
+def test_an_escaped_exception_is_one_line_exit_3_and_a_log(tmp_path, monkeypatch, capsys):
+    from eqsolve.cli.guard import run_guarded
+
+    monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
+    rc = run_guarded(_boom, ["problem.toml", "--heel", "0"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    head = "eqsolve: internal error: ZeroDivisionError: float division by zero in the waterplane GM"
+    assert lines[0].startswith(head + " (details in "), err
+    log = Path(lines[0][len(head + " (details in "):-1])
+    assert log.parent == tmp_path / "cache" / "logs" and f"-{os.getpid()}" in log.name
+    text = log.read_text()
+    assert "Traceback (most recent call last)" in text and "in inner" in text
+    assert "'--heel'" in text
+
+
+def test_debug_prints_the_traceback_instead(tmp_path, monkeypatch, capsys):
+    from eqsolve.cli.guard import run_guarded
+
+    monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
+    assert run_guarded(_boom, [], debug=True) == 3
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "in inner" in err
+    assert err.splitlines()[-1].startswith("eqsolve: internal error: ZeroDivisionError")
+    assert not (tmp_path / "cache").exists()
+
+
+def test_the_guard_passes_exit_codes_input_errors_and_interrupts(tmp_path, monkeypatch, capsys):
+    from eqsolve.cli.guard import run_guarded
+
+    monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
+    assert run_guarded(lambda argv: 1, []) == 1
+    assert run_guarded(lambda argv: None, []) == 0
+
+    def bad_input(argv):
+        raise InputError("command line", "--heel", "must be finite")
+
+    assert run_guarded(bad_input, []) == 2
+    assert capsys.readouterr().err == "eqsolve: error: command line: --heel: must be finite\n"
+
+    def interrupted(argv):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_guarded(interrupted, [])
+
+
+def test_an_unwritable_log_folder_still_gives_one_line(tmp_path, monkeypatch, capsys):
+    from eqsolve.cli.guard import run_guarded
+
+    (tmp_path / "cache").write_text("a file where the cache folder should be\n")
+    monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
+    assert run_guarded(_boom, []) == 3
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "no log file" in lines[0] and "--debug" in lines[0]
+
+
+def test_library_noise_stays_off_stderr_and_user_warnings_are_one_line(capsys):
+    import warnings
+
+    from eqsolve.cli.guard import quiet_noise
+
+    with quiet_noise() as noise:
+        np.log(np.array([-1.0, 0.0]))  # numpy: invalid value, divide by zero
+        warnings.warn("overflow encountered in exp", RuntimeWarning)
+        warnings.warn("Glyph 21517 (\\N{CJK UNIFIED IDEOGRAPH-540D}) missing from font(s) "
+                      "DejaVu Sans.", UserWarning)  # fmt: skip
+        sys.stderr.write("CasADi - 2026-12-17 WARNING(\"nlp_grad_f failed: NaN detected\")"
+                         " [.../oracle_function.cpp:411]\n")  # fmt: skip
+        sys.stderr.write("[####----]   1/2\r")
+        warnings.warn("bag 'port' has no strap\non its outer side")
+        warnings.warn("bag 'port' has no strap\non its outer side")
+    err = capsys.readouterr().err
+    assert err == ("[####----]   1/2\r"
+                   "eqsolve: warning: bag 'port' has no strap on its outer side\n")  # fmt: skip
+    assert any("NaN detected" in k for k in noise.suppressed)
+    assert any("Glyph" in k for k in noise.suppressed)
+
+
+def test_casadi_nan_printouts_are_kept_off_stderr(capsys):
+    import casadi as ca
+
+    from eqsolve.cli.guard import quiet_noise
+
+    x = ca.SX.sym("x")
+    solver = ca.nlpsol("s", "ipopt", {"x": x, "f": ca.sqrt(x - 1) + x**2},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
+    with quiet_noise() as noise:
+        solver(x0=0.0)  # sqrt of a negative number at the start: NaN in the gradient
+    assert solver.stats()["return_status"] == "Invalid_Number_Detected"
+    assert capsys.readouterr().err == ""
+    assert any("NaN detected" in k for k in noise.suppressed)
+
+
+# --------------------------------------------------------------------------- acceptance
+
+
+def _record(**changes):
+    rec = {"heel_deg": 10.0, "righting_moment_Nm": 120.0, "gz_m": 0.022, "trim_deg": 0.3,
+           "cg_height_m": 0.05, "cg_world_m": [2.0, -0.01, 0.05], "potential_J": -3.0,
+           "converged": True, "iterations": 12,
+           "residuals": {"vertical_force_N": 1e-7, "trim_moment_Nm": -2e-7}}  # fmt: skip
+    rec.update(changes)
+    return rec
+
+
+W_BARGE = 5.5e3  # N: the issue's barge, 560 kg (plus its bags) at 9.81 m/s^2
+L_BARGE = 4.0  # m
+
+
+def test_a_balanced_finite_state_is_accepted():
+    from eqsolve.physics.acceptance import accept_state
+
+    assert accept_state(_record(), W_BARGE, L_BARGE) == (True, None)
+
+
+def test_a_null_righting_moment_is_not_converged():
+    from eqsolve.physics.acceptance import accept_state
+
+    ok, why = accept_state(_record(righting_moment_Nm=None, gz_m=None), W_BARGE, L_BARGE)
+    assert not ok and "righting_moment_Nm is null" in why
+
+
+@pytest.mark.parametrize("key, value", [("gz_m", math.nan), ("trim_deg", math.inf),
+                                        ("cg_world_m", [2.0, math.nan, 0.0]),
+                                        ("cg_world_m", None), ("potential_J", "x"),
+                                        ("cg_height_m", True)])  # fmt: skip
+def test_every_reported_number_must_be_finite(key, value):
+    from eqsolve.physics.acceptance import accept_state
+
+    ok, why = accept_state(_record(**{key: value}), W_BARGE, L_BARGE)
+    assert not ok and key in why
+
+
+def test_a_vertical_force_residual_of_4e269_n_is_not_converged():
+    from eqsolve.physics.acceptance import accept_state
+
+    rec = _record(residuals={"vertical_force_N": 4e269, "trim_moment_Nm": 0.0})
+    ok, why = accept_state(rec, W_BARGE, L_BARGE)
+    assert not ok and "vertical_force_N" in why and "4e+269 N" in why and "55 N" in why
+
+
+def test_the_residual_tolerances_are_relative_to_the_weight_and_length():
+    from eqsolve.physics.acceptance import FORCE_RTOL, MOMENT_RTOL, accept_state
+
+    f, m = FORCE_RTOL * W_BARGE, MOMENT_RTOL * W_BARGE * L_BARGE
+    at = _record(residuals={"vertical_force_N": -0.999 * f, "trim_moment_Nm": 0.999 * m})
+    assert accept_state(at, W_BARGE, L_BARGE)[0]
+    over_f = _record(residuals={"vertical_force_N": 1.001 * f, "trim_moment_Nm": 0.0})
+    over_m = _record(residuals={"vertical_force_N": 0.0, "trim_moment_Nm": -1.001 * m})
+    assert accept_state(over_f, W_BARGE, L_BARGE)[1].startswith("the residual vertical_force_N")
+    assert accept_state(over_m, W_BARGE, L_BARGE)[1].startswith("the residual trim_moment_Nm")
+    missing = _record(residuals={"vertical_force_N": 0.0, "trim_moment_Nm": None})
+    assert not accept_state(missing, W_BARGE, L_BARGE)[0]
+
+
+def test_the_solvers_word_comes_first():
+    from eqsolve.physics.acceptance import accept_state
+
+    assert accept_state(_record(converged=False, failure="no trim equilibrium"), W_BARGE,
+                        L_BARGE) == (False, "no trim equilibrium")  # fmt: skip
+    assert accept_state(_record(converged=False), W_BARGE, L_BARGE)[1]
+
+
+def test_apply_acceptance_nulls_what_was_not_reached():
+    from eqsolve.physics.acceptance import apply_acceptance
+
+    rec = _record(residuals={"vertical_force_N": 4e269, "trim_moment_Nm": 0.0})
+    out = apply_acceptance(rec, W_BARGE, L_BARGE)
+    assert out["converged"] is False and "vertical_force_N" in out["failure"]
+    assert out["righting_moment_Nm"] is None and out["gz_m"] is None and out["cg_world_m"] is None
+    assert out["heel_deg"] == 10.0 and out["residuals"] == rec["residuals"]
+    assert rec["converged"] is True  # the input is not changed
+    assert apply_acceptance(_record(), W_BARGE, L_BARGE) == _record()
+
+
+def test_reference_length_is_the_hull_extent_along_x():
+    from eqsolve.geometry.primitives import box_mesh
+    from eqsolve.physics.acceptance import reference_length
+
+    assert reference_length(box_mesh((2.0, 0.0, 0.0), (4.0, 1.0, 0.6), 0.25).vertices) == 4.0
+
+
+def test_docs_state_the_bounds_the_code_applies():
+    """docs/robustness.md and docs/file-format.md quote the constants of model.bounds."""
+    from eqsolve.physics import acceptance
+
+    robustness = (Path(__file__).parents[1] / "docs" / "robustness.md").read_text()
+    file_format = (Path(__file__).parents[1] / "docs" / "file-format.md").read_text()
+    B = bounds
+    assert B.MAX_PROBLEM_BYTES == 1 << 20 and "1 MiB" in robustness and "1 MiB" in file_format
+    assert B.MAX_MESH_FILE_BYTES == 64 << 20 and "64 MiB" in robustness
+    assert f"{B.MAX_ELEMENTS:,}".replace(",", " ") in robustness
+    assert f"{B.GRID_CELLS_PER_ELEMENT} x the triangle cap" in robustness
+    for doc in (robustness, file_format):
+        assert f"\\|x\\| <= {B.MAX_COORDINATE:.0e}".replace("e+0", "e") in doc
+        assert f"[{B.MIN_LENGTH:.0e}, {B.MAX_LENGTH:.0e}] m".replace("e-0", "e-").replace(
+            "e+0", "e") in doc  # fmt: skip
+        assert f"[{B.WATER_DENSITY[0]:g}, {B.WATER_DENSITY[1]:.0e}]".replace("e+0", "e") in doc
+    assert acceptance.FORCE_RTOL == acceptance.MOMENT_RTOL == 1e-2
+    assert "<= 1e-2 W and" in robustness and "1e-2 W L" in robustness
+
+
+def test_a_pressure_override_beyond_the_bound_names_the_option(tmp_path):
+    problem = load_problem(_write(tmp_path, _barge_spheres()))
+    for value in (1.0e300, {"port": 2.0e9}):
+        with pytest.raises(InputError) as info:
+            problem.with_pressure(value)
+        assert info.value.field == "--pressure" and "1e+09" in info.value.message
+    assert problem.with_pressure(1.0e9).bags[0].pressure == 1.0e9
+
+
+def test_states_a_method_solved_are_accepted():
+    """drainage on the barge: every converged state passes, with residuals at rounding."""
+    import eqsolve
+    from eqsolve.geometry import hull_mesh
+    from eqsolve.physics.acceptance import accept_state, reference_length
+
+    problem = load_problem(DATA / "barge_two_spheres.toml")
+    doc = eqsolve.solve(problem, heels="0:30:90", method="drainage").to_dict()
+    length = reference_length(hull_mesh(problem.body.hull).vertices)
+    assert length == 4.0
+    for state in doc["states"]:
+        assert state["converged"] and accept_state(state, doc["weight_N"], length) == (True, None)
+        assert abs(state["residuals"]["vertical_force_N"]) < 1e-9 * doc["weight_N"]
