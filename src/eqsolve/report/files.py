@@ -2,7 +2,7 @@
 
 DIR/curve.json                       the results document (eqsolve.report.document)
 DIR/curve.csv                        one row per state, the scalar fields (csv_columns)
-DIR/curve.png                        GZ and righting moment against heel
+DIR/curve.png                        the engineering GZ figure (report/figures.py)
 DIR/meshes/heel_+030.0/hull.ply      --export-meshes: world-frame equilibrium geometry,
 DIR/meshes/heel_+030.0/<bag>.ply     one directory per state (heel_label)
 DIR/history_heel_+030.0.csv          relax: the time history of each state
@@ -22,6 +22,7 @@ from collections import Counter
 from pathlib import Path
 
 from eqsolve.report.document import dumps, jsonable, sorted_states
+from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
 
 
 def atomic_write(path, data) -> Path:
@@ -173,48 +174,13 @@ def history_csv(history, bag_names) -> str:
 # ---------------------------------------------------------------- curve.png
 
 
-def curve_png(document) -> bytes:
-    """PNG bytes: GZ (top) and righting moment (bottom) against heel.
+def curve_png(document, comparison=None, problem=None) -> bytes:
+    """PNG bytes of the engineering GZ figure (eqsolve.report.figures.curve_figure).
 
-    Uses the Agg canvas directly (no pyplot, no global backend switch). Converged
-    states are joined by a line; states that did not converge are marked with a red x
-    on the zero axis, since they have no value.
+    comparison : the rigid-bag curve to overlay (default the document's "comparison")
+    problem    : the Problem as solved, for the body CG in the title (optional)
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    states = document["states"]
-    ok = [s for s in states if s.get("converged") and s.get("gz_m") is not None]
-    bad = [s for s in states if not (s.get("converged") and s.get("gz_m") is not None)]
-    fig = Figure(figsize=(7.0, 6.5), dpi=120)
-    FigureCanvasAgg(fig)
-    ax_gz, ax_m = fig.subplots(2, 1, sharex=True)
-    for ax, key, label in (
-        (ax_gz, "gz_m", "GZ (m)"),
-        (ax_m, "righting_moment_Nm", "righting moment (N m)"),
-    ):
-        ax.axhline(0.0, color="0.6", lw=0.8)
-        xs = [s["heel_deg"] for s in ok if s.get(key) is not None]
-        ys = [s[key] for s in ok if s.get(key) is not None]
-        ax.plot(xs, ys, "o-", ms=3, color="C0", label="converged")
-        if bad:
-            ax.plot([s["heel_deg"] for s in bad], [0.0] * len(bad), "x", color="red", ms=8,
-                    mew=2, label="not converged")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    ax_m.set_xlabel("heel (deg)")
-    summ = document.get("summary") or {}
-    if summ.get("max_gz_m") is not None:
-        ax_gz.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", color="C2",
-                   label="max GZ (sampled)")
-    if summ.get("angle_of_vanishing_stability_deg") is not None:
-        ax_gz.axvline(summ["angle_of_vanishing_stability_deg"], color="C3", ls="--", lw=0.8,
-                      label="vanishing stability")
-    ax_gz.legend(loc="best", fontsize="small")
-    bags = document.get("settings", {}).get("bag_model")
-    bags = {"none": "no bags", "mixed": "flexible and rigid bags"}.get(bags, f"{bags} bags")
-    fig.suptitle(f"{document['problem']['name']}: method {document['method']}, {bags}")
-    fig.tight_layout()
+    fig = curve_figure(document, comparison, problem)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     return buf.getvalue()

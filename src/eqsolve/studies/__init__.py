@@ -2,4 +2,5 @@
 
 pressure.py  the curve at several bag pressures, and rigid bags
 design.py    the least bag pressure whose curve meets a required righting moment
+comparison.py the rigid-bag drainage curve of a run (--compare rigid)
 """

@@ -1,0 +1,543 @@
+"""The engineering GZ figure (DIR/curve.png, page 2 of report.pdf): docs/report.md.
+
+    curve_figure(document, comparison=None, problem=None) -> matplotlib Figure
+
+Top panel: GZ against heel with the GM0 tangent to 1 rad, the areas the criteria use
+shaded, the criteria limits, the equilibrium heel, the vanishing angles of both sides,
+the opening immersion heels and a heeling lever when the run has them, and a rigid-bag
+curve overlaid when a comparison is given. A box beside it gives the verdict of every
+criterion. Below, what the bags do: per-bag submerged volume and (flexible bags) the
+bag-hull contact force against heel, on the same heel axis.
+
+Everything is read from the results document; nothing is solved here. The Agg canvas is
+attached to the figure directly, so no pyplot state and no global backend switch.
+Artists the tests look for carry a gid: "gz", "gm0_tangent", "area_0_30", "area_30_40",
+"not_converged".
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+import eqsolve
+from eqsolve.errors import InputError
+from eqsolve.model import loader
+from eqsolve.report import stability
+from eqsolve.report.document import BUNDLED
+from eqsolve.report.stability import HEEL_TOL_DEG
+
+ONE_RAD_DEG = math.degrees(1.0)  # 57.2958: the GM0 tangent reaches GM0 there
+FONT = {"font.size": 9.0, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
+        "xtick.labelsize": 8.5, "ytick.labelsize": 8.5, "legend.fontsize": 8.0}  # fmt: skip
+PASS_COLOR, FAIL_COLOR, NA_COLOR = "#1a7f37", "#c62828", "0.45"
+AREA_COLORS = {"area_0_30": "#f4a261", "area_30_40": "#2a9d8f"}
+OPENING_COLORS = ["#7b2cbf", "#8d6e63", "#e91e63", "#607d8b", "#9e9d24", "#00838f"]
+WIDTH_IN = 10.0
+
+# The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it:
+# (key, label, summary value key or None, limit, unit, value format)
+SHIP_ROWS = [
+    ("area_0_30", "area 0-30°", "area_0_30_m_rad", stability.AREA_0_30_MIN, "m rad", ".4f"),
+    ("area_0_40", "area 0-40°", "area_0_40_m_rad", stability.AREA_0_40_MIN, "m rad", ".4f"),
+    ("area_30_40", "area 30-40°", "area_30_40_m_rad", stability.AREA_30_40_MIN, "m rad",
+     ".4f"),
+    ("gz_at_30_or_more", "GZ at ≥ 30°", None, stability.GZ_AT_30_MIN, "m", ".3f"),
+    ("angle_of_max_gz", "angle of max GZ", "angle_of_max_gz_deg",
+     stability.ANGLE_OF_MAX_GZ_MIN, "°", ".1f"),
+    ("gm0", "GM0", "gm0_m", stability.GM0_MIN, "m", ".3f"),
+]  # fmt: skip
+
+
+# --------------------------------------------------------------------------- data
+
+
+def converged_curve(states, key="gz_m"):
+    """(heel_deg, value) arrays of the converged states with a finite value, ascending
+    heel, one value per heel: the samples every summary value is computed from."""
+    return stability._converged_curve(
+        [s.get("heel_deg") for s in states], [s.get(key) for s in states],
+        [bool(s.get("converged")) for s in states],
+    )  # fmt: skip
+
+
+def area_polygon(heels_deg, gz_m, lo_deg, hi_deg):
+    """The closed polygon (x deg, y m) under GZ from lo to hi, or None when the
+    converged heels do not cover [lo, hi].
+
+    Its upper edge is exactly the trapezoid rule's path of the summary's areas
+    (eqsolve.report.stability.area): the range ends, interpolated linearly when not
+    sampled, and the samples between them; the lower edge runs back along GZ = 0.
+    """
+    h, g = np.asarray(heels_deg, float), np.asarray(gz_m, float)
+    if len(h) == 0 or h[0] > lo_deg + HEEL_TOL_DEG or h[-1] < hi_deg - HEEL_TOL_DEG:
+        return None
+    inside = (h > lo_deg + HEEL_TOL_DEG) & (h < hi_deg - HEEL_TOL_DEG)
+    x = np.concatenate([[lo_deg], h[inside], [hi_deg]])
+    y = np.interp(x, h, g)
+    return np.column_stack([np.concatenate([[lo_deg], x, [hi_deg]]),
+                            np.concatenate([[0.0], y, [0.0]])])  # fmt: skip
+
+
+def polygon_integral(xy_deg_m) -> float:
+    """The signed area (m rad) of a closed polygon given in (deg, m) by the shoelace
+    formula: for area_polygon, the integral of GZ d(phi) over its range."""
+    x = np.radians(np.asarray(xy_deg_m, float)[:, 0])
+    y = np.asarray(xy_deg_m, float)[:, 1]
+    return float(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) * -1.0
+
+
+def gz_at_zero(heels_deg, gz_m):
+    """GZ at heel 0 (m), linear between the converged states around it, or None."""
+    if len(heels_deg) == 0 or heels_deg[0] > HEEL_TOL_DEG or heels_deg[-1] < -HEEL_TOL_DEG:
+        return None
+    return float(np.interp(0.0, heels_deg, gz_m))
+
+
+def tangent_points(document):
+    """((0, GZ(0)), (57.3, GZ(0) + GM0)) in (deg, m): the GM0 tangent to 1 rad, or None."""
+    gm0 = (document.get("summary") or {}).get("gm0_m")
+    h, g = converged_curve(document.get("states") or [])
+    g0 = gz_at_zero(h, g)
+    if gm0 is None or g0 is None:
+        return None
+    return (0.0, g0), (ONE_RAD_DEG, g0 + float(gm0))
+
+
+def solved_problem(document, cwd=None):
+    """The Problem the document's run solved, read back from its problem file, or None.
+
+    The file is the document's problem.file: "<bundled>/NAME" in the package, else a
+    path (relative to cwd, default the current directory). It is used only when its
+    sha256 is the document's, and the document's failed bags are failed again, so the
+    body's mass and CG are those solved (pressures do not move them). None when the
+    file is not there, differs, or does not load.
+    """
+    prob = document.get("problem") or {}
+    text, sha = prob.get("file"), prob.get("sha256")
+    if not text or not sha:
+        return None
+    if text.startswith(BUNDLED + "/"):
+        path = Path(eqsolve.__file__).resolve().parent / "problems" / text[len(BUNDLED) + 1 :]
+    else:
+        path = Path(cwd or Path.cwd()) / text
+    try:
+        if hashlib.sha256(path.read_bytes()).hexdigest() != sha:
+            return None
+        problem = loader.load_problem(path, check=False)
+        failed = (document.get("settings") or {}).get("failed_bags") or []
+        return problem.with_failed(failed) if failed else problem
+    except (OSError, InputError):
+        return None
+
+
+def _fmt(v, fmt, unit=""):
+    if v is None:
+        return "n/a"
+    return f"{v:{fmt}}{'' if unit in ('', '°') else ' '}{unit}"
+
+
+def verdict_text(passed) -> str:
+    return "n/a" if passed is None else "PASS" if passed else "FAIL"
+
+
+def criteria_rows(document) -> tuple[str, list]:
+    """(title, rows) of the criteria of a results document, rows of
+    {"name", "value", "limit", "pass"} as text ready for a box or a table.
+
+    summary.criteria ({"set", "results"}) when the document has it, else the summary's
+    ship_criteria (IMO 2008 IS Code Part A 2.2) with the values they were decided on.
+    """
+    summ = document.get("summary") or {}
+    crit = summ.get("criteria")
+    if isinstance(crit, dict) and isinstance(crit.get("results"), list):
+        rows = []
+        for r in crit["results"]:
+            value, limit = r.get("value"), r.get("limit")
+            rows.append({
+                "name": str(r.get("name")),
+                "value": "n/a" if value is None else f"{value:.4g}",
+                "limit": "n/a" if limit is None else f"{limit:.4g}",
+                "pass": r.get("pass"),
+            })  # fmt: skip
+        return f"criteria: {crit.get('set')}", rows
+    ship = summ.get("ship_criteria") or {}
+    h, g = converged_curve(document.get("states") or [])
+    beyond = h >= 30.0 - HEEL_TOL_DEG
+    gz30 = float(g[beyond].max()) if beyond.any() else None
+    rows = []
+    for key, label, vkey, limit, unit, fmt in SHIP_ROWS:
+        value = gz30 if vkey is None else summ.get(vkey)
+        rows.append({"name": label, "value": _fmt(value, fmt, unit),
+                     "limit": f"≥ {limit:{fmt.replace('4', '3')}}",
+                     "pass": ship.get(key)})  # fmt: skip
+    return "IMO 2008 IS Code A 2.2 (ships; reference only)", rows
+
+
+# --------------------------------------------------------------------------- text
+
+
+def _pressures_text(bags, override):
+    intact = [b for b in bags if not b.get("failed")]
+    ps = [b.get("design_pressure_Pa") for b in intact]
+    if not ps or any(p is None for p in ps):
+        return None
+    tag = " (override)" if override is not None else ""
+    if max(ps) - min(ps) <= 1e-9 * max(ps):
+        return f"bags {ps[0] / 1000.0:.1f} kPa gauge{tag}"
+    each = ", ".join(f"{b['name']} {b['design_pressure_Pa'] / 1000.0:.1f}" for b in intact)
+    return f"bags (kPa gauge{tag}) {each}"
+
+
+def load_condition(document, problem=None) -> list:
+    """Text parts of the load condition: method and bags, mass, CG, pressures, failed bags,
+    heeling moment. The CG is the rigid body's as solved (failed bags' masses in it),
+    from `problem` when given; without it the line leaves the CG out."""
+    settings = document.get("settings") or {}
+    states = document.get("states") or []
+    bags = states[0].get("bags") or [] if states else []
+    mode = settings.get("bag_model")
+    parts = [f"method {document.get('method')}, "
+             + {"none": "no bags", "mixed": "flexible and rigid bags"}.get(
+                 mode, f"{mode} bags")]  # fmt: skip
+    parts.append(f"total mass {document.get('total_mass_kg', float('nan')):.2f} kg")
+    if problem is not None:
+        cg = problem.body.center_of_gravity
+        parts.append(f"body CG ({cg[0]:.4f}, {cg[1]:.4f}, {cg[2]:.4f}) m")
+    p = _pressures_text(bags, settings.get("pressure_override_Pa"))
+    if p:
+        parts.append(p)
+    failed = settings.get("failed_bags") or []
+    parts.append("failed: " + ", ".join(failed) if failed else "all bags intact")
+    mh = settings.get("heeling_moment_Nm")
+    if mh:
+        parts.append(f"heeling moment {mh:.4g} N m")
+    return parts
+
+
+def _wrap(parts, width=110):
+    lines, cur = [], ""
+    for p in parts:
+        if cur and len(cur) + 3 + len(p) > width:
+            lines.append(cur)
+            cur = p
+        else:
+            cur = p if not cur else f"{cur} · {p}"
+    return lines + [cur] if cur else lines
+
+
+# --------------------------------------------------------------------------- figure
+
+
+def _comparison_states(comparison):
+    if comparison is None:
+        return None
+    return comparison.get("states") or []
+
+
+def _heel_ticks(ax, lo, hi):
+    span = max(hi - lo, 1e-9)
+    step = next(s for s in (1, 2, 5, 10, 15, 30, 45) if span / s <= 13)
+    ax.set_xticks(np.arange(math.ceil(lo / step) * step, hi + 1e-9, step))
+
+
+def _gz_panel(ax, document, comparison, handles):
+    summ = document.get("summary") or {}
+    settings = document.get("settings") or {}
+    states = document.get("states") or []
+    h, g = converged_curve(states)
+    bad = [s for s in states if not (s.get("converged") and s.get("gz_m") is not None)]
+    ax.axhline(0.0, color="0.35", lw=0.8, zorder=1)
+    ax.axvline(0.0, color="0.75", lw=0.6, zorder=1)
+
+    for key, lo, hi, label in (("area_0_30", 0.0, 30.0, "area 0-30°"),
+                               ("area_30_40", 30.0, 40.0, "area 30-40°")):  # fmt: skip
+        poly = area_polygon(h, g, lo, hi)
+        if poly is not None:
+            (patch,) = ax.fill(poly[:, 0], poly[:, 1], color=AREA_COLORS[key], alpha=0.35,
+                               lw=0, zorder=2, gid=key)  # fmt: skip
+            value = summ.get(f"{key}_m_rad")
+            handles.append((patch, f"{label} = {_fmt(value, '.4f', 'm rad')}"))
+
+    mode = settings.get("bag_model")
+    bags = {"none": "no bags", "mixed": "mixed bags"}.get(mode, f"{mode} bags")
+    (line,) = ax.plot(h, g, "o-", ms=3.2, lw=1.6, color="C0", zorder=5, gid="gz")
+    handles.append((line, f"GZ, {document.get('method')}, {bags}"))
+
+    cstates = _comparison_states(comparison)
+    if cstates:
+        ch, cg = converged_curve(cstates)
+        (cl,) = ax.plot(ch, cg, "s--", ms=2.5, lw=1.2, color="0.3", zorder=4,
+                        gid="comparison")  # fmt: skip
+        handles.append((cl, f"GZ, rigid bags ({comparison.get('method', 'drainage')})"))
+
+    tan = tangent_points(document)
+    if tan is not None:
+        (x0, y0), (x1, y1) = tan
+        (tl,) = ax.plot([x0, x1], [y0, y1], ":", color="C3", lw=1.3, zorder=3,
+                        gid="gm0_tangent")  # fmt: skip
+        ax.plot([x1], [y1], "_", color="C3", ms=10, mew=1.5, zorder=3)
+        handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ['gm0_m']:.3f} m"))
+
+    hi = float(h[-1]) if len(h) else None
+    if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
+        (gl,) = ax.plot([30.0, hi], [stability.GZ_AT_30_MIN] * 2, color=FAIL_COLOR, lw=1.0,
+                        ls=(0, (5, 3)), zorder=3)  # fmt: skip
+        handles.append((gl, f"limit GZ ≥ {stability.GZ_AT_30_MIN:.2f} m at ≥ 30°"))
+    if len(h) and h[0] <= stability.ANGLE_OF_MAX_GZ_MIN <= h[-1]:
+        al = ax.axvline(stability.ANGLE_OF_MAX_GZ_MIN, color=FAIL_COLOR, lw=0.9,
+                        ls=(0, (1, 2)), zorder=3)  # fmt: skip
+        handles.append((al, f"limit angle of max GZ ≥ {stability.ANGLE_OF_MAX_GZ_MIN:.0f}°"))
+
+    if summ.get("max_gz_m") is not None:
+        (mk,) = ax.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", ms=8,
+                        color="C2", mec="k", mew=0.6, zorder=6)  # fmt: skip
+        handles.append((mk, f"max GZ {summ['max_gz_m']:.3f} m at "
+                            f"{summ['angle_of_max_gz_deg']:.1f}°"))  # fmt: skip
+
+    e = summ.get("equilibrium_heel_deg")
+    if e is not None:
+        (em,) = ax.plot([e], [0.0], "o", ms=8, mfc="white", mec="k", mew=1.4, zorder=7)
+        handles.append((em, f"equilibrium heel {e:+.2f}°"))
+    sides = summ.get("sides") or {}
+    vans = [(n, (sides.get(n) or {}).get("angle_of_vanishing_stability_deg"))
+            for n in ("positive", "negative")]  # fmt: skip
+    vans = [(n, v) for n, v in vans if v is not None]
+    if not vans and summ.get("angle_of_vanishing_stability_deg") is not None:
+        vans = [("positive", summ["angle_of_vanishing_stability_deg"])]
+    if vans:
+        (vm,) = ax.plot([v for _, v in vans], [0.0] * len(vans), "D", ms=6, color="C3",
+                        mec="k", mew=0.6, zorder=7)  # fmt: skip
+        handles.append((vm, "vanishing stability " + ", ".join(f"{v:+.1f}°" for _, v in vans)))
+
+    for j, o in enumerate(summ.get("openings") or []):
+        angles = [o.get("immersion_heel_positive_deg"), o.get("immersion_heel_negative_deg")]
+        angles = [a for a in angles if a is not None]
+        if not angles:
+            continue
+        color = OPENING_COLORS[j % len(OPENING_COLORS)]
+        for a in angles:
+            ol = ax.axvline(a, color=color, lw=1.1, ls="-.", zorder=3)
+        handles.append((ol, f"{o.get('name')} immersed at "
+                            + ", ".join(f"{a:+.1f}°" for a in angles)))  # fmt: skip
+
+    mh, weight = settings.get("heeling_moment_Nm"), document.get("weight_N")
+    if mh and weight:
+        lever = float(mh) / float(weight)
+        hl = ax.axhline(lever, color="C1", lw=1.3, ls="--", zorder=3)
+        handles.append((hl, f"heeling lever M_h / W = {lever:.4f} m"))
+
+    if bad:
+        (bx,) = ax.plot([s["heel_deg"] for s in bad], [0.0] * len(bad), "x", color="red",
+                        ms=9, mew=2.2, zorder=8, gid="not_converged")  # fmt: skip
+        handles.append((bx, f"not converged ({len(bad)} states, no value)"))
+
+    _gz_limits(ax, g, summ, tan, hi)
+    ax.set_ylabel("GZ, righting lever (m)")
+    ax.grid(True, alpha=0.3)
+
+
+def _gz_limits(ax, g, summ, tan, hi):
+    """y range of the GZ panel: the curve and the GZ limit line, and the tangent's end
+    when it is not far above them; otherwise the tangent leaves the panel and a note at
+    its exit gives the value it reaches at 1 rad."""
+    if len(g) == 0:
+        return
+    lo_y, hi_y = float(min(g.min(), 0.0)), float(max(g.max(), 0.0))
+    if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
+        hi_y = max(hi_y, stability.GZ_AT_30_MIN)
+    span = max(hi_y - lo_y, 1e-9)
+    top, bottom = hi_y + 0.12 * span, lo_y - 0.06 * span
+    if tan is not None:
+        (x0, y0), (x1, y1) = tan
+        if y1 <= hi_y + 0.6 * span:
+            top = max(top, y1 + 0.06 * span)
+        elif y1 > y0:
+            x_exit = x0 + (top - y0) * (x1 - x0) / (y1 - y0)
+            ax.annotate(f"tangent reaches {y1:.3f} m at 57.3°", xy=(x_exit, top),
+                        xytext=(4, -4), textcoords="offset points", ha="left", va="top",
+                        fontsize=7.5, color="C3")  # fmt: skip
+    ax.set_ylim(bottom, top)
+
+
+def _criteria_box(ax, document):
+    """The verdicts, one line each, in the (axis-less) side panel below the legend."""
+    title, rows = criteria_rows(document)
+    ax.set_axis_off()
+    y = 1.0
+    ax.text(0.0, y, title, transform=ax.transAxes, va="top", ha="left",
+            fontsize=8.5, weight="bold")  # fmt: skip
+    step = 0.083
+    for r in rows:
+        y -= step
+        color = NA_COLOR if r["pass"] is None else PASS_COLOR if r["pass"] else FAIL_COLOR
+        ax.text(0.0, y, verdict_text(r["pass"]), transform=ax.transAxes, va="top",
+                ha="left", fontsize=8.5, weight="bold", color=color, family="monospace")
+        ax.text(0.15, y, r["name"], transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
+        ax.text(0.75, y, r["value"], transform=ax.transAxes, va="top", ha="right",
+                fontsize=8.5)  # fmt: skip
+        ax.text(0.78, y, r["limit"], transform=ax.transAxes, va="top", ha="left",
+                fontsize=8.0, color="0.3")  # fmt: skip
+    summ = document.get("summary") or {}
+    extra = []
+    rb = summ.get("reserve_buoyancy")
+    if rb is not None:
+        extra.append(f"reserve buoyancy of the bags {100.0 * rb:.1f} %")
+    sides = summ.get("sides") or {}
+    for name in ("positive", "negative"):
+        r = (sides.get(name) or {}).get("range_of_positive_stability_deg")
+        if sides.get(name) is not None:
+            extra.append(f"range of positive stability, {name} side: "
+                         + ("not reached" if r is None else f"{r:.1f}°"))  # fmt: skip
+    for t in extra:
+        y -= step
+        ax.text(0.0, y, t, transform=ax.transAxes, va="top", ha="left", fontsize=8.0,
+                color="0.2")  # fmt: skip
+
+
+def _bag_panels(axes, document, bag_colors):
+    """Per-bag submerged volume (L) and, when the run has any, contact force (N)."""
+    states = document.get("states") or []
+    names = list(bag_colors)
+    bad = [s["heel_deg"] for s in states if not s.get("converged")]
+    for ax, key, scale, label in zip(
+        axes, ("submerged_volume_m3", "contact_force_N"), (1000.0, 1.0),
+        ("bag submerged volume (L)", "bag–hull contact force (N)"),
+    ):  # fmt: skip
+        for name in names:
+            xs, ys = [], []
+            for s in states:
+                if not s.get("converged"):
+                    continue
+                rec = next((b for b in s.get("bags") or [] if b.get("name") == name), None)
+                if rec is None or rec.get(key) is None:
+                    continue
+                xs.append(s["heel_deg"])
+                ys.append(scale * rec[key])
+            if _is_failed(states, name):
+                continue  # no gas: zero by definition, listed in the legend only
+            ax.plot(xs, ys, "-", marker="o", ms=2.2, lw=1.3, color=bag_colors[name])
+        if key == "submerged_volume_m3":
+            designs = sorted({round(1000.0 * b["design_volume_m3"], 3)
+                              for b in (states[0].get("bags") or []) if not b.get("failed")
+                              and b.get("design_volume_m3")}) if states else []  # fmt: skip
+            for d in designs:
+                ax.axhline(d, color="0.45", lw=0.9, ls=":", zorder=1)
+            ax.set_ylim(bottom=0.0, top=max(ax.get_ylim()[1],
+                                            (designs[-1] if designs else 0.0) * 1.15))
+        else:
+            ax.set_ylim(bottom=0.0)
+        if bad:
+            ax.plot(bad, [0.0] * len(bad), "x", color="red", ms=8, mew=2.0, clip_on=False,
+                    zorder=8)  # fmt: skip
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+
+
+def _is_failed(states, name):
+    for s in states[:1]:
+        for b in s.get("bags") or []:
+            if b.get("name") == name:
+                return bool(b.get("failed"))
+    return False
+
+
+def _has_contact(states):
+    return any(b.get("contact_force_N") is not None and not b.get("failed")
+               for s in states if s.get("converged") for b in s.get("bags") or [])  # fmt: skip
+
+
+def curve_figure(document, comparison=None, problem=None) -> Figure:
+    """The engineering GZ figure of a results document (module doc).
+
+    document   : a results document (eqsolve.report.document.build_document)
+    comparison : None, a second results document or its {"states", "summary"}: the
+                 rigid-bag curve to overlay; default the document's own "comparison"
+    problem    : the Problem as solved, for the body CG in the title; default the one
+                 solved_problem reads back from the document's problem file
+    """
+    if comparison is None:
+        comparison = document.get("comparison")
+    if problem is None:
+        problem = solved_problem(document)
+    states = document.get("states") or []
+    bag_names = [b.get("name") for b in (states[0].get("bags") or [])] if states else []
+    contact = _has_contact(states)
+    n_bag = (1 + int(contact)) if bag_names else 0
+
+    with matplotlib.rc_context(FONT):  # this figure's sizes only, restored after
+        # fixed layout in inches: the GZ panel and the bag panels share one heel axis
+        # on the left, the legends and the verdicts sit in a column on the right
+        top, gz_h, gap, bag_h, bottom = 1.05, 4.3, 0.22, 1.75, 0.62
+        height = top + gz_h + n_bag * (gap + bag_h) + bottom
+        left, plot_w, side_x = 0.78, 5.7, 6.78
+        fig = Figure(figsize=(WIDTH_IN, height), dpi=150)
+        FigureCanvasAgg(fig)
+
+        def box(x, y_top, w, h):  # inches from the top left -> figure fractions
+            return [x / WIDTH_IN, 1.0 - (y_top + h) / height, w / WIDTH_IN, h / height]
+
+        ax_gz = fig.add_axes(box(left, top, plot_w, gz_h))
+        ax_leg = fig.add_axes(box(side_x, top, WIDTH_IN - side_x - 0.1, 2.35))
+        ax_crit = fig.add_axes(box(side_x, top + 2.5, WIDTH_IN - side_x - 0.1, gz_h - 2.5))
+        handles = []
+        _gz_panel(ax_gz, document, comparison, handles)
+        ax_leg.set_axis_off()
+        ax_leg.legend([a for a, _ in handles], [t for _, t in handles], loc="upper left",
+                      frameon=False, borderaxespad=0.0, handlelength=2.2)  # fmt: skip
+        _criteria_box(ax_crit, document)
+
+        axes = [ax_gz]
+        if n_bag:
+            y0 = top + gz_h + gap
+            bag_axes = [fig.add_axes(box(left, y0 + k * (gap + bag_h), plot_w, bag_h),
+                                     sharex=ax_gz) for k in range(n_bag)]  # fmt: skip
+            colors = {n: f"C{k % 10}" for k, n in enumerate(bag_names)}
+            _bag_panels(bag_axes, document, colors)
+            axes += bag_axes
+            ax_bl = fig.add_axes(box(side_x, y0, WIDTH_IN - side_x - 0.1, bag_h))
+            ax_bl.set_axis_off()
+            bh = [Line2D([], [], color=colors[n], lw=1.6, marker="o", ms=3,
+                         ls="--" if _is_failed(states, n) else "-") for n in bag_names]
+            bl = [f"{n} (failed: no gas, 0)" if _is_failed(states, n) else n
+                  for n in bag_names]
+            designs = sorted({round(1000.0 * b["design_volume_m3"], 1)
+                              for b in states[0].get("bags") or []
+                              if not b.get("failed") and b.get("design_volume_m3")})
+            if designs:
+                bh.append(Line2D([], [], color="0.45", lw=0.9, ls=":"))
+                bl.append("design volume " + ", ".join(f"{d:.1f}" for d in designs) + " L")
+            if not contact:
+                bh.append(Patch(visible=False))
+                bl.append("no contact forces: rigid bags\n(drainage) carry none")
+            ax_bl.legend(bh, bl, loc="upper left", frameon=False, title="bags",
+                         borderaxespad=0.0, alignment="left")  # fmt: skip
+
+        heels = [s["heel_deg"] for s in states if s.get("heel_deg") is not None]
+        if heels:
+            lo, hi = min(heels), max(heels)
+            tan = tangent_points(document)
+            right = max(hi, tan[1][0] if tan else hi)
+            pad = max(1.0, 0.02 * (right - lo))
+            ax_gz.set_xlim(lo - pad, right + pad)
+            _heel_ticks(ax_gz, lo, right)
+        for ax in axes[:-1]:
+            ax.tick_params(labelbottom=False)
+        axes[-1].set_xlabel("heel (deg), + port side down")
+        axes[-1].tick_params(labelbottom=True)
+
+        prob = document.get("problem") or {}
+        fig.text(left / WIDTH_IN, 1.0 - 0.18 / height, str(prob.get("name")), fontsize=12,
+                 weight="bold", va="top", ha="left")  # fmt: skip
+        fig.text(left / WIDTH_IN, 1.0 - 0.48 / height,
+                 "\n".join(_wrap(load_condition(document, problem), 150)), fontsize=9,
+                 va="top", ha="left", linespacing=1.35)  # fmt: skip
+    return fig
