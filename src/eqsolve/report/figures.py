@@ -12,7 +12,7 @@ bag-hull contact force against heel, on the same heel axis.
 Everything is read from the results document; nothing is solved here. The Agg canvas is
 attached to the figure directly, so no pyplot state and no global backend switch.
 Artists the tests look for carry a gid: "gz", "gm0_tangent", "area_0_30", "area_30_40",
-"not_converged".
+"not_converged", "comparison", and each criterion's verdict text "verdict".
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ FONT = {"font.size": 9.0, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
         "xtick.labelsize": 8.5, "ytick.labelsize": 8.5, "legend.fontsize": 8.0}  # fmt: skip
 PASS_COLOR, FAIL_COLOR, NA_COLOR = "#1a7f37", "#c62828", "0.45"
 AREA_COLORS = {"area_0_30": "#f4a261", "area_30_40": "#2a9d8f"}
-OPENING_COLORS = ["#7b2cbf", "#8d6e63", "#e91e63", "#607d8b", "#9e9d24", "#00838f"]
+OPENING_COLORS = ["#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e"]
+TANGENT_COLOR = "#6a3d9a"
 WIDTH_IN = 10.0
 
 # The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it:
@@ -282,9 +283,9 @@ def _gz_panel(ax, document, comparison, handles):
     tan = tangent_points(document)
     if tan is not None:
         (x0, y0), (x1, y1) = tan
-        (tl,) = ax.plot([x0, x1], [y0, y1], ":", color="C3", lw=1.3, zorder=3,
+        (tl,) = ax.plot([x0, x1], [y0, y1], ":", color=TANGENT_COLOR, lw=1.5, zorder=3,
                         gid="gm0_tangent")  # fmt: skip
-        ax.plot([x1], [y1], "_", color="C3", ms=10, mew=1.5, zorder=3)
+        ax.plot([x1], [y1], "_", color=TANGENT_COLOR, ms=10, mew=1.5, zorder=3)
         handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ['gm0_m']:.3f} m"))
 
     hi = float(h[-1]) if len(h) else None
@@ -362,9 +363,9 @@ def _gz_limits(ax, g, summ, tan, hi):
             top = max(top, y1 + 0.06 * span)
         elif y1 > y0:
             x_exit = x0 + (top - y0) * (x1 - x0) / (y1 - y0)
-            ax.annotate(f"tangent reaches {y1:.3f} m at 57.3°", xy=(x_exit, top),
+            ax.annotate(f"tangent off scale: {y1:.3f} m at 57.3°", xy=(x_exit, top),
                         xytext=(4, -4), textcoords="offset points", ha="left", va="top",
-                        fontsize=7.5, color="C3")  # fmt: skip
+                        fontsize=7.5, color=TANGENT_COLOR)  # fmt: skip
     ax.set_ylim(bottom, top)
 
 
@@ -380,7 +381,8 @@ def _criteria_box(ax, document):
         y -= step
         color = NA_COLOR if r["pass"] is None else PASS_COLOR if r["pass"] else FAIL_COLOR
         ax.text(0.0, y, verdict_text(r["pass"]), transform=ax.transAxes, va="top",
-                ha="left", fontsize=8.5, weight="bold", color=color, family="monospace")
+                ha="left", fontsize=8.5, weight="bold", color=color, family="monospace",
+                gid="verdict")  # fmt: skip
         ax.text(0.15, y, r["name"], transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
         ax.text(0.75, y, r["value"], transform=ax.transAxes, va="top", ha="right",
                 fontsize=8.5)  # fmt: skip
