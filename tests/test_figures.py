@@ -214,8 +214,8 @@ def test_criteria_from_summary_criteria_are_listed_instead(intact):
 def test_rigid_comparison_is_the_drainage_document_of_the_rigid_problem(barge):
     heels = [0.0, 10.0, 20.0, 30.0]
     entry = rigid_comparison(barge, heels, {"heel_spec": "0:10:30"})
-    assert set(entry) == {"method", "bag_model", "states", "summary"}
-    assert entry["method"] == "drainage" and entry["bag_model"] == "rigid"
+    assert set(entry) == {"states", "summary"}
+    assert all(b["failed"] is False for s in entry["states"] for b in s["bags"])
     by_hand = drainage_document(barge.with_rigid_bags(), heels)
     assert entry["states"] == [{**s, "wall_s": t["wall_s"]} for s, t in
                                zip(by_hand["states"], entry["states"])]  # fmt: skip

@@ -43,6 +43,7 @@ AREA_COLORS = {"area_0_30": "#f4a261", "area_30_40": "#2a9d8f"}
 OPENING_COLORS = ["#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e"]
 TANGENT_COLOR = "#6a3d9a"
 WIDTH_IN = 10.0
+LINE_IN = 0.16  # one line of the verdict box, 8.5 pt text
 
 # The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it:
 # (key, label, summary value key or None, limit, unit, value format)
@@ -336,22 +337,30 @@ def _gz_panel(ax, document, comparison, handles):
         hl = ax.axhline(lever, color="C1", lw=1.3, ls="--", zorder=3)
         handles.append((hl, f"heeling lever M_h / W = {lever:.4f} m"))
 
+    free = [s for s in states if s.get("heel_free") and s.get("converged")
+            and s.get("gz_m") is not None]  # fmt: skip
+    if free:
+        (fm,) = ax.plot([s["heel_deg"] for s in free], [s["gz_m"] for s in free], "*", ms=13,
+                        color="C1", mec="k", mew=0.6, zorder=7)  # fmt: skip
+        handles.append((fm, "free-heel state "
+                            + ", ".join(f"{s['heel_deg']:+.2f}°" for s in free)))  # fmt: skip
     if bad:
         (bx,) = ax.plot([s["heel_deg"] for s in bad], [0.0] * len(bad), "x", color="red",
                         ms=9, mew=2.2, zorder=8, gid="not_converged")  # fmt: skip
         handles.append((bx, f"not converged ({len(bad)} states, no value)"))
 
-    _gz_limits(ax, g, summ, tan, hi)
+    _gz_limits(ax, h, g, summ, tan, hi)
     ax.set_ylabel("GZ, righting lever (m)")
     ax.grid(True, alpha=0.3)
 
 
-def _gz_limits(ax, g, summ, tan, hi):
+def _gz_limits(ax, h, g, summ, tan, hi):
     """y range of the GZ panel: the curve and the GZ limit line, and the tangent's end
     when it is not far above them; otherwise the tangent leaves the panel and a note at
     its exit gives the value it reaches at 1 rad."""
     if len(g) == 0:
         return
+    lo_x = float(h[0])
     lo_y, hi_y = float(min(g.min(), 0.0)), float(max(g.max(), 0.0))
     if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
         hi_y = max(hi_y, stability.GZ_AT_30_MIN)
@@ -363,31 +372,17 @@ def _gz_limits(ax, g, summ, tan, hi):
             top = max(top, y1 + 0.06 * span)
         elif y1 > y0:
             x_exit = x0 + (top - y0) * (x1 - x0) / (y1 - y0)
+            # the note goes on the side of the exit with more room, inside the panel
+            right = x_exit > 0.5 * (min(lo_x, 0.0) + max(hi or 0.0, x1))
             ax.annotate(f"tangent off scale: {y1:.3f} m at 57.3°", xy=(x_exit, top),
-                        xytext=(4, -4), textcoords="offset points", ha="left", va="top",
-                        fontsize=7.5, color=TANGENT_COLOR)  # fmt: skip
+                        xytext=(-4 if right else 4, -4), textcoords="offset points",
+                        ha="right" if right else "left", va="top", fontsize=7.5,
+                        color=TANGENT_COLOR, bbox={"fc": "white", "ec": "none", "alpha": 0.85,
+                                                   "pad": 1.0})  # fmt: skip
     ax.set_ylim(bottom, top)
 
 
-def _criteria_box(ax, document):
-    """The verdicts, one line each, in the (axis-less) side panel below the legend."""
-    title, rows = criteria_rows(document)
-    ax.set_axis_off()
-    y = 1.0
-    ax.text(0.0, y, title, transform=ax.transAxes, va="top", ha="left",
-            fontsize=8.5, weight="bold")  # fmt: skip
-    step = 0.083
-    for r in rows:
-        y -= step
-        color = NA_COLOR if r["pass"] is None else PASS_COLOR if r["pass"] else FAIL_COLOR
-        ax.text(0.0, y, verdict_text(r["pass"]), transform=ax.transAxes, va="top",
-                ha="left", fontsize=8.5, weight="bold", color=color, family="monospace",
-                gid="verdict")  # fmt: skip
-        ax.text(0.15, y, r["name"], transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
-        ax.text(0.75, y, r["value"], transform=ax.transAxes, va="top", ha="right",
-                fontsize=8.5)  # fmt: skip
-        ax.text(0.78, y, r["limit"], transform=ax.transAxes, va="top", ha="left",
-                fontsize=8.0, color="0.3")  # fmt: skip
+def _criteria_extra(document) -> list:
     summ = document.get("summary") or {}
     extra = []
     rb = summ.get("reserve_buoyancy")
@@ -399,7 +394,35 @@ def _criteria_box(ax, document):
         if sides.get(name) is not None:
             extra.append(f"range of positive stability, {name} side: "
                          + ("not reached" if r is None else f"{r:.1f}°"))  # fmt: skip
-    for t in extra:
+    return extra
+
+
+def criteria_box_lines(document) -> int:
+    """The number of text lines of the verdict box (its height is this times LINE_IN)."""
+    return 1 + len(criteria_rows(document)[1]) + len(_criteria_extra(document))
+
+
+def _criteria_box(ax, document):
+    """The verdicts, one line each, in the (axis-less) side panel below the legend; the
+    panel is criteria_box_lines(document) lines high."""
+    title, rows = criteria_rows(document)
+    ax.set_axis_off()
+    step = 1.0 / criteria_box_lines(document)
+    y = 1.0
+    ax.text(0.0, y, title, transform=ax.transAxes, va="top", ha="left",
+            fontsize=8.5, weight="bold")  # fmt: skip
+    for r in rows:
+        y -= step
+        color = NA_COLOR if r["pass"] is None else PASS_COLOR if r["pass"] else FAIL_COLOR
+        ax.text(0.0, y, verdict_text(r["pass"]), transform=ax.transAxes, va="top",
+                ha="left", fontsize=8.5, weight="bold", color=color, family="monospace",
+                gid="verdict")  # fmt: skip
+        ax.text(0.15, y, r["name"], transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
+        ax.text(0.75, y, r["value"], transform=ax.transAxes, va="top", ha="right",
+                fontsize=8.5)  # fmt: skip
+        ax.text(0.78, y, r["limit"], transform=ax.transAxes, va="top", ha="left",
+                fontsize=8.0, color="0.3")  # fmt: skip
+    for t in _criteria_extra(document):
         y -= step
         ax.text(0.0, y, t, transform=ax.transAxes, va="top", ha="left", fontsize=8.0,
                 color="0.2")  # fmt: skip
@@ -478,23 +501,33 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
     with matplotlib.rc_context(FONT):  # this figure's sizes only, restored after
         # fixed layout in inches: the GZ panel and the bag panels share one heel axis
         # on the left, the legends and the verdicts sit in a column on the right
-        top, gz_h, gap, bag_h, bottom = 1.05, 4.3, 0.22, 1.75, 0.62
-        height = top + gz_h + n_bag * (gap + bag_h) + bottom
+        top, gap, bag_h, bottom = 1.05, 0.22, 1.75, 0.62
         left, plot_w, side_x = 0.78, 5.7, 6.78
-        fig = Figure(figsize=(WIDTH_IN, height), dpi=150)
+        side_w = WIDTH_IN - side_x - 0.1
+        fig = Figure(figsize=(WIDTH_IN, 8.0), dpi=150)
         FigureCanvasAgg(fig)
+        ax_gz = fig.add_axes([0.0, 0.0, 1.0, 1.0])
+        handles = []
+        _gz_panel(ax_gz, document, comparison, handles)
+        ax_leg = fig.add_axes([0.0, 0.0, 1.0, 1.0])
+        ax_leg.set_axis_off()
+        legend = ax_leg.legend([a for a, _ in handles], [t for _, t in handles],
+                               loc="upper left", frameon=False, borderaxespad=0.0,
+                               handlelength=2.2)  # fmt: skip
+        # the side column holds the legend, then the verdicts: the GZ panel is at least
+        # as tall as both, so that neither runs into the bag legend below
+        leg_h = legend.get_window_extent(fig.canvas.get_renderer()).height / fig.dpi
+        crit_h = LINE_IN * criteria_box_lines(document)
+        gz_h = max(4.3, leg_h + 0.25 + crit_h)
+        height = top + gz_h + n_bag * (gap + bag_h) + bottom
+        fig.set_size_inches(WIDTH_IN, height)
 
         def box(x, y_top, w, h):  # inches from the top left -> figure fractions
             return [x / WIDTH_IN, 1.0 - (y_top + h) / height, w / WIDTH_IN, h / height]
 
-        ax_gz = fig.add_axes(box(left, top, plot_w, gz_h))
-        ax_leg = fig.add_axes(box(side_x, top, WIDTH_IN - side_x - 0.1, 2.35))
-        ax_crit = fig.add_axes(box(side_x, top + 2.5, WIDTH_IN - side_x - 0.1, gz_h - 2.5))
-        handles = []
-        _gz_panel(ax_gz, document, comparison, handles)
-        ax_leg.set_axis_off()
-        ax_leg.legend([a for a, _ in handles], [t for _, t in handles], loc="upper left",
-                      frameon=False, borderaxespad=0.0, handlelength=2.2)  # fmt: skip
+        ax_gz.set_position(box(left, top, plot_w, gz_h))
+        ax_leg.set_position(box(side_x, top, side_w, leg_h))
+        ax_crit = fig.add_axes(box(side_x, top + gz_h - crit_h, side_w, crit_h))
         _criteria_box(ax_crit, document)
 
         axes = [ax_gz]
@@ -519,7 +552,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
                 bl.append("design volume " + ", ".join(f"{d:.1f}" for d in designs) + " L")
             if not contact:
                 bh.append(Patch(visible=False))
-                bl.append("no contact forces: rigid bags\n(drainage) carry none")
+                bl.append("no contact forces: rigid bags\ncarry none")
             ax_bl.legend(bh, bl, loc="upper left", frameon=False, title="bags",
                          borderaxespad=0.0, alignment="left")  # fmt: skip
 
@@ -528,6 +561,8 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
             lo, hi = min(heels), max(heels)
             tan = tangent_points(document)
             right = max(hi, tan[1][0] if tan else hi)
+            if right - lo < 20.0:  # a free-heel state or a few close heels: show 0 too
+                lo, right = min(lo, 0.0) - 5.0, max(right, 0.0) + 5.0
             pad = max(1.0, 0.02 * (right - lo))
             ax_gz.set_xlim(lo - pad, right + pad)
             _heel_ticks(ax_gz, lo, right)

@@ -35,15 +35,10 @@ def rigid_document(problem, heels_deg, settings=None, progress=None) -> dict:
 
 
 def comparison_entry(document) -> dict:
-    """The "comparison" key of a results document made from a rigid-bag document:
-    {"method", "bag_model", "states", "summary"} (method and bag model say what the
-    states are; states and summary as in the document itself)."""
-    return {
-        "method": document["method"],
-        "bag_model": (document.get("settings") or {}).get("bag_model"),
-        "states": document["states"],
-        "summary": document["summary"],
-    }
+    """The "comparison" key of a results document made from the rigid-bag document:
+    {"states", "summary"}, each as in a results document (the method is always
+    COMPARISON_METHOD and every bag rigid, so neither is repeated)."""
+    return {"states": document["states"], "summary": document["summary"]}
 
 
 def rigid_comparison(problem, heels_deg, settings=None, progress=None) -> dict:
