@@ -87,6 +87,11 @@ def texts(fig):
                                                                  for t in fig.texts]
 
 
+def legend_texts(fig):
+    return [t.get_text() for ax in fig.axes if ax.get_legend()
+            for t in ax.get_legend().get_texts()]  # fmt: skip
+
+
 def verdicts(fig):
     return [t.get_text() for ax in fig.axes for t in ax.texts if t.get_gid() == "verdict"]
 
@@ -127,9 +132,7 @@ def test_figure_builds_for_one_free_heel_state_with_a_heeling_moment(intact):
     doc["summary"] = jsonable(stability.summary([10.0], [state["gz_m"]], [True]))
     fig = without_warnings(lambda: curve_figure(doc))
     lever = state["righting_moment_Nm"] / doc["weight_N"]
-    legend = [t.get_text() for ax in fig.axes if ax.get_legend()
-              for t in ax.get_legend().get_texts()]  # fmt: skip
-    assert f"heeling lever M_h / W = {lever:.4f} m" in legend
+    assert f"heeling lever M_h / W = {lever:.4f} m" in legend_texts(fig)
     assert not artists(fig, "gm0_tangent")  # one state: no slope at 0
 
 
@@ -206,6 +209,11 @@ def test_criteria_from_summary_criteria_are_listed_instead(intact):
     fig = without_warnings(lambda: curve_figure(doc))
     assert verdicts(fig) == ["PASS", "n/a", "FAIL"]
     assert "criteria: example" in texts(fig) and "range positive" in texts(fig)
+    # the IMO limit lines belong to the IMO set only; the areas are summary values
+    assert not any(t.startswith("limit ") for t in legend_texts(fig))
+    assert artists(fig, "area_0_30")
+    doc["summary"]["criteria"]["set"] = "imo-2008-is-2.2"
+    assert sum(t.startswith("limit ") for t in legend_texts(curve_figure(doc))) == 2
 
 
 # --------------------------------------------------------------------------- comparison

@@ -43,6 +43,7 @@ AREA_COLORS = {"area_0_30": "#f4a261", "area_30_40": "#2a9d8f"}
 OPENING_COLORS = ["#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e"]
 TANGENT_COLOR = "#6a3d9a"
 WIDTH_IN = 10.0
+IMO_SET = "imo-2008-is-2.2"  # the bundled criteria set the summary's ship_criteria equal
 LINE_IN = 0.16  # one line of the verdict box, 8.5 pt text
 
 # The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it:
@@ -139,6 +140,14 @@ def solved_problem(document, cwd=None):
         return problem.with_failed(failed) if failed else problem
     except (OSError, InputError):
         return None
+
+
+def imo_limits(document) -> bool:
+    """Whether the GZ panel marks the IMO 2008 IS Code 2.2 limits (GZ >= 0.20 m at
+    >= 30 deg, angle of max GZ >= 25 deg): when the verdicts listed are that set's,
+    i.e. without summary.criteria or with the bundled set of that name."""
+    crit = (document.get("summary") or {}).get("criteria")
+    return not isinstance(crit, dict) or crit.get("set") == IMO_SET
 
 
 def _fmt(v, fmt, unit=""):
@@ -290,11 +299,12 @@ def _gz_panel(ax, document, comparison, handles):
         handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ['gm0_m']:.3f} m"))
 
     hi = float(h[-1]) if len(h) else None
-    if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
+    hi_for_limits = hi if imo_limits(document) else None  # another set: no IMO lines
+    if hi_for_limits is not None and hi >= 30.0 - HEEL_TOL_DEG:
         (gl,) = ax.plot([30.0, hi], [stability.GZ_AT_30_MIN] * 2, color=FAIL_COLOR, lw=1.0,
                         ls=(0, (5, 3)), zorder=3)  # fmt: skip
         handles.append((gl, f"limit GZ ≥ {stability.GZ_AT_30_MIN:.2f} m at ≥ 30°"))
-    if len(h) and h[0] <= stability.ANGLE_OF_MAX_GZ_MIN <= h[-1]:
+    if hi_for_limits is not None and h[0] <= stability.ANGLE_OF_MAX_GZ_MIN <= h[-1]:
         al = ax.axvline(stability.ANGLE_OF_MAX_GZ_MIN, color=FAIL_COLOR, lw=0.9,
                         ls=(0, (1, 2)), zorder=3)  # fmt: skip
         handles.append((al, f"limit angle of max GZ ≥ {stability.ANGLE_OF_MAX_GZ_MIN:.0f}°"))
@@ -349,7 +359,7 @@ def _gz_panel(ax, document, comparison, handles):
                         ms=9, mew=2.2, zorder=8, gid="not_converged")  # fmt: skip
         handles.append((bx, f"not converged ({len(bad)} states, no value)"))
 
-    _gz_limits(ax, h, g, summ, tan, hi)
+    _gz_limits(ax, h, g, summ, tan, hi_for_limits)
     ax.set_ylabel("GZ, righting lever (m)")
     ax.grid(True, alpha=0.3)
 
