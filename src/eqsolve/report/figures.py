@@ -91,8 +91,10 @@ def area_polygon(heels_deg, gz_m, lo_deg, hi_deg):
 
 
 def polygon_integral(xy_deg_m) -> float:
-    """The signed area (m rad) of a closed polygon given in (deg, m) by the shoelace
-    formula: for area_polygon, the integral of GZ d(phi) over its range."""
+    """The area (m rad) of a closed polygon given in (deg, m), by the shoelace formula,
+    counted positive clockwise (area_polygon's orientation: up the first end, along GZ,
+    down the last end, back along GZ = 0). For area_polygon it is the integral of
+    GZ d(phi) over its range, a part below GZ = 0 counting negative."""
     x = np.radians(np.asarray(xy_deg_m, float)[:, 0])
     y = np.asarray(xy_deg_m, float)[:, 1]
     return float(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) * -1.0

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import io
 import math
+import textwrap
 
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -72,19 +73,14 @@ class _Page:
         self.y += 0.12
         self.text(MARGIN_IN, s, dy=LINE_IN + 0.06, fontsize=11, weight="bold")
 
-    def row(self, cells, xs, dy=LINE_IN, **kw):
-        """Cells at x positions (inches); a (text, color) cell is drawn in that color."""
+    def row(self, cells, xs, dy=LINE_IN, color="black", fontsize=9, **kw):
+        """Cells at x positions (inches, or (inches, "right") to right-align); a
+        (text, color) cell is drawn in that color."""
         for cell, x in zip(cells, xs):
-            ha = "left"
-            if isinstance(x, tuple):
-                x, ha = x
-            color = kw.get("color", "black")
-            if isinstance(cell, tuple):
-                cell, color = cell
-            opts = {k: v for k, v in kw.items() if k != "color"}
+            x, ha = x if isinstance(x, tuple) else (x, "left")
+            cell, c = cell if isinstance(cell, tuple) else (cell, color)
             self.fig.text(x / PAGE_IN[0], 1.0 - self.y / PAGE_IN[1], str(cell), va="top",
-                          ha=ha, color=color, fontsize=kw.get("fontsize", 9),
-                          **{k: v for k, v in opts.items() if k != "fontsize"})  # fmt: skip
+                          ha=ha, color=c, fontsize=fontsize, **kw)  # fmt: skip
         self.y += dy
 
     def pair(self, key, value):
@@ -129,8 +125,8 @@ def _inputs_page(pages, document, command_line, problem, page_no):
     if command_line:
         text = command_line if isinstance(command_line, str) else " ".join(command_line)
         pg.row(["command line"], [MARGIN_IN + 0.15], dy=0.0)
-        for k in range(0, len(text), 72):
-            pg.row([text[k : k + 72]], [MARGIN_IN + 2.45], family="monospace", fontsize=8)
+        for line in textwrap.wrap(text, 72, break_on_hyphens=False, break_long_words=True):
+            pg.row([line], [MARGIN_IN + 2.45], family="monospace", fontsize=8)
     other = {k: v for k, v in settings.items()
              if k not in ("bag_model", "heel_spec", "failed_bags", "pressure_override_Pa",
                           "heeling_moment_Nm")}  # fmt: skip
@@ -269,25 +265,33 @@ def _summary_page(pages, document, comparison, page_no):
     sides = summ.get("sides") or {}
     pg.heading("Both sides, from the equilibrium heel (lever GZ toward +heel, -GZ toward -heel)")
     pg.row(["", "positive side", "negative side"], xs, weight="bold")
+    # without an equilibrium heel there is nothing to measure from; otherwise a side
+    # without states is one no heel was asked on
+    e = summ.get("equilibrium_heel_deg")
+    none_side = "n/a" if e is None else "no heels"
     for label, key, fmt, unit in SIDE_ROWS:
         cells = [label]
         for name in ("positive", "negative"):
             side = sides.get(name)
             v = None if side is None else side.get(key)
-            cells.append("no heels" if side is None else
+            cells.append(none_side if side is None else
                          "not reached" if v is None else f"{v:{fmt}} {unit}")  # fmt: skip
         pg.row(cells, xs)
+    if e is None:
+        pg.wrapped("n/a: the heels asked bracket no equilibrium heel (no upward crossing of "
+                   "GZ = 0).", fontsize=8, color="0.3")  # fmt: skip
     openings = summ.get("openings") or []
     if openings:
         pg.heading("Openings: first immersed at heel (from the equilibrium heel)")
         pg.row(["", "toward +heel", "toward -heel"], xs, weight="bold")
         for o in openings:
-            pg.row([o.get("name"),
-                    f"{_n(o.get('immersion_heel_positive_deg'), '.2f', 'not reached')} deg"
-                    if o.get("immersion_heel_positive_deg") is not None else "not reached",
-                    f"{_n(o.get('immersion_heel_negative_deg'), '.2f')} deg"
-                    if o.get("immersion_heel_negative_deg") is not None else "not reached"],
-                   xs)  # fmt: skip
+            cells = [o.get("name")]
+            for name in ("positive", "negative"):
+                v = o.get(f"immersion_heel_{name}_deg")
+                none = "n/a" if e is None else none_side if sides.get(name) is None \
+                    else "not reached"
+                cells.append(none if v is None else f"{v:.2f} deg")
+            pg.row(cells, xs)
     rb = summ.get("reserve_buoyancy")
     pg.heading("Reserve buoyancy of the bags")
     pg.pair("reserve buoyancy", "n/a" if rb is None else f"{100.0 * rb:.1f} %")
