@@ -59,8 +59,8 @@ class _Page:
         self.fig = Figure(figsize=PAGE_IN)
         FigureCanvasAgg(self.fig)
         self.y = MARGIN_IN
-        self.fig.text(MARGIN_IN / PAGE_IN[0], 1.0 - 0.4 / PAGE_IN[1], f"eqsolve report  ·  {title}",
-                      fontsize=8, color="0.4", va="top")  # fmt: skip
+        self.fig.text(MARGIN_IN / PAGE_IN[0], 1.0 - 0.4 / PAGE_IN[1],
+                      f"eqsolve report  ·  {title}", fontsize=8, color="0.4", va="top")
         self.fig.text(1.0 - MARGIN_IN / PAGE_IN[0], 0.35 / PAGE_IN[1], f"page {page_no}",
                       fontsize=8, color="0.4", ha="right")  # fmt: skip
 
