@@ -1,0 +1,678 @@
+"""The study engine: every case of a study solved on dask.distributed, written below DIR.
+
+    run_study(study, out_dir, jobs=1, scheduler=None, progress=None) -> StudyOutcome
+
+One code path for a laptop and a cluster: `jobs` N starts a LocalCluster of N worker
+processes with one thread each (IPOPT and the compiled kernels are not thread-safe to
+share, and a process per core is what a curve can use); `scheduler` an address sends the
+cases to a running dask.distributed scheduler instead, whose workers have eqsolve
+installed. One task per case carries the case's parameters and the problem file's bytes
+(and those of a mesh file it names); the worker rebuilds the problem from them, so no
+file system is shared. Kernels compile once per worker into the kernel cache, whose
+writes are atomic.
+
+Below DIR (docs/studies.md):
+
+    DIR/cases/<case id>/     the files of `eqsolve --out` for that case (curve.json, .csv,
+                             .png) and inputs.json: the hash of what the results depend on
+    DIR/summary.csv          one row per case: case_id, one column per axis, the scalar
+    DIR/summary.json         summary fields, status (done | skipped | failed: <why>)
+    DIR/overlay.png          the chosen cases' curves on one plot
+
+Resumable: each case's directory is written whole into a hidden temporary directory and
+moved into place with os.replace, with inputs.json inside it, so a case directory is
+either absent or complete. A rerun skips every case whose stored inputs hash equals the
+hash of its inputs now (status `skipped`) and solves the rest. A case that cannot be
+solved (bad parameters, a solver error, its worker lost) gets `failed: <why>` and the
+others go on; a case solved with a state that did not converge keeps its files and gets
+`failed: k of n states did not converge` (stored, so a rerun reports it again rather
+than solving it again).
+
+Nothing here prints: progress goes to the `progress` callable, format_progress gives the
+text of a progress bar for it.
+"""
+
+from __future__ import annotations
+
+import atexit
+import hashlib
+import io
+import json
+import os
+import shutil
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+from eqsolve import __version__
+from eqsolve.errors import InputError
+from eqsolve.studies.study_file import (
+    OVERLAY_QUANTITIES,
+    Study,
+    apply_parameters,
+    load_study,
+    value_text,
+)
+
+CMDLINE = "command line"
+STATUS_DONE = "done"
+STATUS_SKIPPED = "skipped"
+INPUTS_FILE = "inputs.json"
+TMP_PREFIX = ".tmp-"  # a case directory being written
+OLD_PREFIX = ".old-"  # a case directory being replaced
+CONNECT_TIMEOUT_S = 20  # to reach a --scheduler ADDRESS
+
+
+@dataclass
+class CaseResult:
+    """What the study knows of one case after the run.
+
+    status  : "done", "skipped" or "failed: <why>"
+    summary : the stability summary of its curve.json, None when it has no results
+    curve   : [{"heel_deg", "gz_m", "righting_moment_Nm", "converged", "openings"}]
+              (for the overlay and the failure study), [] without results
+    wall_s  : the worker's time for this case (solve and files), s; the stored time
+              for a skipped case; None when it failed before solving
+    """
+
+    case_id: str
+    parameters: dict
+    status: str
+    summary: Optional[dict] = None
+    curve: list = field(default_factory=list)
+    n_states: int = 0
+    n_converged: int = 0
+    wall_s: Optional[float] = None
+    inputs_sha256: str = ""
+
+    @property
+    def failed(self) -> bool:
+        return self.status.startswith("failed")
+
+
+@dataclass
+class StudyOutcome:
+    """A finished study: each case's result in study order and the summary document."""
+
+    out_dir: Path
+    results: list
+    summary: dict
+    wall_s: float
+
+    @property
+    def n_done(self) -> int:
+        return sum(r.status == STATUS_DONE for r in self.results)
+
+    @property
+    def n_skipped(self) -> int:
+        return sum(r.status == STATUS_SKIPPED for r in self.results)
+
+    @property
+    def n_failed(self) -> int:
+        return sum(r.failed for r in self.results)
+
+    @property
+    def exit_code(self) -> int:
+        """0 every case done or skipped, 1 one failed (2, a bad study file, is raised)."""
+        return 1 if self.n_failed else 0
+
+
+# --------------------------------------------------------------------------- the worker side
+
+_BASE_PROBLEMS: dict = {}  # per worker process: the base problem of each problem file
+_WORKER_DIRS: list = []
+
+
+def _cleanup_worker_dirs():
+    for d in _WORKER_DIRS:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+atexit.register(_cleanup_worker_dirs)
+
+
+def _worker_problem(task):
+    """The base problem rebuilt from the bytes in the task, once per worker and file."""
+    import dataclasses
+
+    from eqsolve.model.loader import load_problem
+
+    key = task["problem_key"]
+    if key in _BASE_PROBLEMS:
+        return _BASE_PROBLEMS[key]
+    # The directory lives as long as the worker: a mesh hull is read again when its
+    # geometry is built, after load_problem returns.
+    root = Path(tempfile.mkdtemp(prefix="eqsolve-study-"))
+    _WORKER_DIRS.append(root)
+    depth = max([Path(rel).parts.count("..") for rel in task["extra_files"]] + [0])
+    home = root.joinpath(*[f"d{k}" for k in range(depth)])
+    home.mkdir(parents=True, exist_ok=True)
+    path = home / (task["problem_name"] or "problem.toml")
+    path.write_bytes(task["problem_bytes"])
+    for rel, data in task["extra_files"].items():
+        p = (home / rel).resolve()
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_bytes(data)
+    problem = load_problem(path, check=False)
+    original = task["problem_file"]
+    problem = dataclasses.replace(problem, file=None if original is None else Path(original))
+    _BASE_PROBLEMS[key] = problem
+    return problem
+
+
+def solve_case(task: dict) -> dict:
+    """One case, on a worker: {"ok": True, "files": {name: bytes}, "wall_s"} or
+    {"ok": False, "error": why}.
+
+    task: problem_key, problem_name, problem_file, problem_bytes, extra_files, case_id,
+    parameters, method, settings, heels_deg, heel_spec, study. The files are those
+    eqsolve.report.files.write_results writes, made in a temporary directory here and
+    returned as bytes, so the driver can write them where no worker can reach.
+    """
+    from eqsolve.methods.registry import solve_curve
+    from eqsolve.model.checks import check_physics
+    from eqsolve.report.document import build_document
+    from eqsolve.report.files import write_results
+
+    t0 = time.perf_counter()
+    try:
+        base = _worker_problem(task)
+        problem, settings = apply_parameters(base, task["parameters"])
+        check_physics(problem)
+    except (InputError, ValueError) as err:
+        return {"ok": False, "error": f"bad parameters: {err}"}
+    try:
+        curve = solve_curve(problem, task["heels_deg"], task["method"], dict(task["settings"]))
+        settings.update(heel_spec=task["heel_spec"], study=task["study"],
+                        study_case=task["case_id"])  # fmt: skip
+        settings.update(task["settings"])
+        doc = build_document(problem, task["method"], curve, settings)
+        with tempfile.TemporaryDirectory(prefix="eqsolve-case-") as tmp:
+            write_results(tmp, doc, curve)
+            files = {str(p.relative_to(tmp)): p.read_bytes()
+                     for p in sorted(Path(tmp).rglob("*")) if p.is_file()}  # fmt: skip
+    except Exception as err:  # noqa: BLE001 - any failure of one case is that case's row
+        return {"ok": False, "error": f"solver error: {type(err).__name__}: {err}"}
+    return {"ok": True, "files": files, "wall_s": time.perf_counter() - t0}
+
+
+def _task(study: Study, case) -> dict:
+    problem_file = None if study.problem.file is None else str(study.problem.file)
+    key = hashlib.sha256(study.problem_bytes + json.dumps(
+        {"file": problem_file, "extra": study.inputs_record(case)["extra_files_sha256"]},
+        sort_keys=True).encode()).hexdigest()  # fmt: skip
+    return {
+        "problem_key": key,
+        "problem_name": None if problem_file is None else Path(problem_file).name,
+        "problem_file": problem_file,
+        "problem_bytes": study.problem_bytes,
+        "extra_files": dict(study.extra_files),
+        "case_id": case.case_id,
+        "parameters": case.parameters,
+        "method": study.method,
+        "settings": study.settings,
+        "heels_deg": list(study.heels_deg),
+        "heel_spec": study.heel_spec,
+        "study": study.name,
+    }
+
+
+# --------------------------------------------------------------------------- the driver
+
+
+def run_study(study, out_dir, jobs=1, scheduler=None,
+              progress: Optional[Callable] = None) -> StudyOutcome:  # fmt: skip
+    """Solve every case of `study` not already below `out_dir`, write every file.
+
+    study     : a Study (eqsolve.studies.study_file.load_study) or a study file's path
+    out_dir   : DIR; created if missing
+    jobs      : worker processes of the LocalCluster started when no scheduler is given
+    scheduler : None, a scheduler address ("tcp://host:8786"), or a connected
+                distributed.Client (left open)
+    progress  : callable(done, running, failed, total, eta_s) after each case finished
+                and once before the first; done counts done and skipped cases, eta_s is
+                None until a case has been solved
+    Raises InputError before writing anything (a bad study file, DIR a file, jobs < 1,
+    a scheduler that cannot be reached).
+    """
+    t_start = time.perf_counter()
+    if not isinstance(study, Study):
+        study = load_study(study)
+    ordered = run_cases(study, out_dir, jobs, scheduler, progress)
+    out = Path(out_dir).expanduser()
+    doc = summary_document(study, ordered)
+    write_summary(study, out, ordered, doc)
+    return StudyOutcome(out, ordered, doc, time.perf_counter() - t_start)
+
+
+def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> list:
+    """The engine without the summary: every case solved or skipped, its directory
+    written; the CaseResults in study order. Arguments and errors as run_study."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InputError(CMDLINE, "--jobs", f"must be a whole number >= 1, got {jobs!r}")
+    out = check_out_dir(out_dir)
+
+    planned = []  # (case, hash, stored result or None)
+    for case in study.cases:
+        h = study.inputs_sha256(case)
+        planned.append((case, h, _stored_result(out / "cases" / case.case_id, case, h)))
+    todo = [(c, h) for c, h, r in planned if r is None]
+    results = {c.case_id: r for c, _, r in planned if r is not None}
+
+    cases_dir = out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    _remove_temporaries(cases_dir)
+    tracker = _Progress(progress, len(study.cases))
+    tracker.skipped(sum(not r.failed for r in results.values()),
+                    sum(r.failed for r in results.values()))  # fmt: skip
+
+    if todo:
+        from dask.distributed import as_completed
+
+        with _client(jobs, scheduler) as client:
+            slots = max(1, sum(client.nthreads().values()))
+            tracker.start(len(todo), slots)
+            futures = {client.submit(solve_case, _task(study, c), pure=False,
+                                     key=f"eqsolve-case-{h[:16]}-{c.case_id[:40]}"): (c, h)
+                       for c, h in todo}  # fmt: skip
+            for fut in as_completed(list(futures)):
+                case, h = futures[fut]
+                try:
+                    res = fut.result()
+                except Exception as err:  # noqa: BLE001 - KilledWorker, a lost connection
+                    res = {"ok": False, "error": f"worker lost: {type(err).__name__}: {err}"}
+                fut.release()
+                results[case.case_id] = _finish_case(study, out, case, h, res)
+                tracker.finished(results[case.case_id].failed)
+    return [results[c.case_id] for c in study.cases]
+
+
+def check_out_dir(out_dir) -> Path:
+    """DIR may exist (a directory) or not yet (then its nearest existing parent must be a
+    writable directory). Nothing is created here."""
+    p = Path(out_dir).expanduser()
+    if p.exists() and not p.is_dir():
+        raise InputError(CMDLINE, "--out", f"{out_dir} exists and is not a directory")
+    a = p.absolute()
+    while not a.exists() and a != a.parent:
+        a = a.parent
+    if not a.is_dir():
+        raise InputError(CMDLINE, "--out", f"{a} is not a directory, cannot create {out_dir}")
+    if not os.access(a, os.W_OK | os.X_OK):
+        raise InputError(CMDLINE, "--out", f"{a} is not writable")
+    return p
+
+
+@contextmanager
+def _client(jobs, scheduler):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                               dashboard_address=None)  # fmt: skip
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+            cluster.close()
+    elif isinstance(scheduler, str):
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise InputError(CMDLINE, "--scheduler", f"cannot reach a dask scheduler at "
+                             f"{scheduler}: {err}") from None  # fmt: skip
+        try:
+            yield client
+        finally:
+            client.close()
+    else:
+        yield scheduler
+
+
+class _Progress:
+    """Counts for the progress callable; the estimate from the solved cases' rate."""
+
+    def __init__(self, callback, total):
+        self.callback = callback
+        self.total = total
+        self.done = self.failed = 0
+        self.to_solve = self.solved = 0
+        self.slots = 1
+        self.t0 = time.perf_counter()
+
+    def _emit(self):
+        if self.callback is None:
+            return
+        left = self.to_solve - self.solved
+        running = min(self.slots, left)
+        eta = None
+        if self.solved:
+            eta = (time.perf_counter() - self.t0) / self.solved * left
+        self.callback(self.done, running, self.failed, self.total, eta)
+
+    def skipped(self, ok, failed):
+        self.done += ok
+        self.failed += failed
+        self._emit()
+
+    def start(self, to_solve, slots):
+        self.to_solve, self.slots, self.t0 = to_solve, slots, time.perf_counter()
+        self._emit()
+
+    def finished(self, failed):
+        self.solved += 1
+        if failed:
+            self.failed += 1
+        else:
+            self.done += 1
+        self._emit()
+
+
+def format_progress(done, running, failed, total, eta_s, width=24) -> str:
+    """One line of progress: '[#########---------------]  9/24 cases, 2 running, 1 failed,
+    about 3 min 10 s left' (no newline; the caller prints it)."""
+    finished = done + failed
+    filled = int(width * finished / total) if total else width
+    bar = "#" * filled + "-" * (width - filled)
+    text = f"[{bar}] {finished:>{len(str(total))}}/{total} cases"
+    if running:
+        text += f", {running} running"
+    if failed:
+        text += f", {failed} failed"
+    if eta_s is not None and finished < total:
+        text += f", about {_duration(eta_s)} left"
+    return text
+
+
+def _duration(s) -> str:
+    s = max(0, int(round(s)))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {s % 3600 // 60:02d} min"
+
+
+# --------------------------------------------------------------------------- case files
+
+
+def _stored_result(case_dir: Path, case, inputs_sha256) -> Optional[CaseResult]:
+    """The stored result of a case when its inputs hash matches, else None."""
+    try:
+        inputs = json.loads((case_dir / INPUTS_FILE).read_text())
+        doc = json.loads((case_dir / "curve.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(inputs, dict) or inputs.get("inputs_sha256") != inputs_sha256:
+        return None
+    status = inputs.get("status", STATUS_DONE)
+    status = STATUS_SKIPPED if status == STATUS_DONE else (
+        f"{status} (stored result for the same inputs)")  # fmt: skip
+    return _result_from_document(case, inputs_sha256, status, doc, inputs.get("wall_s"))
+
+
+def _result_from_document(case, h, status, doc, wall_s) -> CaseResult:
+    states = doc.get("states") or []
+    curve = [{"heel_deg": s.get("heel_deg"), "gz_m": s.get("gz_m"),
+              "righting_moment_Nm": s.get("righting_moment_Nm"),
+              "converged": bool(s.get("converged")), "openings": s.get("openings")}
+             for s in states]  # fmt: skip
+    return CaseResult(case.case_id, case.parameters, status, doc.get("summary"), curve,
+                      len(states), sum(c["converged"] for c in curve), wall_s, h)  # fmt: skip
+
+
+def _finish_case(study, out, case, h, res) -> CaseResult:
+    """Write a solved case's files (atomically, with inputs.json); its CaseResult."""
+    if not res.get("ok"):
+        return CaseResult(case.case_id, case.parameters, f"failed: {res.get('error')}",
+                          inputs_sha256=h)  # fmt: skip
+    doc = json.loads(res["files"]["curve.json"])
+    states = doc.get("states") or []
+    bad = [s for s in states if not s.get("converged")]
+    status = STATUS_DONE
+    if bad:
+        heels = ", ".join(f"{s.get('heel_deg'):g}" for s in bad[:6]) + (
+            ", ..." if len(bad) > 6 else "")  # fmt: skip
+        status = (f"failed: {len(bad)} of {len(states)} states did not converge "
+                  f"(heel {heels} deg)")  # fmt: skip
+    inputs = {"inputs_sha256": h, "status": status, "wall_s": res.get("wall_s"),
+              "case_id": case.case_id, **study.inputs_record(case)}  # fmt: skip
+    from eqsolve.report.document import dumps
+
+    files = dict(res["files"])
+    files[INPUTS_FILE] = dumps(inputs).encode()
+    write_case_dir(out / "cases", case.case_id, files)
+    return _result_from_document(case, h, status, doc, res.get("wall_s"))
+
+
+def write_case_dir(cases_dir: Path, case_id: str, files: dict) -> Path:
+    """DIR/cases/<case_id>/ holding exactly `files` ({relative name: bytes}), atomically:
+    written in a hidden temporary directory, then moved into place with os.replace (an
+    older directory of that case is moved aside first and removed after)."""
+    tmp = Path(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{case_id[:40]}-", dir=cases_dir))
+    target = cases_dir / case_id
+    try:
+        for rel, data in files.items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            with open(p, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+        os.chmod(tmp, 0o755)  # mkdtemp makes it private
+        old = None
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f"{OLD_PREFIX}{case_id[:40]}-", dir=cases_dir))
+            os.replace(target, old / "case")
+        os.replace(tmp, target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return target
+
+
+def _remove_temporaries(cases_dir: Path):
+    """Left by a driver killed while writing a case: never a complete case."""
+    for p in cases_dir.iterdir():
+        if p.is_dir() and (p.name.startswith(TMP_PREFIX) or p.name.startswith(OLD_PREFIX)):
+            shutil.rmtree(p, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- summary
+
+
+def flat_summary(summ, prefix="") -> dict:
+    """The scalar fields of a stability summary, nested names joined by '_'.
+
+    sides.positive.max_gz_m -> sides_positive_max_gz_m, ship_criteria.gm0 ->
+    ship_criteria_gm0, a list of named records (openings) -> openings_<name>_<field>;
+    the criteria's explanatory note is left to summary.json.
+    """
+    out = {}
+    for k, v in (summ or {}).items():
+        name = f"{prefix}{k}"
+        if k == "note":
+            continue
+        if isinstance(v, dict):
+            out.update(flat_summary(v, f"{name}_"))
+        elif isinstance(v, list):
+            for item in v:
+                if isinstance(item, dict) and "name" in item:
+                    rest = {kk: vv for kk, vv in item.items() if kk != "name"}
+                    out.update(flat_summary(rest, f"{name}_{item['name']}_"))
+        else:
+            out[name] = v
+    return out
+
+
+def case_row(study, r: CaseResult) -> dict:
+    """One summary.csv row: case_id, the axes, the scalar summary fields, status."""
+    row = {"case_id": r.case_id}
+    for a in study.axes:
+        v = r.parameters.get(a)
+        row[a] = None if v is None else value_text(a, v)
+    row.update(flat_summary(r.summary))
+    row["status"] = r.status
+    return row
+
+
+def summary_document(study, results) -> dict:
+    """DIR/summary.json."""
+    from eqsolve.report.document import jsonable
+
+    return jsonable({
+        "eqsolve_version": __version__,
+        "study": {"name": study.name, "file": study.source, "kind": study.kind,
+                  "description": study.description},
+        "problem": {"name": study.problem.name,
+                    "file": None if study.problem.file is None else str(study.problem.file),
+                    "sha256": study.problem_sha256},
+        "method": study.method,
+        "settings": study.settings,
+        "heel_spec": study.heel_spec,
+        "heels_deg": list(study.heels_deg),
+        "axes": list(study.axes),
+        "overlay": {"cases": list(study.overlay), "quantity": study.overlay_quantity},
+        "n_cases": len(results),
+        "n_done": sum(r.status == STATUS_DONE for r in results),
+        "n_skipped": sum(r.status == STATUS_SKIPPED for r in results),
+        "n_failed": sum(r.failed for r in results),
+        "cases": [{"case_id": r.case_id, "parameters": r.parameters, "summary": r.summary,
+                   "status": r.status, "dir": f"cases/{r.case_id}", "n_states": r.n_states,
+                   "n_converged": r.n_converged, "wall_s": r.wall_s,
+                   "inputs_sha256": r.inputs_sha256} for r in results],
+    })  # fmt: skip
+
+
+def summary_csv(study, results, row=case_row, first=("case_id",)) -> str:
+    from eqsolve.report.files import table_csv
+
+    rows = [row(study, r) for r in results]
+    # status last in every row, whatever summary fields the first rows lacked
+    columns = list(first) + [a for a in study.axes if a not in first]
+    for rw in rows:
+        columns += [k for k in rw if k not in columns and k != "status"]
+    columns.append("status")
+    ordered = [{c: rw.get(c) for c in columns} for rw in rows]
+    return table_csv(ordered, columns)
+
+
+def write_summary(study, out, results, doc, row=case_row, first=("case_id",)):
+    from eqsolve.report.document import dumps
+    from eqsolve.report.files import atomic_write
+
+    atomic_write(out / "summary.csv", summary_csv(study, results, row, first))
+    atomic_write(out / "summary.json", dumps(doc))
+    atomic_write(out / "overlay.png", overlay_png(study, results))
+
+
+# --------------------------------------------------------------------------- overlay
+
+# name, unit, scale of each axis in legends and titles
+_AXIS_LABELS = {"pressure": ("bag pressure", "kPa", 1e-3), "body_mass": ("body mass", "kg", 1.0),
+                "cg_z": ("CG z", "m", 1.0), "cg": ("CG (x, y, z)", "m", 1.0)}  # fmt: skip
+
+
+def _label(key, v) -> str:
+    if key == "failed":
+        return "intact" if not v else "failed " + "+".join(v)
+    if key == "case":
+        return str(v)
+    if key == "rigid":
+        return "rigid bags" if v else "flexible bags"
+    if key == "criteria":
+        return f"criteria {v}"
+    if key.startswith("pressure."):
+        name, unit, scale = f"{key.split('.', 1)[1]} pressure", "kPa", 1e-3
+    else:
+        name, unit, scale = _AXIS_LABELS.get(key, (key, "", 1.0))
+    if isinstance(v, list):
+        text = "(" + ", ".join(f"{c * scale:g}" for c in v) + ")"
+    elif isinstance(v, (int, float)):
+        text = f"{v * scale:g}"
+    else:
+        text = str(v)
+    return f"{name} {text} {unit}".rstrip()
+
+
+def overlay_labels(results) -> list:
+    """A legend label per case from the parameters that differ among them."""
+    keys = []
+    for r in results:
+        keys += [k for k in r.parameters if k not in keys]
+    varying = [k for k in keys
+               if len({json.dumps(r.parameters.get(k), sort_keys=True) for r in results}) > 1]
+    if not varying:
+        return [r.case_id for r in results]
+    return [", ".join(_label(k, r.parameters[k]) for k in varying if k in r.parameters)
+            or r.case_id for r in results]  # fmt: skip
+
+
+def overlay_png(study, results) -> bytes:
+    """PNG: the overlay quantity against heel for the cases chosen, one line each.
+
+    Converged states only; a case without results is named in the legend as failed.
+    The parameters that all chosen cases share go into the title, the others into the
+    legend.
+    """
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    by_id = {r.case_id: r for r in results}
+    chosen = [by_id[c] for c in study.overlay if c in by_id]
+    q = study.overlay_quantity
+    outside = len(chosen) > 4  # a long legend beside the axes, not over the curves
+    fig = Figure(figsize=(11.0 if outside else 8.0, 5.6), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    ax.axhline(0.0, color="0.55", lw=0.8)
+    cmap = colormaps["tab10" if len(chosen) <= 10 else "tab20"]
+    labels = overlay_labels(chosen)
+    # Curves that coincide (drainage ignores the bag pressure) stay visible: each case
+    # its own dash pattern and marker besides its colour.
+    styles = ["-", "--", "-.", ":"]
+    markers = ["o", "s", "^", "v", "D", "P"]
+    for k, (r, lab) in enumerate(zip(chosen, labels)):
+        pts = [s for s in r.curve if s["converged"] and s.get(q) is not None]
+        colour = cmap(k % cmap.N)
+        if not pts:
+            ax.plot([], [], "x", color=colour, label=f"{lab}: {r.status[:40]}")
+            continue
+        pts.sort(key=lambda s: s["heel_deg"])
+        ax.plot([s["heel_deg"] for s in pts], [s[q] for s in pts], styles[k % 4],
+                marker=markers[k % 6], ms=3.5, lw=1.4, color=colour, label=lab,
+                mfc="none" if k % 2 else colour)  # fmt: skip
+    ax.set_xlabel("heel (deg)")
+    ax.set_ylabel(OVERLAY_QUANTITIES[q])
+    ax.grid(True, alpha=0.3)
+    if chosen and outside:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small",
+                  ncol=1 if len(chosen) <= 14 else 2, borderaxespad=0.0)  # fmt: skip
+    elif chosen:
+        ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    shared = []
+    if chosen:
+        for k, v in chosen[0].parameters.items():
+            if all(r.parameters.get(k, object()) == v for r in chosen) and k != "case":
+                shared.append(_label(k, v))
+    shown = f"{len(chosen)} of {len(results)} cases" if len(chosen) < len(results) else (
+        f"{len(chosen)} cases")  # fmt: skip
+    title = f"{study.problem.name}\n{study.name}: {shown}, method {study.method}"
+    if shared:
+        title += f" ({', '.join(shared)})"
+    ax.set_title(title, fontsize="medium")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
+
+
+__all__ = ["CaseResult", "StudyOutcome", "run_study", "format_progress", "solve_case",
+           "flat_summary", "check_out_dir", "write_case_dir"]  # fmt: skip
