@@ -312,7 +312,7 @@ def _client(jobs, scheduler):
 
     if scheduler is None:
         cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               dashboard_address=None)  # fmt: skip
+                               dashboard_address=":0")  # fmt: skip
         client = Client(cluster)
         try:
             yield client
@@ -550,12 +550,13 @@ def summary_document(study, results) -> dict:
     })  # fmt: skip
 
 
-def summary_csv(study, results, row=case_row, first=("case_id",)) -> str:
+def summary_csv(study, results, row=case_row, first=None) -> str:
+    """DIR/summary.csv: `first` columns (default case_id and the axes), every other field
+    of the rows in order of first appearance, status last."""
     from eqsolve.report.files import table_csv
 
     rows = [row(study, r) for r in results]
-    # status last in every row, whatever summary fields the first rows lacked
-    columns = list(first) + [a for a in study.axes if a not in first]
+    columns = list(first) if first is not None else ["case_id", *study.axes]
     for rw in rows:
         columns += [k for k in rw if k not in columns and k != "status"]
     columns.append("status")
@@ -563,7 +564,7 @@ def summary_csv(study, results, row=case_row, first=("case_id",)) -> str:
     return table_csv(ordered, columns)
 
 
-def write_summary(study, out, results, doc, row=case_row, first=("case_id",)):
+def write_summary(study, out, results, doc, row=case_row, first=None):
     from eqsolve.report.document import dumps
     from eqsolve.report.files import atomic_write
 

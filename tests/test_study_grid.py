@@ -1,0 +1,434 @@
+"""The study engine (eqsolve.studies.grid, study_file, failures): grids of load cases on
+dask.distributed, resumable, fault tolerant; the kernel cache under concurrent compiles.
+
+Drainage on the two-sphere barge with few heels keeps each case to a few hundredths of
+a second, so what is measured is the engine. One LocalCluster of two workers is shared
+by the module; the serial reference is an in-process loop over the same problem
+modifications made by hand, and the engine with jobs=1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import multiprocessing
+import os
+import random
+import shutil
+from pathlib import Path
+
+import pytest
+
+from eqsolve.errors import InputError
+from eqsolve.studies import failures, grid
+from eqsolve.studies.study_file import apply_parameters, case_id, load_study
+
+DATA = Path(__file__).parent / "data"
+BARGE = DATA / "barge_two_spheres.toml"
+HEELS = "-20:10:30"
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")  # fmt: skip
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def write_study(tmp_path, text, name="study.toml") -> Path:
+    shutil.copy(BARGE, tmp_path / BARGE.name)
+    p = tmp_path / name
+    p.write_text(f'problem = "{BARGE.name}"\n' + text)
+    return p
+
+
+GRID = f"""
+name = "barge grid"
+method = "drainage"
+heel = "{HEELS}"
+[axes]
+pressure = [10000.0, 20000.0]
+cg_z = [0.05, 0.08]
+failed = [[], ["port"]]
+"""
+
+
+def strip_walls(obj):
+    """obj without its wall times (the one field a rerun may change)."""
+    if isinstance(obj, dict):
+        return {k: strip_walls(v) for k, v in obj.items() if k != "wall_s"}
+    if isinstance(obj, list):
+        return [strip_walls(v) for v in obj]
+    return obj
+
+
+def curve_doc(out, cid):
+    return json.loads((Path(out) / "cases" / cid / "curve.json").read_text())
+
+
+# --------------------------------------------------------------------------- study file
+
+
+def test_full_grid_ids_and_parameters(tmp_path):
+    study = load_study(write_study(tmp_path, GRID))
+    assert study.axes == ("pressure", "cg_z", "failed")
+    assert len(study.cases) == 8
+    ids = [c.case_id for c in study.cases]
+    assert ids[0] == "pressure=10000_cg_z=0.05_failed=none"
+    assert ids[-1] == "pressure=20000_cg_z=0.08_failed=port"
+    assert len(set(ids)) == 8
+    # An id depends on the case's parameters only: a grown axis keeps the old ids.
+    grown = load_study(write_study(tmp_path, GRID.replace("[10000.0, 20000.0]",
+                                                          "[10000.0, 15000.0, 20000.0]"),
+                                   "grown.toml"))  # fmt: skip
+    assert set(ids) <= {c.case_id for c in grown.cases} and len(grown.cases) == 12
+
+
+def test_listed_cases_times_axes_and_per_bag_pressure(tmp_path):
+    text = """
+method = "drainage"
+heel = [0, 10]
+[axes]
+pressure = {starboard = [15000.0, 25000.0]}
+[[case]]
+name = "light"
+body_mass = 500.0
+cg = [2.0, 0.01, 0.06]
+[[case]]
+name = "heavy"
+body_mass = 600.0
+rigid = true
+"""
+    study = load_study(write_study(tmp_path, text))
+    assert study.heels_deg == (0.0, 10.0)
+    assert study.axes == ("case", "pressure.starboard", "body_mass", "cg", "rigid")
+    assert [c.case_id for c in study.cases] == [
+        "light_pressure.starboard=15000_body_mass=500_cg=2,0.01,0.06",
+        "light_pressure.starboard=25000_body_mass=500_cg=2,0.01,0.06",
+        "heavy_pressure.starboard=15000_body_mass=600_rigid=true",
+        "heavy_pressure.starboard=25000_body_mass=600_rigid=true",
+    ]
+    p, settings = apply_parameters(study.problem, study.cases[3].parameters)
+    bags = {b.name: b for b in p.bags}
+    assert bags["starboard"].pressure == 25000.0 and bags["port"].pressure == 20000.0
+    assert all(b.rigid for b in p.bags) and p.body.mass == 600.0
+    assert settings["pressure_override_Pa"] == {"port": 20000.0, "starboard": 25000.0}
+    p, _ = apply_parameters(study.problem, study.cases[0].parameters)
+    assert p.body.center_of_gravity == (2.0, 0.01, 0.06)
+
+
+def test_failed_after_body_changes_keeps_total_mass(tmp_path):
+    study = load_study(write_study(tmp_path, GRID))
+    base = study.problem
+    params = {"cg_z": 0.08, "failed": ["port"]}
+    p, settings = apply_parameters(base, params)
+    # The failed bag's 0.5 kg (and its straps') joins a body whose CG is at z 0.08.
+    assert p.total_mass == pytest.approx(base.total_mass, rel=1e-15)
+    fb = base.bags[0]
+    m_straps = sum(s.mass for s in base.straps_of("port"))
+    m = base.body.mass + fb.mass + m_straps
+    assert p.body.center_of_gravity[2] == pytest.approx(
+        (base.body.mass * 0.08 + (fb.mass + m_straps) * fb.center[2]) / m, rel=1e-14)
+    assert settings["failed_bags"] == ["port"] and [b.name for b in p.bags] == ["starboard"]
+
+
+BAD = [
+    ("mehtod = 'nlp'\n", "mehtod", "did you mean 'method'"),
+    ("method = 'simplex'\n", "method", "unknown method"),
+    ("heel = '0:-5:90'\n", "heel", "STEP"),
+    ("[axes]\npressure = [10000.0, -1.0]\n", "axes.pressure[1]", "> 0 Pa"),
+    ("[axes]\npressure = 10000.0\n", "axes.pressure", "non-empty array"),
+    ("[axes]\nfailed = [['port'], ['rear_port']]\n", "axes.failed[1][0]", "no bag named"),
+    ("[axes]\npressure = {rear = [1.0e4]}\n", "axes.pressure.rear", "no bag named"),
+    ("[axes]\nbody_mass = ['heavy']\n", "axes.body_mass[0]", "must be a number"),
+    ("[axes]\nrigid = [1]\n", "axes.rigid[0]", "true or false"),
+    ("[axes]\ncg = [[1.0, 2.0]]\n", "axes.cg[0]", "point"),
+    ("[axes]\ncg_z = [0.1, 0.1]\n", "axes.cg_z[1]", "repeats"),
+    ("[axes]\nwind = [1.0]\n", "axes.wind", "unknown key"),
+    ("[axes]\nbody_mass = [500.0]\n[[case]]\nbody_mass = 600.0\n", "axes.body_mass", "both"),
+    ("[[case]]\ncg = [2, 0, 0.1]\ncg_z = 0.1\n", "cg_z", "both"),
+    ("[[case]]\nname = 'a'\n[[case]]\nname = 'a'\n", "case[1].name", "already"),
+    ("[settings]\ndamping = 1.0\n", "settings.damping", "not a setting"),
+    ("[overlay]\ncases = ['nothing']\n", "overlay.cases[0]", "no case"),
+    ("problem = 'missing.toml'\n", "problem", "not found"),
+]
+
+
+@pytest.mark.parametrize("text, fld, words", BAD)
+def test_bad_study_file_names_file_and_field_and_touches_nothing(tmp_path, text, fld, words):
+    out = tmp_path / "out"
+    (out / "cases" / "old").mkdir(parents=True)
+    (out / "summary.csv").write_text("earlier results\n")
+    before = sorted((str(p), p.stat().st_mtime_ns) for p in out.rglob("*"))
+    body = text if "method =" in text else f'method = "drainage"\n{text}'
+    path = tmp_path / "bad.toml"
+    if text.startswith("problem"):
+        path.write_text(body)
+    else:
+        shutil.copy(BARGE, tmp_path / BARGE.name)
+        path.write_text(f'problem = "{BARGE.name}"\n' + body)
+    with pytest.raises(InputError) as err:
+        grid.run_study(path, out)
+    assert err.value.file == str(path.resolve())
+    assert err.value.field == fld
+    assert words in err.value.message
+    assert str(err.value).startswith(f"{path.resolve()}: {fld}: ")
+    assert sorted((str(p), p.stat().st_mtime_ns) for p in out.rglob("*")) == before
+
+
+def test_out_dir_that_is_a_file_is_refused_before_writing(tmp_path):
+    study = write_study(tmp_path, GRID)
+    out = tmp_path / "out"
+    out.write_text("not a directory")
+    with pytest.raises(InputError) as err:
+        grid.run_study(study, out)
+    assert (err.value.file, err.value.field) == ("command line", "--out")
+    assert out.read_text() == "not a directory"
+
+
+def test_format_progress():
+    assert grid.format_progress(0, 0, 0, 8, None, width=8) == "[--------] 0/8 cases"
+    text = grid.format_progress(5, 2, 1, 8, 190.4, width=8)
+    assert text == "[######--] 6/8 cases, 2 running, 1 failed, about 3 min 10 s left"
+    assert grid.format_progress(7, 0, 1, 8, 0.0, width=8) == "[########] 8/8 cases, 1 failed"
+
+
+def test_case_id_forms():
+    assert case_id({}) == "base"
+    assert case_id({"failed": []}) == "failed=none"
+    assert case_id({"failed": ["a", "b"], "pressure": 1e-5}) == "pressure=1e-05_failed=a+b"
+    long = case_id({"case": "x" * 300})
+    assert len(long) == 100 and "~" in long
+    assert long != case_id({"case": "x" * 299 + "y"})
+
+
+# --------------------------------------------------------------------------- the engine
+
+
+def reference_document(problem, params):
+    """The curve of one case made by hand (Problem methods and the registry, no engine)."""
+    from eqsolve.methods.registry import solve_curve
+    from eqsolve.report.document import build_document
+    from eqsolve.studies.study_file import parse_heel_value
+
+    p = problem.with_pressure(params["pressure"])
+    x, y, _ = p.body.center_of_gravity
+    p = dataclasses.replace(p, body=dataclasses.replace(
+        p.body, center_of_gravity=(x, y, params["cg_z"])))  # fmt: skip
+    p = p.with_failed(params["failed"])
+    _, heels = parse_heel_value("test", "heel", HEELS)
+    curve = solve_curve(p, heels, "drainage")
+    return build_document(p, "drainage", curve, {})
+
+
+def test_two_workers_equal_serial_and_the_loop_by_hand(tmp_path, client):
+    study = load_study(write_study(tmp_path, GRID))
+    seen = []
+    par = grid.run_study(study, tmp_path / "par", scheduler=client,
+                         progress=lambda *a: seen.append(a))  # fmt: skip
+    ser = grid.run_study(study, tmp_path / "ser", jobs=1)
+    assert [r.status for r in par.results] == ["done"] * 8
+    assert [r.status for r in ser.results] == ["done"] * 8
+    assert par.exit_code == ser.exit_code == 0
+    for case in study.cases:
+        a, b = curve_doc(tmp_path / "par", case.case_id), curve_doc(tmp_path / "ser", case.case_id)
+        assert strip_walls(a) == strip_walls(b)
+        for name in ("curve.csv", "inputs.json"):
+            ta = (tmp_path / "par" / "cases" / case.case_id / name).read_text()
+            tb = (tmp_path / "ser" / "cases" / case.case_id / name).read_text()
+            if name == "inputs.json":
+                ta, tb = strip_walls(json.loads(ta)), strip_walls(json.loads(tb))
+            else:  # the wall_s column is the last but one of the fixed columns
+                ta, tb = _drop_column(ta, "wall_s"), _drop_column(tb, "wall_s")
+            assert ta == tb
+        # ... and both equal the same case made by hand, in this process.
+        ref = reference_document(study.problem, case.parameters)
+        assert strip_walls(a["states"]) == strip_walls(ref["states"])
+        assert a["summary"] == ref["summary"] and a["total_mass_kg"] == ref["total_mass_kg"]
+        assert a["settings"]["failed_bags"] == case.parameters["failed"]
+        assert a["settings"]["pressure_override_Pa"] == case.parameters["pressure"]
+    assert strip_walls(par.summary["cases"]) == strip_walls(ser.summary["cases"])
+    assert (tmp_path / "par" / "summary.csv").read_text() == (
+        tmp_path / "ser" / "summary.csv").read_text()  # fmt: skip
+    # progress: one call before the first case and one after each, counts adding up
+    assert seen[0] == (0, 0, 0, 8, None) and seen[1] == (0, 2, 0, 8, None)
+    assert len(seen) == 10 and seen[-1] == (8, 0, 0, 8, 0.0)
+    assert [s[0] for s in seen[2:]] == list(range(1, 9)) and seen[5][4] > 0
+    # summary.csv: case_id, the axes, the summary fields, status (last)
+    header = (tmp_path / "par" / "summary.csv").read_text().splitlines()[0].split(",")
+    assert header[:4] == ["case_id", "pressure", "cg_z", "failed"] and header[-1] == "status"
+    assert "max_gz_m" in header
+    row = (tmp_path / "par" / "summary.csv").read_text().splitlines()[2].split(",")
+    assert row[3] == "port" and row[-1] == "done"
+    png = (tmp_path / "par" / "overlay.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _drop_column(text, name):
+    lines = [ln.split(",") for ln in text.splitlines()]
+    k = lines[0].index(name)
+    return [ln[:k] + ln[k + 1:] for ln in lines]
+
+
+def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
+    small = GRID.replace("cg_z = [0.05, 0.08]\n", "")
+    first = write_study(tmp_path, small.replace("[10000.0, 20000.0]", "[10000.0]"), "part.toml")
+    full = write_study(tmp_path, small, "full.toml")
+    out = tmp_path / "out"
+    part = grid.run_study(first, out, scheduler=client)
+    assert [r.status for r in part.results] == ["done"] * 2
+    stamps = {p.name: (p / "curve.json").stat().st_ino for p in (out / "cases").iterdir()}
+    # A driver killed while writing a case leaves only a hidden temporary directory.
+    leftover = out / "cases" / ".tmp-pressure=20000_failed=none-x"
+    leftover.mkdir()
+    (leftover / "curve.csv").write_text("")
+
+    rest = grid.run_study(full, out, scheduler=client)
+    status = {r.case_id: r.status for r in rest.results}
+    old = {cid for cid in status if cid.startswith("pressure=10000")}
+    assert old == set(stamps) and len(status) == 4
+    assert all(status[c] == "skipped" for c in old)
+    assert all(s == "done" for c, s in status.items() if c not in old)
+    assert rest.n_skipped == 2 and rest.n_done == 2 and rest.exit_code == 0
+    for cid, ino in stamps.items():  # not rewritten
+        assert (out / "cases" / cid / "curve.json").stat().st_ino == ino
+    assert sorted(p.name for p in (out / "cases").iterdir()) == sorted(status)
+    # the summary holds every case, the skipped ones with their stored results
+    doc = json.loads((out / "summary.json").read_text())
+    assert all(c["summary"]["max_gz_m"] is not None for c in doc["cases"])
+
+    # Nothing left to solve: no cluster is started, nothing is solved.
+    def no_cluster(*args):
+        raise AssertionError("a cluster was started with nothing to solve")
+
+    monkeypatch.setattr(grid, "_client", no_cluster)
+    again = grid.run_study(full, out, jobs=1)
+    assert again.n_skipped == 4
+    monkeypatch.undo()
+
+    # Other inputs (the heels here) make another hash: solved again, replaced whole.
+    changed = write_study(tmp_path, small.replace(HEELS, "-20:10:20"), "full.toml")
+    third = grid.run_study(changed, out, scheduler=client)
+    assert third.n_done == 4
+    assert len(curve_doc(out, third.results[0].case_id)["states"]) == 5
+    assert sorted(p.name for p in (out / "cases").iterdir()) == sorted(status)
+
+
+def test_a_failing_case_does_not_stop_the_others(tmp_path, client):
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[axes]
+body_mass = [560.0, 5000.0, 500.0]
+"""
+    out = tmp_path / "out"
+    outcome = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
+    status = {r.case_id: r.status for r in outcome.results}
+    assert status["body_mass=560"] == status["body_mass=500"] == "done"
+    bad = status["body_mass=5000"]
+    assert bad.startswith("failed: bad parameters: ") and "sinks" in bad
+    assert outcome.exit_code == 1 and outcome.n_failed == 1
+    assert not (out / "cases" / "body_mass=5000").exists()
+    rows = (out / "summary.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    cells = dict(zip(header, next(r for r in rows if r.startswith("body_mass=5000,")).split(
+        ",", len(header) - 1)))  # fmt: skip
+    assert cells["max_gz_m"] == "" and cells["status"].startswith("failed: bad parameters")
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["n_failed"] == 1 and doc["n_done"] == 2
+    # A rerun tries the failed case again and skips the others.
+    again = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
+    assert [r.status[:6] for r in again.results] == ["skippe", "failed", "skippe"]
+
+
+def test_failure_study_cases_mirror_and_verdict(tmp_path, client):
+    cases = failures.failure_study_cases(load_study(write_study(tmp_path, GRID)).problem,
+                                         pairs=True)  # fmt: skip
+    assert [c.case_id for c in cases] == ["intact", "port", "starboard", "port+starboard"]
+    out = tmp_path / "fail"
+    outcome = failures.run_failure_study(BARGE, "-30:10:30", "drainage", out, scheduler=client)
+    assert [r.case_id for r in outcome.results] == ["intact", "port", "starboard"]
+    assert outcome.exit_code == 0
+    # The barge is mirror symmetric: port failed at +heel is starboard failed at -heel,
+    # GZ changing sign (an invariance of the physics, not of the engine).
+    gp = {s["heel_deg"]: s["gz_m"] for s in curve_doc(out, "port")["states"]}
+    gs = {s["heel_deg"]: s["gz_m"] for s in curve_doc(out, "starboard")["states"]}
+    for h, g in gp.items():
+        assert g == pytest.approx(-gs[-h], abs=1e-9)
+    gi = {s["heel_deg"]: s["gz_m"] for s in curve_doc(out, "intact")["states"]}
+    assert gp[20.0] < gi[20.0]  # the side of the failed bag is weaker
+    v = outcome.summary["verdict"]
+    assert v["worst_case"] in ("port", "starboard") and v["ranking"][-1]["case"] == "intact"
+    weaker = {e["case"]: e["weaker_side"] for e in v["ranking"]}
+    assert weaker["port"] != weaker["starboard"]
+    header = (out / "summary.csv").read_text().splitlines()[0].split(",")
+    assert header[:2] == ["case", "failed_bags"] and header[-1] == "status"
+    doc = json.loads((out / "summary.json").read_text())
+    assert [c["case"] for c in doc["cases"]] == ["intact", "port", "starboard"]
+    assert doc["cases"][1]["failed_bags"] == ["port"]
+
+
+def test_sides_from_curve_by_hand():
+    # GZ = sin(2 (h - 5 deg)) sampled every 10 deg from -90 to 60: equilibrium at 5 deg by
+    # linear interpolation between 0 and 10 (exact: the samples are antisymmetric about 5),
+    # the lever peaks at 1 (heels 50 and -40) and vanishes 90 deg from the equilibrium, at
+    # -85 (interpolation exact again), beyond the samples at +95.
+    import math
+
+    curve = [{"heel_deg": h, "gz_m": math.sin(math.radians(2 * (h - 5))), "converged": True}
+             for h in range(-90, 61, 10)]  # fmt: skip
+    got = failures.sides_from_curve(curve)
+    assert got["equilibrium_heel_deg"] == pytest.approx(5.0, abs=1e-12)
+    assert got["sides"]["positive"]["range_of_positive_stability_deg"] is None
+    assert got["sides"]["positive"]["max_gz_m"] == pytest.approx(1.0, abs=1e-15)
+    neg = got["sides"]["negative"]
+    assert neg["range_of_positive_stability_deg"] == pytest.approx(90.0, abs=1e-12)
+    assert neg["max_gz_m"] == pytest.approx(1.0, abs=1e-15)
+
+
+# --------------------------------------------------------------------------- kernel cache
+
+
+def _compile_in_child(cache, constant, barrier, queue):
+    os.environ["EQSOLVE_CACHE"] = cache
+    import casadi as ca
+
+    from eqsolve.jit import compile_kernels
+
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("k", [x], [ca.sin(x) * constant + ca.dot(x, x)])
+    barrier.wait()  # both start the compile at the same moment
+    out, compiled = compile_kernels({"study_grid_kernel": f})
+    value = out["study_grid_kernel"]([0.1, 0.2, 0.3]).full().ravel().tolist()
+    queue.put((compiled, value))
+
+
+def test_two_processes_compiling_the_same_kernel(tmp_path):
+    from eqsolve.jit import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler: kernels run interpreted, nothing is cached")
+    ctx = multiprocessing.get_context("spawn")
+    barrier, queue = ctx.Barrier(2), ctx.Queue()
+    constant = random.uniform(1.0, 2.0)  # a kernel no earlier run has compiled
+    procs = [ctx.Process(target=_compile_in_child,
+                         args=(str(tmp_path), constant, barrier, queue)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    got = [queue.get(timeout=120) for _ in procs]
+    for p in procs:
+        p.join(timeout=60)
+        assert p.exitcode == 0
+    import math
+
+    expect = [math.sin(v) * constant + 0.14 for v in (0.1, 0.2, 0.3)]
+    for compiled, value in got:
+        assert compiled is True
+        assert value == pytest.approx(expect, rel=1e-14)
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert len(files) == 1 and files[0].startswith("kernels_") and files[0].endswith(".so")
