@@ -333,6 +333,9 @@ body_mass = [560.0, 5000.0, 500.0]
     bad = status["body_mass=5000"]
     assert bad.startswith("failed: bad parameters: ") and "sinks" in bad
     assert outcome.exit_code == 1 and outcome.n_failed == 1
+    lines = grid.format_outcome(outcome).splitlines()
+    assert lines[2].startswith("body_mass=5000 ") and lines[2].endswith(bad)
+    assert lines[-1].startswith("3 cases: 2 done, 0 skipped, 1 failed")
     assert not (out / "cases" / "body_mass=5000").exists()
     rows = (out / "summary.csv").read_text().splitlines()
     header = rows[0].split(",")
@@ -344,6 +347,47 @@ body_mass = [560.0, 5000.0, 500.0]
     # A rerun tries the failed case again and skips the others.
     again = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
     assert [r.status[:6] for r in again.results] == ["skippe", "failed", "skippe"]
+
+
+def _dies_on_heavy_case(task):
+    """The engine's task, except that the worker process dies on the 600 kg case."""
+    if task["parameters"].get("body_mass") == 600.0:
+        os._exit(3)
+    return _REAL_SOLVE_CASE(task)
+
+
+_REAL_SOLVE_CASE = grid.solve_case
+
+
+def test_a_lost_worker_fails_its_case_only(tmp_path, monkeypatch):
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[axes]
+body_mass = [560.0, 600.0]
+"""
+    study = write_study(tmp_path, text)
+    monkeypatch.setattr(grid, "solve_case", _dies_on_heavy_case)
+    # No retries: the first death is final (the default is three), and one task at a time
+    # on the worker, so that the other case waits on the scheduler, not in the dying
+    # worker's queue (whose tasks all count as suspects of the death).
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")  # fmt: skip
+        c = Client(cluster)
+        try:
+            outcome = grid.run_study(study, tmp_path / "out", scheduler=c)
+        finally:
+            c.close()
+            cluster.close()
+    status = {r.case_id: r.status for r in outcome.results}
+    assert status["body_mass=560"] == "done"
+    assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
+    assert outcome.exit_code == 1
 
 
 def test_failure_study_cases_mirror_and_verdict(tmp_path, client):

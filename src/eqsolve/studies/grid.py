@@ -397,6 +397,29 @@ def _duration(s) -> str:
     return f"{s // 3600} h {s % 3600 // 60:02d} min"
 
 
+def format_outcome(outcome: StudyOutcome, id_column="case_id") -> str:
+    """The standard output of a study: one line per case (max GZ, its angle, the angle of
+    vanishing stability, states converged, status) and the counts."""
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    width = max([len(id_column)] + [len(r.case_id) for r in outcome.results])
+    lines = [f"{id_column:<{width}} {'max_GZ_m':>9} {'at_deg':>7} {'vanish_deg':>10} "
+             f"{'converged':>9}  status"]  # fmt: skip
+    for r in outcome.results:
+        s = r.summary or {}
+        lines.append(f"{r.case_id:<{width}} {f(s.get('max_gz_m'), '9.5f'):>9} "
+                     f"{f(s.get('angle_of_max_gz_deg'), '7.1f'):>7} "
+                     f"{f(s.get('angle_of_vanishing_stability_deg'), '10.2f'):>10} "
+                     f"{r.n_converged:>4}/{r.n_states:<4}  {r.status}")  # fmt: skip
+    lines.append(f"{len(outcome.results)} cases: {outcome.n_done} done, {outcome.n_skipped} "
+                 f"skipped, {outcome.n_failed} failed; {outcome.out_dir}")  # fmt: skip
+    verdict = outcome.summary.get("verdict")
+    if verdict and verdict.get("worst_case") is not None:
+        lines.append(f"worst case: {verdict['worst_case']}")
+    return "\n".join(lines) + "\n"
+
+
 # --------------------------------------------------------------------------- case files
 
 
@@ -675,5 +698,6 @@ def overlay_png(study, results) -> bytes:
     return buf.getvalue()
 
 
-__all__ = ["CaseResult", "StudyOutcome", "run_study", "format_progress", "solve_case",
+__all__ = ["CaseResult", "StudyOutcome", "run_study", "run_cases", "format_progress",
+           "format_outcome", "solve_case",
            "flat_summary", "check_out_dir", "write_case_dir"]  # fmt: skip

@@ -1,0 +1,198 @@
+"""The study engine at scale: jobs=2 against jobs=1, the engine's per-case cost, a projection.
+
+    python benchmarks/study_scale.py [--quick] [--bundled]
+
+Writes benchmarks/study_scale.json and prints the same figures:
+
+  1. speedup of jobs=2 over jobs=1, side by side:
+       drainage, the bundled model, 8 cases (cg_z x 4, failed none / rear_port),
+                 heels 0:10:90 (10 states a case)
+       nlp,      the strapped barge (tests/data), 4 cases (bag pressure x 4),
+                 heels 0:10:60 (7 states a case)
+     Each is a fresh output directory, so every case is solved; the wall time of
+     run_study includes starting and stopping the LocalCluster, which is also timed
+     alone (cluster_start_stop_s) so the ratio of the case phases can be read too.
+  2. the engine's per-case overhead: 50 drainage cases of one state each (the barge at
+     0 deg, body_mass x 50) by run_study with jobs=1, against the same 50 cases in a
+     loop in this process (apply_parameters, check_physics, solve_curve,
+     build_document, write_results into one directory each). (engine - loop - cluster
+     start/stop) / 50 is what a case costs beyond its own work: the task's round trip,
+     the files' transfer and atomic write, the hashes.
+  3. a projection of a 500-case nlp study on K workers from (1) and (2): see
+     project() (--quick: 4 drainage cases, 2 nlp cases, 12 overhead cases). The same
+     projection for the bundled model's flexible curve 0:5:90 uses its time from
+     benchmarks/bundled_nlp.py (docs/performance.md), or with --bundled one such case
+     measured here through the engine.
+
+The numbers depend on what else the machine runs: its load average at the start and
+end is recorded beside them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
+BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
+OUT = Path(__file__).with_suffix(".json")
+PROJECTED_CASES = 500
+PROJECTED_WORKERS = (1, 2, 8, 32, 100)
+
+
+def study_file(tmp, name, problem, text) -> Path:
+    p = Path(tmp) / f"{name}.toml"
+    p.write_text(f'problem = "{problem}"\n{text}')
+    return p
+
+
+def timed_study(study_path, jobs):
+    from eqsolve.studies.grid import run_study
+
+    with tempfile.TemporaryDirectory(prefix="eqsolve-bench-") as out:
+        t0 = time.perf_counter()
+        outcome = run_study(study_path, Path(out) / "study", jobs=jobs)
+        wall = time.perf_counter() - t0
+    bad = [r.status for r in outcome.results if r.status != "done"]
+    if bad:
+        raise SystemExit(f"benchmark study {study_path.name}: cases not done: {bad[:3]}")
+    walls = [r.wall_s for r in outcome.results]
+    return {"wall_s": wall, "cases": len(walls), "case_wall_mean_s": sum(walls) / len(walls),
+            "case_wall_sum_s": sum(walls)}  # fmt: skip
+
+
+def cluster_start_stop(jobs) -> float:
+    from dask.distributed import Client, LocalCluster
+
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")  # fmt: skip
+    client = Client(cluster)
+    client.close()
+    cluster.close()
+    return time.perf_counter() - t0
+
+
+def speedup(study_path):
+    one = timed_study(study_path, 1)
+    two = timed_study(study_path, 2)
+    return {"jobs_1": one, "jobs_2": two, "speedup": one["wall_s"] / two["wall_s"]}
+
+
+def overhead(tmp, n):
+    """Engine (jobs=1) against the same cases in a loop in this process."""
+    from eqsolve.methods.registry import solve_curve
+    from eqsolve.model.checks import check_physics
+    from eqsolve.report.document import build_document
+    from eqsolve.report.files import write_results
+    from eqsolve.studies.study_file import apply_parameters, load_study
+
+    masses = [540.0 + k for k in range(n)]
+    path = study_file(tmp, "overhead", BARGE,
+                      f'method = "drainage"\nheel = "0"\n[axes]\nbody_mass = {masses}\n')
+    study = load_study(path)
+    engine = timed_study(path, 1)
+    with tempfile.TemporaryDirectory(prefix="eqsolve-bench-loop-") as out:
+        t0 = time.perf_counter()
+        for case in study.cases:
+            p, settings = apply_parameters(study.problem, case.parameters)
+            check_physics(p)
+            curve = solve_curve(p, list(study.heels_deg), "drainage")
+            doc = build_document(p, "drainage", curve, settings)
+            write_results(Path(out) / case.case_id, doc, curve)
+        loop = time.perf_counter() - t0
+    start = cluster_start_stop(1)
+    per_case = (engine["wall_s"] - loop - start) / n
+    return {"cases": n, "engine_jobs_1_s": engine["wall_s"], "loop_one_process_s": loop,
+            "cluster_start_stop_jobs_1_s": start, "overhead_per_case_s": per_case,
+            "engine_case_wall_mean_s": engine["case_wall_mean_s"]}  # fmt: skip
+
+
+def project(t_case, overhead_s, start, efficiency, n=PROJECTED_CASES):
+    """Wall time of an n-case study on K workers:
+
+        T(K) = start + ceil(n / K) * (t_case + overhead) / efficiency
+
+    t_case the time of one case on one worker, overhead the engine's cost per case,
+    start the cluster's start and stop, efficiency the measured speedup of jobs=2
+    divided by 2 (cores that share memory bandwidth and a machine's other load; 1 on
+    workers of their own). The cases are taken as equal: a study whose cases differ
+    ends with the slowest worker's last case.
+    """
+    return {str(k): start + math.ceil(n / k) * (t_case + overhead_s) / efficiency
+            for k in PROJECTED_WORKERS}  # fmt: skip
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    quick = "--quick" in argv
+    load0 = os.getloadavg()
+    result = {"cpus": os.cpu_count(), "quick": quick}
+    with tempfile.TemporaryDirectory(prefix="eqsolve-bench-studies-") as tmp:
+        cg_z = "[0.2123, 0.22]" if quick else "[0.2023, 0.2123, 0.2223, 0.2323]"
+        drain = study_file(tmp, "drainage", BUNDLED,
+                           f'method = "drainage"\nheel = "0:10:90"\n[axes]\ncg_z = {cg_z}\n'
+                           'failed = [[], ["rear_port"]]\n')  # fmt: skip
+        pressures = "[15000.0, 25000.0]" if quick else "[10000.0, 15000.0, 20000.0, 30000.0]"
+        nlp = study_file(tmp, "nlp", BARGE,
+                         f'method = "nlp"\nheel = "0:10:60"\n[axes]\npressure = {pressures}\n')
+        result["cluster_start_stop_s"] = {"jobs_1": cluster_start_stop(1),
+                                          "jobs_2": cluster_start_stop(2)}  # fmt: skip
+        result["drainage"] = speedup(drain)
+        print(f"drainage, {result['drainage']['jobs_1']['cases']} cases: jobs=1 "
+              f"{result['drainage']['jobs_1']['wall_s']:.1f} s, jobs=2 "
+              f"{result['drainage']['jobs_2']['wall_s']:.1f} s, speedup "
+              f"{result['drainage']['speedup']:.2f}", flush=True)  # fmt: skip
+        result["nlp"] = speedup(nlp)
+        print(f"nlp, {result['nlp']['jobs_1']['cases']} cases: jobs=1 "
+              f"{result['nlp']['jobs_1']['wall_s']:.1f} s, jobs=2 "
+              f"{result['nlp']['jobs_2']['wall_s']:.1f} s, speedup "
+              f"{result['nlp']['speedup']:.2f}", flush=True)  # fmt: skip
+        result["overhead"] = overhead(tmp, 12 if quick else 50)
+        o = result["overhead"]
+        print(f"overhead, {o['cases']} one-state drainage cases: engine {o['engine_jobs_1_s']:.1f}"
+              f" s, loop {o['loop_one_process_s']:.1f} s, cluster {o['cluster_start_stop_jobs_1_s']:.1f}"
+              f" s: {o['overhead_per_case_s'] * 1e3:.0f} ms a case", flush=True)  # fmt: skip
+
+    t_case = result["nlp"]["jobs_1"]["case_wall_mean_s"]
+    eff = min(1.0, result["nlp"]["speedup"] / 2.0)
+    over = max(0.0, result["overhead"]["overhead_per_case_s"])
+    start = result["cluster_start_stop_s"]["jobs_2"]
+    result["projection"] = {
+        "cases": PROJECTED_CASES,
+        "case_s": t_case,
+        "case": "one nlp case of section 1 (the barge, 7 states) on one worker",
+        "overhead_per_case_s": over,
+        "start_s": start,
+        "efficiency_measured": eff,
+        "wall_s_on_K_workers_measured_efficiency": project(t_case, over, start, eff),
+        "wall_s_on_K_workers_own_cores": project(t_case, over, start, 1.0),
+    }
+    bundled_s, note = 40.3, ("the bundled model's nlp curve 0:5:90 (19 states) as "
+                             "benchmarks/bundled_nlp.py measured it (docs/performance.md)")
+    if "--bundled" in argv:
+        with tempfile.TemporaryDirectory(prefix="eqsolve-bench-bundled-") as tmp:
+            one = study_file(tmp, "bundled", BUNDLED, 'method = "nlp"\nheel = "0:5:90"\n')
+            bundled_s = timed_study(one, 1)["case_wall_mean_s"]
+        note = "one case, the bundled model's nlp curve 0:5:90, through the engine here"
+    result["projection"].update({
+        "bundled_nlp_curve_s": bundled_s,
+        "bundled_note": note,
+        "wall_s_bundled_on_K_workers_own_cores": project(bundled_s, over, start, 1.0),
+    })  # fmt: skip
+    result["load_average_1min"] = {"start": load0[0], "end": os.getloadavg()[0]}
+    OUT.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"projection, {PROJECTED_CASES} nlp cases of {t_case:.1f} s + {over * 1e3:.0f} ms: "
+          + ", ".join(f"K={k}: {v / 60:.1f} min" for k, v in
+                      result["projection"]["wall_s_on_K_workers_own_cores"].items()))
+    print(f"wrote {OUT.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
