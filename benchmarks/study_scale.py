@@ -63,8 +63,12 @@ def timed_study(study_path, jobs):
     if bad:
         raise SystemExit(f"benchmark study {study_path.name}: cases not done: {bad[:3]}")
     walls = [r.wall_s for r in outcome.results]
+    cpus = [r.cpu_s for r in outcome.results]
+    # cpu / wall of the cases: 1 on an otherwise idle core, less when other processes
+    # take the cores (the machine's load average is recorded too).
     return {"wall_s": wall, "cases": len(walls), "case_wall_mean_s": sum(walls) / len(walls),
-            "case_wall_sum_s": sum(walls)}  # fmt: skip
+            "case_wall_sum_s": sum(walls), "case_cpu_sum_s": sum(cpus),
+            "case_cpu_over_wall": sum(cpus) / sum(walls)}  # fmt: skip
 
 
 def cluster_start_stop(jobs) -> float:
@@ -99,7 +103,7 @@ def overhead(tmp, n):
     study = load_study(path)
     engine = timed_study(path, 1)
     with tempfile.TemporaryDirectory(prefix="eqsolve-bench-loop-") as out:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for case in study.cases:
             p, settings = apply_parameters(study.problem, case.parameters)
             check_physics(p)
@@ -107,11 +111,15 @@ def overhead(tmp, n):
             doc = build_document(p, "drainage", curve, settings)
             write_results(Path(out) / case.case_id, doc, curve)
         loop = time.perf_counter() - t0
+        loop_cpu = time.process_time() - c0
     start = cluster_start_stop(1)
     per_case = (engine["wall_s"] - loop - start) / n
     return {"cases": n, "engine_jobs_1_s": engine["wall_s"], "loop_one_process_s": loop,
             "cluster_start_stop_jobs_1_s": start, "overhead_per_case_s": per_case,
-            "engine_case_wall_mean_s": engine["case_wall_mean_s"]}  # fmt: skip
+            "engine_case_wall_mean_s": engine["case_wall_mean_s"],
+            "loop_case_wall_mean_s": loop / n,
+            "engine_case_cpu_mean_s": engine["case_cpu_sum_s"] / n,
+            "loop_case_cpu_mean_s": loop_cpu / n}  # fmt: skip
 
 
 def project(t_case, overhead_s, start, efficiency, n=PROJECTED_CASES):
@@ -156,9 +164,10 @@ def main(argv=None):
               f"{result['nlp']['speedup']:.2f}", flush=True)  # fmt: skip
         result["overhead"] = overhead(tmp, 12 if quick else 50)
         o = result["overhead"]
-        print(f"overhead, {o['cases']} one-state drainage cases: engine {o['engine_jobs_1_s']:.1f}"
-              f" s, loop {o['loop_one_process_s']:.1f} s, cluster {o['cluster_start_stop_jobs_1_s']:.1f}"
-              f" s: {o['overhead_per_case_s'] * 1e3:.0f} ms a case", flush=True)  # fmt: skip
+        print(f"overhead, {o['cases']} one-state drainage cases: engine "
+              f"{o['engine_jobs_1_s']:.1f} s, loop {o['loop_one_process_s']:.1f} s, cluster "
+              f"{o['cluster_start_stop_jobs_1_s']:.1f} s: {o['overhead_per_case_s'] * 1e3:.0f}"
+              " ms a case", flush=True)  # fmt: skip
 
     t_case = result["nlp"]["jobs_1"]["case_wall_mean_s"]
     eff = min(1.0, result["nlp"]["speedup"] / 2.0)

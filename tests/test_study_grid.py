@@ -1,10 +1,11 @@
 """The study engine (eqsolve.studies.grid, study_file, failures): grids of load cases on
 dask.distributed, resumable, fault tolerant; the kernel cache under concurrent compiles.
 
-Drainage on the two-sphere barge with few heels keeps each case to a few hundredths of
-a second, so what is measured is the engine. One LocalCluster of two workers is shared
-by the module; the serial reference is an in-process loop over the same problem
-modifications made by hand, and the engine with jobs=1.
+Drainage on the two-sphere barge with few heels: a case costs a few tenths of a second
+(mostly its curve.png), so what is measured is the engine. One LocalCluster of two
+workers is shared by the module; the serial reference is the same cases made by hand in
+this process (Problem methods, the method registry, the report) and compared field by
+field; the lost-worker test runs the engine's own LocalCluster (jobs=1).
 """
 
 from __future__ import annotations
@@ -59,9 +60,9 @@ failed = [[], ["port"]]
 
 
 def strip_walls(obj):
-    """obj without its wall times (the one field a rerun may change)."""
+    """obj without its wall and CPU times (the fields a rerun may change)."""
     if isinstance(obj, dict):
-        return {k: strip_walls(v) for k, v in obj.items() if k != "wall_s"}
+        return {k: strip_walls(v) for k, v in obj.items() if k not in ("wall_s", "cpu_s")}
     if isinstance(obj, list):
         return [strip_walls(v) for v in obj]
     return obj
@@ -210,12 +211,15 @@ def test_case_id_forms():
 # --------------------------------------------------------------------------- the engine
 
 
-def reference_document(problem, params):
-    """The curve of one case made by hand (Problem methods and the registry, no engine)."""
+def reference_case(problem, case, out):
+    """One case made by hand in this process (Problem methods, the registry, the report),
+    its files written to `out`: the serial run the engine must reproduce."""
     from eqsolve.methods.registry import solve_curve
     from eqsolve.report.document import build_document
+    from eqsolve.report.files import write_results
     from eqsolve.studies.study_file import parse_heel_value
 
+    params = case.parameters
     p = problem.with_pressure(params["pressure"])
     x, y, _ = p.body.center_of_gravity
     p = dataclasses.replace(p, body=dataclasses.replace(
@@ -223,48 +227,53 @@ def reference_document(problem, params):
     p = p.with_failed(params["failed"])
     _, heels = parse_heel_value("test", "heel", HEELS)
     curve = solve_curve(p, heels, "drainage")
-    return build_document(p, "drainage", curve, {})
+    settings = {"rigid": False, "pressure_override_Pa": params["pressure"],
+                "failed_bags": params["failed"], "heel_spec": HEELS, "study": "barge grid",
+                "study_case": case.case_id}  # fmt: skip
+    doc = build_document(p, "drainage", curve, settings)
+    write_results(out, doc, curve)
+    return doc
 
 
-def test_two_workers_equal_serial_and_the_loop_by_hand(tmp_path, client):
+def test_two_workers_equal_a_serial_run(tmp_path, client):
     study = load_study(write_study(tmp_path, GRID))
     seen = []
     par = grid.run_study(study, tmp_path / "par", scheduler=client,
                          progress=lambda *a: seen.append(a))  # fmt: skip
-    ser = grid.run_study(study, tmp_path / "ser", jobs=1)
-    assert [r.status for r in par.results] == ["done"] * 8
-    assert [r.status for r in ser.results] == ["done"] * 8
-    assert par.exit_code == ser.exit_code == 0
+    assert [r.status for r in par.results] == ["done"] * 8 and par.exit_code == 0
     for case in study.cases:
-        a, b = curve_doc(tmp_path / "par", case.case_id), curve_doc(tmp_path / "ser", case.case_id)
-        assert strip_walls(a) == strip_walls(b)
-        for name in ("curve.csv", "inputs.json"):
-            ta = (tmp_path / "par" / "cases" / case.case_id / name).read_text()
-            tb = (tmp_path / "ser" / "cases" / case.case_id / name).read_text()
-            if name == "inputs.json":
-                ta, tb = strip_walls(json.loads(ta)), strip_walls(json.loads(tb))
-            else:  # the wall_s column is the last but one of the fixed columns
-                ta, tb = _drop_column(ta, "wall_s"), _drop_column(tb, "wall_s")
-            assert ta == tb
-        # ... and both equal the same case made by hand, in this process.
-        ref = reference_document(study.problem, case.parameters)
-        assert strip_walls(a["states"]) == strip_walls(ref["states"])
-        assert a["summary"] == ref["summary"] and a["total_mass_kg"] == ref["total_mass_kg"]
-        assert a["settings"]["failed_bags"] == case.parameters["failed"]
-        assert a["settings"]["pressure_override_Pa"] == case.parameters["pressure"]
-    assert strip_walls(par.summary["cases"]) == strip_walls(ser.summary["cases"])
-    assert (tmp_path / "par" / "summary.csv").read_text() == (
-        tmp_path / "ser" / "summary.csv").read_text()  # fmt: skip
+        doc = curve_doc(tmp_path / "par", case.case_id)
+        ref = reference_case(study.problem, case, tmp_path / "ser" / case.case_id)
+        assert strip_walls(doc) == strip_walls(ref)  # every field but the wall times
+        assert doc["settings"]["failed_bags"] == case.parameters["failed"]
+        a = (tmp_path / "par" / "cases" / case.case_id / "curve.csv").read_text()
+        b = (tmp_path / "ser" / case.case_id / "curve.csv").read_text()
+        assert _drop_column(a, "wall_s") == _drop_column(b, "wall_s")
+        inputs = json.loads((tmp_path / "par" / "cases" / case.case_id / "inputs.json")
+                            .read_text())  # fmt: skip
+        assert inputs["inputs_sha256"] == study.inputs_sha256(case)
+        assert inputs["parameters"] == case.parameters and inputs["status"] == "done"
+    # the summary row of each case holds its curve's summary
+    for r in par.results:
+        assert r.summary == curve_doc(tmp_path / "par", r.case_id)["summary"]
     # progress: one call before the first case and one after each, counts adding up
     assert seen[0] == (0, 0, 0, 8, None) and seen[1] == (0, 2, 0, 8, None)
     assert len(seen) == 10 and seen[-1] == (8, 0, 0, 8, 0.0)
     assert [s[0] for s in seen[2:]] == list(range(1, 9)) and seen[5][4] > 0
     # summary.csv: case_id, the axes, the summary fields, status (last)
-    header = (tmp_path / "par" / "summary.csv").read_text().splitlines()[0].split(",")
+    lines = (tmp_path / "par" / "summary.csv").read_text().splitlines()
+    header = lines[0].split(",")
     assert header[:4] == ["case_id", "pressure", "cg_z", "failed"] and header[-1] == "status"
-    assert "max_gz_m" in header
-    row = (tmp_path / "par" / "summary.csv").read_text().splitlines()[2].split(",")
-    assert row[3] == "port" and row[-1] == "done"
+    assert "max_gz_m" in header and len(lines) == 9
+    row = dict(zip(header, lines[2].split(",")))
+    assert row["case_id"] == study.cases[1].case_id and row["failed"] == "port"
+    assert row["pressure"] == "10000" and row["status"] == "done"
+    assert float(row["max_gz_m"]) == par.results[1].summary["max_gz_m"]
+    assert lines[1].split(",")[3] == ""  # failed: empty for none
+    doc = json.loads((tmp_path / "par" / "summary.json").read_text())
+    assert [c["case_id"] for c in doc["cases"]] == [c.case_id for c in study.cases]
+    assert doc["cases"][1]["parameters"] == {"pressure": 10000.0, "cg_z": 0.05,
+                                             "failed": ["port"]}  # fmt: skip
     png = (tmp_path / "par" / "overlay.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -359,9 +368,8 @@ def _dies_on_heavy_case(task):
 _REAL_SOLVE_CASE = grid.solve_case
 
 
-def test_a_lost_worker_fails_its_case_only(tmp_path, monkeypatch):
+def test_a_lost_worker_fails_its_case_only_with_jobs(tmp_path, monkeypatch):
     import dask
-    from dask.distributed import Client, LocalCluster
 
     text = f"""
 method = "drainage"
@@ -376,14 +384,8 @@ body_mass = [560.0, 600.0]
     # worker's queue (whose tasks all count as suspects of the death).
     with dask.config.set({"distributed.scheduler.allowed-failures": 0,
                           "distributed.scheduler.worker-saturation": 1.0}):
-        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")  # fmt: skip
-        c = Client(cluster)
-        try:
-            outcome = grid.run_study(study, tmp_path / "out", scheduler=c)
-        finally:
-            c.close()
-            cluster.close()
+        # jobs=1: the LocalCluster the engine starts itself, under this configuration
+        outcome = grid.run_study(study, tmp_path / "out", jobs=1)
     status = {r.case_id: r.status for r in outcome.results}
     assert status["body_mass=560"] == "done"
     assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")

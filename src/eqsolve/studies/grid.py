@@ -42,7 +42,7 @@ import os
 import shutil
 import tempfile
 import time
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
@@ -87,6 +87,7 @@ class CaseResult:
     n_converged: int = 0
     wall_s: Optional[float] = None
     inputs_sha256: str = ""
+    cpu_s: Optional[float] = None  # the worker process's CPU time for it, when solved here
 
     @property
     def failed(self) -> bool:
@@ -177,7 +178,7 @@ def solve_case(task: dict) -> dict:
     from eqsolve.report.document import build_document
     from eqsolve.report.files import write_results
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         base = _worker_problem(task)
         problem, settings = apply_parameters(base, task["parameters"])
@@ -196,7 +197,8 @@ def solve_case(task: dict) -> dict:
                      for p in sorted(Path(tmp).rglob("*")) if p.is_file()}  # fmt: skip
     except Exception as err:  # noqa: BLE001 - any failure of one case is that case's row
         return {"ok": False, "error": f"solver error: {type(err).__name__}: {err}"}
-    return {"ok": True, "files": files, "wall_s": time.perf_counter() - t0}
+    return {"ok": True, "files": files, "wall_s": time.perf_counter() - t0,
+            "cpu_s": time.process_time() - c0}
 
 
 def _task(study: Study, case) -> dict:
@@ -262,17 +264,19 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
     todo = [(c, h) for c, h, r in planned if r is None]
     results = {c.case_id: r for c, _, r in planned if r is not None}
 
-    cases_dir = out / "cases"
-    cases_dir.mkdir(parents=True, exist_ok=True)
-    _remove_temporaries(cases_dir)
-    tracker = _Progress(progress, len(study.cases))
-    tracker.skipped(sum(not r.failed for r in results.values()),
-                    sum(r.failed for r in results.values()))  # fmt: skip
+    with ExitStack() as stack:
+        # Reach the workers before writing anything: a scheduler that cannot be reached
+        # is an error that leaves DIR as it was.
+        client = stack.enter_context(_client(jobs, scheduler)) if todo else None
+        cases_dir = out / "cases"
+        cases_dir.mkdir(parents=True, exist_ok=True)
+        _remove_temporaries(cases_dir)
+        tracker = _Progress(progress, len(study.cases))
+        tracker.skipped(sum(not r.failed for r in results.values()),
+                        sum(r.failed for r in results.values()))  # fmt: skip
+        if client is not None:
+            from dask.distributed import as_completed
 
-    if todo:
-        from dask.distributed import as_completed
-
-        with _client(jobs, scheduler) as client:
             slots = max(1, sum(client.nthreads().values()))
             tracker.start(len(todo), slots)
             futures = {client.submit(solve_case, _task(study, c), pure=False,
@@ -463,13 +467,16 @@ def _finish_case(study, out, case, h, res) -> CaseResult:
         status = (f"failed: {len(bad)} of {len(states)} states did not converge "
                   f"(heel {heels} deg)")  # fmt: skip
     inputs = {"inputs_sha256": h, "status": status, "wall_s": res.get("wall_s"),
-              "case_id": case.case_id, **study.inputs_record(case)}  # fmt: skip
+              "cpu_s": res.get("cpu_s"), "case_id": case.case_id,
+              **study.inputs_record(case)}  # fmt: skip
     from eqsolve.report.document import dumps
 
     files = dict(res["files"])
     files[INPUTS_FILE] = dumps(inputs).encode()
     write_case_dir(out / "cases", case.case_id, files)
-    return _result_from_document(case, h, status, doc, res.get("wall_s"))
+    out_result = _result_from_document(case, h, status, doc, res.get("wall_s"))
+    out_result.cpu_s = res.get("cpu_s")
+    return out_result
 
 
 def write_case_dir(cases_dir: Path, case_id: str, files: dict) -> Path:
