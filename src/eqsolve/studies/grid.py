@@ -315,8 +315,13 @@ def _client(jobs, scheduler):
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")  # fmt: skip
+        import dask
+
+        # The workers' statistical profiler (every 10 ms) serves the dashboard, which is
+        # not started; a case is one long CPU-bound call, which it only slows.
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")  # fmt: skip
         client = Client(cluster)
         try:
             yield client

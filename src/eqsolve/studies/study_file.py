@@ -427,10 +427,9 @@ def make_cases(src, combos, ids=None) -> list:
     for i, params in enumerate(combos):
         params = {k: params[k] for k in ordered_axes(params)}
         cid = case_id(params) if ids is None else ids[i]
-        if cid in seen:
-            raise InputError(src, "case" if "case" not in params else f"case[{i}]",
-                             f"two cases with the same parameters ({cid}): cases "
-                             f"{seen[cid]} and {i}")  # fmt: skip
+        if cid in seen:  # only [[case]] entries can repeat: an axis value may not
+            raise InputError(src, "case", f"two cases with the same parameters ({cid}): "
+                             f"cases {seen[cid]} and {i} in study order")  # fmt: skip
         seen[cid] = i
         cases.append(Case(cid, params))
     return cases
