@@ -169,7 +169,8 @@ def solve_case(task: dict) -> dict:
     {"ok": False, "error": why}.
 
     task: problem_key, problem_name, problem_file, problem_bytes, extra_files, case_id,
-    parameters, method, settings, heels_deg, heel_spec, study. The files are those
+    parameters, method, settings, heels_deg, heel_spec, study, eqsolve_version (the
+    driver's: a worker with another version refuses the case). The files are those
     eqsolve.report.files.write_results writes, made in a temporary directory here and
     returned as bytes, so the driver can write them where no worker can reach.
     """
@@ -179,6 +180,9 @@ def solve_case(task: dict) -> dict:
     from eqsolve.report.files import write_results
 
     t0, c0 = time.perf_counter(), time.process_time()
+    if task["eqsolve_version"] != __version__:  # the version is part of the inputs hash
+        return {"ok": False, "error": f"worker runs eqsolve {__version__}, the driver "
+                f"{task['eqsolve_version']}: install the same version on every worker"}
     try:
         base = _worker_problem(task)
         problem, settings = apply_parameters(base, task["parameters"])
@@ -219,6 +223,7 @@ def _task(study: Study, case) -> dict:
         "heels_deg": list(study.heels_deg),
         "heel_spec": study.heel_spec,
         "study": study.name,
+        "eqsolve_version": __version__,
     }
 
 
