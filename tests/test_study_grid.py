@@ -441,6 +441,39 @@ def test_sides_from_curve_by_hand():
     assert neg["max_gz_m"] == pytest.approx(1.0, abs=1e-15)
 
 
+def test_a_worker_rebuilds_the_problem_and_its_mesh_file_from_the_task(tmp_path):
+    """The task alone makes the case: the problem file and the mesh file it names
+    (relative, above it) travel as bytes; the originals may be gone from the worker."""
+    import trimesh
+
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "problems").mkdir()
+    trimesh.creation.box(extents=(4.0, 1.0, 0.6)).apply_translation((2.0, 0.0, 0.0)).export(
+        tmp_path / "meshes" / "box.stl")  # fmt: skip
+    text = BARGE.read_text().replace(
+        'kind = "box"\ncenter = [2.0, 0.0, 0.0]\nsize = [4.0, 1.0, 0.6]\nmesh_size = 0.25',
+        'kind = "mesh"\nfile = "../meshes/box.stl"')  # fmt: skip
+    assert 'file = "../meshes/box.stl"' in text
+    (tmp_path / "problems" / "barge.toml").write_text(text)
+    (tmp_path / "study.toml").write_text(
+        f'problem = "problems/barge.toml"\nmethod = "drainage"\nheel = "{HEELS}"\n'
+        "[axes]\nbody_mass = [550.0]\n")  # fmt: skip
+    study = load_study(tmp_path / "study.toml")
+    assert list(study.extra_files) == [os.path.join("..", "meshes", "box.stl")]
+    task = grid._task(study, study.cases[0])
+    shutil.rmtree(tmp_path / "meshes")  # the worker has only the bytes
+    res = grid.solve_case(task)
+    assert res["ok"], res
+    doc = json.loads(res["files"]["curve.json"])
+    assert doc["problem"]["file"] == str(tmp_path / "problems" / "barge.toml")
+    assert doc["problem"]["sha256"] == study.problem_sha256
+    assert all(s["converged"] for s in doc["states"])
+    assert {"curve.json", "curve.csv", "curve.png"} <= set(res["files"])
+    # A worker with another eqsolve refuses the case: the version is an input.
+    res = grid.solve_case({**task, "eqsolve_version": "0.0.0-other"})
+    assert not res["ok"] and res["error"].startswith("worker runs eqsolve ")
+
+
 # --------------------------------------------------------------------------- kernel cache
 
 
