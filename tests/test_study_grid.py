@@ -401,7 +401,10 @@ def test_failure_study_cases_mirror_and_verdict(tmp_path, client):
                                          pairs=True)  # fmt: skip
     assert [c.case_id for c in cases] == ["intact", "port", "starboard", "port+starboard"]
     out = tmp_path / "fail"
-    outcome = failures.run_failure_study(BARGE, "-30:10:30", "drainage", out, scheduler=client)
+    # --scheduler ADDRESS: the engine connects to the running scheduler by its address
+    address = client.scheduler.address
+    assert address.startswith("tcp://")
+    outcome = failures.run_failure_study(BARGE, "-30:10:30", "drainage", out, scheduler=address)
     assert [r.case_id for r in outcome.results] == ["intact", "port", "starboard"]
     assert outcome.exit_code == 0
     # The barge is mirror symmetric: port failed at +heel is starboard failed at -heel,
