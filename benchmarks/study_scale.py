@@ -86,7 +86,10 @@ def cluster_start_stop(jobs) -> float:
 def speedup(study_path):
     one = timed_study(study_path, 1)
     two = timed_study(study_path, 2)
-    return {"jobs_1": one, "jobs_2": two, "speedup": one["wall_s"] / two["wall_s"]}
+    # The CPU a case takes with two workers against one: robust to the machine's other
+    # load, it bounds the speedup two idle cores can give (2 / ratio, less the start).
+    return {"jobs_1": one, "jobs_2": two, "speedup": one["wall_s"] / two["wall_s"],
+            "case_cpu_ratio_jobs_2_over_jobs_1": two["case_cpu_sum_s"] / one["case_cpu_sum_s"]}
 
 
 def overhead(tmp, n):
