@@ -90,6 +90,17 @@ def test_full_grid_ids_and_parameters(tmp_path):
     assert set(ids) <= {c.case_id for c in grown.cases} and len(grown.cases) == 12
 
 
+def test_defaults_the_bundled_model_nlp_and_0_5_90(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text('[axes]\nfailed = [[], ["rear_port"]]\n')
+    study = load_study(path)
+    assert study.method == "nlp" and study.settings == {"sensitivity": False}
+    assert study.heels_deg == tuple(float(h) for h in range(0, 91, 5))
+    assert study.problem.file.name == "ac313_1to5.toml"
+    assert [c.case_id for c in study.cases] == ["failed=none", "failed=rear_port"]
+    assert study.overlay == ("failed=none", "failed=rear_port") and study.name == "study"
+
+
 def test_listed_cases_times_axes_and_per_bag_pressure(tmp_path):
     text = """
 method = "drainage"
