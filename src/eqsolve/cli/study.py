@@ -31,9 +31,10 @@ from eqsolve.errors import InputError
 from eqsolve.model import checks
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
-from eqsolve.studies import limiting_cg, pressure
+from eqsolve.studies import failures, grid, limiting_cg, pressure
 
-SUMMARY = "studies of many curves: pressure, limiting-cg"
+SUMMARY = "studies of many curves: pressure, limiting-cg, grid, failures"
+FAILURES_HEELS = "-90:5:90"
 DESCRIPTION = "Studies of many stability curves. `eqsolve study STUDY --help` for each."
 DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
 DEFAULT_SENSITIVITY_HEELS = "10,30,60"
@@ -57,12 +58,35 @@ def add_arguments(p) -> None:
     )  # fmt: skip
     add_limiting_cg_arguments(sp)
     sp.set_defaults(execute=execute_limiting_cg)
+    sp = studies.add_parser(
+        "grid", help="any grid of load cases from a study file, in parallel on Dask",
+        description="The cases of STUDY.toml (docs/studies.md), one curve each, in "
+        "DIR/cases/<case id>/, with DIR/summary.csv, summary.json and overlay.png. A case "
+        "already there for the same inputs is skipped; a failing case gets its row.",
+    )  # fmt: skip
+    sp.add_argument("study_file", metavar="STUDY.toml", help="the study file")
+    add_engine_arguments(sp)
+    sp.set_defaults(execute=execute_grid)
+    sp = studies.add_parser(
+        "failures", help="the intact case and every single-bag failure (--pairs: pairs)",
+        description="The curve of the intact case and of every single failed bag (with "
+        "--pairs every pair too), a summary table, an overlay plot and a verdict naming the "
+        "worst case (docs/load-cases.md).",
+    )  # fmt: skip
+    add_problem_argument(sp)
+    sp.add_argument("--heel", default=FAILURES_HEELS, metavar="SPEC",
+                    help=f"heels of every case (default {FAILURES_HEELS})")
+    sp.add_argument("--method", choices=tuple(registry.METHODS), default="nlp",
+                    help="default nlp")
+    sp.add_argument("--pairs", action="store_true", help="also every pair of failed bags")
+    add_engine_arguments(sp)
+    sp.set_defaults(execute=execute_failures)
 
 
 def execute(args) -> int:
     """`eqsolve study` without a study."""
     raise InputError(CMDLINE, "study", "which study? expected one of pressure, limiting-cg, "
-                     "got nothing")
+                     "grid, failures, got nothing")
 
 
 # --------------------------------------------------------------------------- pressure
@@ -270,3 +294,66 @@ def format_limiting_cg(rows) -> str:
                      f"{f(r['bracket_low_m'], '14.5f'):>14} {f(r['bracket_high_m'], '15.5f'):>15}"
                      f"  {r.get('binding_criterion') or '-'}")  # fmt: skip
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- grid, failures
+
+
+def add_engine_arguments(p) -> None:
+    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--jobs", default="1", metavar="N",
+                   help="local worker processes (a dask LocalCluster; default 1)")
+    g.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a running dask.distributed scheduler, e.g. tcp://host:8786 "
+                   "(its workers need eqsolve installed)")
+    add_quiet_option(p)
+
+
+def read_jobs(args) -> int:
+    try:
+        jobs = int(args.jobs)
+    except ValueError:
+        jobs = 0
+    if not 1 <= jobs <= 256:
+        raise InputError(CMDLINE, "--jobs", f"must be a whole number from 1 to 256, got "
+                         f"{args.jobs!r}")  # fmt: skip
+    return jobs
+
+
+class CaseProgress:
+    """The engine's progress callback: one bar over cases on stderr."""
+
+    def __init__(self, enabled=True):
+        self.enabled = enabled
+
+    def __call__(self, done, running, failed, total, eta_s):
+        if self.enabled:
+            sys.stderr.write("eqsolve study: " + grid.format_progress(done, running, failed,
+                                                                      total, eta_s) + "\n")
+            sys.stderr.flush()
+
+
+def execute_grid(args) -> int:
+    jobs = read_jobs(args)
+    outcome = grid.run_study(args.study_file, args.out, jobs=jobs, scheduler=args.scheduler,
+                             progress=CaseProgress(enabled=not args.quiet))  # fmt: skip
+    out(grid.format_outcome(outcome))
+    return _study_exit(outcome)
+
+
+def execute_failures(args) -> int:
+    jobs = read_jobs(args)
+    outcome = failures.run_failure_study(args.problem, args.heel, args.method, args.out,
+                                         pairs=args.pairs, jobs=jobs,
+                                         scheduler=args.scheduler,
+                                         progress=CaseProgress(enabled=not args.quiet))
+    out(grid.format_outcome(outcome, id_column="case"))
+    return _study_exit(outcome)
+
+
+def _study_exit(outcome) -> int:
+    if outcome.n_failed:
+        warn(f"{outcome.n_failed} of {len(outcome.results)} cases failed (their rows in "
+             "summary.csv say why)")  # fmt: skip
+    return outcome.exit_code
