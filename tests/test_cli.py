@@ -525,7 +525,7 @@ def fake_solver(monkeypatch):
 
     for name, m in list(registry.METHODS.items()):
         monkeypatch.setitem(registry.METHODS, name, dataclasses.replace(m, solve_curve=fake(name)))
-    monkeypatch.setattr(api, "check_physics", lambda p: seen["checked"].append(p))
+    monkeypatch.setattr(api, "check_physics", lambda p, **kw: seen["checked"].append(p))
     return seen
 
 

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from eqsolve.report.criteria import DEFAULT_SET, evaluate, load_criteria
+
 from eqsolve.cli import commands, common, run, study
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.errors import InputError
@@ -240,6 +242,7 @@ def test_relax_flexible_state_cli_equals_library(tmp_path, coarse_barge, capsys)
     assert (stamped["rigid"], stamped["pressure_override_Pa"], stamped["heel_spec"]) == (
         False, None, "10")
     lib_doc = build_document(problem, "relax", curve, {})
+    lib_doc["summary"]["criteria"] = evaluate(load_criteria(DEFAULT_SET), lib_doc)
     (cli_state,), (lib_state,) = cli_doc["states"], lib_doc["states"]
     assert cli_state["converged"] is True
     assert _without_wall(cli_state) == _without_wall(lib_state)

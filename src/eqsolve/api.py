@@ -65,7 +65,7 @@ class LoadCase:
     rigid: bool = False
 
     def apply(self, problem: Problem, method: str, source: str = API,
-              fields: Mapping[str, str] | None = None) -> Problem:
+              fields: Mapping[str, str] | None = None, max_elements=None) -> Problem:
         """The problem of this load case, physically checked; errors name `fields`."""
         fields = {"pressure": "pressure", "failed": "failed", **(fields or {})}
         # failed first: a pressure given for a failed bag is then refused (it holds no gas)
@@ -76,7 +76,7 @@ class LoadCase:
                                             field=fields["pressure"])
         if self.rigid:
             problem = problem.with_rigid_bags()
-        check_physics(problem)
+        check_physics(problem, max_elements=max_elements)
         return problem
 
     def settings(self, method: str) -> dict:
@@ -151,6 +151,7 @@ def solve(
     settings: Optional[dict] = None,
     criteria=None,
     *,
+    max_elements: Optional[int] = None,
     source: str = API,
     fields: Optional[Mapping[str, str]] = None,
     heel_spec: Optional[str] = None,
@@ -168,6 +169,7 @@ def solve(
     settings       : further method settings by name (the registry's table)
     criteria       : a bundled criteria set's name, a criteria file, or a loaded
                      CriteriaSet; None is the default set (docs/criteria.md)
+    max_elements   : the cap on mesh triangles (None: the documented default)
     source, fields : how errors name the input (the command line passes its options)
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
@@ -191,7 +193,7 @@ def solve(
     criteria_set = criteria if isinstance(criteria, CriteriaSet) else load_criteria(
         DEFAULT_SET if criteria is None else criteria)  # fmt: skip
     case = LoadCase(pressure, tuple(failed or ()), bool(rigid))
-    solved = case.apply(problem, method, source, fields)
+    solved = case.apply(problem, method, source, fields, max_elements)
     resolved = m.resolve(given, source)
     if heel_list == FREE:
         solve_free = getattr(m, "solve_free", None)
@@ -200,9 +202,9 @@ def solve(
                              "heel (nlp and drainage can)")  # fmt: skip
         moment = 0.0 if heeling_moment is None else _finite(heeling_moment, source,
                                                             fields["heeling_moment"])
-        outcome = solve_free(solved, resolved, moment, progress)
+        outcome = registry.solve_free(solved, method, resolved, moment, progress)
     else:
-        outcome = m.solve_curve(solved, heel_list, resolved, progress)
+        outcome = registry.solve_curve(solved, heel_list, method, resolved, progress)
     stamped = {
         **case.settings(method),
         "heel_spec": heel_spec if heel_spec is not None else _spec_text(heels),

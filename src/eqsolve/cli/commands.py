@@ -19,12 +19,13 @@ import argparse
 import sys
 
 from eqsolve import __version__
-from eqsolve.cli import check, design, example, run, study
+from eqsolve.cli import check, design, example, guard, run, study
 from eqsolve.cli.common import UsageParser, run_command
 
 COMMANDS = {"run": run, "study": study, "design": design, "check": check, "example": example}
 # Arguments that belong to `eqsolve` itself, not to the default command
 TOP_LEVEL = ("-h", "--help", "--version")
+DEBUG = "--debug"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -35,8 +36,9 @@ def build_parser() -> argparse.ArgumentParser:
         "rigid body floating on flexible flotation bags.",
         epilog="Without a COMMAND the command is run: `eqsolve --heel 0:10:90` is "
         "`eqsolve run --heel 0:10:90`; a problem file named like a command is given as "
-        "./study. `eqsolve COMMAND --help` lists the options of each. Exit codes: 0 "
-        "success, 1 a state did not converge, 2 bad input.",
+        "./study. `eqsolve COMMAND --help` lists the options of each. --debug: the "
+        "traceback of an internal error. Exit codes: 0 success, 1 a state did not "
+        "converge, 2 bad input, 3 internal error (one line, details in a log file).",
     )
     p.add_argument("--version", action="version", version=f"eqsolve {__version__}")
     sub = p.add_subparsers(dest="command", title="commands", metavar="COMMAND", prog="eqsolve")
@@ -49,8 +51,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """`eqsolve ARGS`: the exit code (0, 1, 2 or 130)."""
+    """`eqsolve ARGS`: the exit code (0, 1, 2, 3 or 130).
+
+    --debug anywhere prints the traceback of an internal error instead of logging it
+    (exit 3 either way, eqsolve.cli.guard)."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    debug = DEBUG in argv
+    argv = [a for a in argv if a != DEBUG]
     if not argv or (argv[0] not in COMMANDS and argv[0] not in TOP_LEVEL):
         argv = ["run", *argv]
-    return run_command(build_parser(), lambda args: args.execute(args), argv)
+    return guard.run_guarded(
+        lambda a: run_command(build_parser(), lambda args: args.execute(args), a),
+        argv, debug=debug)  # fmt: skip

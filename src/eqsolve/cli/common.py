@@ -128,13 +128,13 @@ def bundled_problem_file():
     return ref
 
 
-def load(path):
+def load(path, max_elements=None):
     """The problem at `path`, or the bundled default. The physical checks are left to the
     caller, which runs them on the problem after its overrides (--rigid, --pressure)."""
     if path is not None:
-        return load_problem(path, check=False)
+        return load_problem(path, check=False, max_elements=max_elements)
     with importlib.resources.as_file(bundled_problem_file()) as real:
-        return load_problem(real, check=False)
+        return load_problem(real, check=False, max_elements=max_elements)
 
 
 # --------------------------------------------------------------------------- reporting

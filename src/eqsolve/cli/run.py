@@ -101,6 +101,9 @@ def add_load_options(p) -> None:
     g.add_argument("--failed", metavar="NAME[,NAME...]",
                    help="those bags have failed (lost their gas); their mass stays on the "
                    "body at the bag's center")
+    g.add_argument("--max-elements", metavar="N",
+                   help="raise the cap on the mesh triangles a problem may ask for "
+                   "(docs/robustness.md)")
     g.add_argument("--criteria", metavar="FILE.toml|NAME",
                    help="the stability criteria to evaluate: a criteria file or a bundled "
                    "set (imo-2008-is-2.2, the default; rotorcraft-example)")
@@ -242,7 +245,8 @@ class RunRequest:
     pressure: object  # None, Pa for every bag, or {bag name: Pa}
     failed: tuple
     heeling_moment: float | None
-    criteria: str | None
+    criteria: object
+    max_elements: int | None
     out_dir: Path | None
     export_meshes: bool
     json: bool
@@ -255,11 +259,23 @@ def read_request(args) -> RunRequest:
     pressure = read_pressure(args)
     failed = read_failed(args)
     criteria = read_criteria(args)
+    max_elements = read_max_elements(args)
     out_dir = read_out_dir(args)
     method, settings = read_method(args)
     return RunRequest(args.problem, str(args.heel), heels, method, settings,
-                      bool(args.rigid), pressure, failed, heeling_moment, criteria, out_dir,
+                      bool(args.rigid), pressure, failed, heeling_moment, criteria,
+                      max_elements, out_dir,
                       bool(args.export_meshes), bool(args.json), bool(args.quiet))  # fmt: skip
+
+
+def read_max_elements(args):
+    if args.max_elements is None:
+        return None
+    v = number(args.max_elements, "--max-elements", "must be a whole number >= 1")
+    if not (v >= 1 and v == int(v)):
+        raise InputError(CMDLINE, "--max-elements", f"must be a whole number >= 1, got "
+                         f"{args.max_elements!r}")  # fmt: skip
+    return int(v)
 
 
 def read_criteria(args):
@@ -277,13 +293,14 @@ FIELDS = {"heels": "--heel", "method": "--method", "pressure": "--pressure",
 
 def execute(args) -> int:
     req = read_request(args)
-    problem = load(req.problem_file)
+    problem = load(req.problem_file, req.max_elements)
     progress = Progress(enabled=not req.quiet)
     try:
         # the Python API's own path: the same load case, settings and stamped document
         curve = api.solve(problem, req.heels, req.method, rigid=req.rigid,
                           pressure=req.pressure, failed=req.failed,
                           heeling_moment=req.heeling_moment, criteria=req.criteria,
+                          max_elements=req.max_elements,
                           settings=req.method_settings,
                           progress=progress, source=CMDLINE, fields=FIELDS,
                           heel_spec=req.heel_spec)  # fmt: skip

@@ -28,8 +28,11 @@ from typing import Any, Callable
 from eqsolve.errors import InputError
 from eqsolve.methods import drainage
 from eqsolve.methods.nlp import solver as nlp_solver
-from eqsolve.methods.records import CurveOutcome
+from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.methods.relax import solver as relax_solver
+from eqsolve.methods.skeleton import failed_record
+from eqsolve.physics.acceptance import apply_acceptance, reference_length
+from eqsolve.physics.rigid import NoEquilibrium
 
 
 def as_bool(value) -> bool:
@@ -215,9 +218,34 @@ def method(name: str, source: str = "settings") -> Method:
                          f"(one of {', '.join(METHODS)})") from None  # fmt: skip
 
 
+def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
+    """Every state's `converged` decided by physics.acceptance, in this one place for
+    every method: a state the solver called converged whose numbers are not finite or
+    whose independent residuals exceed the documented tolerance is reported not
+    converged, with the reason, and its numbers null."""
+    for state in outcome.states:
+        hull = (state.meshes or {}).get("hull")
+        length = reference_length(hull.vertices) if hull is not None else 1.0
+        state.record = apply_acceptance(state.record, problem.weight, length)
+    return outcome
+
+
+def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
+    """Every state not converged: the rigid start the continuation needs does not exist."""
+    reason = f"no equilibrium: {err}"
+    return CurveOutcome([StateOutcome(failed_record(h, 0.0, reason, problem,
+                                                    heel_free=heel_free))
+                         for h in heels_deg])  # fmt: skip
+
+
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
-    return m.solve_curve(problem, list(heels_deg), m.resolve(settings), progress)
+    resolved = m.resolve(settings)
+    try:
+        outcome = m.solve_curve(problem, list(heels_deg), resolved, progress)
+    except NoEquilibrium as err:
+        outcome = no_equilibrium(problem, list(heels_deg), err)
+    return accepted(problem, outcome)
 
 
 def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
@@ -229,4 +257,9 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
         with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
         raise InputError("settings", "heel", f"method {m.name} has no free heel "
                          f"(methods with one: {with_free})")  # fmt: skip
-    return m.solve_free(problem, m.resolve(settings), heeling_moment_Nm, progress)
+    resolved = m.resolve(settings)
+    try:
+        outcome = m.solve_free(problem, resolved, heeling_moment_Nm, progress)
+    except NoEquilibrium as err:
+        outcome = no_equilibrium(problem, [None], err, heel_free=True)
+    return accepted(problem, outcome)

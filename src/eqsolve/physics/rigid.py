@@ -26,6 +26,11 @@ TRIM_XTOL = 1e-13  # rad
 TRIM_FTOL = 1e-13  # lever X_B - X_G accepted as zero, relative to the body's size
 
 
+class NoEquilibrium(RuntimeError):
+    """The rigid body has no equilibrium where it was looked for (e.g. a CG beyond the
+    end of the hull: no trim balances it). Reported as a state not converged."""
+
+
 @dataclass
 class RigidState:
     heel: float  # rad
@@ -127,7 +132,7 @@ class RigidFloat:
                     break
                 sides[s] = (t, ft)
         if bracket is None:
-            raise RuntimeError("no trim equilibrium within 60 deg of the previous state")
+            raise NoEquilibrium("no trim equilibrium within 60 deg of the previous state")
         trim = bracket[0]
         if bracket[0] != bracket[1]:
             try:

@@ -36,6 +36,9 @@ IPOPT_OPTIONS = {
     "ipopt.mumps_pivot_order": 0,
     "ipopt.mu_strategy": "adaptive",
     "print_time": False,
+    # CasADi prints "NaN detected" when a trial point leaves the domain; IPOPT backs off
+    # from it by itself, so the line is noise to a user
+    "show_eval_warnings": False,
 }
 WARM_OPTIONS = {
     # A continuation step that needs more than this is crawling (a bag on slack straps,
