@@ -86,75 +86,103 @@ def _place(q, Y, C0, R=None):
     return C0 + DISPLACEMENT_SCALE * q[0:3] + ca.mtimes(R, Y - C0)
 
 
-def _kernels(W: float):
-    """The composed SX kernels of the NLP, energies divided by the weight W."""
-    hyd, vol = hydrostatic_triangle_kernel(), enclosed_volume_triangle_kernel()
-    svk = svk_triangle_kernel()
-    bend = hinge_bending_kernel()
-    s = DISPLACEMENT_SCALE
-    k = {}
-    # Rigid point mass: x = [h; r], p = [X (3), G (3), m (kg), g]
+# The composed SX kernels of the NLP's terms, energies divided by the weight W; each
+# builds once per EquilibriumNLP (EquilibriumNLP._kernel) and serves every bag.
+
+
+def _rigid_gravity_kernel(W):
+    """Rigid point mass: x = [h; r], p = [X (3), G (3), m (kg), g]."""
     x = ca.SX.sym("x", 4)
     p = ca.SX.sym("p", 8)
-    k["rigid_gravity"] = ca.Function(
+    return ca.Function(
         "rigid_gravity", [x, p], [p[6] * p[7] * (ca.dot(x[1:4], p[0:3] - p[3:6]) + x[0]) / W]
     )
-    # Attitude: x = [trim, heel], p = e (3): -e . r(trim, heel), the nonlinear part of
-    # the row r_k - r_k(trim, heel) = 0.
+
+
+def _attitude_kernel(W):
+    """Attitude: x = [trim, heel], p = e (3): -e . r(trim, heel), the nonlinear part of
+    the row r_k - r_k(trim, heel) = 0."""
     x = ca.SX.sym("x", 2)
     p = ca.SX.sym("p", 3)
     R = rotation(x[1], x[0], ca)
-    k["attitude"] = ca.Function("attitude", [x, p], [-ca.dot(p, R[2, :].T)])
-    # Flexible triangle, hydrostatics: x = [u (9), q (6)], p = [X_ref (9), C0 (3), rho g]
+    return ca.Function("attitude", [x, p], [-ca.dot(p, R[2, :].T)])
+
+
+def _bag_hydro_kernels(W):
+    """Flexible triangle, hydrostatics: x = [u (9), q (6)], p = [X_ref (9), C0 (3), rho g].
+
+    (kernel, dry, chain): dry is its lowest vertex height (a triangle with none below
+    the water contributes exactly zero, value and derivatives: min(z, 0)^4 and its first
+    two derivatives vanish); chain = (place: world vertices, outer: their hydrostatics)
+    for the chain-rule element Hessian (assembly.chain_rule_hessian)."""
+    hyd = hydrostatic_triangle_kernel()
+    s = DISPLACEMENT_SCALE
     x = ca.SX.sym("x", 15)
     p = ca.SX.sym("p", 13)
     Rq = rodrigues(x[12:15])
     Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
                              p[9:12], Rq) for j in range(3)])
-    # As place (world vertices) and outer (their hydrostatics), for the chain-rule
-    # element Hessian (nlp_assembly.chain_rule_hessian).
     y = ca.SX.sym("y", 9)
     place = ca.Function("bag_place", [x, p], [Xw])
     outer = ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12]) / W])
-    k["bag_hydro_chain"] = (place, outer)
-    k["bag_hydro"] = ca.Function("bag_hydro", [x, p], [outer(Xw, p)])
-    # Its lowest vertex height: a triangle with none below the water contributes exactly
-    # zero (value and derivatives: min(z, 0)^4 and its first two derivatives vanish).
-    k["bag_hydro_dry"] = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
-    # Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]
+    kernel = ca.Function("bag_hydro", [x, p], [outer(Xw, p)])
+    dry = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
+    return kernel, dry, (place, outer)
+
+
+def _node_gravity_kernel(W):
+    """Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]."""
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 7)
-    z = _place(x[3:9], p[0:3] + s * x[0:3], p[3:6])[2]
-    k["node_gravity"] = ca.Function("node_gravity", [x, p], [p[6] * z / W])
-    # Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]
+    z = _place(x[3:9], p[0:3] + DISPLACEMENT_SCALE * x[0:3], p[3:6])[2]
+    return ca.Function("node_gravity", [x, p], [p[6] * z / W])
+
+
+def _membrane_kernel(W):
+    """Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]."""
+    svk = svk_triangle_kernel()
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 21)
-    k["membrane"] = ca.Function("membrane", [x, p], [svk(p[0:9] + s * x, p[9:21]) / W])
-    # Bending hinge: x = u (12), p = [X_ref (12), k_b, theta0, l0, A0]
+    return ca.Function("membrane", [x, p], [svk(p[0:9] + DISPLACEMENT_SCALE * x, p[9:21]) / W])
+
+
+def _bending_kernel(W):
+    """Bending hinge: x = u (12), p = [X_ref (12), k_b, theta0, l0, A0]."""
+    bend = hinge_bending_kernel()
     x12 = ca.SX.sym("x", 12)
     p = ca.SX.sym("p", 16)
-    k["bending"] = ca.Function("bending", [x12, p], [bend(p[0:12] + s * x12, p[12:16]) / W])
-    # Volume, constraint part: x = u (9), p = [X_ref (9), 1/V0]
+    return ca.Function("bending", [x12, p],
+                       [bend(p[0:12] + DISPLACEMENT_SCALE * x12, p[12:16]) / W])
+
+
+def _volume_kernel(W):
+    """Volume, constraint part: x = u (9), p = [X_ref (9), 1/V0]."""
+    vol = enclosed_volume_triangle_kernel()
+    x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 10)
-    k["volume"] = ca.Function("volume", [x, p], [-vol(p[0:9] + s * x, ca.SX(0, 1)) * p[9]])
-    # Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e
-    # (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
-    # (x = [pose; u (3); q (6); e / STRAP_SCALE],
-    #  p = [anchor (3, body), G (3), X_ref (3), C0 (3), L0]).
-    # Minimising over e gives e = max(L - L0, 0): the tension-only law of energy.strap
-    # without its kink, which a stiff strap sitting at its rest length turns into
-    # Newton steps that flip between slack and taut.
+    return ca.Function("volume", [x, p],
+                       [-vol(p[0:9] + DISPLACEMENT_SCALE * x, ca.SX(0, 1)) * p[9]])
+
+
+def _strap_kernels(W):
+    """Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e
+    (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
+    (x = [pose; u (3); q (6); e / STRAP_SCALE],
+     p = [anchor (3, body), G (3), X_ref (3), C0 (3), L0]).
+    Minimising over e gives e = max(L - L0, 0): the tension-only law of energy.strap
+    without its kink, which a stiff strap sitting at its rest length turns into Newton
+    steps that flip between slack and taut."""
     x = ca.SX.sym("x", 1)
     p = ca.SX.sym("p", 2)
     e = STRAP_SCALE * x[0]
-    k["strap_energy"] = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e / W])
+    energy = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e / W])
     x = ca.SX.sym("x", 13)
     p = ca.SX.sym("p", 13)
-    d = _place(x[6:12], p[6:9] + s * x[3:6], p[9:12]) - _world(x[0:3], p[0:3], p[3:6])
-    k["strap_row"] = ca.Function(
-        "strap_row", [x, p], [ca.sqrt(ca.dot(d, d)) - p[12] - STRAP_SCALE * x[12]]
-    )
-    return k
+    d = (_place(x[6:12], p[6:9] + DISPLACEMENT_SCALE * x[3:6], p[9:12])
+         - _world(x[0:3], p[0:3], p[3:6]))
+    row = ca.Function("strap_row", [x, p],
+                      [ca.sqrt(ca.dot(d, d)) - p[12] - STRAP_SCALE * x[12]])
+    return energy, row
 
 
 @dataclass
@@ -232,7 +260,8 @@ class EquilibriumNLP:
     """The NLP of one system (built once; solved at every heel)."""
 
     #: The builders of a flexible bag's terms, in the order their groups are assembled;
-    #: a new energy term is one energy/ module and one builder here.
+    #: a new energy term is one energy/ module and one builder here (with its kernel
+    #: function, the _..._kernel(s) above).
     BAG_TERMS = ("_bag_hydrostatics", "_bag_gravity", "_bag_gauge", "_bag_membrane",
                  "_bag_bending", "_bag_volume", "_bag_straps", "_bag_contact", "_bag_gas")
 
@@ -250,7 +279,7 @@ class EquilibriumNLP:
         self.ref_pose = tuple(float(v) for v in ref_pose)
         # solver.contact_gradients: one mapped gradient Function per node count.
         self.contact_gradient_maps = {}
-        self.k = _kernels(self.W)
+        self._kernels = {}  # _kernel: each term's kernels, built once
         flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
         self.phi = hull_implicit(prob.body.hull) if flex and contact else None
         self._lay_out(flex)
@@ -305,6 +334,12 @@ class EquilibriumNLP:
             Xr = body_to_world(system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
             self._refs[lay.bag] = (Xr, Xr.mean(axis=0))
 
+    def _kernel(self, build):
+        """build(W): the kernel(s) of a term, built on first use by this NLP."""
+        if build not in self._kernels:
+            self._kernels[build] = build(self.W)
+        return self._kernels[build]
+
     def _linear(self, rows, cols, values):
         lin_r, lin_c, lin_v = self.lin
         lin_r += list(rows)
@@ -351,13 +386,14 @@ class EquilibriumNLP:
              np.full((len(pts), 1), self.g)]
         )
         hr = np.array([0, 3, 4, 5])
-        self.groups.append(ElementGroup("rigid_gravity", self.k["rigid_gravity"],
+        self.groups.append(ElementGroup("rigid_gravity", self._kernel(_rigid_gravity_kernel),
                                         np.tile(hr, (len(pts), 1)), par,
                                         p_map=np.asarray(pmap, int)))
 
     def _attitude(self):
         """Rows 1-3: r - r(trim, heel) = 0, their nonlinear part."""
-        self.groups.append(ElementGroup("attitude", self.k["attitude"], np.tile([1, 2], (3, 1)),
+        self.groups.append(ElementGroup("attitude", self._kernel(_attitude_kernel),
+                                        np.tile([1, 2], (3, 1)),
                                         np.eye(3), rows=np.array([1, 2, 3])))
 
     def _heeling_moment(self):
@@ -372,14 +408,15 @@ class EquilibriumNLP:
     # ---- a flexible bag's terms (BAG_TERMS) ---------------------------------
 
     def _bag_hydrostatics(self, b: "_BagTerms"):
+        kernel, dry, chain = self._kernel(_bag_hydro_kernels)
         self.groups.append(ElementGroup(
-            f"{b.name}_hydro", self.k["bag_hydro"], np.hstack([b.utri, b.qf]),
+            f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
             np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)), np.full((b.nf, 1), self.rho_g)]),
-            zero_when=self.k["bag_hydro_dry"], parallel=True, chain=self.k["bag_hydro_chain"]))
+            zero_when=dry, parallel=True, chain=chain))
 
     def _bag_gravity(self, b: "_BagTerms"):
         self.groups.append(ElementGroup(
-            f"{b.name}_gravity", self.k["node_gravity"], np.hstack([b.unode, b.qn]),
+            f"{b.name}_gravity", self._kernel(_node_gravity_kernel), np.hstack([b.unode, b.qn]),
             np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]])))
 
     def _bag_gauge(self, b: "_BagTerms"):
@@ -398,7 +435,7 @@ class EquilibriumNLP:
     def _bag_membrane(self, b: "_BagTerms"):
         bag = b.bag
         self.groups.append(ElementGroup(
-            f"{b.name}_membrane", self.k["membrane"], b.utri,
+            f"{b.name}_membrane", self._kernel(_membrane_kernel), b.utri,
             np.hstack([b.Xrt, b.X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
                                               bag.thickness], (b.nf, 1))])))
 
@@ -410,7 +447,7 @@ class EquilibriumNLP:
         theta0, l0, A0 = hinge_rest_parameters(b.X0, hinges)
         # k_b = D / 2: the discrete-shells weight (energy.bending) for plate stiffness D
         self.groups.append(ElementGroup(
-            f"{b.name}_bending", self.k["bending"], b.unode[hinges].reshape(-1, 12),
+            f"{b.name}_bending", self._kernel(_bending_kernel), b.unode[hinges].reshape(-1, 12),
             np.hstack([b.Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
                        theta0[:, None], l0[:, None], A0[:, None]])))
 
@@ -418,7 +455,7 @@ class EquilibriumNLP:
         """The row v - Vol(Y)/V0 = 0: its volume part here, v linear."""
         lay = b.lay
         self.groups.append(ElementGroup(
-            f"{b.name}_volume", self.k["volume"], b.utri,
+            f"{b.name}_volume", self._kernel(_volume_kernel), b.utri,
             np.hstack([b.Xrt, np.full((b.nf, 1), 1.0 / b.bs.design_volume)]),
             rows=np.full(b.nf, lay.vol_row)))
         self._linear([lay.vol_row], [lay.v], [1.0])
@@ -427,17 +464,18 @@ class EquilibriumNLP:
         bs, lay = b.bs, b.lay
         if not len(bs.strap_nodes):
             return
+        energy, row = self._kernel(_strap_kernels)
         straps = [self.system.problem.straps[i] for i in bs.strap_index]
         e_idx = lay.e0 + np.arange(lay.n_straps)
         par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
                         for st, L0 in zip(straps, bs.strap_rest)])
-        self.groups.append(ElementGroup(f"{b.name}_straps", self.k["strap_energy"],
+        self.groups.append(ElementGroup(f"{b.name}_straps", energy,
                                         e_idx[:, None], par))
         par = np.array([[*st.anchor, *self.G, *b.Xr[j], *b.C0, L0]
                         for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
         idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
                          b.unode[bs.strap_nodes], b.qn[: len(straps)], e_idx[:, None]])
-        self.groups.append(ElementGroup(f"{b.name}_strap_rows", self.k["strap_row"], idx, par,
+        self.groups.append(ElementGroup(f"{b.name}_strap_rows", row, idx, par,
                                         rows=lay.strap_row0 + np.arange(lay.n_straps)))
 
     def _bag_contact(self, b: "_BagTerms"):
