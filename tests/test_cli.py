@@ -349,7 +349,9 @@ def synthetic_curve(heels, failed=(), history=False, bags=("port", "stbd")):
             "converged": ok,
             "iterations": np.int64(7),
             "wall_s": 0.01,
-            "residuals": {"vertical_force_N": 1e-9, "trim_moment_Nm": float("inf")},
+            # a state that failed may carry a non-finite residual (written as null)
+            "residuals": {"vertical_force_N": 1e-9,
+                          "trim_moment_Nm": 1e-9 if ok else float("inf")},
             "bags": [
                 {"name": b, "design_volume_m3": 0.02, "design_pressure_Pa": 2e4,
                  "volume_m3": 0.0199, "pressure_gauge_Pa": 20100.0,
@@ -412,7 +414,7 @@ def test_document_layout(problem):
     # non-finite numbers are null, numpy types plain Python
     failed = doc["states"][heels.index(20.0)]
     assert failed["gz_m"] is None and failed["converged"] is False
-    assert doc["states"][0]["residuals"]["trim_moment_Nm"] is None
+    assert failed["residuals"]["trim_moment_Nm"] is None
     assert type(doc["states"][0]["iterations"]) is int
     json.dumps(doc, allow_nan=False)
     # the failed state at 20 deg is left out of the summary: max over 0, 10, 30, 40

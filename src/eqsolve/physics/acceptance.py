@@ -36,6 +36,8 @@ RESIDUALS = ("vertical_force_N", "trim_moment_Nm")
 
 
 def _finite(v) -> bool:
+    if hasattr(v, "item") and getattr(v, "shape", None) == ():
+        v = v.item()  # a numpy scalar
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
@@ -60,6 +62,8 @@ def accept_state(record, weight_N, length_m, *, force_rtol=FORCE_RTOL,
             return False, f"the solver reported convergence but {key} is {_show(record.get(key))}"
     for key in REPORTED_VECTORS:
         v = record.get(key)
+        if hasattr(v, "tolist"):  # a numpy vector, as a solver may hand it
+            v = v.tolist()
         if not (isinstance(v, (list, tuple)) and len(v) == 3 and all(_finite(c) for c in v)):
             return False, f"the solver reported convergence but {key} is {_show(v)}"
     residuals = record.get("residuals") or {}

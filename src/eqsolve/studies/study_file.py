@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Optional
 
 from eqsolve import __version__
+from eqsolve.heels import parse_heels
 from eqsolve.errors import InputError
 
 DEFAULT_METHOD = "nlp"
@@ -243,8 +244,6 @@ def resolve_method(source, name, settings):
 
 def parse_heel_value(source, field_name, value):
     """(spec text, heels) from a SPEC string (START:STEP:STOP or a comma list) or an array."""
-    from eqsolve.cli.run import parse_heels
-
     if isinstance(value, list):
         for i, v in enumerate(value):
             _number(source, f"{field_name}[{i}]", v)
@@ -254,10 +253,7 @@ def parse_heel_value(source, field_name, value):
     else:
         raise InputError(source, field_name, f"must be a SPEC string such as \"0:5:90\" or an "
                          f"array of heels in degrees, got {_describe(value)}")  # fmt: skip
-    try:
-        heels = parse_heels(spec)
-    except InputError as err:
-        raise InputError(source, field_name, err.message) from None
+    heels = parse_heels(spec, source, field_name)
     return (value if isinstance(value, str) else spec), heels
 
 
