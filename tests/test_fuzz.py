@@ -163,8 +163,10 @@ def test_command_line_exits_cleanly(tmp_path_factory, capsys, text):
     out.mkdir()
     sentinel = out / "curve.json"
     sentinel.write_text("earlier results\n")
-    rc = cli_main([str(path), "--method", "drainage", "--heel", "0,20", "--json",
-                   "--quiet", "--out", str(out)])  # fmt: skip
+    # a small element cap keeps a mutated mesh_size from costing minutes (the cap itself
+    # is the behaviour under test: exit 2 naming the field)
+    rc = cli_main(["run", str(path), "--method", "drainage", "--heel", "0,20", "--json",
+                   "--quiet", "--out", str(out), "--max-elements", "20000"])  # fmt: skip
     captured = capsys.readouterr()
     assert rc in (0, 1, 2), (rc, captured.err)
     if rc == 2:

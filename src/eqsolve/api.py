@@ -31,6 +31,7 @@ from eqsolve.model.problem import Problem
 from eqsolve.report import files
 from eqsolve.report.criteria import DEFAULT_SET, CriteriaSet, evaluate, load_criteria
 from eqsolve.report.document import build_document
+from eqsolve.report.figures import curve_figure
 
 BUNDLED_PROBLEM = "ac313_1to5.toml"  # package data, eqsolve/problems/
 API = "argument"
@@ -130,12 +131,13 @@ class Curve:
 
     def plot(self):
         """The curve figure (curve.png) as a matplotlib Figure."""
-        return files.curve_figure(self.document)
+        return curve_figure(self.document, problem=self.problem)
 
-    def write(self, out_dir, export_meshes: bool = False) -> list:
-        """The files of --out DIR; returns the paths written."""
+    def write(self, out_dir, export_meshes: bool = False, extra_files=None) -> list:
+        """The files of --out DIR (all or none); returns the paths written."""
         return files.write_results(Path(out_dir), self.document, self.outcome,
-                                   export_meshes=export_meshes)  # fmt: skip
+                                   export_meshes=export_meshes, extra_files=extra_files,
+                                   problem=self.problem)  # fmt: skip
 
 
 def solve(

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,7 +37,9 @@ from eqsolve.errors import InputError
 from eqsolve.heels import FREE
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
+from eqsolve.report.pdf import report_pdf
 from eqsolve.report.table import format_load_case_summary
+from eqsolve.studies.comparison import rigid_comparison
 from eqsolve.report.document import describe_bags, dumps
 
 SUMMARY = "the stability curve of one problem (the default command)"
@@ -150,12 +153,20 @@ def add_output_options(p) -> None:
     g.add_argument("--out", metavar="DIR", help="write the results files below DIR")
     g.add_argument("--export-meshes", action="store_true",
                    help="with --out: equilibrium meshes of every state as PLY")
+    g.add_argument("--compare", choices=("rigid",),
+                   help="rigid: overlay the rigid-bag drainage curve on curve.png and add it "
+                   "to the results document as `comparison`")
+    g.add_argument("--report", action="store_true",
+                   help="with --out: also DIR/report.pdf (inputs, figures, states, summary, "
+                   "criteria)")
     g.add_argument("--json", action="store_true",
                    help="print the results document instead of the table")
     add_quiet_option(g)
 
 
 def read_out_dir(args):
+    if args.report and not args.out:
+        raise InputError(CMDLINE, "--report", "needs --out DIR to write report.pdf into")
     if args.export_meshes and not args.out:
         raise InputError(CMDLINE, "--export-meshes", "needs --out DIR to write the meshes into")
     return check_out_dir(args.out) if args.out else None
@@ -249,6 +260,8 @@ class RunRequest:
     max_elements: int | None
     out_dir: Path | None
     export_meshes: bool
+    compare: str | None
+    report: bool
     json: bool
     quiet: bool
 
@@ -264,8 +277,8 @@ def read_request(args) -> RunRequest:
     method, settings = read_method(args)
     return RunRequest(args.problem, str(args.heel), heels, method, settings,
                       bool(args.rigid), pressure, failed, heeling_moment, criteria,
-                      max_elements, out_dir,
-                      bool(args.export_meshes), bool(args.json), bool(args.quiet))  # fmt: skip
+                      max_elements, out_dir, bool(args.export_meshes), args.compare,
+                      bool(args.report), bool(args.json), bool(args.quiet))  # fmt: skip
 
 
 def read_max_elements(args):
@@ -307,10 +320,18 @@ def execute(args) -> int:
     finally:
         progress.close()
     document = curve.document
+    if req.compare == "rigid":
+        heels = [s["heel_deg"] for s in document["states"] if s.get("heel_deg") is not None]
+        document["comparison"] = rigid_comparison(curve.problem, heels)
+    extra = {}
+    if req.report:
+        extra["report.pdf"] = report_pdf(document, command_line=" ".join(["eqsolve", *argv_of(args)]),
+                                         comparison=document.get("comparison"),
+                                         problem=curve.problem)  # fmt: skip
 
     if req.out_dir is not None:
         try:
-            curve.write(req.out_dir, export_meshes=req.export_meshes)
+            curve.write(req.out_dir, export_meshes=req.export_meshes, extra_files=extra)
         except OSError as err:
             raise InputError(CMDLINE, "--out", f"cannot write the results below "
                              f"{req.out_dir}: {err.strerror or err}")  # fmt: skip
@@ -327,6 +348,11 @@ def execute(args) -> int:
              f"(heel {heels_txt})")  # fmt: skip
         return 1
     return 0
+
+
+def argv_of(args) -> list:
+    """The command line as typed (for the report), when the parser kept it."""
+    return list(getattr(args, "argv", None) or sys.argv[1:])
 
 
 def build_parser(prog="eqsolve run") -> argparse.ArgumentParser:

@@ -347,13 +347,16 @@ def ply_bytes(mesh) -> bytes:
 # ---------------------------------------------------------------- all of it
 
 
-def write_results(out_dir, document, curve, export_meshes=False) -> list:
+def write_results(out_dir, document, curve, export_meshes=False, extra_files=None,
+                  problem=None) -> list:  # fmt: skip
     """Write every results file of one run below out_dir, all or none; returns the paths.
 
     out_dir       : directory (created with its parents if missing)
     document      : eqsolve.report.document.build_document(...)
     curve         : the CurveOutcome the document was built from (meshes, histories)
     export_meshes : also write DIR/meshes/heel_*/{hull,<bag>}.ply
+    extra_files   : {name: bytes} written with the rest (e.g. report.pdf)
+    problem       : the Problem as solved, for the figure's title (optional)
 
     Staged, then moved into place together (write_files), curve.json last, so its
     presence means every other file is complete; a failure leaves DIR as it was.
@@ -362,7 +365,7 @@ def write_results(out_dir, document, curve, export_meshes=False) -> list:
     labels = _unique_labels([s.record["heel_deg"] for s in states])
     entries = [
         ("curve.csv", lambda: curve_csv(document["states"])),
-        ("curve.png", lambda: curve_png(document)),
+        ("curve.png", lambda: curve_png(document, problem=problem)),
     ]
     for state, label in zip(states, labels):
         if state.history:
@@ -373,5 +376,7 @@ def write_results(out_dir, document, curve, export_meshes=False) -> list:
             for name, mesh in state.meshes.items():
                 entries.append((Path("meshes") / label / f"{safe_name(name)}.ply",
                                 lambda m=mesh: ply_bytes(m)))  # fmt: skip
+    for name, data in (extra_files or {}).items():
+        entries.append((name, lambda d=data: d))
     entries.append(("curve.json", lambda: dumps(document)))
     return write_files(out_dir, entries)
