@@ -12,7 +12,7 @@ from eqsolve.methods.skeleton import StateRecord, continuation_order, failed_rec
 from eqsolve.model.loader import load_problem
 
 STATE_KEYS = ["heel_deg", "heel_free", "righting_moment_Nm", "gz_m", "trim_deg",
-              "cg_height_m", "cg_world_m", "potential_J", "converged", "iterations", "wall_s",
+              "pitch_deg", "cg_height_m", "cg_world_m", "potential_J", "converged", "iterations", "wall_s",
               "residuals", "bags"]
 
 

@@ -33,13 +33,28 @@ import numpy as np
 
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.physics.pose import body_to_world
+from eqsolve.physics.pose import body_to_world, trim_is_yaw
 
 
 CAPSIZES = "capsizes: heeling moment above the maximum righting moment"
 #: The floating attitude is sought within +-HEEL_LIMIT_FREE_DEG of upright (at 90 deg
 #: trim turns into a yaw, physics.pose.trim_is_yaw); reaching it is capsizing.
 HEEL_LIMIT_FREE_DEG = 89.0
+
+
+def pitch_deg(heel_deg, trim_rad) -> float:
+    """The angle (deg) between the body's +x axis and the water plane, positive nose up.
+
+    Under the pose Rx(heel) Ry(trim) the body's +x axis points along
+    (cos t, sin h sin t, -cos h sin t) in the world, so the nose (the -x end) rises by
+    sin(pitch) = cos(heel) sin(trim): the trim itself at heel 0, shrinking with the heel.
+    At heel +-90 deg Ry(trim) is a yaw (physics.pose.trim_is_yaw) and the axis is level
+    whatever the trim: 0 there exactly, not the rounding of cos(pi/2)."""
+    heel = np.radians(float(heel_deg))
+    if trim_is_yaw(heel):
+        return 0.0
+    s = np.cos(heel) * np.sin(float(trim_rad))
+    return float(np.degrees(np.arcsin(np.clip(s, -1.0, 1.0))))
 
 
 def continuation_order(heels_deg):
@@ -100,6 +115,7 @@ class StateRecord:
             "righting_moment_Nm": float(M),
             "gz_m": float(M / self.weight_N),
             "trim_deg": float(np.degrees(self.trim_rad)),
+            "pitch_deg": pitch_deg(self.heel_deg, self.trim_rad),
             "cg_height_m": float(self.cg_height_m),
             "cg_world_m": [float(v) for v in self.cg_world_m],
             "potential_J": float(self.potential_J),
@@ -126,6 +142,7 @@ def failed_record(heel_deg, wall, reason, problem, iterations=None, heel_free=Fa
         "righting_moment_Nm": None,
         "gz_m": None,
         "trim_deg": None,
+        "pitch_deg": None,
         "cg_height_m": None,
         "cg_world_m": None,
         "potential_J": None,
