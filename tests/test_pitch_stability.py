@@ -76,3 +76,112 @@ def test_drainage_pitch_of_a_barge_trimmed_by_its_cg():
     assert curve.states[0].record["pitch_deg"] == pytest.approx(
         curve.states[0].record["trim_deg"], abs=1e-12)
     assert curve.states[-1].record["pitch_deg"] == 0.0
+
+
+# ---------------------------------------------------------------- stable, min_curvature
+
+def _rigid_box(L, B, T, KG):
+    """A rigid box hull L x B x depth 2 (x, y, z), keel at z = -1, floating at draught
+    T with its CG KG above the keel, centred fore and aft."""
+    import trimesh
+
+    from eqsolve.geometry.mesh import TriMesh
+    from eqsolve.model.problem import Body, Environment, Hull, Problem
+    from eqsolve.physics.system import System
+
+    b = trimesh.creation.box(extents=[L, B, 2.0])
+    cg = np.array([0.0, 0.0, -1.0 + KG])
+    mass = 1025.0 * L * B * T
+    prob = Problem(name="box", environment=Environment(1025.0, 9.80665, 101325.0),
+                   body=Body(mass=mass, center_of_gravity=tuple(cg), hull=Hull(kind="mesh")))
+    return prob, System(prob, TriMesh(np.asarray(b.vertices), np.asarray(b.faces)), (), mass,
+                        cg, cg)
+
+
+@pytest.mark.parametrize("KG, stable", [(0.3, True), (0.8, False)])
+def test_rigid_box_trim_curvature_by_hand(KG, stable):
+    """A box 1 m long, 4 m wide at draught T = 0.5 m, heel imposed at 0: trim is its
+    one soft direction. The reduced potential Pi(h, trim) / W of a wall-sided hull has
+    d2/dh2 = rho g A_wp / W = 1 / T and d2/dtrim2 = GM_L = KB + L^2 / (12 T) - KG
+    (metacentric height, e.g. Biran, Ship Hydrostatics and Stability, ch. 2), and no
+    cross term by symmetry. The NLP's tangent directions are (dh, dtrim, dr) with
+    dr = dr/dtrim dtrim, |dr/dtrim| = cos(heel) = 1, so in its orthonormal null space
+    basis the trim eigenvalue is GM_L / 2. With KG = 0.8 GM_L < 0: IPOPT started on the
+    symmetric pose stays at that stationary point, a maximum in trim, and the check says
+    so. The eigenvalues also agree with a finite-difference Hessian of the NLP's own
+    objective along the constraint manifold."""
+    import casadi as ca
+
+    from eqsolve.methods.nlp.ipopt import NLPSolver
+    from eqsolve.methods.nlp.stability import (active_system, reduced_hessian_dense,
+                                               state_stability)
+
+    L, B, T = 1.0, 4.0, 0.5
+    prob, system = _rigid_box(L, B, T, KG)
+    h0 = KG - T  # CG height above the water at even keel
+    solver = NLPSolver(system, (h0, 0.0, 0.0))
+    sol = solver.solve(0.0, None, x0=solver.model.initial_guess((h0, 0.0, 0.0)))
+    assert sol.success and sol.x[1] == pytest.approx(0.0, abs=1e-12)
+    GM_L = T / 2 + L**2 / (12 * T) - KG
+    out = state_stability(solver, sol)
+    assert out["stable"] is stable
+    H, JA = active_system(solver, sol)
+    full = reduced_hessian_dense(H, JA)
+    np.testing.assert_allclose(np.sort(full), np.sort([1 / T, GM_L / 2]), rtol=1e-6)
+    assert out["min_curvature"] == pytest.approx(min(1 / T, GM_L / 2), rel=1e-6)
+    # finite differences of f(h, trim) = Pi / W on the manifold r = r(trim, 0)
+    nlp = solver.model.nlp
+    f = ca.Function("f", [nlp.x, nlp.p], [nlp.f])
+    p = solver.p
+
+    def fr(h, t):
+        return float(f(solver.model.initial_guess((h, t, 0.0)), p))
+
+    d = 1e-4
+    h, t = sol.x[0], sol.x[1]
+    Fhh = (fr(h + d, t) - 2 * fr(h, t) + fr(h - d, t)) / d**2
+    Ftt = (fr(h, t + d) - 2 * fr(h, t) + fr(h, t - d)) / d**2
+    Fht = (fr(h + d, t + d) - fr(h + d, t - d) - fr(h - d, t + d) + fr(h - d, t - d)) / (4 * d * d)
+    M = np.diag([1.0, 2.0])  # |(dh, dtrim, dr)|^2 per unit of (dh, dtrim)
+    Hr = np.array([[Fhh, Fht], [Fht, Ftt]])
+    fd = np.linalg.eigvalsh(np.linalg.inv(np.sqrt(M)) @ Hr @ np.linalg.inv(np.sqrt(M)))
+    np.testing.assert_allclose(np.sort(full), fd, rtol=1e-4)
+
+
+def _barge_states(heels):
+    from eqsolve.methods.nlp.solver import NLP
+
+    m = NLP(load_problem(DATA / "barge_two_spheres.toml"), {"sensitivity": False})
+    start, out = m.upright(), []
+    for heel in heels:
+        a = m.solve_state(np.radians(heel), start)
+        assert a.converged
+        start = a.result
+        out.append(a.result)
+    return m, out
+
+
+def test_barge_at_10_deg_is_a_strict_minimum():
+    """The barge heeled 10 deg presses its bags on taut straps: a strict minimum. The
+    sparse check (inertia, eigenvalue nearest 0) agrees with the whole dense spectrum of
+    the reduced Hessian."""
+    from eqsolve.methods.nlp.stability import (active_system, negative_curvatures,
+                                               reduced_hessian_dense, state_stability)
+
+    m, (sol,) = _barge_states([10.0])
+    out = state_stability(m.solver, sol)
+    assert out["stable"] is True and out["min_curvature"] > 0
+    H, JA = active_system(m.solver, sol)
+    assert negative_curvatures(H, JA) == 0
+    full = reduced_hessian_dense(H, JA)
+    assert out["min_curvature"] == pytest.approx(full[0], rel=1e-6)
+
+
+def test_nlp_records_carry_stable_and_min_curvature():
+    from eqsolve.methods.nlp import api as nlp
+
+    curve = nlp.solve_curve(load_problem(DATA / "barge_two_spheres.toml"), [10.0],
+                            {"sensitivity": False})
+    r = curve.states[0].record
+    assert r["stable"] is True and r["min_curvature"] > 0
+    assert list(r)[-2:] == ["stable", "min_curvature"]

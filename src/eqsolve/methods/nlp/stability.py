@@ -1,0 +1,134 @@
+"""Which equilibrium: the second-order check of an nlp heel state.
+
+At a solution (x*, lam*) of the NLP (methods.nlp.model) the state is a strict local
+minimum of the potential at its imposed heel when the Hessian of the Lagrangian
+L = f + lam_g' g, H, is positive definite on the null space of the Jacobian J_A of the
+active constraints: the heel row, the attitude rows, every bag's volume and gauge rows
+(equalities), and the contact rows, strap rows and bounds (the trim held at heel 90 deg)
+that are active, |lam| > slack (the rule sensitivity.py calls "strict").
+
+Two numbers, both from sparse factorisations of the KKT matrix:
+
+- the inertia (`negative_curvatures`): by Sylvester's law and the Schur complement,
+  K_eps = [[H, J_A'], [J_A, -eps I]] has m + (the number of negative eigenvalues of
+  Z' H Z) negative eigenvalues, Z a basis of null(J_A), m the active rows, for eps
+  small; CasADi's sparse LDL' ("ldl", AMD ordering, no pivoting: eps keeps every pivot
+  off zero) counts them. The verdict does not depend on how the unknowns are scaled.
+- the eigenvalues nearest 0 (`reduced_eigenvalues`): the upper-left block of the
+  inverse of K(sigma) = [[H - sigma I, J_A'], [J_A, 0]] is Z (Z' (H - sigma I) Z)^-1 Z'
+  for an orthonormal Z, with eigenvalues 1 / (lambda_i - sigma) on the null space; one
+  SuperLU factorisation and Lanczos (scipy eigsh) on v -> [K(sigma)^-1 (v, 0)]_x give
+  the N_EIG eigenvalues nearest the shift. Where the inertia counts negative ones the
+  most negative values of that operator (which="SA") are the negative eigenvalues.
+
+stable: no negative curvature and lambda_min > STABLE_TOL; min_curvature: lambda_min.
+`reduced_hessian_dense` forms Z (QR of J_A') and the whole spectrum, for tests.
+
+Units: the NLP's, f = potential / W (m) over its scaled unknowns (h in m, angles in
+rad, node displacements and bag-frame translations in DISPLACEMENT_SCALE = 0.01 m,
+strap elongations in STRAP_SCALE = 1e-5 m, volume ratios, the attitude row r), Z
+orthonormal in those unknowns: min_curvature is in m per unit^2 (times W, J per
+unit^2). A direction mixes units, so its sign compares across models, its size only
+between states of one model.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from eqsolve.methods.nlp.sensitivity import TINY, _ratio, _to_csc
+
+N_EIG = 4  # eigenvalues nearest the shift
+SIGMA = -1e-9  # the shift, NLP units (m per unit^2): below 0 so a neutral K is regular
+EPS = 1e-10  # the regularisation of K_eps for the inertia
+#: stable when lambda_min > STABLE_TOL (NLP units): below it the direction is neutral to
+#: IPOPT's tolerance (1e-10 on f), such as a bag afloat on slack straps drifting
+#: sideways (1e-12 on the test barge upright); the softest stiff direction there, a
+#: slack strap's elongation unknown, is 2e-8.
+STABLE_TOL = 1e-10
+
+
+def active_system(solver, sol):
+    """(H (n, n) symmetric csc, J_A (m, n) csr) at a converged Solution."""
+    model = solver.model
+    nlp = model.nlp
+    p = np.asarray(solver.p, float)
+    x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
+    lbx, ubx, lbg, ubg = model.bounds(sol.heel)
+    H = _to_csc(nlp.hess_lag(x, p, 1.0, lam_g))
+    H = (H + H.T - sps.diags(H.diagonal())).tocsc()
+    g, J = nlp.jac_g(x, p)
+    g = np.asarray(g, float).ravel()
+    J = _to_csc(J).tocsr()
+    eq = lbg == ubg
+    ratio, _ = _ratio(g, lbg, ubg, lam_g)
+    rows = np.flatnonzero(eq | (ratio > 1.0))
+    bounded = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
+    rb, _ = _ratio(x[bounded], lbx[bounded], ubx[bounded], lam_x[bounded])
+    held = bounded[(lbx[bounded] == ubx[bounded]) | (rb > 1.0)]
+    JB = sps.csr_matrix((np.ones(len(held)), (np.arange(len(held)), held)),
+                        shape=(len(held), len(x)))
+    return H, sps.vstack([J[rows], JB]).tocsr()
+
+
+def negative_curvatures(H, JA, eps=EPS) -> int:
+    """The number of negative eigenvalues of the reduced Hessian (the inertia of K_eps)."""
+    m = JA.shape[0]
+    K = sps.bmat([[H, JA.T], [JA, -eps * sps.identity(m)]], format="csc")
+    K.sort_indices()
+    sp = ca.Sparsity(K.shape[0], K.shape[1], K.indptr.tolist(), K.indices.tolist())
+    D = ca.DM(sp, K.data)
+    ls = ca.Linsol("inertia", "ldl", sp)
+    ls.sfact(D)
+    ls.nfact(D)
+    return int(ls.neig(D)) - m
+
+
+def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
+    """Eigenvalues of the reduced Hessian Z' H Z, ascending: the k nearest sigma
+    ("LM"), or the k negative ones nearest 0 (which="SA", sigma below 0)."""
+    n, m = H.shape[0], JA.shape[0]
+    K = sps.bmat([[H - sigma * sps.identity(n), JA.T], [JA, None]], format="csc")
+    lu = spla.splu(K)
+    pad = np.zeros(m)
+
+    def op(v):
+        return lu.solve(np.concatenate([np.ravel(v), pad]))[:n]
+
+    k = max(1, min(k, n - m - 1))
+    A = spla.LinearOperator((n, n), matvec=op, dtype=float)
+    mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-10)
+    if which == "SA":
+        mu = mu[mu < 0]
+    return np.sort(sigma + 1.0 / mu)
+
+
+def reduced_hessian_dense(H, JA) -> np.ndarray:
+    """The whole spectrum of Z' H Z (dense; small problems), ascending."""
+    A = JA.toarray()
+    Q, R = sla.qr(A.T, mode="full")
+    rank = int(np.sum(np.abs(np.diag(R)) > 1e-12 * max(np.abs(R).max(), TINY)))
+    Z = Q[:, rank:]
+    HZ = H @ Z
+    return np.linalg.eigvalsh(Z.T @ HZ)
+
+
+def state_stability(solver, sol) -> dict:
+    """{"stable", "min_curvature"} of a converged state at an imposed heel (module doc);
+    both None when the KKT matrix cannot be factorised (a degenerate state)."""
+    try:
+        H, JA = active_system(solver, sol)
+        n_neg = negative_curvatures(H, JA)
+        ev = list(reduced_eigenvalues(H, JA))
+        if n_neg > 0:
+            ev += list(reduced_eigenvalues(H, JA, k=min(n_neg, N_EIG), which="SA"))
+    except (RuntimeError, ValueError, spla.ArpackNoConvergence, np.linalg.LinAlgError):
+        return {"stable": None, "min_curvature": None}
+    lam = float(min(ev))
+    if not np.isfinite(lam):
+        return {"stable": None, "min_curvature": None}
+    return {"stable": bool(n_neg == 0 and lam > STABLE_TOL), "min_curvature": lam}
