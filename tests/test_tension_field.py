@@ -406,3 +406,70 @@ def test_inflated_sphere_grows_as_membrane_theory():
         assert dR == pytest.approx(pg * R0**2 * (1 - nu) / (2 * E * t), rel=0.01)
         grows[name] = dR
     assert grows["tf"] == pytest.approx(grows["svk"], rel=1e-8)
+
+
+# ---------------------------------------------------------------- the per-bag option
+
+BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
+
+
+def _barge_text(membrane_line: str) -> str:
+    """The test barge with `membrane_line` added to its first bag table (both bags when
+    it names no bag)."""
+    text = BARGE.read_text()
+    return text.replace('thickness = 0.001\n', f'thickness = 0.001\n{membrane_line}\n')
+
+
+def test_a_bad_membrane_value_is_an_input_error_naming_the_field(tmp_path):
+    from eqsolve.errors import InputError
+    from eqsolve.model.loader import load_problem
+
+    f = tmp_path / "bad.toml"
+    f.write_text(_barge_text('membrane = "wrinkly"'))
+    with pytest.raises(InputError) as err:
+        load_problem(f)
+    assert "bag[0].membrane" in str(err.value) and "tension-field" in str(err.value)
+    f.write_text(_barge_text('membrane = "tension-field"\ntension_field_width = -1.0'))
+    with pytest.raises(InputError) as err:
+        load_problem(f)
+    assert "bag[0].tension_field_width" in str(err.value)
+    f.write_text(_barge_text('membrane = "tension-field"'))
+    prob = load_problem(f)
+    assert [b.membrane for b in prob.bags] == ["tension-field"] * 2
+    bag = prob.bags[0]
+    # the default width: 1 % of the design hoop strain p R / (E t)
+    assert bag.membrane_width == pytest.approx(0.01 * 2e4 * 0.2 / (1e9 * 1e-3), rel=1e-12)
+
+
+def test_relax_refuses_the_tension_field_membrane(tmp_path):
+    from eqsolve.errors import InputError
+    from eqsolve.methods.relax import api as relax
+    from eqsolve.model.loader import load_problem
+
+    f = tmp_path / "tf.toml"
+    f.write_text(_barge_text('membrane = "tension-field"'))
+    with pytest.raises(InputError) as err:
+        relax.solve_curve(load_problem(f), [0.0])
+    assert "bag[0].membrane" in str(err.value)
+
+
+def test_barge_with_tension_field_equals_svk_while_taut_and_differs_when_it_wrinkles(tmp_path):
+    """The test barge: at 10 deg its skins are taut (the gas keeps both principal
+    stresses positive), so the tension-field energy gives SVK's M to the cost of its
+    smoothing (docs/tension-field.md, taut: the stress within eps e^(-z/eps)); at 20 deg
+    the bag pressed on the hull wrinkles, where SVK's compressive stiffness props it up
+    (measured: M 743.4 N m against SVK's 757.7)."""
+    from eqsolve.methods.nlp import api as nlp
+    from eqsolve.model.loader import load_problem
+
+    f = tmp_path / "tf.toml"
+    f.write_text(_barge_text('membrane = "tension-field"'))
+    heels = [0.0, 10.0, 20.0]
+    M = {}
+    for name, prob in (("svk", load_problem(BARGE)), ("tf", load_problem(f))):
+        curve = nlp.solve_curve(prob, heels, {"sensitivity": False})
+        assert all(s.record["converged"] for s in curve.states)
+        M[name] = np.array([s.record["righting_moment_Nm"] for s in curve.states])
+    assert M["tf"][1] == pytest.approx(M["svk"][1], rel=1e-4)
+    assert abs(M["tf"][2] - M["svk"][2]) > 1e-2 * abs(M["svk"][2])
+    assert M["tf"][2] < M["svk"][2]  # no compressive stiffness: softer

@@ -30,6 +30,7 @@ from eqsolve.model.checks import check_physics
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
 
 GAS_LAWS = ("isothermal", "adiabatic")
+MEMBRANES = ("svk", "tension-field")  # model.problem.Bag.membrane
 
 TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
@@ -37,7 +38,7 @@ BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
 _BAG_COMMON = (
     "name", "kind", "center", "radius", "pressure", "mass", "rigid",
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
-    "gas", "heat_capacity_ratio", "bending_stiffness",
+    "gas", "heat_capacity_ratio", "bending_stiffness", "membrane", "tension_field_width",
 )  # fmt: skip
 HULL_KEYS = {name: kind.keys for name, kind in HULL_KINDS.items()}
 BAG_KEYS = {name: _BAG_COMMON + kind.keys for name, kind in BAG_KINDS.items()}
@@ -240,11 +241,14 @@ def _bag(t: "_Table") -> Bag:
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
     gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0)
     bending = t.number("bending_stiffness", default=None, ge=0.0)
+    membrane = t.string("membrane", default="svk", choices=MEMBRANES)
+    width = t.number("tension_field_width", default=None, gt=0.0)
     return Bag(
         name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
         mesh_size=mesh_size, rigid=rigid,
         youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
-        gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending, **shape,
+        gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending,
+        membrane=membrane, tension_field_width=width, **shape,
     )  # fmt: skip
 
 

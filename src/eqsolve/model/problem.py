@@ -80,6 +80,17 @@ class Bag:
     # Plate bending stiffness D, N m: None -> the shell value E t^3 / (12 (1 - nu^2))
     # (the paper models the bags as shells); 0 -> membrane only.
     bending_stiffness: Optional[float] = None
+    # "svk" | "tension-field" (energy.tension_field: no compressive stress, wrinkling)
+    membrane: str = "svk"
+    # The tension-field energy's smoothing width, in strain; None -> 1 % of the design
+    # hoop strain p R / (E t), which keeps its stress errors below 1 % (docs/tension-field.md).
+    tension_field_width: Optional[float] = None
+
+    @property
+    def membrane_width(self) -> float:
+        if self.tension_field_width is not None:
+            return float(self.tension_field_width)
+        return 0.01 * self.pressure * self.radius / (self.youngs_modulus * self.thickness)
 
     @property
     def plate_bending_stiffness(self) -> float:

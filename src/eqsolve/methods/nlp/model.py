@@ -46,6 +46,7 @@ from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrosta
 from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness
+from eqsolve.energy.tension_field import tension_field_kernel
 from eqsolve.geometry import hull_implicit
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
@@ -130,6 +131,10 @@ def _kernels(W: float):
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 21)
     k["membrane"] = ca.Function("membrane", [x, p], [svk(p[0:9] + s * x, p[9:21]) / W])
+    # Tension-field membrane (Bag.membrane): p = [X_ref (9), X_design (9), E, nu, t, eps]
+    p = ca.SX.sym("p", 22)
+    k["membrane_tf"] = ca.Function(
+        "membrane_tf", [x, p], [tension_field_kernel()(p[0:9] + s * x, p[9:22]) / W])
     # Bending hinge: x = u (12), p = [X_ref (12), k_b, theta0, l0, A0]
     x12 = ca.SX.sym("x", 12)
     p = ca.SX.sym("p", 16)
@@ -396,11 +401,16 @@ class EquilibriumNLP:
                          list(d[:, b1] / n) + list(-d[:, b2] / n))
 
     def _bag_membrane(self, b: "_BagTerms"):
+        """SVK triangles, or the tension-field energy (no compressive stress) when the bag
+        asks for it (Bag.membrane)."""
         bag = b.bag
+        mat = [bag.youngs_modulus, bag.poisson_ratio, bag.thickness]
+        kname = "membrane"
+        if bag.membrane == "tension-field":
+            kname, mat = "membrane_tf", mat + [bag.membrane_width]
         self.groups.append(ElementGroup(
-            f"{b.name}_membrane", self.k["membrane"], b.utri,
-            np.hstack([b.Xrt, b.X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
-                                              bag.thickness], (b.nf, 1))])))
+            f"{b.name}_membrane", self.k[kname], b.utri,
+            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))])))
 
     def _bag_bending(self, b: "_BagTerms"):
         D = b.bag.plate_bending_stiffness
