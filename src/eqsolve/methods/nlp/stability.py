@@ -12,12 +12,13 @@ Two numbers, both from sparse factorisations of the KKT matrix:
 - the inertia (`negative_curvatures`): by Sylvester's law and the Schur complement,
   K_eps = [[H, J_A'], [J_A, -eps I]] has m + (the number of negative eigenvalues of
   Z' H Z) negative eigenvalues, Z a basis of null(J_A), m the active rows, for eps
-  small; CasADi's sparse LDL' ("ldl", AMD ordering, no pivoting: eps keeps every pivot
-  off zero) counts them. The verdict does not depend on how the unknowns are scaled.
+  small; a symmetric sparse elimination (SuperLU, diagonal pivots only, a symmetric
+  minimum-degree ordering: K = L D L', eps keeps the pivots off zero) counts them; where
+  SuperLU had to leave the diagonal the count is unknown (null). The verdict does not depend on how the unknowns are scaled.
 - the eigenvalues nearest 0 (`reduced_eigenvalues`): the upper-left block of the
   inverse of K(sigma) = [[H - sigma I, J_A'], [J_A, 0]] is Z (Z' (H - sigma I) Z)^-1 Z'
   for an orthonormal Z, with eigenvalues 1 / (lambda_i - sigma) on the null space; one
-  SuperLU factorisation and Lanczos (scipy eigsh) on v -> [K(sigma)^-1 (v, 0)]_x give
+  SuperLU factorisation (that of K_eps, shifted, with iterative refinement) and Lanczos (scipy eigsh) on v -> [K(sigma)^-1 (v, 0)]_x give
   the N_EIG eigenvalues nearest the shift. Where the inertia counts negative ones the
   most negative values of that operator (which="SA") are the negative eigenvalues.
 
@@ -34,7 +35,6 @@ between states of one model.
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sps
@@ -42,7 +42,7 @@ import scipy.sparse.linalg as spla
 
 from eqsolve.methods.nlp.sensitivity import TINY, _ratio, _to_csc
 
-N_EIG = 4  # eigenvalues nearest the shift
+N_EIG = 3  # eigenvalues nearest the shift
 SIGMA = -1e-9  # the shift, NLP units (m per unit^2): below 0 so a neutral K is regular
 EPS = 1e-10  # the regularisation of K_eps for the inertia
 #: stable when lambda_min > STABLE_TOL (NLP units): below it the direction is neutral to
@@ -75,33 +75,55 @@ def active_system(solver, sol):
     return H, sps.vstack([J[rows], JB]).tocsr()
 
 
-def negative_curvatures(H, JA, eps=EPS) -> int:
-    """The number of negative eigenvalues of the reduced Hessian (the inertia of K_eps)."""
-    m = JA.shape[0]
-    K = sps.bmat([[H, JA.T], [JA, -eps * sps.identity(m)]], format="csc")
-    K.sort_indices()
-    sp = ca.Sparsity(K.shape[0], K.shape[1], K.indptr.tolist(), K.indices.tolist())
-    D = ca.DM(sp, K.data)
-    ls = ca.Linsol("inertia", "ldl", sp)
-    ls.sfact(D)
-    ls.nfact(D)
-    return int(ls.neig(D)) - m
+def _symmetric_lu(H, JA, shift, eps):
+    """SuperLU of [[H - shift I, J_A'], [J_A, -eps I]] by symmetric elimination (diagonal
+    pivots, one symmetric minimum-degree ordering): few fill-ins, as K = L D L'. The
+    partial pivoting of the exact KKT matrix (zero block) fills in ~30 times more on the
+    bundled model (8 s against 0.4 s)."""
+    n, m = H.shape[0], JA.shape[0]
+    K = sps.bmat([[H - shift * sps.identity(n), JA.T], [JA, -eps * sps.identity(m)]],
+                 format="csc")
+    return spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                     options={"SymmetricMode": True})
+
+
+def negative_curvatures(H, JA, eps=EPS):
+    """The number of negative eigenvalues of the reduced Hessian (the inertia of K_eps),
+    or None when the factorisation left the diagonal (then the count is not known)."""
+    lu = _symmetric_lu(H, JA, 0.0, eps)
+    # K = L D L' with U = D L': the signs of U's diagonal are the inertia (Sylvester).
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return None
+    d = lu.U.diagonal()
+    if not np.all(np.isfinite(d)) or np.any(d == 0):
+        return None
+    return int(np.sum(d < 0)) - JA.shape[0]
+
+
+REFINE = 3  # refinement steps of a K(sigma) solve on the K_eps factorisation
 
 
 def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
     """Eigenvalues of the reduced Hessian Z' H Z, ascending: the k nearest sigma
-    ("LM"), or the k negative ones nearest 0 (which="SA", sigma below 0)."""
+    ("LM"), or the k negative ones nearest 0 (which="SA", sigma below 0).
+
+    K(sigma) (zero lower block) is solved by iterative refinement on the factorisation
+    with -EPS I there, whose error contracts by O(EPS) a step."""
     n, m = H.shape[0], JA.shape[0]
-    K = sps.bmat([[H - sigma * sps.identity(n), JA.T], [JA, None]], format="csc")
-    lu = spla.splu(K)
+    K = sps.bmat([[H - sigma * sps.identity(n), JA.T], [JA, None]], format="csr")
+    lu = _symmetric_lu(H, JA, sigma, EPS)
     pad = np.zeros(m)
 
     def op(v):
-        return lu.solve(np.concatenate([np.ravel(v), pad]))[:n]
+        b = np.concatenate([np.ravel(v), pad])
+        y = lu.solve(b)
+        for _ in range(REFINE):
+            y = y + lu.solve(b - K @ y)
+        return y[:n]
 
     k = max(1, min(k, n - m - 1))
     A = spla.LinearOperator((n, n), matvec=op, dtype=float)
-    mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-10)
+    mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9)
     if which == "SA":
         mu = mu[mu < 0]
     return np.sort(sigma + 1.0 / mu)
@@ -123,6 +145,8 @@ def state_stability(solver, sol) -> dict:
     try:
         H, JA = active_system(solver, sol)
         n_neg = negative_curvatures(H, JA)
+        if n_neg is None:
+            return {"stable": None, "min_curvature": None}
         ev = list(reduced_eigenvalues(H, JA))
         if n_neg > 0:
             ev += list(reduced_eigenvalues(H, JA, k=min(n_neg, N_EIG), which="SA"))
