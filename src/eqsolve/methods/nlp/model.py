@@ -46,6 +46,7 @@ from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrosta
 from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness
+from eqsolve.energy.tension_field import tension_field_kernel
 from eqsolve.geometry import hull_implicit
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
@@ -144,6 +145,15 @@ def _membrane_kernel(W):
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 21)
     return ca.Function("membrane", [x, p], [svk(p[0:9] + DISPLACEMENT_SCALE * x, p[9:21]) / W])
+
+
+def _membrane_tf_kernel(W):
+    """Tension-field membrane (Bag.membrane): x = u (9),
+    p = [X_ref (9), X_design (9), E, nu, t, eps]."""
+    tf = tension_field_kernel()
+    x = ca.SX.sym("x", 9)
+    p = ca.SX.sym("p", 22)
+    return ca.Function("membrane_tf", [x, p], [tf(p[0:9] + DISPLACEMENT_SCALE * x, p[9:22]) / W])
 
 
 def _bending_kernel(W):
@@ -433,11 +443,16 @@ class EquilibriumNLP:
                          list(d[:, b1] / n) + list(-d[:, b2] / n))
 
     def _bag_membrane(self, b: "_BagTerms"):
+        """SVK triangles, or the tension-field energy (no compressive stress) when the bag
+        asks for it (Bag.membrane)."""
         bag = b.bag
+        mat = [bag.youngs_modulus, bag.poisson_ratio, bag.thickness]
+        kernel = _membrane_kernel
+        if bag.membrane == "tension-field":
+            kernel, mat = _membrane_tf_kernel, mat + [bag.membrane_width]
         self.groups.append(ElementGroup(
-            f"{b.name}_membrane", self._kernel(_membrane_kernel), b.utri,
-            np.hstack([b.Xrt, b.X0t, np.tile([bag.youngs_modulus, bag.poisson_ratio,
-                                              bag.thickness], (b.nf, 1))])))
+            f"{b.name}_membrane", self._kernel(kernel), b.utri,
+            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))])))
 
     def _bag_bending(self, b: "_BagTerms"):
         D = b.bag.plate_bending_stiffness
