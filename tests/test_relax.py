@@ -175,7 +175,7 @@ def test_rigid_rest_state_is_the_uniform_pressure_equilibrium(bundled_rigid):
     out = relax.solve_curve(prob, [30.0], {})
     st = out.states[0]
     r = st.record
-    assert r["converged"] and r["stop"]["reason"].startswith("kinetic energy")
+    assert r["converged"] and r["stop"]["reason"] == "at rest"
     tri = np.concatenate([m.triangles for m in st.meshes.values()])
     tri = midpoint_subdivision(tri, RIGID_PRESSURE_SUBDIVISION)
     env = prob.environment
@@ -229,11 +229,13 @@ def damping_runs(bundled_rigid):
     0.3 deg of the upright start, so there is hardly a transient to damp (the under-damped
     run stops after 1 s with its M never 0.1 % off its rest value); at 50 deg the rest
     lies 9.4 mm lower."""
-    crit = relax.solve_curve(bundled_rigid, [DAMPING_HEEL], {"damping": "critical"})
+    # the paper's study imposes the heel at once on the upright: no continuation
+    jump = {"continuation_step_deg": 90.0}
+    crit = relax.solve_curve(bundled_rigid, [DAMPING_HEEL], {"damping": "critical", **jump})
     c_cr = crit.settings["critical_damping_Pa_s_per_m"]
     runs = {"critical": crit}
     for key, zeta in (("c0", 0.0), ("under", 6000 / 22574), ("over", 100000 / 22574)):
-        settings = {"damping": zeta * c_cr}
+        settings = {"damping": zeta * c_cr, **jump}
         if key == "c0":
             settings["max_time_s"] = 20.0
         runs[key] = relax.solve_curve(bundled_rigid, [DAMPING_HEEL], settings)
@@ -279,7 +281,8 @@ def test_undamped_never_settles_and_reports_no_numbers(damping_runs):
     r = st.record
     assert r["converged"] is False
     assert r["righting_moment_Nm"] is None and r["gz_m"] is None and r["trim_deg"] is None
-    assert r["stop"]["reason"] == "time limit" and r["iterations"] > 0
+    assert r["stop"]["reason"] == "time limit: still moving" and r["iterations"] > 0
+    assert r["stop"]["floor"] is None
     # its history is kept: the heave keeps its amplitude (no damping, symplectic steps)
     h = np.array([row["cg_height_m"] for row in st.history])
     t = np.array([row["time_s"] for row in st.history])
@@ -314,6 +317,115 @@ def test_settings_stamp_damping_and_step(damping_runs):
     expect = 2 * np.sqrt(k * s["critical_waterplane_area_m2"] * prob.total_mass)
     assert s["critical_damping_Pa_s_per_m"] * s["damped_area_m2"] == pytest.approx(expect)
     assert 0 < s["time_step_s"] <= s["stable_step_unscaled_s"]
+
+
+# ---------------------------------------------------------------- stopping, continuation
+
+
+def _window(n=200, ke_tol=1e-3, f_tol=0.1, m_tol=0.4):
+    from eqsolve.methods.relax.dynamics import StallWindow, StepSettings
+
+    s = StepSettings(0.0, 1e-4, np.zeros(0), 10**6, 1e3, ke_tol, f_tol, m_tol)
+    return StallWindow(n, s), s
+
+
+def _first_stall(ke, fres, mres, M, n=200):
+    """Feed the checks one by one to a window of n, as relax_state does: the first
+    verdict "at rest within the floor" (its floor record), or None."""
+    window, _ = _window(n)
+    for row in zip(ke, fres, mres, M):
+        window.add(*row)
+        floor = window.stalled()
+        if floor is not None:
+            return floor
+    return None
+
+
+def test_stall_window_on_synthetic_histories():
+    """The stall detector on a history built to be at rest at a floor above the force
+    tolerance (stationary chatter), and on four that are not at rest: a residual
+    creeping down smoothly, one that jumps up, M creeping, a kinetic-energy spike.
+    Only the first is "at rest within the floor", and its floor is the largest
+    residual of the window that showed it."""
+    from eqsolve.methods.relax.dynamics import STALL_FALL_TOL, STALL_MOMENT_RTOL
+
+    n, m = 200, 600  # window and history, checks
+    rng = np.random.default_rng(0)
+    ke = np.full(m, 1e-5)
+    chatter = 0.15 * (1 + 0.3 * rng.standard_normal(m).clip(-3, 3))  # flat, above 0.1 N
+    mres = np.full(m, 0.05)
+    M = 163.6 + 1e-3 * rng.standard_normal(m)
+    floor = _first_stall(ke, chatter, mres, M, n)
+    assert floor is not None and floor["window_checks"] == n
+    assert 0.1 < floor["force_floor_N"] <= chatter.max()
+    assert floor["force_floor_N"] >= 0.15 and floor["moment_spread_Nm"] <= np.ptp(M)
+    # not full yet: no verdict
+    assert _first_stall(ke[: n - 1], chatter, mres, M, n) is None
+    # a smooth creep, 2 STALL_FALL_TOL per half window, never "at a floor"
+    creep_f = 0.3 * np.exp(-np.arange(m) * 4 * STALL_FALL_TOL / n)
+    assert _first_stall(ke, creep_f, mres, M, n) is None
+    # a residual that grows by half again per half window: something is changing
+    rising = 0.15 * 1.5 ** (np.arange(m) / (n / 2))
+    assert _first_stall(ke, rising, mres, M, n) is None
+    # M creeps by twice its steady tolerance per window
+    creep_M = 163.6 * (1 + np.arange(m) * 2 * STALL_MOMENT_RTOL / n)
+    assert _first_stall(ke, chatter, mres, creep_M, n) is None
+    # the kinetic energy above its tolerance at one check in every window
+    spike = ke.copy()
+    spike[:: n // 2] = 2e-3
+    assert _first_stall(spike, chatter, mres, M, n) is None
+    # the moment residual may sit at a floor as well
+    assert _first_stall(ke, chatter, 0.5 + 0.1 * chatter, M, n) is not None
+    # the ring buffer keeps only the last n checks: a creeping start is forgotten
+    late = np.concatenate([creep_f[:n], chatter[:m - n]])
+    assert _first_stall(ke, late, mres, M, n) is not None
+
+
+def test_continuation_heels_are_even_and_at_most_one_step_apart():
+    from eqsolve.methods.relax.solver import continuation_heels
+
+    deg = lambda a, b, step: list(np.round(np.degrees(  # noqa: E731
+        continuation_heels(np.radians(a), np.radians(b), step)), 9))
+    assert deg(0, 30, 10) == [10.0, 20.0]
+    assert deg(10, 30, 10) == [20.0]
+    assert deg(0, 10, 10) == [] and deg(30, 30, 10) == []
+    assert deg(0, 25, 10) == pytest.approx([25 / 3, 50 / 3])
+    assert deg(0, -30, 10) == [-10.0, -20.0]
+
+
+def test_continuation_reports_only_the_heels_asked(bundled_rigid):
+    """relax walks 0 -> 10 -> 20 -> 30 deg for --heel 30 (continuation_step_deg 10)
+    and reports the 30 deg state only; rigid bags have one rest state, so the walk
+    and the jump (continuation_step_deg 90) agree to the stopping tolerance."""
+    walk = relax.solve_curve(bundled_rigid, [30.0], {})
+    jump = relax.solve_curve(bundled_rigid, [30.0], {"continuation_step_deg": 90.0})
+    assert [s.record["heel_deg"] for s in walk.states] == [30.0]
+    rw, rj = walk.states[0].record, jump.states[0].record
+    assert rw["converged"] and rj["converged"]
+    assert [c["heel_deg"] for c in rw["stop"]["continuation"]] == pytest.approx([10.0, 20.0])
+    assert rj["stop"]["continuation"] == []
+    assert rw["iterations"] == rw["stop"]["steps"] + sum(
+        c["steps"] for c in rw["stop"]["continuation"])
+    tol = walk.settings["moment_tol_Nm"]
+    assert rw["righting_moment_Nm"] == pytest.approx(rj["righting_moment_Nm"], abs=tol)
+    # the history is the reported state's own run, from t = 0
+    assert walk.states[0].history[0]["time_s"] == 0.0
+
+
+def test_caps_follow_from_the_heave_period(damping_runs, bundled_rigid):
+    """The simulated-time cap is max_heave_periods heave periods of the dynamic
+    system, T = 2 pi sqrt(M_dyn / (rho g A_wp)); the step cap is that time over dt;
+    the stall window is stall_periods periods."""
+    s = damping_runs["critical"].settings
+    env = bundled_rigid.environment
+    k = env.water_density * env.gravity * s["critical_waterplane_area_m2"]
+    T = 2 * np.pi * np.sqrt(s["dynamic_mass_kg"] / k)
+    assert s["heave_period_s"] == pytest.approx(T, rel=1e-12)
+    assert s["max_time_s"] == pytest.approx(s["max_heave_periods"] * T, rel=1e-12)
+    assert s["max_steps"] == int(np.ceil(s["max_time_s"] / s["time_step_s"])) + 1
+    assert s["stall_window_s"] == pytest.approx(s["stall_periods"] * T, rel=1e-12)
+    # the undamped run's cap was set by hand and is stamped as given
+    assert damping_runs["c0"].settings["max_time_s"] == 20.0
 
 
 # ---------------------------------------------------------------- flexible bags

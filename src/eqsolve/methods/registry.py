@@ -155,10 +155,20 @@ METHODS: dict[str, Method] = {
                         "--mass-scaling"),
                 Setting("time_step_s", None, positive_or_none,
                         "target time step of the mass scaling, s (default: derived)"),
-                Setting("max_steps", relax_solver.MAX_STEPS, positive_int_or_none,
-                        "cap on time steps per state"),
-                Setting("max_time_s", relax_solver.MAX_TIME_S, positive_or_none,
-                        "cap on simulated time per state, s"),
+                Setting("max_heave_periods", 100.0, positive_or_none,
+                        "cap on simulated time per state, in heave periods of the "
+                        "dynamic system (docs/relax.md, Stopping)"),
+                Setting("max_time_s", None, positive_or_none,
+                        "cap on simulated time per state, s (default: max_heave_periods "
+                        "x the heave period)"),
+                Setting("max_steps", None, positive_int_or_none,
+                        "cap on time steps per state (default: max_time_s / time step)"),
+                Setting("stall_periods", 2.0, positive_or_none,
+                        "stall window, in heave periods: at rest within the floor when "
+                        "the window shows it (docs/relax.md, Stopping)"),
+                Setting("continuation_step_deg", 10.0, positive_or_none,
+                        "largest heel step between two relaxed states; heels further "
+                        "apart are walked through unreported intermediate heels"),
                 Setting("ke_tol_J", None, positive_or_none,
                         "kinetic-energy tolerance, J (default: KE_TOL x weight x hull length)"),
                 Setting("force_tol_N", None, positive_or_none,

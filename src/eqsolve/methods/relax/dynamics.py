@@ -11,18 +11,27 @@ M_b = diag(m_body, I_a) for (h, theta); C_b the body's element damping (2x2), c 
 that of node i (lumped area A_i). The damping term is centred (trapezoidal), so it
 never limits the step: any c >= 0 is stable at dt <= 2 / omega_max.
 
-A state is at rest when, checked every CHECK_EVERY steps, both
+A state stops (checked every CHECK_EVERY steps) when either
 
-    kinetic energy  <= ke_tol_J
-    force residual  <= force_tol_N  (largest |f_i| of a node, and |Q_h|)
-    moment residual <= moment_tol_Nm (|Q_theta|)
+    at rest                   kinetic energy <= ke_tol_J, force residual <= force_tol_N
+                              (largest |f_i| of a node, and |Q_h|), moment residual
+                              <= moment_tol_Nm (|Q_theta|), at the check;
+    at rest within the floor  over the last stall_window_s of simulated time: the
+                              kinetic energy <= ke_tol_J at every check, each residual
+                              either below its tolerance now or at a floor (the mean of
+                              the window's second half neither below (1 - STALL_FALL_TOL)
+                              nor above (1 + STALL_RISE_TOL) times the first half's),
+                              and the static holding moment M steady (its spread over
+                              the window <= STALL_MOMENT_RTOL max(|M|, moment_scale_Nm));
 
-hold; a run that reaches max_steps or max_time_s first has not converged.
+a run that reaches max_steps or max_time_s first is "still moving" and has not
+converged (docs/relax.md, "Stopping").
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -30,6 +39,21 @@ from eqsolve.methods.relax.model import RelaxModel
 
 CHECK_EVERY = 10  # steps between two checks of the stopping criteria
 HISTORY_STRIDE0 = 4  # steps between two history rows at first (doubled as rows fill up)
+#: A residual is at a floor over the stall window when the mean of the window's second
+#: half is not below (1 - STALL_FALL_TOL) times the first half's, nor above
+#: (1 + STALL_RISE_TOL) times it: a floor is stationary, a creep falls monotonically
+#: (however slowly: an over-damped trim mode creeping 5 % per half window is still
+#: moving), and a stationary floor's half means straddle each other, so the test
+#: passes within a few checks of the sliding window (docs/relax.md, "Stopping").
+STALL_FALL_TOL = 0.02
+STALL_RISE_TOL = 0.25
+#: M is steady over the stall window when its spread (max - min of the static holding
+#: moment at the checks) is at most this fraction of max(|M|, moment_scale_Nm): 2e-4,
+#: the accuracy "at rest" gives M on the bundled model (docs/relax.md, "Stopping").
+STALL_MOMENT_RTOL = 2e-4
+
+AT_REST = "at rest"
+AT_REST_FLOOR = "at rest within the floor"
 
 
 @dataclass
@@ -42,6 +66,8 @@ class StepSettings:
     ke_tol_J: float
     force_tol_N: float
     moment_tol_Nm: float
+    stall_window_s: float = float("inf")  # inf: no stall detection
+    moment_scale_Nm: float = 0.0  # the |M| below which M's steadiness is absolute
     history_rows: int = 3000
 
 
@@ -59,6 +85,9 @@ class RelaxRun:
     force_residual_N: float
     moment_residual_Nm: float
     history: list = field(default_factory=list)
+    floor: Optional[dict] = None  # at rest within the floor: what the window showed
+    continuation: list = field(default_factory=list)  # intermediate heels walked first
+    total_steps: Optional[int] = None  # steps with the intermediate heels' (None: steps)
 
 
 def residuals(fr) -> tuple:
@@ -79,7 +108,60 @@ def _row(t, q, moment, ke, fr, columns) -> dict:
     for name, j in columns:
         row[f"{name}_contact_force_N"] = None if j is None else float(np.linalg.norm(cf[j]))
     row["force_residual_N"], row["moment_residual_Nm"] = residuals(fr)
+    # Where the residual sits: the largest |f_i| over the nodes the contact penalty
+    # presses, and over the rest (docs/relax.md, "Stopping": the floor).
+    idx = fr.detail.get("contact_index")
+    if idx is not None and len(fr.f):
+        f2 = np.einsum("ij,ij->i", fr.f, fr.f)
+        free = np.ones(len(f2), bool)
+        free[idx] = False
+        row["force_residual_contact_N"] = float(np.sqrt(f2[idx].max())) if len(idx) else 0.0
+        row["force_residual_free_N"] = float(np.sqrt(f2[free].max())) if free.any() else 0.0
     return row
+
+
+class StallWindow:
+    """The last `n` checks (kinetic energy, residuals, M) and the stall test over them."""
+
+    def __init__(self, n: int, s: StepSettings):
+        self.n = max(int(n), 4)
+        self.data = np.zeros((self.n, 4))  # ke, force residual, moment residual, M
+        self.count = 0
+        self.s = s
+
+    def add(self, ke, fres, mres, moment):
+        self.data[self.count % self.n] = (ke, fres, mres, moment)
+        self.count += 1
+
+    def stalled(self) -> Optional[dict]:
+        """The floor record when the window shows rest within the floor, else None."""
+        if self.count < self.n:
+            return None
+        s = self.s
+        k = self.count % self.n
+        d = np.roll(self.data, -k, axis=0)  # oldest first
+        ke, fres, mres, M = d.T
+        if ke.max() > s.ke_tol_J:
+            return None
+        half = self.n // 2
+        for r, tol in ((fres, s.force_tol_N), (mres, s.moment_tol_Nm)):
+            if r[-1] <= tol:
+                continue
+            a, b = r[:half].mean(), r[half:].mean()
+            if not (1.0 - STALL_FALL_TOL) * a <= b <= (1.0 + STALL_RISE_TOL) * a:
+                return None
+        spread = float(M.max() - M.min())
+        if spread > STALL_MOMENT_RTOL * max(abs(M[-1]), s.moment_scale_Nm):
+            return None
+        return {"force_floor_N": float(fres.max()), "moment_floor_Nm": float(mres.max()),
+                "force_mean_N": float(fres.mean()), "moment_spread_Nm": spread,
+                "kinetic_energy_max_J": float(ke.max()), "window_checks": self.n}
+
+    @staticmethod
+    def checks(window_s: float, dt: float) -> Optional[int]:
+        if not np.isfinite(window_s):
+            return None
+        return int(np.ceil(window_s / (CHECK_EVERY * dt)))
 
 
 def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns) -> RelaxRun:
@@ -102,8 +184,12 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
 
     history, stride = [], HISTORY_STRIDE0
     t, ke, fres, mres = 0.0, 0.0, np.inf, np.inf
-    reason, converged, n = "time limit", False, 0
+    reason, converged, n, floor = "time limit", False, 0, None
     max_steps = int(min(s.max_steps, np.ceil(s.max_time_s / dt)))
+    n_window = StallWindow.checks(s.stall_window_s, dt)
+    # a window longer than the run can never fill: no stall test
+    window = (StallWindow(n_window, s) if n_window and n_window <= max_steps // CHECK_EVERY
+              else None)
     for n in range(max_steps + 1):
         record = n % stride == 0
         check = n % CHECK_EVERY == 0 or n == max_steps
@@ -127,8 +213,14 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
                 reason = "diverged (non-finite state)"
                 break
             if ke <= s.ke_tol_J and fres <= s.force_tol_N and mres <= s.moment_tol_Nm:
-                converged, reason = True, "kinetic energy and force residual below tolerance"
+                converged, reason = True, AT_REST
                 break
+            if window is not None:
+                window.add(ke, fres, mres, fr.heel_moment)
+                floor = window.stalled() if ke <= s.ke_tol_J else None
+                if floor is not None:
+                    converged, reason = True, AT_REST_FLOOR
+                    break
         if n == max_steps:
             break
         vb, V = vb_new, V_new
@@ -140,4 +232,7 @@ def relax_state(model: RelaxModel, heel: float, q0, X0, s: StepSettings, columns
         history.pop()
     fr = model.evaluate(heel, q, X, detail=True)
     history.append(_row(t, q, fr.heel_moment, ke, fr, columns))
-    return RelaxRun(q, X, n, t, converged, reason, float(ke), float(fres), float(mres), history)
+    if reason == "time limit" and window is not None:
+        reason = "time limit: still moving"
+    return RelaxRun(q, X, n, t, converged, reason, float(ke), float(fres), float(mres), history,
+                    floor)

@@ -17,14 +17,20 @@ every value used is stamped into the results):
                    stable time step (gravity keeps the physical masses)
     time_step_s    target step of the mass scaling (default: the stable step when the
                    flexible nodes weigh DYNAMIC_MASS_RATIO x the rigid body, see plan_steps)
-    max_steps, max_time_s, ke_tol_J, force_tol_N, moment_tol_Nm: stopping (None
-                   tolerances derived from the weight W and the hull length L, below)
+    ke_tol_J, force_tol_N, moment_tol_Nm: the tolerances (None: derived from the
+                   weight W and the hull length L, below)
+    stall_periods  the stall window, in heave periods T (plan_steps): at rest within
+                   the floor (relax_dynamics) when the window shows it
+    max_heave_periods, max_time_s, max_steps: the caps; max_time_s None is
+                   max_heave_periods x T, max_steps None is max_time_s / dt
+    continuation_step_deg: the largest heel step between two relaxed states; heels
+                   further apart (or from the upright) are walked in even steps
     contact_stiffness_N_per_m: penalty stiffness (default 0.1 E t of the stiffest bag)
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -32,7 +38,9 @@ from eqsolve.energy.bending import hinge_bending_kernel
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.membrane import svk_energy
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.methods.relax.dynamics import StepSettings, relax_state
+from eqsolve.methods.relax.dynamics import (STALL_FALL_TOL, STALL_MOMENT_RTOL, STALL_RISE_TOL,
+                                            StepSettings,
+                                            relax_state)
 from eqsolve.methods.relax.model import RelaxModel
 from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord, bag_record_head,
                                       failed_record, rigid_bag_record, world_meshes)
@@ -51,8 +59,12 @@ STEPS_PER_BODY_PERIOD = 60
 #: of its rest value (docs/relax.md, "Stopping").
 KE_TOL = 3e-7
 FORCE_TOL = 1e-4
-MAX_STEPS = 400_000
-MAX_TIME_S = 120.0  # s simulated; the paper rests in ~12 s, large trims (80 deg) need ~75 s
+#: M's steadiness over the stall window is relative to max(|M|, STALL_MOMENT_SCALE W L):
+#: absolute for the small moments near the upright (0.008 N m on the bundled model).
+STALL_MOMENT_SCALE = 0.01
+#: Intermediate heels of the continuation (not reported) stop at this multiple of every
+#: tolerance: they only carry the bags' seats from one heel to the next.
+CONTINUATION_TOL_FACTOR = 10.0
 
 
 @dataclass
@@ -66,6 +78,7 @@ class Plan:
     stable_step_unscaled_s: float
     waterplane_area: float
     dynamic_mass: float
+    heave_period_s: float
     settings: dict
 
 
@@ -153,6 +166,15 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
     critical = 2.0 * np.sqrt(model.rho_g * A_wp * model.system.total_mass) / model.total_area
     damping = opts["damping"]
     c = critical if damping == "critical" else float(damping)
+    # The settling time scale: the heave period of the dynamic system (the flexible
+    # nodes' dynamic masses ride along), T = 2 pi sqrt(M_dyn / (rho g A_wp)). The stall
+    # window and the simulated-time cap are multiples of it (docs/relax.md, "Stopping").
+    T_heave = 2.0 * np.pi * np.sqrt(M_dyn / (model.rho_g * A_wp))
+    max_time = (float(opts["max_time_s"]) if opts["max_time_s"] is not None
+                else float(opts["max_heave_periods"]) * T_heave)
+    max_steps = (int(opts["max_steps"]) if opts["max_steps"] is not None
+                 else int(np.ceil(max_time / dt)) + 1)
+    window = float(opts["stall_periods"]) * T_heave
     settings = {
         "damping": damping,
         "damping_Pa_s_per_m": c,
@@ -170,14 +192,25 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
         "contact_stiffness_N_per_m": model.k_contact,
         "contact": model.contact is not None,
         "membrane_jit": bool(model.membrane.jit) if model.membrane is not None else None,
-        "max_steps": int(opts["max_steps"]),
-        "max_time_s": float(opts["max_time_s"]),
+        "heave_period_s": float(T_heave),
+        "max_heave_periods": float(opts["max_heave_periods"]),
+        "max_steps": max_steps,
+        "max_time_s": max_time,
+        "stall_periods": float(opts["stall_periods"]),
+        "stall_window_s": window,
+        "stall_fall_tol": STALL_FALL_TOL,
+        "stall_rise_tol": STALL_RISE_TOL,
+        "stall_moment_rtol": STALL_MOMENT_RTOL,
+        "stall_moment_scale_Nm": None,
+        "continuation_step_deg": float(opts["continuation_step_deg"]),
+        "continuation_tol_factor": CONTINUATION_TOL_FACTOR,
         "ke_tol_J": float(opts["ke_tol_J"]),
         "force_tol_N": float(opts["force_tol_N"]),
         "moment_tol_Nm": float(opts["moment_tol_Nm"]),
         "pressure_model": "uniform per element at the centroid depth (paper section 2.3)",
     }
-    return Plan(dt, m_dyn, c, critical, float(min(dt_unscaled, dt_body)), A_wp, M_dyn, settings)
+    return Plan(dt, m_dyn, c, critical, float(min(dt_unscaled, dt_body)), A_wp, M_dyn,
+                float(T_heave), settings)
 
 
 #: With mass scaling and no time_step_s, the flexible nodes' dynamic mass totals this
@@ -196,8 +229,8 @@ def resolve_settings(problem, settings, hull_extent) -> dict:
     """The settings of a run: the given ones, complete (methods.registry holds every
     default), with the tolerances given as None derived from the problem: KE_TOL W L,
     FORCE_TOL W and FORCE_TOL W L (W the weight, L = hull_extent, the hull's largest
-    extent). time_step_s and contact_stiffness_N_per_m stay None for plan_steps and
-    RelaxModel to derive."""
+    extent). time_step_s, max_steps, max_time_s and contact_stiffness_N_per_m stay None
+    for plan_steps and RelaxModel to derive."""
     W = problem.weight
 
     def derived(key, default):
@@ -207,8 +240,11 @@ def resolve_settings(problem, settings, hull_extent) -> dict:
         "damping": settings["damping"],
         "mass_scaling": bool(settings["mass_scaling"]),
         "time_step_s": settings["time_step_s"],
-        "max_steps": int(settings["max_steps"]),
-        "max_time_s": float(settings["max_time_s"]),
+        "max_steps": settings["max_steps"],
+        "max_time_s": settings["max_time_s"],
+        "max_heave_periods": float(settings["max_heave_periods"]),
+        "stall_periods": float(settings["stall_periods"]),
+        "continuation_step_deg": float(settings["continuation_step_deg"]),
         "ke_tol_J": derived("ke_tol_J", KE_TOL * W * hull_extent),
         "force_tol_N": derived("force_tol_N", FORCE_TOL * W),
         "moment_tol_Nm": derived("moment_tol_Nm", FORCE_TOL * W * hull_extent),
@@ -216,9 +252,17 @@ def resolve_settings(problem, settings, hull_extent) -> dict:
     }
 
 
+def continuation_heels(start_rad: float, heel_rad: float, step_deg: float) -> list:
+    """The intermediate heels (rad) from start to heel, evenly spaced, none more than
+    step_deg apart, ends excluded: [] when the two are at most step_deg apart."""
+    n = int(np.ceil(abs(np.degrees(heel_rad - start_rad)) / step_deg - 1e-9))
+    return [start_rad + k * (heel_rad - start_rad) / n for k in range(1, n)]
+
+
 class Relax(ContinuationMethod):
     """The relax method on one system: the step plan fixed once, each state relaxed to
-    rest from the last state on its side (converged or not, while finite)."""
+    rest from the last state on its side (converged or not, while finite), through
+    intermediate heels at most continuation_step_deg apart."""
 
     def __init__(self, problem, settings, system=None):
         super().__init__(problem)
@@ -228,20 +272,41 @@ class Relax(ContinuationMethod):
         self.model = model = RelaxModel(system, contact_stiffness=opts["contact_stiffness_N_per_m"])
         rigid0 = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
         self.plan = plan = plan_steps(model, rigid0, opts)
-        self.step = StepSettings(plan.damping, plan.dt, plan.node_mass, opts["max_steps"],
-                                 opts["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
-                                 opts["moment_tol_Nm"])
+        ps = plan.settings
+        ps["stall_moment_scale_Nm"] = STALL_MOMENT_SCALE * problem.weight * extent
+        self.step = StepSettings(plan.damping, plan.dt, plan.node_mass, ps["max_steps"],
+                                 ps["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
+                                 opts["moment_tol_Nm"], ps["stall_window_s"],
+                                 ps["stall_moment_scale_Nm"])
+        f = CONTINUATION_TOL_FACTOR
+        self.step_intermediate = replace(self.step, ke_tol_J=f * self.step.ke_tol_J,
+                                         force_tol_N=f * self.step.force_tol_N,
+                                         moment_tol_Nm=f * self.step.moment_tol_Nm,
+                                         history_rows=10)
+        self.continuation_step_deg = ps["continuation_step_deg"]
         flex_j = {i: j for j, i in enumerate(model.flex)}
         self.columns = [(b.name, flex_j.get(i)) for i, b in enumerate(problem.bags)]
-        self.design = (np.array([rigid0.h, rigid0.trim]), model.X0.copy())
+        self.design = (0.0, np.array([rigid0.h, rigid0.trim]), model.X0.copy())
 
     def upright(self):
         return self.design
 
     def solve_state(self, heel, start) -> Attempt:
-        q0, Y0 = start
-        run = relax_state(self.model, heel, q0, self.model.world_nodes(heel, q0, Y0),
+        """start: (heel rad, (h, trim), body-frame nodes) of a rest state (or the design)."""
+        h0, q, Y = start
+        walked, steps = [], 0
+        for hk in continuation_heels(h0, heel, self.continuation_step_deg):
+            run = relax_state(self.model, hk, q, self.model.world_nodes(hk, q, Y),
+                              self.step_intermediate, self.columns)
+            steps += run.steps
+            walked.append({"heel_deg": float(np.degrees(hk)), "reason": run.reason,
+                           "steps": run.steps, "time_s": run.time_s})
+            if np.all(np.isfinite(run.q)) and np.all(np.isfinite(run.X)):
+                q, Y = run.q, self.model.body_nodes(hk, run.q, run.X)
+        run = relax_state(self.model, heel, q, self.model.world_nodes(heel, q, Y),
                           self.step, self.columns)
+        run.continuation = walked
+        run.total_steps = steps + run.steps
         return Attempt(run.converged, (heel, run), f"relax: {run.reason} after {run.steps} "
                        f"steps ({run.time_s:.3g} s simulated)")
 
@@ -253,14 +318,15 @@ class Relax(ContinuationMethod):
 
     def failed_outcome(self, attempt, heel_deg, wall_s):
         heel, run = attempt.result
-        rec = failed_record(heel_deg, wall_s, attempt.failure, self.problem, run.steps)
+        rec = failed_record(heel_deg, wall_s, attempt.failure, self.problem,
+                            run.total_steps or run.steps)
         rec["stop"] = stop_record(run)
         return StateOutcome(rec, {}, run.history)
 
     def next_start(self, attempt):
         heel, run = attempt.result
         if np.all(np.isfinite(run.q)) and np.all(np.isfinite(run.X)):
-            return run.q.copy(), self.model.body_nodes(heel, run.q, run.X)
+            return heel, run.q.copy(), self.model.body_nodes(heel, run.q, run.X)
         return None
 
     def curve_settings(self) -> dict:
@@ -268,10 +334,14 @@ class Relax(ContinuationMethod):
 
 
 def stop_record(run) -> dict:
-    """Why and when a state's time stepping stopped (the record's "stop")."""
+    """Why and when a state's time stepping stopped (the record's "stop"): reason
+    "at rest" (every tolerance met), "at rest within the floor" (the stall window:
+    `floor` says what it showed) or "time limit: still moving"; time_s and steps of
+    the state's own run; `continuation` the intermediate heels walked before it."""
     return {"kinetic_energy_J": run.kinetic_energy_J, "force_residual_N": run.force_residual_N,
             "moment_residual_Nm": run.moment_residual_Nm, "reason": run.reason,
-            "time_s": run.time_s, "steps": run.steps}
+            "time_s": run.time_s, "steps": run.steps, "floor": run.floor,
+            "continuation": list(run.continuation)}
 
 
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
@@ -338,7 +408,7 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
         cg_height_m=h,
         cg_world_m=cg,
         potential_J=potential,
-        iterations=run.steps,
+        iterations=run.total_steps or run.steps,
         wall_s=wall_s,
         residuals=fg.residuals,
         bags=bags,
