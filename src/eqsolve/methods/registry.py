@@ -12,6 +12,11 @@ module with a `solve_curve` and one `Method` row below.
       method    : a name in METHODS
       settings  : {setting name: value}; missing ones take the registry's default
       progress  : callable(done: int, total: int, heel_deg: float) or None
+
+    solve_free(problem, method, settings, heeling_moment_Nm, progress) -> CurveOutcome
+      the floating attitude: one state with heel an unknown (record "heel_free": true)
+      under a constant heeling moment (N m, toward +heel); methods whose row has no
+      solve_free (relax) raise InputError
 """
 
 from __future__ import annotations
@@ -66,13 +71,19 @@ def positive_or_none(value):
 
 
 def positive_int_or_none(value):
+    """None (the method's own default) or a whole number > 0; the command line gives text."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+    v = value
+    if isinstance(value, str):
+        try:
+            v = float(value)
+        except ValueError:
+            raise ValueError(f"must be a whole number > 0, got {value!r}") from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+            or v != int(v) or int(v) <= 0:
         raise ValueError(f"must be a whole number > 0, got {value!r}")
-    if int(value) <= 0:
-        raise ValueError(f"must be a whole number > 0, got {value!r}")
-    return int(value)
+    return int(v)
 
 
 @dataclass(frozen=True)
@@ -85,7 +96,10 @@ class Setting:
     parse    : value -> validated value; raises ValueError with a message for the user
     help     : one line for --help and docs/cli.md
     flag     : the command-line option, or None when only the API and studies set it.
-               A bool setting whose default is True gets --X / --no-X.
+               A bool setting is a switch: --X when its default is False, --X / --no-X
+               when it is True. Any other setting takes one value, given to `parse` as
+               the text typed.
+    metavar  : the value's name in --help (default: the flag's name in capitals)
     """
 
     name: str
@@ -93,6 +107,11 @@ class Setting:
     parse: Callable[[Any], Any]
     help: str
     flag: str | None = None
+    metavar: str | None = None
+
+    @property
+    def is_switch(self) -> bool:
+        return isinstance(self.default, bool)
 
 
 @dataclass(frozen=True)
@@ -101,6 +120,9 @@ class Method:
     summary: str
     solve_curve: Callable
     settings: tuple[Setting, ...] = ()
+    #: solve_free(problem, settings, heeling_moment_Nm, progress, system) -> CurveOutcome:
+    #: the floating attitude (heel free), or None when the method has none.
+    solve_free: Callable | None = None
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -142,6 +164,7 @@ METHODS: dict[str, Method] = {
             "minimum of total potential at each imposed heel (CasADi/IPOPT); flexible bags",
             nlp_solver.solve_curve,
             (SENSITIVITY,),
+            solve_free=nlp_solver.solve_free,
         ),
         Method(
             "relax",
@@ -149,7 +172,8 @@ METHODS: dict[str, Method] = {
             relax_solver.solve_curve,
             (
                 Setting("damping", "critical", as_damping,
-                        "damping pressure per velocity, Pa s/m, or 'critical'", "--damping"),
+                        "damping pressure per velocity, Pa s/m, or 'critical' (the heave "
+                        "mode's critical damping)", "--damping", "C|critical"),
                 Setting("mass_scaling", True, as_bool,
                         "scale the flexible nodes' masses up to a stable time step",
                         "--mass-scaling"),
@@ -170,12 +194,14 @@ METHODS: dict[str, Method] = {
                         "largest heel step between two relaxed states; heels further "
                         "apart are walked through unreported intermediate heels"),
                 Setting("ke_tol_J", None, positive_or_none,
-                        "kinetic-energy tolerance, J (default: KE_TOL x weight x hull length)"),
+                        f"kinetic-energy tolerance, J (default: {relax_solver.KE_TOL:g} "
+                        "x weight x hull length)"),
                 Setting("force_tol_N", None, positive_or_none,
-                        "force-residual tolerance, N (default: FORCE_TOL x weight)"),
+                        f"force-residual tolerance, N (default: "
+                        f"{relax_solver.FORCE_TOL:g} x weight)"),
                 Setting("moment_tol_Nm", None, positive_or_none,
-                        "moment-residual tolerance, N m (default: FORCE_TOL x weight x "
-                        "hull length)"),
+                        f"moment-residual tolerance, N m (default: {relax_solver.FORCE_TOL:g} x "
+                        "weight x hull length)"),
                 Setting("contact_stiffness_N_per_m", None, positive_or_none,
                         "penalty contact stiffness, N/m (default: 0.1 E t of the stiffest "
                         "bag)"),
@@ -185,6 +211,7 @@ METHODS: dict[str, Method] = {
             "drainage",
             "every bag rigid at its design shape: classical hydrostatics, free heave and trim",
             drainage.solve_curve,
+            solve_free=drainage.solve_free,
         ),
     )
 }
@@ -201,3 +228,15 @@ def method(name: str, source: str = "settings") -> Method:
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
     return m.solve_curve(problem, list(heels_deg), m.resolve(settings), progress)
+
+
+def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
+               progress=None) -> CurveOutcome:
+    """The floating attitude (one state, heel free) under a constant heeling moment (N m,
+    heeling toward +heel); a method without one is an InputError."""
+    m = method(method_name)
+    if m.solve_free is None:
+        with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
+        raise InputError("settings", "heel", f"method {m.name} has no free heel "
+                         f"(methods with one: {with_free})")  # fmt: skip
+    return m.solve_free(problem, m.resolve(settings), heeling_moment_Nm, progress)

@@ -1,0 +1,186 @@
+"""What every subcommand shares: the argparse that reports instead of exiting, the heel
+specification, the output directory, the problem file, and the one-line error report.
+
+Every InputError a subcommand raises becomes one stderr line
+`eqsolve: error: FILE: FIELD: message` and exit code 2 (docs/cli.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.resources
+import math
+import os
+import sys
+from pathlib import Path
+
+from eqsolve import heels
+from eqsolve.api import BUNDLED_PROBLEM
+from eqsolve.errors import InputError
+from eqsolve.model.loader import load_problem
+
+CMDLINE = "command line"
+DEFAULT_HEELS = "0:5:90"
+DEFAULT_PROBLEM = BUNDLED_PROBLEM  # in the package data, eqsolve/problems/
+
+
+# --------------------------------------------------------------------------- argparse
+
+
+class UsageParser(argparse.ArgumentParser):
+    """argparse that raises InputError("command line", FIELD, message) instead of exiting.
+
+    Options are never abbreviated (`--meth` is an error), so that options added later
+    cannot change the meaning of a command that works today.
+    """
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):
+        raise usage_error(message)
+
+
+def usage_error(message: str) -> InputError:
+    """An argparse message turned into InputError with the option at fault as FIELD."""
+    message = " ".join(str(message).split())
+    if message.startswith("argument "):
+        head, _, rest = message[len("argument ") :].partition(": ")
+        return InputError(CMDLINE, head.split("/")[0], rest or "invalid")
+    if message.startswith("unrecognized arguments: "):
+        args = message[len("unrecognized arguments: ") :]
+        return InputError(CMDLINE, args.split(" ")[0], f"unrecognized argument(s): {args}")
+    return InputError(CMDLINE, "usage", message)
+
+
+def join_heel_value(argv):
+    """`--heel -90:10:90` as `--heel=-90:10:90`: argparse would read -90:10:90 as an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--heel" and i + 1 < len(argv) and not argv[i + 1].startswith("--"):
+            out.append(f"--heel={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def add_problem_argument(p) -> None:
+    p.add_argument(
+        "problem", nargs="?", metavar="PROBLEM.toml",
+        help=f"problem file (default: the bundled {DEFAULT_PROBLEM})",
+    )  # fmt: skip
+
+
+def add_quiet_option(p) -> None:
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+# --------------------------------------------------------------------------- values
+
+
+def number(text, field, what) -> float:
+    """A finite float from the command line, else InputError(field, "what, got ...")."""
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise InputError(CMDLINE, field, f"{what}, got {text!r}") from None
+    if not math.isfinite(v):
+        raise InputError(CMDLINE, field, f"{what}, got {text!r}")
+    return v
+
+
+def parse_heels(spec, field="--heel", allow_free=False):
+    """Heels in degrees, ascending, from START:STEP:STOP or a comma list (eqsolve.heels);
+    errors name the option `field` of the command line."""
+    return heels.parse_heels(spec, CMDLINE, field, allow_free=allow_free)
+
+
+def check_out_dir(out, field="--out") -> Path:
+    """DIR may exist (a directory) or not yet (then its nearest existing parent must be a
+    writable directory). Nothing is created here."""
+    p = Path(out).expanduser()
+    if p.exists() and not p.is_dir():
+        raise InputError(CMDLINE, field, f"{out} exists and is not a directory")
+    a = p.absolute()
+    while not a.exists() and a != a.parent:
+        a = a.parent
+    if not a.is_dir():
+        raise InputError(CMDLINE, field, f"{a} is not a directory, cannot create {out} in it")
+    if not os.access(a, os.W_OK | os.X_OK):
+        raise InputError(CMDLINE, field, f"{a} is not writable")
+    return p
+
+
+# --------------------------------------------------------------------------- problem
+
+
+def bundled_problem_file():
+    """The Traversable of the bundled default problem, or InputError when it is missing."""
+    ref = importlib.resources.files("eqsolve").joinpath("problems", DEFAULT_PROBLEM)
+    if not ref.is_file():
+        raise InputError(f"<bundled>/{DEFAULT_PROBLEM}", "file",
+                         "the bundled default problem is missing from this installation; "
+                         "give a PROBLEM.toml")  # fmt: skip
+    return ref
+
+
+def load(path):
+    """The problem at `path`, or the bundled default. The physical checks are left to the
+    caller, which runs them on the problem after its overrides (--rigid, --pressure)."""
+    if path is not None:
+        return load_problem(path, check=False)
+    with importlib.resources.as_file(bundled_problem_file()) as real:
+        return load_problem(real, check=False)
+
+
+# --------------------------------------------------------------------------- reporting
+
+
+def fail(err: InputError, stream=None) -> int:
+    """The one stderr line of bad input; returns exit code 2."""
+    stream = sys.stderr if stream is None else stream
+    text = " ".join(str(err).split())  # exactly one line
+    stream.write(f"eqsolve: error: {text}\n")
+    stream.flush()
+    return 2
+
+
+def warn(text: str) -> None:
+    sys.stderr.write(f"eqsolve: warning: {text}\n")
+    sys.stderr.flush()
+
+
+def out(text) -> None:
+    """Write to stdout and flush: the result of a subcommand."""
+    sys.stdout.write(text)
+    sys.stdout.flush()
+
+
+def guarded(command, args) -> int:
+    """command(args) -> exit code, with InputError reported as one line (exit 2) and
+    Ctrl-C as exit 130."""
+    try:
+        return int(command(args) or 0)
+    except InputError as err:
+        return fail(err)
+    except KeyboardInterrupt:
+        sys.stderr.write("\neqsolve: interrupted\n")
+        return 130
+
+
+def run_command(parser, execute, argv) -> int:
+    """Parse argv with `parser` and call execute(args): the exit code. --help and
+    --version print and return 0; bad input is one line and 2."""
+
+    def parse_and_execute(argv):
+        try:
+            args = parser.parse_args(join_heel_value(list(argv)))
+        except SystemExit as done:  # --help, --version
+            return int(done.code or 0)
+        return execute(args)
+
+    return guarded(parse_and_execute, argv)
