@@ -2,7 +2,7 @@
 
     python benchmarks/relax_residual_history.py run [--heel 30] [--no-mass-scaling]
         [--max-steps N] [--hull-mesh H --bag-mesh B] [--out FILE.json]
-    python benchmarks/relax_residual_history.py plot JSON [JSON...]
+    python benchmarks/relax_residual_history.py plot JSON|DIR [JSON|DIR...]
         [--figure docs/figures/relax_residual_history.png]
 
 `run` relaxes one state of the bundled model (default meshes, critical damping)
@@ -95,6 +95,19 @@ def run(args):
                      indent=1))
 
 
+def load(path: Path, heel: float) -> dict:
+    """A `run` JSON, or an eqsolve --out directory (curve.json and its history CSV)."""
+    if path.is_file():
+        return json.loads(path.read_text())
+    import csv
+
+    curve = json.loads((path / "curve.json").read_text())
+    with open(path / f"history_heel_{heel:+06.1f}.csv") as fh:
+        rows = [{k: (float(v) if v not in ("", None) else None) for k, v in r.items()}
+                for r in csv.DictReader(fh)]
+    return {"heel_deg": heel, "settings": curve["settings"], "history": rows}
+
+
 def plot(args):
     import matplotlib
 
@@ -103,7 +116,7 @@ def plot(args):
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=False)
     for path in args.json:
-        doc = json.loads(Path(path).read_text())
+        doc = load(Path(path), args.heel)
         H = doc["history"]
         s = doc["settings"]
         t = np.array([r["time_s"] for r in H])
@@ -150,7 +163,8 @@ def main(argv=None):
     r.add_argument("--bag-mesh", type=float, help="bag mesh size, m (default: the file's)")
     r.add_argument("--out", default=str(ROOT / "benchmarks" / "relax_residual_history.json"))
     p = sub.add_parser("plot")
-    p.add_argument("json", nargs="+")
+    p.add_argument("json", nargs="+", help="run JSON files or eqsolve --out directories")
+    p.add_argument("--heel", type=float, default=30.0, help="the state of a directory")
     p.add_argument("--figure", default=str(ROOT / "docs" / "figures" /
                                            "relax_residual_history.png"))
     args = ap.parse_args(argv)

@@ -5,9 +5,9 @@
 runs, from the repository root, exactly
 
     eqsolve --method relax --rigid --heel 0:10:90 --out results/relax/rigid
-    eqsolve --method relax --mass-scaling --heel 0:10:90 --out results/relax/flexible
+    eqsolve --method relax --heel 0:10:90 --out results/relax/flexible
 
-(the bundled model, default pressure and meshes; curve.json, curve.csv, curve.png and
+(the bundled model, the default settings, pressure and meshes; curve.json, curve.csv, curve.png and
 one history_heel_*.csv per state). The rigid curve takes seconds, the flexible one
 about an hour on a 2-core machine. tests/test_relax.py compares nlp against both
 (1 % of max |M|, slow) and re-runs part of the rigid one (default suite).
@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RUNS = {
     "rigid": ["--method", "relax", "--rigid", "--heel", "0:10:90",
               "--out", "results/relax/rigid"],
-    "flexible": ["--method", "relax", "--mass-scaling", "--heel", "0:10:90",
+    "flexible": ["--method", "relax", "--heel", "0:10:90",
                  "--out", "results/relax/flexible"],
 }
 

@@ -545,6 +545,65 @@ def test_uniform_pressure_error_shrinks_with_refinement(bundled):
     assert errors[-1] < 1e-3
 
 
+def _cli(tmp_path, name, *args):
+    """eqsolve on the bundled model with the defaults, in process: (exit code, curve.json)."""
+    from eqsolve.cli import run as cli
+
+    out = tmp_path / name
+    code = cli.main([*args, "--quiet", "--out", str(out)])
+    return code, json.loads((out / "curve.json").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("heels", ["30", "10,30,50", "0:10:90"])
+def test_cli_relax_converges_and_equals_nlp(tmp_path, heels):
+    """The user's commands: `eqsolve --method relax --heel H` with the defaults (mass
+    scaling, critical damping, continuation in 10 deg steps, the stall window) converges
+    at every heel, each state "at rest" or "at rest within the floor" with the floor
+    reported, and equals `eqsolve --method nlp --heel H` within 1 % of max |M| at
+    every heel to 80 deg. At 90 deg nlp holds the trim at 0 (it is a yaw there) while
+    relax keeps it free, so the two report moments about slightly different axes
+    (docs/relax.md, "relax against nlp": 1.5 %): 2 % there."""
+    code_r, r = _cli(tmp_path, "relax", "--method", "relax", "--heel", heels)
+    code_n, n = _cli(tmp_path, "nlp", "--method", "nlp", "--heel", heels)
+    assert code_n == 0 and code_r == 0
+    assert r["settings"]["mass_scaling"] is True
+    for s in r["states"]:
+        assert s["converged"], s.get("failure")
+        assert s["stop"]["reason"] in ("at rest", "at rest within the floor")
+        if s["stop"]["reason"] == "at rest within the floor":
+            assert s["stop"]["floor"]["force_floor_N"] is not None
+        assert s["stop"]["kinetic_energy_J"] <= r["settings"]["ke_tol_J"]
+    Mr = np.array([s["righting_moment_Nm"] for s in r["states"]])
+    Mn = np.array([s["righting_moment_Nm"] for s in n["states"]])
+    heel = np.array([s["heel_deg"] for s in r["states"]])
+    assert list(heel) == [s["heel_deg"] for s in n["states"]]
+    tol = np.where(heel < 90.0, 1e-2, 2e-2) * np.max(np.abs(Mn))
+    assert np.all(np.abs(Mr - Mn) < tol), (heel, Mr, Mn)
+
+
+@pytest.mark.slow
+def test_stall_detector_on_a_contact_built_to_chatter():
+    """A problem built to stall: the strapped barge with a contact penalty 10,000 times
+    its default, so stiff that the bags' contact nodes ring at a force residual above
+    the tolerance while the body is at rest. relax reports "at rest within the floor"
+    with the floor above force_tol_N, never "at rest", and its M equals the default
+    stiffness's (the contact stiffness changes the penetration, by microns)."""
+    prob = load_problem(BARGE)
+    base = relax.solve_curve(prob, [20.0], {})
+    k = 1e4 * base.settings["contact_stiffness_N_per_m"]
+    stiff = relax.solve_curve(prob, [20.0], {"contact_stiffness_N_per_m": k})
+    rb, rs = base.states[0].record, stiff.states[0].record
+    assert rb["converged"] and rs["converged"]
+    assert rs["stop"]["reason"] == "at rest within the floor"
+    floor = rs["stop"]["floor"]
+    assert floor["force_floor_N"] > stiff.settings["force_tol_N"]
+    assert floor["kinetic_energy_max_J"] <= stiff.settings["ke_tol_J"]
+    M_max = abs(rb["righting_moment_Nm"])
+    assert rs["righting_moment_Nm"] == pytest.approx(rb["righting_moment_Nm"],
+                                                     abs=2e-3 * M_max)
+
+
 @pytest.mark.slow
 def test_flexible_relax_vs_nlp_bundled(bundled):
     """The issue's claim: flexible relax = flexible nlp within 1 % of max |M| at 10, 30
