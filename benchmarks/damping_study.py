@@ -5,10 +5,10 @@ model. Its absolute numbers belong to its own units and mesh; what carries over 
 their ratio to the critical damping: zeta = 0, 0.266, 1 and 4.43. This script runs,
 with eqsolve's own critical value c_cr (Pa s/m, docs/relax.md, "Damping"),
 
-    eqsolve --method relax --rigid --heel 50 --damping 0            --out DIR/c0
-    eqsolve --method relax --rigid --heel 50 --damping <0.266 c_cr> --out DIR/under
-    eqsolve --method relax --rigid --heel 50 --damping critical     --out DIR/critical
-    eqsolve --method relax --rigid --heel 50 --damping <4.43 c_cr>  --out DIR/over
+    eqsolve --method relax --rigid --heel 50 --continuation-step 90 --damping 0            --out DIR/c0
+    eqsolve --method relax --rigid --heel 50 --continuation-step 90 --damping <0.266 c_cr> --out DIR/under
+    eqsolve --method relax --rigid --heel 50 --continuation-step 90 --damping critical     --out DIR/critical
+    eqsolve --method relax --rigid --heel 50 --continuation-step 90 --damping <4.43 c_cr>  --out DIR/over
 
 overlays the four histories (CG height and righting moment against time) in
 docs/figures/damping_study.png, prints how long each takes to settle and checks that
@@ -42,7 +42,9 @@ SETTLE_M = 1e-3
 
 
 def run(args_extra, out: Path) -> dict:
-    cmd = [sys.executable, "-m", "eqsolve", "--method", "relax", "--heel", "50", "--quiet",
+    # the paper imposes the heel at once on the upright: no continuation through 10-40 deg
+    cmd = [sys.executable, "-m", "eqsolve", "--method", "relax", "--heel", "50",
+           "--continuation-step", "90", "--quiet",
            "--out", str(out), *args_extra]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode not in (0, 1):  # 1: a state did not settle (the undamped run)

@@ -192,7 +192,8 @@ METHODS: dict[str, Method] = {
                         "the window shows it (docs/relax.md, Stopping)"),
                 Setting("continuation_step_deg", 10.0, positive_or_none,
                         "largest heel step between two relaxed states; heels further "
-                        "apart are walked through unreported intermediate heels"),
+                        "apart are walked through unreported intermediate heels",
+                        "--continuation-step", "DEG"),
                 Setting("ke_tol_J", None, positive_or_none,
                         f"kinetic-energy tolerance, J (default: {relax_solver.KE_TOL:g} "
                         "x weight x hull length)"),
