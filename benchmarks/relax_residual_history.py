@@ -105,7 +105,8 @@ def load(path: Path, heel: float) -> dict:
     with open(path / f"history_heel_{heel:+06.1f}.csv") as fh:
         rows = [{k: (float(v) if v not in ("", None) else None) for k, v in r.items()}
                 for r in csv.DictReader(fh)]
-    return {"heel_deg": heel, "settings": curve["settings"], "history": rows}
+    return {"heel_deg": heel, "settings": curve["settings"], "history": rows,
+            "note": f"{curve['settings'].get('heel_spec')} curve, from the previous heel"}
 
 
 def plot(args):
@@ -122,6 +123,10 @@ def plot(args):
         t = np.array([r["time_s"] for r in H])
         label = ("mass scaling" if s["mass_scaling"] else "physical masses") + \
             f", dt = {s['time_step_s']:.2g} s"
+        if doc.get("mesh_m"):
+            label += f", mesh {doc['mesh_m']['hull']:g} / {doc['mesh_m']['bags']:g} m"
+        if doc.get("note"):
+            label += ", " + doc["note"]
         fr = np.array([r["force_residual_N"] for r in H])
         fc = np.array([r.get("force_residual_contact_N", np.nan) or np.nan for r in H])
         ff = np.array([r.get("force_residual_free_N", np.nan) or np.nan for r in H])
@@ -132,17 +137,18 @@ def plot(args):
                          label="  on nodes in contact")
         axes[0].semilogy(t, ff, lw=0.6, ls="--", color=ln.get_color(), label="  on the rest")
         axes[1].semilogy(t, np.maximum(ke, 1e-16), lw=0.8, color=ln.get_color(), label=label)
-        axes[2].plot(t, M, lw=0.8, color=ln.get_color(), label=label)
+        axes[2].plot(t, M - M[-1], lw=0.8, color=ln.get_color(),
+                     label=label + f": M(end) = {M[-1]:.2f} N m")
         tol_f, tol_ke = s["force_tol_N"], s["ke_tol_J"]
     axes[0].axhline(tol_f, color="k", lw=0.8, label=f"force_tol_N = {tol_f:.3g} N")
     axes[1].axhline(tol_ke, color="k", lw=0.8, label=f"ke_tol_J = {tol_ke:.2g} J")
     axes[0].set_ylabel("force residual (N)")
     axes[1].set_ylabel("kinetic energy (J)")
-    axes[2].set_ylabel("M (N m), holding torque")
+    axes[2].set_ylabel("M - M(end) (N m)")
     axes[2].set_xlabel("simulated time (s)")
     top = max(np.nanmax(fr), 1.0)
     axes[0].set_ylim(1e-3, 10 * top)
-    axes[2].set_ylim(np.percentile(M, 20) - 3, np.percentile(M, 99) + 3)
+    axes[2].set_ylim(-6, 6)
     for ax in axes:
         ax.grid(True, which="both", lw=0.3)
         ax.legend(fontsize=7, loc="upper right")
