@@ -402,11 +402,12 @@ def format_table(document, bags_text) -> str:
 
 
 def _has_load_case(document) -> bool:
-    """The two-sided lines matter when the curve may be asymmetric or has openings."""
+    """The two-sided lines (equilibrium heel, both sides, openings) matter when the curve
+    may be asymmetric or the heels reach both sides; from 0 they would read n/a."""
     s = document["settings"]
     heels = [st.get("heel_deg") for st in document["states"]]
     return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), dict)
-                or document["summary"].get("openings") or s.get("heeling_moment_Nm")
+                or s.get("heeling_moment_Nm")
                 or any(st.get("heel_free") for st in document["states"])
                 or any(h is not None and h < 0 for h in heels))  # fmt: skip
 
