@@ -564,14 +564,16 @@ def case_row(study, r: CaseResult) -> dict:
 
 def summary_document(study, results) -> dict:
     """DIR/summary.json."""
-    from eqsolve.report.document import jsonable
+    from eqsolve.report.document import jsonable, problem_file_text
 
     return jsonable({
         "eqsolve_version": __version__,
-        "study": {"name": study.name, "file": study.source, "kind": study.kind,
+        "study": {"name": study.name, "kind": study.kind,
+                  "file": study.source if study.source == CMDLINE
+                  else problem_file_text(study.source),
                   "description": study.description},
         "problem": {"name": study.problem.name,
-                    "file": None if study.problem.file is None else str(study.problem.file),
+                    "file": problem_file_text(study.problem.file),
                     "sha256": study.problem_sha256},
         "method": study.method,
         "settings": study.settings,
