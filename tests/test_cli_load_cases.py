@@ -4,19 +4,19 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
-
 import pytest
 
 from eqsolve.cli import main
 
-BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
 
+@pytest.fixture
+def run(capsys, barge_path):
+    def run_cli(*args):
+        rc = main([str(barge_path), "--method", "drainage", "--quiet", *args])
+        out, err = capsys.readouterr()
+        return rc, out, err
 
-def run(capsys, *args):
-    rc = main([str(BARGE), "--method", "drainage", "--quiet", *args])
-    out, err = capsys.readouterr()
-    return rc, out, err
+    return run_cli
 
 
 def one_line(err):
@@ -37,18 +37,18 @@ def one_line(err):
     (["--heel", "free", "--heeling-moment", "nan"], "--heeling-moment"),
     (["--heel", "free", "--method", "relax"], "--heel"),
 ])  # fmt: skip
-def test_bad_load_case_is_one_line_naming_the_option(capsys, tmp_path, args, option):
+def test_bad_load_case_is_one_line_naming_the_option(run, tmp_path, args, option):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     (out_dir / "curve.json").write_text("earlier\n")
-    rc, _, err = run(capsys, "--heel", "0,10", *args, "--out", str(out_dir))
+    rc, _, err = run("--heel", "0,10", *args, "--out", str(out_dir))
     assert rc == 2
     assert f"command line: {option}: " in one_line(err)
     assert (out_dir / "curve.json").read_text() == "earlier\n"
 
 
-def test_failed_bag_records_and_settings(capsys):
-    rc, out, _ = run(capsys, "--heel", "-10:10:20", "--failed", "port", "--json")
+def test_failed_bag_records_and_settings(run):
+    rc, out, _ = run("--heel", "-10:10:20", "--failed", "port", "--json")
     assert rc == 0
     doc = json.loads(out)
     assert doc["settings"]["failed_bags"] == ["port"]
@@ -62,8 +62,8 @@ def test_failed_bag_records_and_settings(capsys):
     assert doc["summary"]["equilibrium_heel_deg"] > 0
 
 
-def test_per_bag_pressure_is_stamped_as_an_object(capsys):
-    rc, out, _ = run(capsys, "--heel", "0", "--pressure", "port=25000,starboard=15000",
+def test_per_bag_pressure_is_stamped_as_an_object(run):
+    rc, out, _ = run("--heel", "0", "--pressure", "port=25000,starboard=15000",
                      "--json")  # fmt: skip
     assert rc == 0
     doc = json.loads(out)
@@ -72,20 +72,20 @@ def test_per_bag_pressure_is_stamped_as_an_object(capsys):
     assert pressures == {"port": 25000.0, "starboard": 15000.0}
 
 
-def test_free_heel_under_a_heeling_moment_equals_the_imposed_heel_solve(capsys):
+def test_free_heel_under_a_heeling_moment_equals_the_imposed_heel_solve(run):
     """--heel free --heeling-moment NM finds the heel where the imposed-heel M is NM."""
-    rc, out, _ = run(capsys, "--heel", "free", "--heeling-moment", "300", "--json")
+    rc, out, _ = run("--heel", "free", "--heeling-moment", "300", "--json")
     assert rc == 0
     free = json.loads(out)["states"][0]
     assert free["heel_free"] is True and free["righting_moment_Nm"] == pytest.approx(300.0)
-    rc, out, _ = run(capsys, "--heel", repr(free["heel_deg"]), "--json")
+    rc, out, _ = run("--heel", repr(free["heel_deg"]), "--json")
     imposed = json.loads(out)["states"][0]
     assert imposed["heel_free"] is False
     assert imposed["righting_moment_Nm"] == pytest.approx(300.0, rel=1e-6)
 
 
-def test_a_moment_above_the_largest_righting_moment_capsizes(capsys):
-    rc, out, err = run(capsys, "--heel", "free", "--heeling-moment", "5000", "--json")
+def test_a_moment_above_the_largest_righting_moment_capsizes(run):
+    rc, out, err = run("--heel", "free", "--heeling-moment", "5000", "--json")
     assert rc == 1
     s = json.loads(out)["states"][0]
     assert s["converged"] is False
