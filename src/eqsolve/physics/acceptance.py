@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 FORCE_RTOL = 1e-2  # of the weight
 MOMENT_RTOL = 1e-2  # of weight x hull length
 REPORTED = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m", "potential_J")
@@ -109,8 +111,6 @@ def apply_acceptance(record, weight_N, length_m, **tolerances) -> dict:
 def reference_length(vertices) -> float:
     """L for the moment tolerance: the hull's extent along body x (m), from its mesh
     vertices (n, 3); the largest extent if that is 0 (a hull with no length)."""
-    import numpy as np
-
     v = np.asarray(vertices, float).reshape(-1, 3)
     extent = v.max(axis=0) - v.min(axis=0)
     length = float(extent[0]) if extent[0] > 0 else float(extent.max())

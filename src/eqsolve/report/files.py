@@ -35,6 +35,8 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
+
 from eqsolve.report.document import dumps, jsonable, sorted_states
 from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
 
@@ -328,8 +330,6 @@ def ply_bytes(mesh) -> bytes:
            gives them). Written here rather than by trimesh's exporter, which stores
            vertices as float32: 7 digits would spoil volumes recomputed from the file.
     """
-    import numpy as np
-
     v = np.ascontiguousarray(mesh.vertices, dtype="<f8").reshape(-1, 3)
     f = np.asarray(mesh.faces).reshape(-1, 3)
     faces = np.empty(len(f), dtype=[("n", "u1"), ("idx", "<i4", (3,))])

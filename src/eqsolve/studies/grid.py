@@ -35,6 +35,7 @@ text of a progress bar for it.
 from __future__ import annotations
 
 import atexit
+import dataclasses
 import hashlib
 import io
 import json
@@ -47,8 +48,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
 
+import dask
+from dask.distributed import Client, LocalCluster, as_completed
+from matplotlib import colormaps
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
 from eqsolve import __version__
 from eqsolve.errors import InputError
+from eqsolve.methods.registry import solve_curve
+from eqsolve.model.checks import check_physics
+from eqsolve.model.loader import load_problem
+from eqsolve.report.document import build_document, dumps, jsonable, problem_file_text
+from eqsolve.report.files import atomic_write, table_csv, write_results
 from eqsolve.studies.study_file import (
     OVERLAY_QUANTITIES,
     Study,
@@ -137,10 +149,6 @@ atexit.register(_cleanup_worker_dirs)
 
 def _worker_problem(task):
     """The base problem rebuilt from the bytes in the task, once per worker and file."""
-    import dataclasses
-
-    from eqsolve.model.loader import load_problem
-
     key = task["problem_key"]
     if key in _BASE_PROBLEMS:
         return _BASE_PROBLEMS[key]
@@ -174,11 +182,6 @@ def solve_case(task: dict) -> dict:
     eqsolve.report.files.write_results writes, made in a temporary directory here and
     returned as bytes, so the driver can write them where no worker can reach.
     """
-    from eqsolve.methods.registry import solve_curve
-    from eqsolve.model.checks import check_physics
-    from eqsolve.report.document import build_document
-    from eqsolve.report.files import write_results
-
     t0, c0 = time.perf_counter(), time.process_time()
     if task["eqsolve_version"] != __version__:  # the version is part of the inputs hash
         return {"ok": False, "error": f"worker runs eqsolve {__version__}, the driver "
@@ -280,8 +283,6 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
         tracker.skipped(sum(not r.failed for r in results.values()),
                         sum(r.failed for r in results.values()))  # fmt: skip
         if client is not None:
-            from dask.distributed import as_completed
-
             slots = max(1, sum(client.nthreads().values()))
             tracker.start(len(todo), slots)
             futures = {client.submit(solve_case, _task(study, c), pure=False,
@@ -317,11 +318,7 @@ def check_out_dir(out_dir) -> Path:
 
 @contextmanager
 def _client(jobs, scheduler):
-    from dask.distributed import Client, LocalCluster
-
     if scheduler is None:
-        import dask
-
         # The workers' statistical profiler (every 10 ms) serves the dashboard, which is
         # not started; a case is one long CPU-bound call, which it only slows.
         with dask.config.set({"distributed.worker.profile.enabled": False}):
@@ -479,8 +476,6 @@ def _finish_case(study, out, case, h, res) -> CaseResult:
     inputs = {"inputs_sha256": h, "status": status, "wall_s": res.get("wall_s"),
               "cpu_s": res.get("cpu_s"), "case_id": case.case_id,
               **study.inputs_record(case)}  # fmt: skip
-    from eqsolve.report.document import dumps
-
     files = dict(res["files"])
     files[INPUTS_FILE] = dumps(inputs).encode()
     write_case_dir(out / "cases", case.case_id, files)
@@ -564,8 +559,6 @@ def case_row(study, r: CaseResult) -> dict:
 
 def summary_document(study, results) -> dict:
     """DIR/summary.json."""
-    from eqsolve.report.document import jsonable, problem_file_text
-
     return jsonable({
         "eqsolve_version": __version__,
         "study": {"name": study.name, "kind": study.kind,
@@ -595,8 +588,6 @@ def summary_document(study, results) -> dict:
 def summary_csv(study, results, row=case_row, first=None) -> str:
     """DIR/summary.csv: `first` columns (default case_id and the axes), every other field
     of the rows in order of first appearance, status last."""
-    from eqsolve.report.files import table_csv
-
     rows = [row(study, r) for r in results]
     columns = list(first) if first is not None else ["case_id", *study.axes]
     for rw in rows:
@@ -607,9 +598,6 @@ def summary_csv(study, results, row=case_row, first=None) -> str:
 
 
 def write_summary(study, out, results, doc, row=case_row, first=None):
-    from eqsolve.report.document import dumps
-    from eqsolve.report.files import atomic_write
-
     atomic_write(out / "summary.csv", summary_csv(study, results, row, first))
     atomic_write(out / "summary.json", dumps(doc))
     atomic_write(out / "overlay.png", overlay_png(study, results))
@@ -664,10 +652,6 @@ def overlay_png(study, results) -> bytes:
     The parameters that all chosen cases share go into the title, the others into the
     legend.
     """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     by_id = {r.case_id: r for r in results}
     chosen = [by_id[c] for c in study.overlay if c in by_id]
     q = study.overlay_quantity
