@@ -91,3 +91,10 @@ def test_a_moment_above_the_largest_righting_moment_capsizes(run):
     assert s["converged"] is False
     assert s["failure"] == "capsizes: heeling moment above the maximum righting moment"
     assert "did not converge (heel free)" in err
+
+
+def test_an_out_path_component_too_long_is_a_usage_error(run, tmp_path):
+    """A name over 255 bytes cannot exist on the file system: one line naming --out."""
+    rc, _, err = run("--heel", "0", "--out", str(tmp_path / ("a" * 300) / "x"))
+    assert rc == 2
+    assert "command line: --out: " in one_line(err)

@@ -99,9 +99,19 @@ def parse_heels(spec, field="--heel", allow_free=False):
     return heels.parse_heels(spec, CMDLINE, field, allow_free=allow_free)
 
 
+NAME_MAX = 255  # bytes of one path component (Linux, macOS)
+PATH_MAX = 4096
+
+
 def check_out_dir(out, field="--out") -> Path:
     """DIR may exist (a directory) or not yet (then its nearest existing parent must be a
     writable directory). Nothing is created here."""
+    for part in Path(str(out)).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise InputError(CMDLINE, field, f"a name in the path is {len(os.fsencode(part))} "
+                             f"bytes, more than the file system's {NAME_MAX}")  # fmt: skip
+    if len(os.fsencode(str(out))) > PATH_MAX:
+        raise InputError(CMDLINE, field, f"the path is longer than {PATH_MAX} bytes")
     p = Path(out).expanduser()
     if p.exists() and not p.is_dir():
         raise InputError(CMDLINE, field, f"{out} exists and is not a directory")
