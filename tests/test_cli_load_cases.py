@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 import pytest
 
 from eqsolve.cli import main
@@ -98,3 +99,21 @@ def test_an_out_path_component_too_long_is_a_usage_error(run, tmp_path):
     rc, _, err = run("--heel", "0", "--out", str(tmp_path / ("a" * 300) / "x"))
     assert rc == 2
     assert "command line: --out: " in one_line(err)
+
+
+@pytest.mark.parametrize("method", ["drainage", "nlp"])
+def test_a_cg_beyond_the_hull_end_is_a_state_not_converged(capsys, tmp_path, method):
+    """The barge with its CG over the bow end (x = 0 of a 4 m box centred at x = 2): no
+    trim balances it. Every state is reported not converged with the reason (exit 1),
+    never a traceback."""
+    text = (Path(__file__).parent / "data" / "barge_two_spheres.toml").read_text()
+    bow = tmp_path / "bow.toml"
+    bow.write_text(text.replace("center_of_gravity = [2.0, 0.0, 0.05]",
+                                "center_of_gravity = [0.0, 0.0, 0.05]"))  # fmt: skip
+    rc = main([str(bow), "--method", method, "--heel", "0,10", "--json", "--quiet"])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    states = json.loads(out)["states"]
+    assert all(s["converged"] is False and "no equilibrium" in s["failure"] for s in states)
+    assert all(s["righting_moment_Nm"] is None for s in states)
+    assert "Traceback" not in err
