@@ -16,23 +16,23 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "tests" / "data"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def repo_root() -> Path:
     return REPO
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def bundled_path() -> Path:
     """The bundled helicopter model's problem file."""
     return REPO / "problems" / "ac313_1to5.toml"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def barge_path() -> Path:
     """The box barge with two sphere bags: the small flexible test problem."""
     return DATA / "barge_two_spheres.toml"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def barge(barge_path):
     return load_problem(barge_path)
