@@ -653,5 +653,11 @@ def _describe(value) -> str:
 
 
 def _suggest(word, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
     return f"; did you mean {close[0]!r}?" if close else ""
+
+
+# The study-file reader validates its values with the same rules and words.
+as_number = _as_number
+describe = _describe
+suggest = _suggest

@@ -26,12 +26,10 @@ value keeps the ids, and the results, of the cases it already had.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import hashlib
 import importlib.resources
 import itertools
 import json
-import math
 import os
 import tomllib
 from dataclasses import dataclass
@@ -40,6 +38,9 @@ from typing import Optional
 
 from eqsolve import __version__
 from eqsolve.heels import parse_heels
+from eqsolve.model.loader import as_number as _number
+from eqsolve.model.loader import describe as _describe
+from eqsolve.model.loader import suggest as _suggest
 from eqsolve.errors import InputError
 
 DEFAULT_METHOD = "nlp"
@@ -574,33 +575,3 @@ def _string(src, fld, v, nonempty=True):
     if nonempty and not v.strip():
         raise InputError(src, fld, "must not be empty")
     return v
-
-
-def _number(src, fld, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InputError(src, fld, f"must be a number, got {_describe(v)}")
-    x = float(v)
-    if not math.isfinite(x):
-        raise InputError(src, fld, f"must be a finite number, got {v}")
-    return x
-
-
-def _describe(value) -> str:
-    if isinstance(value, bool):
-        return f"boolean {str(value).lower()}"
-    if isinstance(value, int):
-        return f"integer {value}"
-    if isinstance(value, float):
-        return f"float {value}"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if isinstance(value, list):
-        return f"an array of {len(value)} value{'s' if len(value) != 1 else ''}"
-    if isinstance(value, dict):
-        return "a table"
-    return f"{type(value).__name__} {value}"
-
-
-def _suggest(word, choices) -> str:
-    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
