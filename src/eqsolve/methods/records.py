@@ -16,11 +16,16 @@ class StateOutcome:
     meshes  : equilibrium geometry in the world frame, "hull" and one entry per bag
               name, each an eqsolve.geometry.mesh.TriMesh (for --export-meshes)
     history : relax only: rows of the time history (dicts with the CSV columns)
+    contact_forces : per flexible bag name with a contact model, (n, 3) N, world frame:
+              the hull's force on each node (nlp: its contact multipliers; relax: its
+              penalty), which the final geometry alone does not give (for the
+              --export-meshes fields, physics/fields.py)
     """
 
     record: dict
     meshes: dict = field(default_factory=dict)
     history: Optional[list] = None
+    contact_forces: dict = field(default_factory=dict)
 
 
 @dataclass

@@ -5,6 +5,7 @@ DIR/curve.csv                        one row per state, the scalar fields (csv_c
 DIR/curve.png                        the engineering GZ figure (report/figures.py)
 DIR/meshes/heel_+030.0/hull.ply      --export-meshes: world-frame equilibrium geometry,
 DIR/meshes/heel_+030.0/<bag>.ply     one directory per state (heel_label)
+DIR/meshes/curve.pvd, heel_*/*.vtu   --export-meshes: the fields for ParaView (report/vtk.py)
 DIR/history_heel_+030.0.csv          relax: the time history of each state
 
 All or nothing (write_results, write_files): every file of a run is first written
@@ -39,6 +40,7 @@ import numpy as np
 
 from eqsolve.report.document import dumps, jsonable, sorted_states
 from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
+from eqsolve.report.vtk import vtk_entries
 
 
 STAGING_PREFIX = ".eqsolve-staging-"
@@ -354,7 +356,8 @@ def write_results(out_dir, document, curve, export_meshes=False, extra_files=Non
     out_dir       : directory (created with its parents if missing)
     document      : eqsolve.report.document.build_document(...)
     curve         : the CurveOutcome the document was built from (meshes, histories)
-    export_meshes : also write DIR/meshes/heel_*/{hull,<bag>}.ply
+    export_meshes : also write DIR/meshes/heel_*/{hull,<bag>}.ply, and with `problem`
+                    the VTK files (report/vtk.py)
     extra_files   : {name: bytes} written with the rest (e.g. report.pdf)
     problem       : the Problem as solved, for the figure's title (optional)
 
@@ -376,6 +379,8 @@ def write_results(out_dir, document, curve, export_meshes=False, extra_files=Non
             for name, mesh in state.meshes.items():
                 entries.append((Path("meshes") / label / f"{safe_name(name)}.ply",
                                 lambda m=mesh: ply_bytes(m)))  # fmt: skip
+    if export_meshes and problem is not None:
+        entries += vtk_entries(document, states, labels, problem, safe_name)
     for name, data in (extra_files or {}).items():
         entries.append((name, lambda d=data: d))
     entries.append(("curve.json", lambda: dumps(document)))

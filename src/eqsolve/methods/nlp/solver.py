@@ -49,7 +49,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
                         heel, trim, h, heeling_moment)
     per_surface = fg.per_surface
     R = rotation(heel, trim)
-    bags = []
+    bags, contact = [], {}
     flex = {lay.bag: lay for lay in model.layout}
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
         if i not in flex:
@@ -68,6 +68,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
             grad = contact_gradients(model, bag_body[i])
             f_body = (-W * lam)[:, None] * grad  # force of the hull on each node
             f_world = f_body.sum(axis=0) @ R.T  # body-frame gradient -> world
+            contact[bag.name] = f_body @ R.T
             rec["contact_force_N"] = float(np.linalg.norm(f_world))
             rec["contact_force_vector_N"] = [float(v) for v in f_world]
         else:
@@ -94,7 +95,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         heel_free=heeling_moment is not None,
         solver_status=sol.status,
     )
-    return StateOutcome(record.as_record(), meshes), fg.gm_waterplane
+    return StateOutcome(record.as_record(), meshes, contact_forces=contact), fg.gm_waterplane
 
 
 def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:

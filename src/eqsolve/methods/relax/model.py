@@ -456,7 +456,8 @@ class RelaxModel:
                 if len(fc_idx):
                     np.add.at(fc_bag, self.node_bag[fc_idx], fc_nodes)
                 info.update(volume=V, gauge=pg, strap_tension=T, contact_force=fc_bag,
-                            contact_nodes=len(fc_idx), contact_index=fc_idx)
+                            contact_nodes=len(fc_idx), contact_index=fc_idx,
+                            contact_node_force=fc_nodes)
         Q = np.array([F[2], float(R[:, 1] @ M)])
         if detail:
             info.update(force=F, moment=M, whole_system_moment=float(-M_external[0]))

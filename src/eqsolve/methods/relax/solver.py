@@ -424,4 +424,9 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
         whole_system_moment_Nm=fr.detail["whole_system_moment"],
         extra={"stop": stop_record(run)},
     )
-    return StateOutcome(record.as_record(), meshes), fg.gm_waterplane
+    fc = np.zeros((len(run.X), 3))  # the penalty force on each node, world frame
+    if model.n_nodes:
+        fc[fr.detail["contact_index"]] = fr.detail["contact_node_force"]
+    contact = {prob.bags[i].name: fc[model.node_offsets[j] : model.node_offsets[j + 1]]
+               for j, i in enumerate(model.flex)}
+    return StateOutcome(record.as_record(), meshes, contact_forces=contact), fg.gm_waterplane
