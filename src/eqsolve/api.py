@@ -15,11 +15,14 @@ docs/api.md has a worked example.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import io
 import importlib.resources
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Callable, Mapping, Optional
+
+import numpy as np
 
 from eqsolve.errors import InputError
 from eqsolve.heels import FREE, parse_heels
@@ -27,7 +30,7 @@ from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
 from eqsolve.model.checks import check_physics
-from eqsolve.model.problem import Problem
+from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
 from eqsolve.report import files
 from eqsolve.report.criteria import DEFAULT_SET, CriteriaSet, evaluate, load_criteria
 from eqsolve.report.document import build_document
@@ -35,6 +38,7 @@ from eqsolve.report.figures import curve_figure
 
 BUNDLED_PROBLEM = "ac313_1to5.toml"  # package data, eqsolve/problems/
 API = "argument"
+PROBLEM = "problem"  # the source errors in a Problem given to solve() are reported from
 
 
 def load_problem(path) -> Problem:
@@ -50,6 +54,103 @@ def bundled_problem() -> Problem:
                          "the bundled problem is missing from this installation")  # fmt: skip
     with importlib.resources.as_file(ref) as real:
         return loader.load_problem(real, check=True)
+
+
+def validate_problem(problem, max_elements=None) -> Problem:
+    """`problem` (a Problem, perhaps built or changed in Python) validated as a file is.
+
+    It is written out as the tables of a problem file and read back by the file's own
+    reader (model.loader.problem_from_data): the same rules, and the same InputError
+    naming the field (`body.mass`, `bag[1].radius`, `strap[0].bag`), with "problem" as
+    its source. Returns the problem as read back (vectors as tuples, directions
+    normalised, defaults filled in), carrying the given one's file, sha256 and failed
+    bags; a problem loaded from a file comes back equal to itself. The physical checks
+    (model.checks) are left to the load case, which runs them after its overrides.
+    """
+    if not isinstance(problem, Problem):
+        raise InputError(API, "problem", "must be an eqsolve Problem (eqsolve.load_problem)")
+    data = _file_tables(problem)
+    read = loader.problem_from_data(data, Path(PROBLEM), sha256=problem.sha256, check=False,
+                                    max_elements=max_elements)  # fmt: skip
+    return dataclasses.replace(read, file=problem.file, failed=tuple(problem.failed))
+
+
+def _file_tables(problem: Problem) -> dict:
+    """The problem as the tables of its file (tomllib's types), for the loader to read.
+
+    Each part's keys are the loader's own (its key lists and the kind registries); a
+    None is a key left out, so that the loader applies its default or asks for it. A
+    part of the wrong type is refused here, naming it as the loader would.
+    """
+    env = _part(problem.environment, Environment, "environment")
+    body = _part(problem.body, Body, "body")
+    hull = _part(body.hull, Hull, "body.hull")
+    hull_keys = loader.HULL_KEYS.get(hull.kind, ("kind",))
+    # a fuselage's parameters are keys of [body.hull] in the file
+    sources = (hull.fuselage, hull) if hull.fuselage is not None else (hull,)
+    data = {
+        "name": problem.name,
+        "description": problem.description,
+        "environment": _table(env, loader.ENVIRONMENT_KEYS),
+        "body": {**_table(body, ("mass", "center_of_gravity", "inertia")),
+                 "hull": _table(hull, hull_keys, sources)},
+        "bag": [],
+        "strap": [],
+        "opening": [],
+    }  # fmt: skip
+    for key, cls in (("bag", Bag), ("strap", Strap), ("opening", Opening)):
+        items = getattr(problem, f"{key}s")
+        if not isinstance(items, (tuple, list)):
+            raise InputError(PROBLEM, key, f"must be a tuple of {cls.__name__}, got "
+                             f"{type(items).__name__}")  # fmt: skip
+        for i, item in enumerate(items):
+            item = _part(item, cls, f"{key}[{i}]")
+            data[key].append(_table(item, _keys(item)))
+    return {k: v for k, v in data.items() if v is not None}
+
+
+def _keys(item) -> tuple:
+    """The loader's keys of a [[bag]] (of its kind), [[strap]] or [[opening]] table."""
+    if isinstance(item, Bag):
+        return loader.BAG_KEYS.get(item.kind, ("name", "kind"))  # an unknown kind: its error
+    return loader.STRAP_KEYS if isinstance(item, Strap) else loader.OPENING_KEYS
+
+
+def _part(value, cls, field):
+    if not isinstance(value, cls):
+        raise InputError(PROBLEM, field, f"must be an eqsolve {cls.__name__}, got "
+                         f"{type(value).__name__}")  # fmt: skip
+    return value
+
+
+def _table(obj, keys, sources=None) -> dict:
+    """{key: value} of the keys that obj (or the first of `sources` that has the key)
+    holds and that are not None, as tomllib types."""
+    out = {}
+    for key in keys:
+        for src in sources or (obj,):
+            if hasattr(src, key):
+                value = getattr(src, key)
+                break
+        else:
+            continue
+        if value is not None:
+            out[key] = _plain(value)
+    return out
+
+
+def _plain(value):
+    """A value as tomllib gives it: tuples and arrays as lists, numpy scalars as Python
+    numbers, paths as strings; anything else unchanged (the loader judges it)."""
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, PurePath):
+        return str(value)
+    return value
 
 
 @dataclass(frozen=True)
@@ -176,8 +277,7 @@ def solve(
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
               "sensitivity": "sensitivity", **(fields or {})}  # fmt: skip
-    if not isinstance(problem, Problem):
-        raise InputError(source, "problem", "must be an eqsolve Problem (eqsolve.load_problem)")
+    problem = validate_problem(problem, max_elements)
     if method not in registry.METHODS:
         raise InputError(source, fields["method"], f"unknown method {method!r} "
                          f"(one of {', '.join(registry.METHODS)})")  # fmt: skip

@@ -93,6 +93,17 @@ def load_problem(path, *, check: bool = True, max_elements=None) -> Problem:
     except Exception as err:  # noqa: BLE001 - e.g. ValueError: an integer of 5 000 digits
         raise InputError(path, "<toml>", f"cannot parse the TOML: {_one_line(err)}")
 
+    return problem_from_data(data, path, sha256=hashlib.sha256(raw).hexdigest(), check=check,
+                             max_elements=max_elements)
+
+
+def problem_from_data(data, file, *, sha256=None, check: bool = True,
+                      max_elements=None) -> Problem:
+    """The validated problem of `data`, the tables of a problem file as tomllib gives them
+    (also a Problem built in Python, written out as such: eqsolve.api), every error an
+    InputError naming `file` (a Path) and the field; check and max_elements as
+    load_problem."""
+    path = Path(file)
     top = _Table(path, "", data)
     top.check_keys(TOP_KEYS)
     name = top.string("name")
@@ -116,7 +127,7 @@ def load_problem(path, *, check: bool = True, max_elements=None) -> Problem:
         straps=straps,
         description=description,
         file=path,
-        sha256=hashlib.sha256(raw).hexdigest(),
+        sha256=sha256,
         openings=openings,
     )
     check_elements(problem, max_elements)
