@@ -654,7 +654,9 @@ def test_end_to_end_drainage(tmp_path, box_file, capsys):
     assert (out / "curve.png").stat().st_size > 0
     for h in ("+000.0", "+010.0", "+020.0", "+030.0", "+040.0"):
         d = out / "meshes" / f"heel_{h}"
-        assert sorted(p.name for p in d.iterdir()) == ["hull.ply", "port.ply", "stbd.ply"]
+        assert sorted(p.name for p in d.glob("*.ply")) == ["hull.ply", "port.ply", "stbd.ply"]
+        assert sorted(p.name for p in d.glob("*.vtu")) == [
+            "hull.vtu", "port.vtu", "stbd.vtu", "straps.vtu", "waterplane.vtu"]  # fmt: skip
     assert [p for p in out.rglob("*.tmp")] == []
     import trimesh
 

@@ -269,3 +269,17 @@ def test_without_export_meshes_no_vtk(barge, tmp_path):
     curve = eqsolve.solve(barge, heels=[0.0], method="drainage")
     curve.write(tmp_path)
     assert not (tmp_path / "meshes").exists()
+
+
+def test_a_problem_without_straps_writes_an_empty_straps_grid(barge, tmp_path):
+    """Both bags failed: the hull alone floats the barge; straps.vtu holds no cells."""
+    curve = eqsolve.solve(barge, heels=[0.0], method="drainage", failed=["port", "starboard"])
+    curve.write(tmp_path, export_meshes=True)
+    d = tmp_path / "meshes" / heel_label(0.0)
+    assert sorted(p.name for p in d.glob("*.vtu")) == ["hull.vtu", "straps.vtu",
+                                                        "waterplane.vtu"]  # fmt: skip
+    piece = ET.parse(d / "straps.vtu").getroot().find("./UnstructuredGrid/Piece")
+    assert (piece.get("NumberOfPoints"), piece.get("NumberOfCells")) == ("0", "0")
+    hull = meshio.read(d / "hull.vtu")
+    F = (_cell(hull, "water_pressure_Pa")[:, None] * _area_vectors(hull)).sum(axis=0)
+    assert -F[2] == pytest.approx(curve.problem.weight, rel=1e-9)  # it carries everything

@@ -85,14 +85,14 @@ def _file_tables(problem: Problem) -> dict:
     env = _part(problem.environment, Environment, "environment")
     body = _part(problem.body, Body, "body")
     hull = _part(body.hull, Hull, "body.hull")
-    hull_keys = loader.HULL_KEYS.get(hull.kind, ("kind",))
+    hull_keys = _kind_keys(loader.HULL_KEYS, hull.kind)
     # a fuselage's parameters are keys of [body.hull] in the file
     sources = (hull.fuselage, hull) if hull.fuselage is not None else (hull,)
     data = {
         "name": problem.name,
         "description": problem.description,
         "environment": _table(env, loader.ENVIRONMENT_KEYS),
-        "body": {**_table(body, ("mass", "center_of_gravity", "inertia")),
+        "body": {**_table(body, [k for k in loader.BODY_KEYS if k != "hull"]),
                  "hull": _table(hull, hull_keys, sources)},
         "bag": [],
         "strap": [],
@@ -112,8 +112,15 @@ def _file_tables(problem: Problem) -> dict:
 def _keys(item) -> tuple:
     """The loader's keys of a [[bag]] (of its kind), [[strap]] or [[opening]] table."""
     if isinstance(item, Bag):
-        return loader.BAG_KEYS.get(item.kind, ("name", "kind"))  # an unknown kind: its error
+        return _kind_keys(loader.BAG_KEYS, item.kind)
     return loader.STRAP_KEYS if isinstance(item, Strap) else loader.OPENING_KEYS
+
+
+def _kind_keys(keys_by_kind, kind) -> tuple:
+    """The keys of a kind's table; of an unknown kind just those the loader reads to
+    report it (name and kind)."""
+    known = isinstance(kind, str) and kind in keys_by_kind
+    return keys_by_kind[kind] if known else ("name", "kind")
 
 
 def _part(value, cls, field):

@@ -33,6 +33,8 @@ def vtu_bytes(part: Part) -> bytes:
 
     meshio writes only to a named file, so it writes into a private temporary folder
     and the bytes are read back (the results folder itself is written by the caller).
+    A part without cells is a valid empty grid (meshio 5.3 cannot read those back;
+    VTK and ParaView do).
     """
     mesh = meshio.Mesh(
         np.asarray(part.points, float).reshape(-1, 3),
@@ -40,9 +42,12 @@ def vtu_bytes(part: Part) -> bytes:
         point_data={k: np.asarray(v) for k, v in part.point_data.items()},
         cell_data={k: [np.asarray(v)] for k, v in part.cell_data.items()},
     )  # fmt: skip
+    # An empty part (a problem without straps) is written uncompressed: a compressed
+    # array of no blocks is valid VTK but not every reader takes it.
+    compression = "zlib" if len(part.cells) else None
     with tempfile.TemporaryDirectory(prefix="eqsolve-vtu-") as tmp:
         path = os.path.join(tmp, "part.vtu")
-        meshio.write(path, mesh, file_format="vtu", binary=True, compression="zlib")
+        meshio.write(path, mesh, file_format="vtu", binary=True, compression=compression)
         with open(path, "rb") as f:
             return f.read()
 
