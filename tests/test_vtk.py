@@ -283,3 +283,21 @@ def test_a_problem_without_straps_writes_an_empty_straps_grid(barge, tmp_path):
     hull = meshio.read(d / "hull.vtu")
     F = (_cell(hull, "water_pressure_Pa")[:, None] * _area_vectors(hull)).sum(axis=0)
     assert -F[2] == pytest.approx(curve.problem.weight, rel=1e-9)  # it carries everything
+
+
+@pytest.mark.slow
+def test_relax_node_contact_forces_and_strap_tensions_are_its_records(barge, tmp_path):
+    """relax's penalty contact per node (about a minute of dynamic relaxation)."""
+    curve = eqsolve.solve(barge, heels=[20.0], method="relax")
+    curve.write(tmp_path, export_meshes=True)
+    state = curve.states[0]
+    assert state["converged"]
+    for bag in state["bags"]:
+        f = _read(tmp_path, 20.0, bag["name"]).point_data["contact_force_N"]
+        np.testing.assert_allclose(f.sum(axis=0), bag["contact_force_vector_N"],
+                                   rtol=1e-9, atol=1e-9)  # fmt: skip
+    assert state["bags"][0]["contact_force_N"] > 1.0
+    by_bag = {b["name"]: iter(b["strap_tension_N"]) for b in state["bags"]}
+    np.testing.assert_allclose(_cell(_read(tmp_path, 20.0, "straps"), "tension_N"),
+                               [next(by_bag[s.bag]) for s in curve.problem.straps],
+                               rtol=1e-9, atol=1e-9)  # fmt: skip

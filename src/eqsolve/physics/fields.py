@@ -239,7 +239,8 @@ def _straps(system, world, heel, trim, h, rigid) -> Part:
         anchor = body_to_world(np.asarray(s.anchor, float)[None, :], heel, trim, h, system.G)[0]
         pts += [anchor, node]
         EA = axial_stiffness(s.youngs_modulus, s.width, s.thickness)
-        tension.append(np.nan if rigid or bag.rigid else float(strap_tension(anchor, node, EA, rest)))
+        carried = rigid or bag.rigid  # part of the body: its tension is not computed
+        tension.append(np.nan if carried else float(strap_tension(anchor, node, EA, rest)))
     n = len(prob.straps)
     return Part(np.asarray(pts, float).reshape(-1, 3), "line",
                 np.arange(2 * n, dtype=int).reshape(n, 2),
