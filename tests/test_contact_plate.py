@@ -51,6 +51,19 @@ Measured, F/(p A_node) - 1 as rel. err. (2 shared cores; wall = build + solve):
   0.05   0.10   6618    732  12596.7   9678.2  1.3115  1.1322  1.4952    -0.8 %   477 s
 
 (0.05 m needs more than the default 300 IPOPT iterations and is not run by the tests.)
+With membrane = "tension-field" (the same argument holds: the flat band's tensions
+are in its plane whatever they are), solved from the SVK state (plate_contact):
+
+  h (m)  nodes  iters    F (N)   p (Pa)  A_node  A_inner A_outer  rel. err.  band nodes
+  0.15     738     11  12576.2   9957.2  1.4532  1.0138  1.9119   -13.1 %   f/(p a) to 1e-7
+  0.10    1700     13  12579.7   9786.6  1.4437  1.1417  1.7541   -11.0 %   8e-7
+  0.075   2944     20  12585.6   9711.6  1.3835  1.1564  1.6154    -6.3 %   3e-6
+
+The gauge pressure is 2-2.4 % lower. At h = 0.15 the SVK state holds 23 % of the skin
+in compression (second principal stress S2 < 0 on 341 of 1472 faces: 172 of the 198
+faces touching the plate, 74 of the 170 end-cap faces, 95 others), S2 down to -3 times
+the design hoop stress. The tension-field skin gives that up by wrinkling (535 faces
+wrinkled, 27 slack), its potential is 390 J lower, and the bag takes more volume.
 The edge nodes make up the error, so it is negative: they carry 40-99 % of p x their
 lumped area. The nodes at the plate's rounded ends, where the bag's axial tension turns
 over the edge, carry up to 1.7 x p x their lumped area. F itself is the box's weight
@@ -83,15 +96,44 @@ def with_bag_mesh(problem, mesh_size):
     return dataclasses.replace(problem, bags=bags)
 
 
-def plate_contact(problem, options=None) -> dict:
-    """Solve the upright state as nlp.solve_curve does (from the rigid equilibrium, cold
-    from the design shape) and measure the bag's contact force and contact area."""
-    t0 = time.perf_counter()
+def with_membrane(problem, membrane):
+    bags = tuple(dataclasses.replace(b, membrane=membrane) for b in problem.bags)
+    return dataclasses.replace(problem, bags=bags)
+
+
+def solve_upright(problem, options=None, start=None):
+    """(system, solver, solution) of the upright state: as nlp.solve_curve does (from
+    the rigid equilibrium, cold from the design shape), or warm from `start`, a
+    solution of the same problem with the other membrane law (the unknowns are the
+    same)."""
     system = build_system(problem)
     rig = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
     solver = nlp.NLPSolver(system, (rig.h, rig.trim, 0.0), options=options)
+    if start is None:
+        sol = solver.solve(0.0, None, x0=solver.model.initial_guess((rig.h, rig.trim, 0.0)))
+    else:
+        sol = solver.solve(0.0, start)
+    return system, solver, sol
+
+
+def plate_contact(problem, options=None) -> dict:
+    """Solve the upright state and measure the bag's contact force and contact area.
+
+    SVK bags: cold, as nlp.solve_curve does. Tension-field bags: from the SVK state
+    (the same problem with membrane = "svk"), warm. Cold from the stress-free design
+    shape, IPOPT's first steps run along the slack skin's zero-stiffness directions
+    (IPOPT's steps grow to 10^3 in the scaled unknowns at iterations 2-4) and end on
+    another equilibrium of this problem, 188 iterations later: the box turned over in
+    pitch (trim 180 deg), floating by itself with the weightless bag out of the water
+    on its cords, potential 0.78 W m lower than the upright state's. That is a branch
+    of the problem (trim is free), not the state this test is about."""
+    t0 = time.perf_counter()
+    start = None
+    if any(b.membrane == "tension-field" for b in problem.bags):
+        _, _, start = solve_upright(with_membrane(problem, "svk"), options)
+        assert start.success, start.status
+    system, solver, sol = solve_upright(problem, options, start)
     model = solver.model
-    sol = solver.solve(0.0, None, x0=model.initial_guess((rig.h, rig.trim, 0.0)))
     assert sol.success, sol.status
     outcome, _ = nlp.state_outcome(solver, sol, time.perf_counter() - t0)
     record = outcome.record
@@ -149,6 +191,8 @@ def plate_contact(problem, options=None) -> dict:
         "A_inner": float(area[n_on == 3].sum()),
         "A_outer": float(area[n_on >= 1].sum()),
         "iterations": sol.iterations,
+        "pose": sol.x[:3].copy(),
+        "law": problem.bags[0].membrane,
         "status": sol.status,
         "wall_s": time.perf_counter() - t0,
     }
@@ -175,9 +219,14 @@ def check_pressure_times_area(m):
     assert abs(F - p * m["A_node"]) <= 0.5 * p * (m["A_outer"] - m["A_inner"]), summary(m)
 
 
-@pytest.fixture(scope="module")
-def plate():
-    return plate_contact(load_problem(PLATE))
+# The Laplace argument holds whatever the membrane's in-plane tensions, so for both
+# membrane laws (Bag.membrane); only the edge of the band differs.
+LAWS = ("svk", "tension-field")
+
+
+@pytest.fixture(scope="module", params=LAWS)
+def plate(request):
+    return plate_contact(with_membrane(load_problem(PLATE), request.param))
 
 
 def test_contact_force_holds_the_box_up(plate):
@@ -211,19 +260,27 @@ def test_band_nodes_carry_gauge_pressure_times_their_area(plate):
 def test_total_contact_force_is_pressure_times_area(plate):
     """F = p x contact area to within the band's one-element edge (h/R = 0.3 here):
     p A_inner <= F <= p A_outer, and |F - p A_node| <= p (A_outer - A_inner) / 2.
-    Measured F/(p A_node) - 1 = -14.5 %, a bound of 31 %."""
+    Measured F/(p A_node) - 1 = -14.5 % (SVK), -13.1 % (tension-field), a bound of
+    31 %."""
     m = plate
     check_pressure_times_area(m)
     assert -0.20 < relative_error(m) < 0.0, summary(m)
 
 
+# |F/(p A_node) - 1| at h = 0.075 m, measured 1.4 % (SVK) and 6.3 % (tension-field):
+# the bound of the finest mesh, the measured value with a margin.
+FINEST_ERROR = {"svk": 0.03, "tension-field": 0.08}
+
+
 @pytest.mark.slow
 def test_contact_error_shrinks_with_mesh(plate):
     """F/(p A_node) - 1 at h = 0.15, 0.10, 0.075 m (h/R = 0.3, 0.2, 0.15): measured
-    -14.5 %, -7.7 %, -1.4 % (and -0.8 % at 0.05 m, not run: 732 iterations, 8 min).
-    The error is of the order of the edge strip's share of the band, and it shrinks with
-    that strip; each mesh also satisfies the one-element bracket. About 75 s."""
-    base = load_problem(PLATE)
+    -14.5 %, -7.7 %, -1.4 % for SVK (and -0.8 % at 0.05 m, not run: 732 iterations,
+    8 min), -13.1 %, -11.0 %, -6.3 % for the tension-field membrane. The error is of the
+    order of the edge strip's share of the band, and it shrinks with that strip; each
+    mesh also satisfies the one-element bracket. About 75 s (SVK), 150 s (tension-field)."""
+    law = plate["law"]
+    base = with_membrane(load_problem(PLATE), law)
     runs = [plate] + [
         plate_contact(with_bag_mesh(base, h), {"ipopt.max_iter": 1000}) for h in (0.10, 0.075)
     ]
@@ -235,7 +292,7 @@ def test_contact_error_shrinks_with_mesh(plate):
         np.testing.assert_allclose(-m["f"][inner, 2], m["p"] * m["node_area"][inner], rtol=1e-4)
     assert all(abs(b) < abs(a) for a, b in zip(errors, errors[1:], strict=False)), errors
     assert all(b < a for a, b in zip(strips, strips[1:], strict=False)), strips
-    assert abs(errors[-1]) < 0.03, errors
+    assert abs(errors[-1]) < FINEST_ERROR[law], errors
 
 
 if __name__ == "__main__":  # python tests/test_contact_plate.py [mesh sizes, m]

@@ -18,6 +18,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from eqsolve.energy import bending, gas, gravity, hydrostatic, membrane, strap
+from eqsolve.energy import tension_field as tf
 from eqsolve.energy.common import with_derivatives
 from eqsolve.physics.hydrostatics import hydrostatic_potential, submerged_properties
 
@@ -278,23 +279,47 @@ def test_gas_rejects_unknown_law():
 # --- membrane ----------------------------------------------------------------------
 
 E_Y, NU, T = 2.0e8, 0.3, 0.002
+EPS = 1e-5  # the tension-field energy's smoothing width, strain
+
+# The membrane laws a bag can have (Bag.membrane): kernel, and its parameters after
+# [X0 (9), E, nu, t]. The tension-field energy (energy.tension_field) equals SVK wherever
+# both principal stresses are tensile, so every SVK result of a taut state holds for it
+# too; where SVK carries compression it carries none (and the expected result changes).
+MEMBRANES = {
+    "svk": (membrane.svk_triangle_kernel, []),
+    "tension-field": (tf.tension_field_kernel, [EPS]),
+}
 
 
 def _lame(E, nu):
     return E / (2 * (1 + nu)), E * nu / (1 - nu**2)
 
 
-def test_svk_zero_at_reference_and_invariant_under_rigid_motion():
+@pytest.mark.parametrize("law", MEMBRANES)
+def test_svk_zero_at_reference_and_invariant_under_rigid_motion(law):
     """W = 0 and dW/dx = 0 at the reference; W unchanged (1e-12 relative to the stretched
     state's energy) by a random rotation and translation of a stretched state, with
-    the reference triangle itself in a random 3D plane."""
+    the reference triangle itself in a random 3D plane. Tension-field: at the reference
+    the smoothing leaves an energy below E eps^2 A0 t and the isotropic residual stress
+    rest_tension(nu) E eps (0.58 E eps, docs/tension-field.md), so forces of that stress
+    times the element's size."""
     rng = np.random.default_rng(7)
-    k = svk = membrane.svk_triangle_kernel()
-    D = with_derivatives(svk)
+    build, extra = MEMBRANES[law]
+    k = build()
+    D = with_derivatives(k)
     X0 = rng.normal(size=(3, 3))
-    p = np.r_[X0.ravel(), E_Y, NU, T]
+    p = np.r_[X0.ravel(), E_Y, NU, T, extra]
     w0, g0, _ = D(X0.ravel(), p)
-    assert abs(float(w0)) < 1e-20 * E_Y and np.abs(np.asarray(g0)).max() < 1e-9 * E_Y * T
+    if law == "svk":
+        assert abs(float(w0)) < 1e-20 * E_Y and np.abs(np.asarray(g0)).max() < 1e-9 * E_Y * T
+    else:
+        d1, d2 = X0[1] - X0[0], X0[2] - X0[0]
+        A0 = np.linalg.norm(np.cross(d1, d2)) / 2
+        size = max(np.linalg.norm(X0[i] - X0[j]) for i, j in ((0, 1), (1, 2), (2, 0)))
+        assert 0 < float(w0) < E_Y * EPS**2 * A0 * T
+        g0 = np.abs(np.asarray(g0)).max()
+        s0 = tf.rest_tension(NU) * E_Y * EPS
+        assert 0.1 * s0 * T * A0 / size < g0 < 2 * s0 * T * size
     X = X0 @ (np.eye(3) + 0.1 * rng.normal(size=(3, 3))).T
     W = float(k(X.ravel(), p))
     assert W > 0
@@ -303,8 +328,9 @@ def test_svk_zero_at_reference_and_invariant_under_rigid_motion():
     assert abs(float(k(Xm.ravel(), p)) - W) < 1e-12 * W
 
 
+@pytest.mark.parametrize("law", MEMBRANES)
 @pytest.mark.parametrize("stretch", [1.1, 0.9])
-def test_svk_uniaxial_stretch_hand_derived_forces(stretch):
+def test_svk_uniaxial_stretch_hand_derived_forces(stretch, law):
     """Right triangle X1 = 0, X2 = (a, 0), X3 = (0, b), stretched by lambda along x.
     By hand (Bonet & Wood, Nonlinear Continuum Mechanics for FEA, 2nd ed., sections
     6.5 and 9.4): F = diag(lambda, 1), E11 = (lambda^2 - 1)/2, E22 = E12 = 0,
@@ -312,7 +338,13 @@ def test_svk_uniaxial_stretch_hand_derived_forces(stretch):
     grad N3 = (0, 1/b), grad N1 = -(grad N2 + grad N3); f_a = -A0 t F S grad N_a:
     f2 = -A0 t (lambda S11 / a, 0), f3 = -A0 t (0, S22 / b), f1 = -(f2 + f3);
     W = A0 t (mu + lam/2) E11^2. Checked in the xy plane and after rotating the
-    whole set-up (reference and current) into a random plane: forces rotate along."""
+    whole set-up (reference and current) into a random plane: forces rotate along.
+    Tension-field: stretched (1.1) the strip is taut (S22 = lam E11 > 0): the same
+    forces, and the energy plus the smoothing's constant A0 t E eps^2 / (1 + nu)
+    (docs/tension-field.md, taut); compressed (0.9) SVK's S11 < 0 is what fabric cannot
+    carry, and the relaxed energy's answer (Pipkin 1986: slack) is no force, to within
+    the smoothing's 0.35 E eps in the unstrained lateral direction (softplus'(0) sp(0)
+    = ln 2 / 2)."""
     a, b = 0.3, 0.2
     mu, lam = _lame(E_Y, NU)
     A0 = a * b / 2
@@ -325,27 +357,49 @@ def test_svk_uniaxial_stretch_hand_derived_forces(stretch):
     X0 = np.array([[0, 0, 0], [a, 0, 0], [0, b, 0]], float)
     X = X0 * [stretch, 1, 1]
     R = Rotation.random(random_state=np.random.default_rng(8)).as_matrix()
-    D = with_derivatives(membrane.svk_triangle_kernel())
+    build, extra = MEMBRANES[law]
+    D = with_derivatives(build())
+    if law == "tension-field":
+        faces = np.array([[0, 1, 2]])
+        W, f = tf.tension_field_energy_and_forces(X, faces, X0, E_Y, NU, T, EPS)
+        if stretch < 1:
+            f_hand, W_hand = np.zeros((3, 3)), 0.0
+            atol = 0.35 * E_Y * EPS * T * A0 * (1 / a + 1 / b)
+            assert 0 < W < E_Y * EPS**2 * A0 * T
+            assert np.abs(f).max() > 0.1 * atol
+        else:
+            W_hand += A0 * T * E_Y * EPS**2 / (1 + NU)
+            atol = 1e-12 * np.abs(f_hand).max()
+            assert W == pytest.approx(W_hand, rel=1e-13)
+        np.testing.assert_allclose(f, f_hand, atol=atol)
+    else:
+        atol = 1e-12 * np.abs(f_hand).max()
     for Q in (np.eye(3), R):
-        p = np.r_[(X0 @ Q.T).ravel(), E_Y, NU, T]
+        p = np.r_[(X0 @ Q.T).ravel(), E_Y, NU, T, extra]
         W, g, _ = D((X @ Q.T).ravel(), p)
-        assert float(W) == pytest.approx(W_hand, rel=1e-13)
-        np.testing.assert_allclose(-np.asarray(g).reshape(3, 3), f_hand @ Q.T,
-                                   atol=1e-12 * np.abs(f_hand).max())
+        slack = law == "tension-field" and stretch < 1
+        assert float(W) == pytest.approx(W_hand, rel=1e-13, abs=E_Y * EPS**2 * A0 * T * slack)
+        np.testing.assert_allclose(-np.asarray(g).reshape(3, 3), f_hand @ Q.T, atol=atol)
+    if law == "tension-field":
+        return
     faces = np.array([[0, 1, 2]])
     np.testing.assert_allclose(membrane.svk_forces(X, faces, X0, E_Y, NU, T), f_hand,
                                atol=1e-12 * np.abs(f_hand).max())
     assert membrane.svk_energy(X, faces, X0, E_Y, NU, T) == pytest.approx(W_hand, rel=1e-13)
 
 
-def test_svk_gradient_and_hessian_equal_central_differences():
+@pytest.mark.parametrize("law", MEMBRANES)
+def test_svk_gradient_and_hessian_equal_central_differences(law):
     """Random 3D deformation of a random triangle: gradient = central differences of W,
-    Hessian = central differences of the gradient (W is a polynomial in x)."""
+    Hessian = central differences of the gradient (W is a polynomial in x). Tension-field
+    with eps = 0.01 here, so that the 1e-6 steps resolve its smoothing (the derivatives
+    are the same code whatever eps; test_tension_field checks them at 1e-5)."""
     rng = np.random.default_rng(9)
     X0 = rng.normal(size=(3, 3))
     X = X0 + 0.2 * rng.normal(size=(3, 3))
-    p = np.r_[X0.ravel(), E_Y, NU, T]
-    k = membrane.svk_triangle_kernel()
+    build, extra = MEMBRANES[law]
+    p = np.r_[X0.ravel(), E_Y, NU, T, [0.01] * len(extra)]
+    k = build()
     D = with_derivatives(k)
     _, g, H = D(X.ravel(), p)
     g, H = np.asarray(g).ravel(), np.asarray(H)
@@ -356,15 +410,30 @@ def test_svk_gradient_and_hessian_equal_central_differences():
     assert np.abs(H - fdH).max() < 1e-6 * np.abs(H).max()
 
 
-def test_svk_mesh_forces_balance_and_match_element_sum():
+def _energy_and_forces(law):
+    """(X, F, X0) -> (W, forces) of the whole mesh: the kernel map for SVK, the numpy
+    version (its own analytic gradient) for the tension-field energy, eps = 1e-3 (the
+    1e-7 differences below resolve it)."""
+    if law == "svk":
+        return lambda X, F, X0: membrane.svk_energy_and_forces(X, F, X0, E_Y, NU, T)
+    return lambda X, F, X0: tf.tension_field_energy_and_forces(X, F, X0, E_Y, NU, T, 1e-3)
+
+
+@pytest.mark.parametrize("law", MEMBRANES)
+def test_svk_mesh_forces_balance_and_match_element_sum(law):
     """On a deformed icosphere: svk_forces is minus the gradient of svk_energy (central
     differences at three coordinates), and the internal forces have zero resultant
-    and zero moment (a consequence of the rigid-motion invariance)."""
+    and zero moment (a consequence of the rigid-motion invariance). The deformation
+    (1.05, 0.97, 1.01 and noise) leaves taut, wrinkled and slack faces for the
+    tension-field energy."""
     rng = np.random.default_rng(10)
     s = trimesh.creation.icosphere(subdivisions=2, radius=0.2)
     X0, F = s.vertices, s.faces
     X = X0 * [1.05, 0.97, 1.01] + 0.003 * rng.normal(size=X0.shape)
-    W, f = membrane.svk_energy_and_forces(X, F, X0, E_Y, NU, T)
+    energy_and_forces = _energy_and_forces(law)
+    if law == "tension-field":
+        assert set(tf.wrinkle_state(X, F, X0, NU).tolist()) == {tf.TAUT, tf.WRINKLED, tf.SLACK}
+    W, f = energy_and_forces(X, F, X0)
     fmax = np.abs(f).max()
     assert np.abs(f.sum(axis=0)).max() < 1e-10 * fmax
     assert np.abs(np.cross(X, f).sum(axis=0)).max() < 1e-10 * fmax
@@ -373,9 +442,15 @@ def test_svk_mesh_forces_balance_and_match_element_sum():
         Xp, Xm = X.copy(), X.copy()
         Xp[node, comp] += h
         Xm[node, comp] -= h
-        dW = (membrane.svk_energy(Xp, F, X0, E_Y, NU, T) - membrane.svk_energy(Xm, F, X0, E_Y, NU, T))
+        dW = energy_and_forces(Xp, F, X0)[0] - energy_and_forces(Xm, F, X0)[0]
         assert -dW / (2 * h) == pytest.approx(f[node, comp], rel=1e-5, abs=1e-6 * fmax)
-    assert W == pytest.approx(membrane.svk_energy(X, F, X0, E_Y, NU, T), rel=1e-15)
+    if law == "svk":
+        assert W == pytest.approx(membrane.svk_energy(X, F, X0, E_Y, NU, T), rel=1e-15)
+    else:  # the numpy version is the kernel's function
+        k, m = tf.tension_field_kernel(), len(F)
+        ps = np.vstack([X0[F].reshape(m, 9).T, np.tile([[E_Y], [NU], [T], [1e-3]], m)])
+        Wk = float(np.sum(np.asarray(k.map(m)(X[F].reshape(m, 9).T, ps))))
+        assert W == pytest.approx(Wk, rel=1e-12)
 
 
 def test_tension_field_taut_wrinkled_slack():
