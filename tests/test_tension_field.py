@@ -81,6 +81,36 @@ def test_compression_carries_no_stress(l1, l2):
     assert np.isfinite(H).all()
 
 
+def strip_stresses(ex, ey, eps):
+    """(S_x, S_y) in Pa, 2nd Piola-Kirchhoff, of a rectangular strip (two triangles) at
+    Green strains ex along x and ey across, from the nodal forces on its edges."""
+    L, b = 0.5, 0.1
+    V0 = np.array([[0, 0, 0], [L, 0, 0], [L, b, 0], [0, b, 0]], float)
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    l1, l2 = np.sqrt(1 + 2 * ex), np.sqrt(1 + 2 * ey)
+    _, f = tf.tension_field_energy_and_forces(V0 * [l1, l2, 1.0], faces, V0, E_Y, NU, T, eps)
+    return -f[[1, 2], 0].sum() / (T * b * l1), -f[[2, 3], 1].sum() / (T * L * l2)
+
+
+def test_compressed_strip_residual_stress_converges_with_the_width():
+    """A strip shortened by 0.1 % along x, its width held (ey = 0): SVK's stresses are
+    S_x = -E/(1 - nu^2) 1e-3 = -220 kPa, S_y = nu S_x; the relaxed energy's are 0
+    (slack: e1 = 0). The smoothed energy leaves S_x >= 0 (no compression at all) below
+    0.4 E eps (eps/|ex|)^2, and across the strip, where the strain is exactly 0,
+    S_y = E sp(0) sp'(0) = E eps ln(2)/2 to O(eps/|ex|): the residual stress is linear
+    in eps (702 Pa at eps = 1e-5, E = 200 MPa, against SVK's 220 kPa of compression)
+    and goes to 0 with it (docs/tension-field.md)."""
+    ex = -1e-3
+    for eps in (1e-4, 1e-5, 1e-6, 1e-7):
+        sx, sy = strip_stresses(ex, 0.0, eps)
+        assert 0 <= sx < 0.4 * E_Y * eps * (eps / ex) ** 2
+        # rho rounds e1 up by ~eps^2/(2 |ex|/2) and the softplus slope with it: O(eps/|ex|)
+        assert sy == pytest.approx(E_Y * eps * np.log(2) / 2, rel=2 * eps / abs(ex))
+    # with any lateral shortening too, both vanish exponentially
+    sx, sy = strip_stresses(ex, -1e-4, 1e-5)
+    assert abs(sx) < 1e-6 * E_Y * 1e-5 and abs(sy) < 1e-6 * E_Y * 1e-5
+
+
 def test_biaxial_tension_equals_svk():
     """Both principal stresses > 0 by many eps: the stress is SVK's exactly (the rounded
     eigenvalues enter SVK's quadratic form in (tr E, r^2) affinely) and the energy is
