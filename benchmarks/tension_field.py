@@ -75,7 +75,11 @@ def skin_states(system, curve):
 
 def run(name, solve):
     t0 = time.perf_counter()
-    curve = solve()
+
+    def progress(k, n, heel):
+        print(f"  {name} {k}/{n}: {heel:g} deg at {time.perf_counter() - t0:.0f} s", flush=True)
+
+    curve = solve(progress)
     total = time.perf_counter() - t0
     rows = []
     for s in curve.states:
@@ -133,18 +137,18 @@ def main(argv=None):
         prob = load_problem(BUNDLED)
         out = {"problem": BUNDLED.name, "heels_deg": HEELS}
         svk_system = build_system(prob)
-        svk_curve, out["svk"] = run("svk", lambda: nlp.solve_curve(prob, HEELS, {},
-                                                                     system=svk_system))
+        svk_curve, out["svk"] = run("svk", lambda pr: nlp.solve_curve(prob, HEELS, {}, pr,
+                                                                        system=svk_system))
         tf_prob = with_membrane(prob, "tension-field")
         out["tf_width"] = {b.name: b.membrane_width for b in tf_prob.bags if not b.rigid}
         tf_system = build_system(tf_prob)
-        tf_curve, out["tf"] = run("tf", lambda: nlp.solve_curve(tf_prob, HEELS, {},
-                                                                  system=tf_system))
+        tf_curve, out["tf"] = run("tf", lambda pr: nlp.solve_curve(tf_prob, HEELS, {}, pr,
+                                                                     system=tf_system))
         # taut / wrinkled / slack share of each bag's faces (also of the SVK states:
         # where SVK's skin is in compression)
         out["tf_skin_taut_wrinkled_slack"] = skin_states(tf_system, tf_curve)
         out["svk_skin_taut_wrinkled_slack"] = skin_states(svk_system, svk_curve)
-        _, out["rigid"] = run("rigid", lambda: drainage.solve_curve(prob, HEELS, {}))
+        _, out["rigid"] = run("rigid", lambda pr: drainage.solve_curve(prob, HEELS, {}, pr))
         M = {k: np.array([r["M_Nm"] for r in out[k]["states"]], float)
              for k in ("svk", "tf", "rigid")}
         G = {k: np.array([r["GZ_m"] for r in out[k]["states"]], float)
