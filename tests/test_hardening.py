@@ -519,9 +519,23 @@ def test_library_noise_stays_off_stderr_and_user_warnings_are_one_line(capsys):
         warnings.warn("bag 'port' has no strap\non its outer side")
     err = capsys.readouterr().err
     assert err == ("[####----]   1/2\r"
-                   "eqsolve: warning: bag 'port' has no strap on its outer side\n")  # fmt: skip
+                   "eqsolve: warning: bag 'port' has no strap on its outer side\n"
+                   "eqsolve: warning: the figures' font (DejaVu Sans) has no glyph for 1 "
+                   "character of the names, drawn as empty boxes: \u540d\n")  # fmt: skip
     assert any("NaN detected" in k for k in noise.suppressed)
     assert any("Glyph" in k for k in noise.suppressed)
+
+
+def test_under_quiet_the_missing_glyphs_are_not_mentioned(capsys):
+    import warnings
+
+    from eqsolve.cli.guard import quiet_noise
+
+    with quiet_noise(quiet=True) as noise:
+        warnings.warn("Glyph 21517 (\\N{CJK UNIFIED IDEOGRAPH-540D}) missing from font(s) "
+                      "DejaVu Sans.", UserWarning)  # fmt: skip
+    assert capsys.readouterr().err == ""
+    assert list(noise.glyphs) == ["\u540d"]
 
 
 def test_casadi_nan_printouts_are_kept_off_stderr(capsys):

@@ -26,6 +26,7 @@ COMMANDS = {"run": run, "study": study, "design": design, "check": check, "examp
 # Arguments that belong to `eqsolve` itself, not to the default command
 TOP_LEVEL = ("-h", "--help", "--version")
 DEBUG = "--debug"
+QUIET = "--quiet"  # no progress, and no note on glyphs a figure lacks
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -62,4 +63,4 @@ def main(argv=None) -> int:
         argv = ["run", *argv]
     return guard.run_guarded(
         lambda a: run_command(build_parser(), lambda args: args.execute(args), a),
-        argv, debug=debug)  # fmt: skip
+        argv, debug=debug, quiet=QUIET in argv)  # fmt: skip

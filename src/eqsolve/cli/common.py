@@ -18,6 +18,7 @@ from eqsolve import heels
 from eqsolve.api import BUNDLED_PROBLEM
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
+from eqsolve.report.files import CURVE_FILES, MESHES, check_targets
 
 CMDLINE = "command line"
 DEFAULT_HEELS = "0:5:90"
@@ -103,9 +104,11 @@ NAME_MAX = 255  # bytes of one path component (Linux, macOS)
 PATH_MAX = 4096
 
 
-def check_out_dir(out, field="--out") -> Path:
+def check_out_dir(out, field="--out", *, files=(), folders=()) -> Path:
     """DIR may exist (a directory) or not yet (then its nearest existing parent must be a
-    writable directory). Nothing is created here."""
+    writable directory). `files` and `folders` (paths relative to DIR) are what the run
+    will write: nothing may be in their way (report.files.check_targets). Nothing is
+    created here: these are the checks that can be made before solving."""
     for part in Path(str(out)).parts:
         if len(os.fsencode(part)) > NAME_MAX:
             raise InputError(CMDLINE, field, f"a name in the path is {len(os.fsencode(part))} "
@@ -122,7 +125,19 @@ def check_out_dir(out, field="--out") -> Path:
         raise InputError(CMDLINE, field, f"{a} is not a directory, cannot create {out} in it")
     if not os.access(a, os.W_OK | os.X_OK):
         raise InputError(CMDLINE, field, f"{a} is not writable")
+    try:
+        check_targets(p, files, folders)
+    except OSError as err:
+        raise InputError(CMDLINE, field, f"cannot write the results below {out}: "
+                         f"{err.strerror or err}") from None  # fmt: skip
     return p
+
+
+def check_results_out_dir(out, export_meshes=False, extra_names=(), field="--out") -> Path:
+    """check_out_dir for the results of one curve (DIR/curve.json, curve.csv, curve.png,
+    extra_names such as report.pdf, and with export_meshes the folder DIR/meshes)."""
+    folders = (MESHES,) if export_meshes else ()
+    return check_out_dir(out, field, files=(*CURVE_FILES, *extra_names), folders=folders)
 
 
 # --------------------------------------------------------------------------- problem

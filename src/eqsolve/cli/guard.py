@@ -68,7 +68,7 @@ def one_line(text, limit=MAX_MESSAGE) -> str:
     return out if len(out) <= limit else out[: limit - 3] + "..."
 
 
-def run_guarded(fn, argv, debug=False, *, filter_noise=True, stderr=None) -> int:
+def run_guarded(fn, argv, debug=False, *, filter_noise=True, stderr=None, quiet=False) -> int:
     """fn(argv)'s exit code; an escaped exception as exit 2 (InputError) or 3 (see above).
 
     fn           : callable(argv) -> int (None counts as 0)
@@ -76,10 +76,11 @@ def run_guarded(fn, argv, debug=False, *, filter_noise=True, stderr=None) -> int
     debug        : print tracebacks instead of logging them; do not filter noise
     filter_noise : run fn inside quiet_noise (default)
     stderr       : where the lines go (default sys.stderr at the time of the error)
+    quiet        : --quiet: no line about glyphs the figures lacked (quiet_noise)
     """
     try:
         if filter_noise and not debug:
-            with quiet_noise(stream=stderr):
+            with quiet_noise(stream=stderr, quiet=quiet):
                 rc = fn(argv)
         else:
             rc = fn(argv)
@@ -141,12 +142,37 @@ def _print(stream, line: str) -> None:
 # --------------------------------------------------------------------------- noise
 
 
+GLYPH = re.compile(r"Glyph (\d+) .*missing from (?:current )?font(?:\(s\))?\s*(.*?)\.?$")
+
+
 class Noise:
     """What quiet_noise kept off stderr (counts by message) and what it let through."""
 
     def __init__(self):
         self.suppressed: dict[str, int] = {}
         self.actionable: list[str] = []
+        self.glyphs: dict[str, None] = {}  # characters the figure font lacks, in order
+        self.fonts: dict[str, None] = {}
+
+    def _glyph(self, text) -> None:
+        m = GLYPH.search(str(text))
+        if m:
+            try:
+                self.glyphs.setdefault(chr(int(m.group(1))))
+            except (ValueError, OverflowError):
+                pass
+            if m.group(2):
+                self.fonts.setdefault(m.group(2))
+
+    def glyph_warning(self) -> str | None:
+        """The one line for the characters the figures could not draw (None: none)."""
+        if not self.glyphs:
+            return None
+        chars = "".join(list(self.glyphs)[:40]) + ("..." if len(self.glyphs) > 40 else "")
+        font = f" ({', '.join(self.fonts)})" if self.fonts else ""
+        n = len(self.glyphs)
+        return (f"the figures' font{font} has no glyph for {n} character{'s' * (n != 1)} of "
+                f"the names, drawn as empty boxes: {chars}")
 
     def _count(self, text):
         text = one_line(text, 200)
@@ -165,14 +191,16 @@ def is_noise(message, category, filename) -> bool:
 
 
 @contextlib.contextmanager
-def quiet_noise(stream=None, debug=False):
+def quiet_noise(stream=None, debug=False, quiet=False):
     """Keep library warnings and CasADi printouts off stderr (yields a Noise).
 
     numpy floating-point errors are ignored (np.errstate), warnings are routed
     through is_noise, and sys.stderr is wrapped so that CasADi's evaluation warning
     lines are dropped while everything else (progress, eqsolve's own lines) passes
     at once. On exit the actionable warnings are printed, one line each, to stream
-    (default: sys.stderr as it was on entry).
+    (default: sys.stderr as it was on entry), and, unless quiet, one line naming the
+    characters matplotlib's "Glyph ... missing" warnings were about (a name in a
+    script the figure font lacks: the figure is written, with boxes for them).
     """
     noise = Noise()
     if debug:
@@ -188,6 +216,7 @@ def quiet_noise(stream=None, debug=False):
         text = one_line(message, 500)
         if is_noise(message, category, filename):
             noise._count(text)
+            noise._glyph(message)
         elif text not in seen:
             seen.add(text)
             noise.actionable.append(text)
@@ -205,6 +234,9 @@ def quiet_noise(stream=None, debug=False):
                 sys.stderr = original
     for text in noise.actionable:
         _print(out, f"eqsolve: warning: {text}")
+    glyphs = noise.glyph_warning()
+    if glyphs and not quiet:
+        _print(out, f"eqsolve: warning: {glyphs}")
 
 
 class _FilteredStream:

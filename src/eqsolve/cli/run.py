@@ -24,7 +24,7 @@ from eqsolve.cli.common import (
     UsageParser,
     add_problem_argument,
     add_quiet_option,
-    check_out_dir,
+    check_results_out_dir,
     load,
     number,
     out,
@@ -169,7 +169,8 @@ def read_out_dir(args):
         raise InputError(CMDLINE, "--report", "needs --out DIR to write report.pdf into")
     if args.export_meshes and not args.out:
         raise InputError(CMDLINE, "--export-meshes", "needs --out DIR to write the meshes into")
-    return check_out_dir(args.out) if args.out else None
+    extra = ("report.pdf",) if args.report else ()
+    return check_results_out_dir(args.out, args.export_meshes, extra) if args.out else None
 
 
 # --------------------------------------------------------------------------- method options

@@ -27,6 +27,7 @@ cut and given a hash of the whole, so two long names stay distinct).
 from __future__ import annotations
 
 import csv
+import errno
 import hashlib
 import io
 import os
@@ -46,6 +47,9 @@ STAGING_PREFIX = ".eqsolve-staging-"
 # ".ply" / ".vtu" and for atomic_write's ".<name>.XXXXXXXX.tmp" within the 255 bytes
 # that ext4, APFS, NTFS and most others allow.
 NAME_BYTES = 200
+NAME_MAX = 255  # bytes of one file name (ext4, APFS, NTFS, ...)
+CURVE_FILES = ("curve.csv", "curve.png", "curve.json")  # every run's, curve.json last
+MESHES = "meshes"  # --export-meshes: the folder of the meshes
 
 
 def file_mode() -> int:
@@ -115,10 +119,9 @@ def write_files(out_dir, entries) -> list:
             _write_new(tmp, _as_bytes(data), mode)
             staged.append((tmp, out / rel))
         # Every target checked, and every folder made, before anything is replaced.
+        check_targets(out, [target.relative_to(out) for _, target in staged])
         for _, target in staged:
             created = _make_dirs(target.parent, created)
-            if target.is_dir() and not target.is_symlink():
-                raise IsADirectoryError(21, "is a directory, not a results file", str(target))
         for n, (tmp, target) in enumerate(staged):
             backup = None
             if os.path.lexists(target):
@@ -148,6 +151,53 @@ def write_files(out_dir, entries) -> list:
         raise
     shutil.rmtree(staging, ignore_errors=True)
     return [target for target, _ in moved]
+
+
+def check_targets(out_dir, files=(), folders=()) -> None:
+    """Raise OSError when a results file could not be put in place below out_dir.
+
+    files   : relative paths of files to be written (curve.json, meshes/heel_+000.0/hull.ply)
+    folders : relative paths of folders to be written into (meshes)
+
+    Refused: a name of more than NAME_MAX bytes, a part of a path that exists and is
+    not a folder (DIR/meshes a file), a file target that is a folder (DIR/curve.json a
+    folder), a folder target that is a file, and a folder that exists where something
+    would be created or replaced but is not writable (os.access: a user who may write
+    anyway, such as root, passes). The error's strerror names the path relative to
+    out_dir. Nothing is created; a part of the path that does not exist yet is fine.
+    """
+    out = Path(out_dir)
+    targets = [(Path(f), False) for f in files] + [(Path(f), True) for f in folders]
+    for rel, is_folder in targets:
+        if rel.is_absolute() or ".." in rel.parts:
+            raise ValueError(f"results file {rel} is not below the results folder")
+        for part in rel.parts:
+            size = len(os.fsencode(part))
+            if size > NAME_MAX:
+                raise OSError(errno.ENAMETOOLONG, f"the name {part[:40]}... in {rel} is {size} "
+                              f"bytes, more than the {NAME_MAX} file systems allow")  # fmt: skip
+        writable = out if out.is_dir() else None  # the deepest existing folder
+        if writable is None:
+            continue  # nothing below a folder still to be made can be in the way
+        for depth in range(1, len(rel.parts) + 1):
+            sub = Path(*rel.parts[:depth])
+            path = out / sub
+            last = depth == len(rel.parts)
+            if not os.path.lexists(path):
+                break
+            if path.is_dir():
+                if last and not is_folder and not path.is_symlink():
+                    raise IsADirectoryError(errno.EISDIR, f"{sub} is a folder, not a results "
+                                            "file", str(path))  # fmt: skip
+                if not last or is_folder:
+                    writable = path
+            elif not last or is_folder:
+                raise NotADirectoryError(errno.ENOTDIR, f"{sub} is a file, not a folder",
+                                         str(path))  # fmt: skip
+        if not os.access(writable, os.W_OK | os.X_OK):
+            where = writable.relative_to(out)
+            name = "the results folder" if where == Path(".") else str(where)
+            raise PermissionError(errno.EACCES, f"{name} is not writable", str(writable))
 
 
 def _make_dirs(path: Path, created: list) -> list:
@@ -374,7 +424,7 @@ def write_results(out_dir, document, curve, export_meshes=False, extra_files=Non
                             lambda h=state.history, n=names: history_csv(h, n)))  # fmt: skip
         if export_meshes and state.meshes:
             for name, mesh in state.meshes.items():
-                entries.append((Path("meshes") / label / f"{safe_name(name)}.ply",
+                entries.append((Path(MESHES) / label / f"{safe_name(name)}.ply",
                                 lambda m=mesh: ply_bytes(m)))  # fmt: skip
     for name, data in (extra_files or {}).items():
         entries.append((name, lambda d=data: d))
