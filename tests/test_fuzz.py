@@ -7,6 +7,12 @@ The mutations are those a user or a broken script makes: deleted keys, swapped t
 extreme numbers, odd names, truncated text. The loader runs in-process on a few hundred
 cases, the command line on a few dozen (drainage, few heels), so the test stays within a
 minute; `-m slow` runs a longer campaign.
+
+Every case runs under an element cap of FUZZ_CAP triangles (--max-elements; the
+estimate refuses more before anything is meshed), so a mutated mesh_size or radius
+costs at most a small mesh: the memory of a case stays near that of the test problems
+whatever the machine's load, and the cap itself (exit 2 naming the field) is one of
+the behaviours under test.
 """
 
 from __future__ import annotations
@@ -23,10 +29,13 @@ from hypothesis import strategies as st
 from eqsolve.cli import main as cli_main
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
+from eqsolve.physics.acceptance import FORCE_RTOL
 
 DATA = Path(__file__).parent / "data"
 SOURCES = {p.name: p.read_text() for p in (DATA / "barge_two_spheres.toml",
                                            DATA / "plate_on_cylinder_bag.toml")}  # fmt: skip
+
+FUZZ_CAP = 20_000  # triangles of one case (the default cap is 10 times more)
 
 EXTREMES = [0, -1, 1e-300, 1e300, -1e300, 1e-4, 1e6, float("nan"), float("inf"), 2**70,
             "", "x" * 300, "名前", True, [], {}, [1.0, 2.0], [[1.0] * 3] * 3]  # fmt: skip
@@ -136,45 +145,60 @@ def test_loader_gives_a_problem_or_one_input_error(tmp_path_factory, text):
     path = tmp_path_factory.mktemp("fuzz") / "problem.toml"
     path.write_text(text, encoding="utf-8")
     try:
-        load_problem(path)
+        load_problem(path, max_elements=FUZZ_CAP)
     except InputError as err:
         assert "\n" not in str(err).strip()
         assert str(path) in str(err) or "<" in str(err)
 
 
+def _tree(d: Path) -> dict:
+    """Every path below d with its bytes (files) or None (folders)."""
+    return {str(p.relative_to(d)): p.read_bytes() if p.is_file() else None
+            for p in sorted(d.rglob("*"))}  # fmt: skip
+
+
 def _check_document(doc):
     for s in doc["states"]:
         if not s.get("converged"):
+            assert s.get("failure"), s
             continue
-        for key in ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m"):
+        for key in ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m",
+                    "potential_J"):  # fmt: skip
             assert s[key] is not None and math.isfinite(s[key]), (key, s)
+        assert all(math.isfinite(x) for x in s["cg_world_m"]), s
         weight = doc["weight_N"]
-        assert abs(s["residuals"]["vertical_force_N"]) <= 1e-3 * weight + 1e-6, s["residuals"]
+        assert abs(s["residuals"]["vertical_force_N"]) <= FORCE_RTOL * weight, s["residuals"]
 
 
 @settings(max_examples=30, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(mutated_problem())
-def test_command_line_exits_cleanly(tmp_path_factory, capsys, text):
+def test_command_line_exits_cleanly(tmp_path_factory, capfd, text):
     base = tmp_path_factory.mktemp("fuzzcli")
     path = base / "problem.toml"
     path.write_text(text, encoding="utf-8")
     out = base / "out"
-    out.mkdir()
-    sentinel = out / "curve.json"
-    sentinel.write_text("earlier results\n")
-    # a small element cap keeps a mutated mesh_size from costing minutes (the cap itself
-    # is the behaviour under test: exit 2 naming the field)
+    (out / "meshes" / "heel_+020.0").mkdir(parents=True)
+    (out / "curve.json").write_text("earlier results\n")
+    (out / "meshes" / "heel_+020.0" / "hull.ply").write_bytes(b"earlier mesh\n")
+    before = _tree(out)
+    # capfd: what the libraries write to the file descriptors counts too
     rc = cli_main(["run", str(path), "--method", "drainage", "--heel", "0,20", "--json",
-                   "--quiet", "--out", str(out), "--max-elements", "20000"])  # fmt: skip
-    captured = capsys.readouterr()
+                   "--quiet", "--out", str(out), "--export-meshes",
+                   "--max-elements", str(FUZZ_CAP)])  # fmt: skip
+    captured = capfd.readouterr()
     assert rc in (0, 1, 2), (rc, captured.err)
     if rc == 2:
         _one_error_line(captured.err)
-        assert sentinel.read_text() == "earlier results\n"
-        assert sorted(p.name for p in out.iterdir()) == ["curve.json"]
+        assert captured.out == ""
+        assert _tree(out) == before
     else:
-        _check_document(json.loads(captured.out))
+        # only eqsolve's own lines (rc 1: the warning naming the heels not converged)
+        assert all(ln.startswith("eqsolve: warning: ") for ln in captured.err.splitlines()), \
+            captured.err  # fmt: skip
+        doc = json.loads(captured.out)
+        _check_document(doc)
+        assert json.loads((out / "curve.json").read_text()) == doc
 
 
 @pytest.mark.slow

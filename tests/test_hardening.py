@@ -204,6 +204,32 @@ def test_fuselage_mesh_coarser_than_its_thinnest_part_is_refused(tmp_path):
     assert "coarser" in err.message and "boom_radius_aft" in err.message
 
 
+@pytest.mark.parametrize("hull, bag, field", [
+    ({"kind": "box", "center": [2.0, 0.0, 0.0], "size": [4.0, 1.0, 0.6], "mesh_size": 0.61},
+     None, "body.hull.mesh_size"),
+    ({"kind": "cylinder", "center": [2.0, 0.0, 0.0], "axis": [1.0, 0.0, 0.0], "radius": 0.4,
+      "length": 4.0, "mesh_size": 0.41}, None, "body.hull.mesh_size"),
+    ({"kind": "sphere", "center": [2.0, 0.0, 0.0], "radius": 1.0, "mesh_size": 1.01},
+     None, "body.hull.mesh_size"),
+    (None, {"mesh_size": 0.21}, "bag[0].mesh_size"),  # a sphere bag of radius 0.2
+])  # fmt: skip
+def test_no_mesh_may_be_coarser_than_its_part(tmp_path, hull, bag, field):
+    """The not-coarser rule of every kind with a mesh_size (a fuselage: above)."""
+    data = _barge_spheres()
+    if hull is not None:
+        data["body"]["hull"] = hull
+    if bag is not None:
+        data["bag"][0].update(bag)
+    err = _input_error(_write(tmp_path, data), field)
+    assert "coarser than" in err.message
+    ok = float(err.message.split("(")[1].split(" m)")[0])  # the limit it names: accepted
+    if hull is not None:
+        data["body"]["hull"]["mesh_size"] = ok
+    else:
+        data["bag"][0]["mesh_size"] = ok
+    load_problem(_write(tmp_path, data), check=False)
+
+
 def test_a_fuselage_that_cannot_be_meshed_names_body_hull(tmp_path, monkeypatch):
     import eqsolve.geometry.hulls.fuselage as fuselage
 
@@ -956,3 +982,96 @@ def test_cli_a_cjk_problem_name_gives_no_matplotlib_lines(tmp_path):
         assert notes == [f"eqsolve: warning: the figures' font (DejaVu Sans) has no glyph for 5 "
                          f"characters of the names, drawn as empty boxes: {name}"]  # fmt: skip
     assert (tmp_path / "out" / "curve.png").read_bytes().startswith(b"\x89PNG")
+
+
+# --------------------------------------------------------------------------- arguments
+
+
+HOSTILE_HEELS = ["0:5e-324:90", "-1e308:1:1e308", "0:1:1e400", "nan:1:10"]
+
+
+def _study_file(tmp_path, heel) -> Path:
+    (tmp_path / "barge.toml").write_text((DATA / "barge_two_spheres.toml").read_text())
+    path = tmp_path / "study.toml"
+    path.write_text(f'problem = "barge.toml"\nmethod = "drainage"\nheel = "{heel}"\n'
+                    "[axes]\npressure = [20000.0]\n")  # fmt: skip
+    return path
+
+
+@pytest.mark.parametrize("spec", HOSTILE_HEELS)
+@pytest.mark.parametrize("command", ["run", "study pressure", "study grid", "study limiting-cg",
+                                     "study failures", "design"])  # fmt: skip
+def test_hostile_heels_are_one_line_before_any_arithmetic(tmp_path, capsys, command, spec):
+    """A step of 5e-324 would ask for 1.8e325 states, +-1e308 overflows START - STOP:
+    exit 2 naming --heel (a study file: its `heel`) and nothing written, for every
+    command that takes heels."""
+    from eqsolve.cli import main
+
+    out = tmp_path / "out"
+    problem = str(DATA / "barge_two_spheres.toml")
+    if command == "study grid":
+        argv = ["study", "grid", str(_study_file(tmp_path, spec)), "--out", str(out)]
+        field = ": heel: "
+    else:
+        argv = [*command.split(), problem, f"--heel={spec}", "--out", str(out), "--quiet"]
+        field = "command line: --heel: "
+        if command == "design":
+            require = tmp_path / "require.csv"
+            require.write_text("heel_deg,min_righting_moment_Nm\n10,100\n")
+            argv += ["--require", str(require)]
+    rc = main(argv)
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert field in _only_line(err)
+    assert not out.exists()
+
+
+def test_a_state_the_residuals_refuse_is_not_converged_through_the_command_line(
+        monkeypatch, capsys):  # fmt: skip
+    """The acceptance rule is applied to every method's states on the way out (the
+    registry): with a tolerance no solve can meet, drainage's states are reported not
+    converged with the residual as the reason, null values, exit 1."""
+    import eqsolve.methods.registry as registry
+    from eqsolve.cli import main
+    from eqsolve.physics.acceptance import apply_acceptance
+
+    monkeypatch.setattr(registry, "apply_acceptance", lambda record, weight, length:
+                        apply_acceptance(record, weight, length, force_rtol=1e-300))  # fmt: skip
+    rc = main([str(DATA / "barge_two_spheres.toml"), *BARGE_RUN, "--json", "--quiet"])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    states = json.loads(out)["states"]
+    assert [s["converged"] for s in states] == [False, False]
+    assert all(s["failure"].startswith("the residual vertical_force_N") for s in states)
+    assert all(s["righting_moment_Nm"] is None and s["residuals"] for s in states)
+    assert _only_line(err, "eqsolve: warning: 2 of 2 states did not converge")
+
+
+@pytest.mark.parametrize("out, message", [
+    (lambda t: t / ("a" * 256) / "x", "a name in the path is 256 bytes, more than the file "
+                                       "system's 255"),
+    (lambda t: t / "/".join(["b" * 200] * 21), "the path is longer than 4096 bytes"),
+    (lambda t: t / "file" / "out", "is not a directory, cannot create"),
+])  # fmt: skip
+def test_an_impossible_out_path_is_one_line_before_solving(tmp_path, capsys, out, message):
+    from eqsolve.cli import main
+
+    (tmp_path / "file").write_text("a file, not a folder\n")
+    before = _tree(tmp_path)
+    rc = main([str(DATA / "barge_two_spheres.toml"), *BARGE_RUN, "--out", str(out(tmp_path))])
+    line = _only_line(capsys.readouterr().err)  # no progress line: nothing solved
+    assert rc == 2 and line.startswith("eqsolve: error: command line: --out: ") and message in line
+    assert _tree(tmp_path) == before
+
+
+def test_the_element_cap_through_the_command_line(tmp_path, capsys):
+    from eqsolve.cli import main
+
+    data = _edited(_barge_spheres(), lambda d: d["bag"][0].update(mesh_size=0.03))
+    path = _write(tmp_path, data)
+    assert main([str(path), *BARGE_RUN, "--max-elements", "1000"]) == 2
+    line = _only_line(capsys.readouterr().err)
+    assert ": bag[0].mesh_size: bag 'port': this mesh_size gives about 1280 triangles" in line
+    for bad in ("0", "1.5", "1e400", "many"):
+        assert main([str(path), *BARGE_RUN, "--max-elements", bad]) == 2
+        assert "command line: --max-elements: " in _only_line(capsys.readouterr().err)
