@@ -451,6 +451,15 @@ def test_bag_names_become_valid_file_names():
     assert safe_name("port") == "port" and safe_name("..") == "_"
 
 
+def test_a_file_name_of_252_bytes_is_written_atomically(tmp_path):
+    """84 CJK characters: a valid name, whose temporary file beside it must be too."""
+    from eqsolve.report.files import atomic_write
+
+    path = atomic_write(tmp_path / ("名" * 84), "x\n")
+    assert len(path.name.encode()) == 252 and path.read_text() == "x\n"
+    assert os.listdir(tmp_path) == [path.name]
+
+
 def test_a_300_character_bag_name_is_written(tmp_path):
     from eqsolve.report.files import safe_name, write_results
 
@@ -761,7 +770,7 @@ def earlier(tmp_path_factory):
     user's: what every failing run below must leave exactly as it is."""
     d = tmp_path_factory.mktemp("earlier") / "out"
     r = _eqsolve(DATA / "barge_two_spheres.toml", "--method", "drainage", "--heel", "0,5",
-                 "--out", d, "--export-meshes", "--quiet")  # fmt: skip
+                 "--out", d, "--export-meshes", "--quiet", umask=0o027)  # fmt: skip
     assert r.returncode == 0 and r.stderr == "", r.stderr
     (d / "notes.txt").write_text("mine\n")
     return d
@@ -775,9 +784,14 @@ def _copy_of(earlier, tmp_path) -> Path:
     return out
 
 
-def _named_bag(tmp_path, name) -> Path:
+CJK_NAME = "直升机浮筒"
+
+
+def _named_bag(tmp_path, name, problem_name=None) -> Path:
     data = _barge_spheres()
     data["bag"][0]["name"] = name
+    if problem_name is not None:
+        data["name"] = problem_name
     for strap in data["strap"]:
         if strap["bag"] == "port":
             strap["bag"] = name
@@ -801,8 +815,9 @@ def test_cli_the_longest_bag_name_makes_a_valid_mesh_file(tmp_path, earlier):
 
     name = "名" * bounds.MAX_NAME_CHARS
     out = _copy_of(earlier, tmp_path)
-    r = _eqsolve(_named_bag(tmp_path, name), *BARGE_RUN, "--out", out, "--export-meshes",
-                 "--quiet", "--json")  # fmt: skip
+    r = _eqsolve(_named_bag(tmp_path, name, CJK_NAME), *BARGE_RUN, "--out", out,
+                 "--export-meshes", "--quiet", "--json")  # fmt: skip
+    # --quiet: not a line, though the figure's title is in a script its font may lack
     assert r.returncode == 0 and r.stderr == "", r.stderr
     doc = json.loads(r.stdout)
     assert doc["states"][0]["bags"][0]["name"] == name
@@ -869,15 +884,12 @@ def test_cli_an_obstacle_found_after_solving_leaves_dir_byte_for_byte(tmp_path, 
     assert _tree(out) == before
 
 
-def test_cli_results_files_get_the_users_umask(tmp_path):
-    """umask 027: files 0640, folders 0750 (not mkstemp's 0600, nor a fixed 0644)."""
-    out = tmp_path / "out"
-    r = _eqsolve(DATA / "barge_two_spheres.toml", "--method", "drainage", "--heel", "0",
-                 "--out", out, "--export-meshes", "--quiet", umask=0o027)  # fmt: skip
-    assert r.returncode == 0, r.stderr
-    paths = [out, *out.rglob("*")]
-    files = [p for p in paths if p.is_file()]
-    assert len(files) == 3 + 3  # curve.csv/.png/.json; hull and the two bags
+def test_cli_results_files_get_the_users_umask(earlier):
+    """The earlier run had umask 027: files 0640, folders 0750 (not mkstemp's 0600, nor a
+    fixed 0644)."""
+    paths = [earlier, *earlier.rglob("*")]
+    files = [p for p in paths if p.is_file() and p.name != "notes.txt"]
+    assert len(files) == 3 + 2 * 3  # curve.csv/.png/.json; hull and two bags per heel
     assert {p.stat().st_mode & 0o777 for p in files} == {0o640}
     assert {p.stat().st_mode & 0o777 for p in paths if p.is_dir()} == {0o750}
 
@@ -965,12 +977,11 @@ def _has_glyphs(text) -> bool:
 
 
 def test_cli_a_cjk_problem_name_gives_no_matplotlib_lines(tmp_path):
-    name = "直升机浮筒"
+    """Without --quiet (with it: test_cli_the_longest_bag_name_makes_a_valid_mesh_file)."""
+    name = CJK_NAME
     data = _barge_spheres()
     data["name"] = f"{name} barge"
     path = _write(tmp_path, data)
-    r = _eqsolve(path, *BARGE_RUN, "--out", tmp_path / "quiet", "--quiet")
-    assert r.returncode == 0 and r.stderr == "", r.stderr
     r = _eqsolve(path, *BARGE_RUN, "--out", tmp_path / "out")
     assert r.returncode == 0
     lines = r.stderr.splitlines()

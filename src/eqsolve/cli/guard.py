@@ -21,7 +21,8 @@ scipy, CasADi, trimesh) and CasADi's evaluation printouts ("CasADi - ... WARNING
 ... NaN detected ...)") are kept off stderr: they describe a failing solve that is
 reported anyway as a state that did not converge, or a figure detail. Any other
 warning (one that eqsolve itself raises for the user) is printed once, on one line,
-`eqsolve: warning: <message>`, when the context ends. With debug=True nothing is
+`eqsolve: warning: <message>`, when the context ends; so is, unless --quiet, one line
+listing the characters the figures' font had no glyph for. With debug=True nothing is
 filtered. docs/robustness.md describes both.
 """
 

@@ -61,8 +61,8 @@ def file_mode() -> int:
 
 def _write_new(path: Path, data: bytes, mode: int) -> None:
     """Write bytes to a temporary file next to `path`, chmod it, move it over `path`."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:NAME_BYTES]}.", suffix=".tmp",
-                               dir=path.parent)  # fmt: skip
+    head = path.name.encode("utf-8", "surrogateescape")[:NAME_BYTES].decode("utf-8", "ignore")
+    fd, tmp = tempfile.mkstemp(prefix=f".{head}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
