@@ -18,7 +18,7 @@ from eqsolve import heels
 from eqsolve.api import BUNDLED_PROBLEM
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
-from eqsolve.report.files import CURVE_FILES, MESHES, check_targets
+from eqsolve.report.files import CURVE_FILES, MESHES, NAME_MAX, check_targets
 
 CMDLINE = "command line"
 DEFAULT_HEELS = "0:5:90"
@@ -100,8 +100,7 @@ def parse_heels(spec, field="--heel", allow_free=False):
     return heels.parse_heels(spec, CMDLINE, field, allow_free=allow_free)
 
 
-NAME_MAX = 255  # bytes of one path component (Linux, macOS)
-PATH_MAX = 4096
+PATH_MAX = 4096  # bytes of a whole path (Linux); NAME_MAX (255) those of one name in it
 
 
 def check_out_dir(out, field="--out", *, files=(), folders=()) -> Path:
