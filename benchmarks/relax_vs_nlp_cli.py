@@ -57,6 +57,8 @@ def compare(heel: str, extra=()) -> dict:
             "relax_converged": r["converged"],
             "relax_reason": (r.get("stop") or {}).get("reason"),
             "relax_floor": (r.get("stop") or {}).get("floor"),
+            "relax_stop": r.get("stop"),
+            "trim_relax_deg": r.get("trim_deg"), "trim_nlp_deg": n.get("trim_deg"),
             "relax_steps": r["iterations"],
             "relax_continuation_deg": [c["heel_deg"] for c in (r.get("stop") or {})
                                        .get("continuation", [])],
@@ -68,7 +70,10 @@ def compare(heel: str, extra=()) -> dict:
             "ratio_command": wall_r / wall_n, "max_abs_M_nlp_Nm": max_M,
             "relax_settings": {k: relax["settings"].get(k) for k in
                                ("mass_scaling", "time_step_s", "heave_period_s", "max_time_s",
-                                "max_steps", "stall_window_s", "continuation_step_deg")},
+                                "max_steps", "stall_window_s", "rest_window_s",
+                                "rest_moment_rule", "continuation_step_deg", "ke_tol_J",
+                                "force_tol_N", "moment_tol_Nm")},
+            "problem_sha256": relax["problem"]["sha256"],
             "states": rows}
 
 

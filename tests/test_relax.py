@@ -21,6 +21,7 @@ from eqsolve.methods.drainage import RigidFloat
 from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.membrane import svk_forces
 from eqsolve.geometry import hull_phi_numpy
+from eqsolve.heels import parse_heels
 from eqsolve.model.problem import Body, Environment, Hull, Problem
 from eqsolve.physics.pose import rotation
 from eqsolve.model.loader import load_problem
@@ -381,6 +382,67 @@ def test_stall_window_on_synthetic_histories():
     assert _first_stall(ke, late, mres, M, n) is not None
 
 
+def test_rest_window_steadiness_of_the_moment():
+    """The window of M that every stop records, and the test "at rest" makes of it
+    with rest_moment_rule on (off by default, docs/relax.md "Stopping"): M steady over
+    the last REST_PERIODS heave periods, spread <= REST_MOMENT_RTOL max(|M|, scale). A
+    window not yet full, or M drifting by twice the tolerance over it (the residuals
+    momentarily below their tolerances while the body still creeps), is not at rest;
+    M constant, or noisy well within the tolerance, is. Recorded, not required, with
+    the rule off; no window, no test."""
+    from eqsolve.methods.relax.dynamics import REST_MOMENT_RTOL, RestWindow
+
+    _, s = _window()
+    s = dataclasses.replace(s, moment_scale_Nm=39.0, rest_moment_rule=True)
+    n = 66
+    assert RestWindow.checks(0.0, 1e-4) == 0
+    assert RestWindow.checks(0.5, 1e-3) == 51  # ceil(0.5 s / (10 steps x 1 ms)) + 1
+
+    def verdict(M, rule=True):
+        w = RestWindow(n, dataclasses.replace(s, rest_moment_rule=rule))
+        for m in M:
+            w.add(m)
+        return w.steady(), w.spread()
+
+    rng = np.random.default_rng(1)
+    M0 = 163.6
+    assert verdict(np.full(n, M0)) == (True, 0.0)
+    assert verdict(np.full(n - 1, M0))[0] is False  # not full yet
+    noisy = M0 + 0.2 * REST_MOMENT_RTOL * M0 * rng.uniform(-1, 1, 3 * n)
+    assert verdict(noisy)[0] is True
+    drift = M0 * (1 + np.linspace(0, 2 * REST_MOMENT_RTOL, n))
+    steady, spread = verdict(drift)
+    assert steady is False and spread == pytest.approx(2 * REST_MOMENT_RTOL * M0)
+    assert verdict(drift, rule=False) == (True, spread)
+    # the last n checks count: a drift that has stopped is forgotten
+    assert verdict(np.concatenate([drift, np.full(n, drift[-1])]))[0] is True
+    # small moments: the tolerance is absolute, REST_MOMENT_RTOL x scale
+    small = 1.8 + np.linspace(0, 0.5 * REST_MOMENT_RTOL * 39.0, n)
+    assert verdict(small)[0] is True
+    assert verdict(1.8 + np.linspace(0, 2 * REST_MOMENT_RTOL * 39.0, n))[0] is False
+    empty = RestWindow(0, s)
+    empty.add(M0)
+    assert empty.steady() is True and empty.spread() is None
+
+
+def test_relax_holds_trim_at_90_deg(bundled_rigid):
+    """At heel 90 deg the trim is a yaw with no stiffness (docs/theory.md, "Heel 90
+    deg"): relax holds it at 0 like drainage and nlp, so all report the moment about
+    the body's own x axis, and relax equals drainage within 0.1 % of max |M| there (it
+    rested at 3.8 deg of free trim, 0.69 % off, when the trim was free). Its moment
+    residual is a constraint torque there, not a residual: 0 in the record."""
+    heels = [20.0, 90.0]
+    r = relax.solve_curve(bundled_rigid, heels, {})
+    d = drainage.solve_curve(bundled_rigid, heels, {})
+    r90, d90 = r.states[1].record, d.states[1].record
+    assert r90["converged"] and r90["trim_deg"] == 0.0 == d90["trim_deg"]
+    assert r90["stop"]["moment_residual_Nm"] == 0.0
+    assert all(row["moment_residual_Nm"] == 0.0 for row in r.states[1].history)
+    M_max = abs(d.states[0].record["righting_moment_Nm"])  # 20 deg: the curve's largest
+    assert r90["righting_moment_Nm"] == pytest.approx(d90["righting_moment_Nm"],
+                                                      abs=1e-3 * M_max)
+
+
 def test_continuation_heels_are_even_and_at_most_one_step_apart():
     from eqsolve.methods.relax.solver import continuation_heels
 
@@ -561,9 +623,7 @@ def test_cli_relax_converges_and_equals_nlp(tmp_path, heels):
     scaling, critical damping, continuation in 10 deg steps, the stall window) converges
     at every heel, each state "at rest" or "at rest within the floor" with the floor
     reported, and equals `eqsolve --method nlp --heel H` within 1 % of max |M| at
-    every heel to 80 deg. At 90 deg nlp holds the trim at 0 (it is a yaw there) while
-    relax keeps it free, so the two report moments about slightly different axes
-    (docs/relax.md, "relax against nlp": 1.5 %): 2 % there."""
+    every heel (at 90 deg both hold the trim at 0, where it is a yaw)."""
     code_r, r = _cli(tmp_path, "relax", "--method", "relax", "--heel", heels)
     code_n, n = _cli(tmp_path, "nlp", "--method", "nlp", "--heel", heels)
     assert code_n == 0 and code_r == 0
@@ -576,32 +636,38 @@ def test_cli_relax_converges_and_equals_nlp(tmp_path, heels):
         assert s["stop"]["kinetic_energy_J"] <= r["settings"]["ke_tol_J"]
     Mr = np.array([s["righting_moment_Nm"] for s in r["states"]])
     Mn = np.array([s["righting_moment_Nm"] for s in n["states"]])
-    heel = np.array([s["heel_deg"] for s in r["states"]])
-    assert list(heel) == [s["heel_deg"] for s in n["states"]]
-    tol = np.where(heel < 90.0, 1e-2, 2e-2) * np.max(np.abs(Mn))
-    assert np.all(np.abs(Mr - Mn) < tol), (heel, Mr, Mn)
+    heel = [s["heel_deg"] for s in r["states"]]
+    assert heel == [s["heel_deg"] for s in n["states"]] == parse_heels(heels)
+    assert np.all(np.abs(Mr - Mn) < 1e-2 * np.max(np.abs(Mn))), (heel, Mr, Mn)
 
 
-@pytest.mark.slow
-def test_stall_detector_on_a_contact_built_to_chatter():
-    """A problem built to stall: the strapped barge with a contact penalty 10,000 times
-    its default, so stiff that the bags' contact nodes ring at a force residual above
-    the tolerance while the body is at rest. relax reports "at rest within the floor"
-    with the floor above force_tol_N, never "at rest", and its M equals the default
-    stiffness's (the contact stiffness changes the penetration, by microns)."""
-    prob = load_problem(BARGE)
-    base = relax.solve_curve(prob, [20.0], {})
-    k = 1e4 * base.settings["contact_stiffness_N_per_m"]
-    stiff = relax.solve_curve(prob, [20.0], {"contact_stiffness_N_per_m": k})
-    rb, rs = base.states[0].record, stiff.states[0].record
-    assert rb["converged"] and rs["converged"]
+def test_stall_detector_on_a_state_built_to_stall(bundled_rigid):
+    """A state built to stall: the rigid bundled model at 30 deg with force and moment
+    tolerances of 1e-13 N and N m, below the round-off of forces of the order of its
+    weight (1 kN: ~1e-13 relative), so the residuals reach a floor above their
+    tolerances with the body at rest. relax must report "at rest within the floor"
+    with that floor (above the tolerances, the kinetic energy below its own at every
+    check of the window, M steady), never "at rest" (a false convergence) nor a time
+    limit, and its M must be the default tolerances' M. (A flexible one built by a
+    contact penalty 1e4 times the default, on the strapped barge, does not come to
+    rest at all: it still rang at 0.65 J and 345 N after 99 s simulated, 562,000 steps,
+    at its first intermediate heel: "still moving".)"""
+    heels = [30.0]
+    base = relax.solve_curve(bundled_rigid, heels, {})
+    tiny = {"force_tol_N": 1e-13, "moment_tol_Nm": 1e-13}
+    stall = relax.solve_curve(bundled_rigid, heels, tiny)
+    rb, rs = base.states[0].record, stall.states[0].record
+    assert rb["converged"] and rb["stop"]["reason"] == "at rest"
+    assert rs["converged"], rs.get("failure")
     assert rs["stop"]["reason"] == "at rest within the floor"
     floor = rs["stop"]["floor"]
-    assert floor["force_floor_N"] > stiff.settings["force_tol_N"]
-    assert floor["kinetic_energy_max_J"] <= stiff.settings["ke_tol_J"]
-    M_max = abs(rb["righting_moment_Nm"])
+    assert max(floor["force_floor_N"], floor["moment_floor_Nm"]) > 1e-13
+    assert floor["kinetic_energy_max_J"] <= stall.settings["ke_tol_J"]
+    assert floor["moment_spread_Nm"] <= 2e-4 * max(abs(rs["righting_moment_Nm"]),
+                                                   stall.settings["stall_moment_scale_Nm"])
+    # at rest on both: M within what the default tolerances leave
     assert rs["righting_moment_Nm"] == pytest.approx(rb["righting_moment_Nm"],
-                                                     abs=2e-3 * M_max)
+                                                     abs=base.settings["moment_tol_Nm"])
 
 
 @pytest.mark.slow

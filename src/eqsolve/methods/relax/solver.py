@@ -18,7 +18,8 @@ every value used is stamped into the results):
     time_step_s    target step of the mass scaling (default: the stable step when the
                    flexible nodes weigh DYNAMIC_MASS_RATIO x the rigid body, see plan_steps)
     ke_tol_J, force_tol_N, moment_tol_Nm: the tolerances (None: derived from the
-                   weight W and the hull length L, below)
+                   weight W and the hull length L, below); M's spread over the last
+                   REST_PERIODS heave periods is recorded at the stop (relax_dynamics)
     stall_periods  the stall window, in heave periods T (plan_steps): at rest within
                    the floor (relax_dynamics) when the window shows it
     max_heave_periods, max_time_s, max_steps: the caps; max_time_s None is
@@ -39,12 +40,13 @@ from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.membrane import svk_energy
 from eqsolve.errors import InputError
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.methods.relax.dynamics import (STALL_FALL_TOL, STALL_MOMENT_RTOL, STALL_RISE_TOL,
-                                            StepSettings,
-                                            relax_state)
+from eqsolve.methods.relax.dynamics import (REST_MOMENT_RTOL, REST_MOMENT_RULE, REST_PERIODS,
+                                            STALL_FALL_TOL, STALL_MOMENT_RTOL, STALL_RISE_TOL,
+                                            StepSettings, relax_state)
 from eqsolve.methods.relax.model import RelaxModel
 from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord, bag_record_head,
                                       failed_record, rigid_bag_record, world_meshes)
+from eqsolve.physics.pose import trim_is_yaw
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system
@@ -203,6 +205,10 @@ def plan_steps(model: RelaxModel, rigid_state, opts: dict) -> Plan:
         "stall_rise_tol": STALL_RISE_TOL,
         "stall_moment_rtol": STALL_MOMENT_RTOL,
         "stall_moment_scale_Nm": None,
+        "rest_periods": REST_PERIODS,
+        "rest_window_s": REST_PERIODS * float(T_heave),
+        "rest_moment_rtol": REST_MOMENT_RTOL,
+        "rest_moment_rule": REST_MOMENT_RULE,
         "continuation_step_deg": float(opts["continuation_step_deg"]),
         "continuation_tol_factor": CONTINUATION_TOL_FACTOR,
         "ke_tol_J": float(opts["ke_tol_J"]),
@@ -260,6 +266,14 @@ def continuation_heels(start_rad: float, heel_rad: float, step_deg: float) -> li
     return [start_rad + k * (heel_rad - start_rad) / n for k in range(1, n)]
 
 
+def held_trim(heel, q):
+    """(h, trim) to start a run at heel from: the trim set to 0 where it is a yaw and
+    held there (physics.pose.trim_is_yaw), else q."""
+    if trim_is_yaw(heel):
+        return np.array([q[0], 0.0])
+    return q
+
+
 class Relax(ContinuationMethod):
     """The relax method on one system: the step plan fixed once, each state relaxed to
     rest from the last state on its side (converged or not, while finite), through
@@ -278,12 +292,15 @@ class Relax(ContinuationMethod):
         self.step = StepSettings(plan.damping, plan.dt, plan.node_mass, ps["max_steps"],
                                  ps["max_time_s"], opts["ke_tol_J"], opts["force_tol_N"],
                                  opts["moment_tol_Nm"], ps["stall_window_s"],
-                                 ps["stall_moment_scale_Nm"])
+                                 ps["stall_moment_scale_Nm"], ps["rest_window_s"],
+                                 REST_MOMENT_RULE)
         f = CONTINUATION_TOL_FACTOR
+        # the intermediate heels only carry the bags' seats: looser tolerances, and no
+        # steadiness test of M
         self.step_intermediate = replace(self.step, ke_tol_J=f * self.step.ke_tol_J,
                                          force_tol_N=f * self.step.force_tol_N,
                                          moment_tol_Nm=f * self.step.moment_tol_Nm,
-                                         history_rows=10)
+                                         rest_window_s=0.0, history_rows=10)
         self.continuation_step_deg = ps["continuation_step_deg"]
         flex_j = {i: j for j, i in enumerate(model.flex)}
         self.columns = [(b.name, flex_j.get(i)) for i, b in enumerate(problem.bags)]
@@ -297,6 +314,7 @@ class Relax(ContinuationMethod):
         h0, q, Y = start
         walked, steps = [], 0
         for hk in continuation_heels(h0, heel, self.continuation_step_deg):
+            q = held_trim(hk, q)
             run = relax_state(self.model, hk, q, self.model.world_nodes(hk, q, Y),
                               self.step_intermediate, self.columns)
             steps += run.steps
@@ -304,6 +322,7 @@ class Relax(ContinuationMethod):
                            "steps": run.steps, "time_s": run.time_s})
             if np.all(np.isfinite(run.q)) and np.all(np.isfinite(run.X)):
                 q, Y = run.q, self.model.body_nodes(hk, run.q, run.X)
+        q = held_trim(heel, q)
         run = relax_state(self.model, heel, q, self.model.world_nodes(heel, q, Y),
                           self.step, self.columns)
         run.continuation = walked
@@ -342,6 +361,7 @@ def stop_record(run) -> dict:
     return {"kinetic_energy_J": run.kinetic_energy_J, "force_residual_N": run.force_residual_N,
             "moment_residual_Nm": run.moment_residual_Nm, "reason": run.reason,
             "time_s": run.time_s, "steps": run.steps, "floor": run.floor,
+            "rest_moment_spread_Nm": run.rest_moment_spread_Nm,
             "continuation": list(run.continuation)}
 
 
