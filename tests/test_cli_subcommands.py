@@ -284,24 +284,16 @@ def test_only_the_command_line_prints_or_parses_arguments():
     assert offenders == []
 
 
-def test_study_progress_lines():
-    """The study's callback: a line per curve, then one line per state of that curve."""
-    import io
-
-    s = io.StringIO()
-    p = study.StudyProgress(s)
-    p(1, 2, "5000 Pa", "nlp", 0, 2, None)
-    p(1, 2, "5000 Pa", "nlp", 1, 2, 0.0)
-    p(2, 2, "rigid", "drainage", 0, 1, None)
-    p(2, 2, "rigid", "drainage", 1, 1, 10.0)
-    p.close()
-    lines = s.getvalue().splitlines()
-    assert lines[0] == "eqsolve study: curve 1/2: 5000 Pa, method nlp"
-    assert lines[1].startswith("eqsolve: state 1/2 heel   +0.0 deg done, ")
-    assert lines[2] == "eqsolve study: curve 2/2: rigid, method drainage"
-    assert lines[3].startswith("eqsolve: state 1/1 heel  +10.0 deg done, ")
-    quiet = io.StringIO()
-    q = study.StudyProgress(quiet, enabled=False)
-    q(1, 1, "rigid", "drainage", 0, 1, None)
-    q.close()
-    assert quiet.getvalue() == ""
+def test_study_progress_lines(capsys):
+    """Every study's callback: one line per engine call on stderr, the bar over cases."""
+    p = study.CaseProgress()
+    p(0, 0, 0, 3, None)
+    p(1, 2, 0, 3, 12.0)
+    p(2, 0, 1, 3, 0.0)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == "eqsolve study: [------------------------] 0/3 cases"
+    assert lines[1] == ("eqsolve study: [########----------------] 1/3 cases, 2 running, "
+                        "about 12 s left")
+    assert lines[2] == "eqsolve study: [########################] 3/3 cases, 1 failed"
+    study.CaseProgress(enabled=False)(1, 1, 0, 3, None)
+    assert capsys.readouterr().err == ""

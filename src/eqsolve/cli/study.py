@@ -2,12 +2,16 @@
 
     eqsolve study pressure [PROBLEM.toml] [--pressures LIST] [--heel SPEC] --out DIR
                            [--sensitivity-heels LIST] [--rigid-method drainage|nlp]
-                           [--quiet]
+                           [--jobs N | --scheduler ADDRESS] [--quiet]
+    eqsolve study limiting-cg [PROBLEM.toml] [--criteria C] [--masses LIST] ... --out DIR
+    eqsolve study grid STUDY.toml --out DIR [--jobs N | --scheduler ADDRESS] [--quiet]
+    eqsolve study failures [PROBLEM.toml] [--heel SPEC] [--pairs] --out DIR [--jobs N ...]
 
 A study is one sub-parser below `study` and one `execute_*` here; the algorithm and its
-files are in eqsolve.studies. Exit codes as the main command: 0 every state of every
-curve converged, 1 a state did not (it is still written), 2 bad input (one
-`eqsolve: error:` line, nothing written).
+files are in eqsolve.studies, every curve solved by the engine of
+eqsolve.studies.grid. Exit codes as the main command: 0 every state of every curve
+converged, 1 a state did not (it is still written) or a case failed (its row says why),
+2 bad input (one `eqsolve: error:` line, nothing written).
 """
 
 from __future__ import annotations
@@ -26,7 +30,6 @@ from eqsolve.cli.common import (
     parse_heels,
     warn,
 )
-from eqsolve.cli.progress import Progress
 from eqsolve.errors import InputError
 from eqsolve.model import checks
 from eqsolve.methods import registry
@@ -103,8 +106,7 @@ def add_pressure_arguments(p) -> None:
                    f"of --heel (default: those of {DEFAULT_SENSITIVITY_HEELS} that are)")
     p.add_argument("--rigid-method", choices=("drainage", "nlp"), default="drainage",
                    help="method of the rigid-bag reference curve (default drainage)")
-    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
-    add_quiet_option(p)
+    add_engine_arguments(p)
 
 
 def parse_pressures(text) -> list:
@@ -139,59 +141,22 @@ def parse_sensitivity_heels(text, heels) -> list:
     return asked
 
 
-class StudyProgress:
-    """The study's progress callback on stderr: a line per curve, then the per-state
-    progress of eqsolve.cli.progress for that curve."""
-
-    def __init__(self, stream=None, enabled=True):
-        self.stream = sys.stderr if stream is None else stream
-        self.enabled = enabled
-        self.bar = None
-
-    def __call__(self, curve, n_curves, label, method, done, total, heel_deg):
-        if not self.enabled:
-            return
-        if done == 0:
-            self.close()
-            self.stream.write(f"eqsolve study: curve {curve}/{n_curves}: {label}, method "
-                              f"{method}\n")  # fmt: skip
-            self.stream.flush()
-            self.bar = Progress(self.stream)
-            return
-        self.bar(done, total, heel_deg)
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
-            self.bar = None
-
-
 def execute_pressure(args) -> int:
     pressures = parse_pressures(args.pressures)
     heels = parse_heels(args.heel)
     sens_heels = parse_sensitivity_heels(args.sensitivity_heels, heels)
+    jobs = read_jobs(args)
     out_dir = check_out_dir(args.out)
-    problem = load(args.problem)
-    if not problem.bags:
-        raise InputError(problem.file or CMDLINE, "bag", "the problem has no bags: a "
-                         "pressure study needs at least one")  # fmt: skip
-    variants = [(p, problem.with_pressure(p)) for p in pressures]
-    for _, v in variants:
-        checks.check_physics(v)
-    rigid = problem.with_rigid_bags()
-    checks.check_physics(rigid)
-    progress = StudyProgress(enabled=not args.quiet)
-    try:
-        summary = pressure.run_study(problem, variants, rigid, heels, sens_heels,
-                                     args.rigid_method, out_dir, heel_spec=str(args.heel),
-                                     progress=progress)  # fmt: skip
-    finally:
-        progress.close()
+    outcome, summary = pressure.run_pressure_study(
+        args.problem, pressures, str(args.heel), sens_heels, out_dir,
+        rigid_method=args.rigid_method, jobs=jobs, scheduler=args.scheduler,
+        progress=CaseProgress(enabled=not args.quiet))  # fmt: skip
     out(format_summary(summary))
     failed = summary["n_failed_states"]
     if failed:
         warn(f"{failed} states did not converge")
-        return 1
+    if outcome.n_failed:
+        return _study_exit(outcome)
     return 0
 
 
@@ -201,18 +166,19 @@ def format_summary(summary) -> str:
              f"{summary['problem']['name']}: {len(summary['curves'])} curves, "
              f"{len(summary['heels_deg'])} heels each"]  # fmt: skip
     lines.append(f"{'curve':>12} {'GM0_m':>9} {'max_GZ_m':>9} {'at_deg':>7} "
-                 f"{'vanish_deg':>10} {'area0-30':>9} {'converged':>9}")  # fmt: skip
+                 f"{'vanish_deg':>10} {'area0-30':>9} {'converged':>9}  status")  # fmt: skip
 
     def f(v, fmt):
         return "-" if v is None else format(v, fmt)
 
     for c in summary["curves"]:
-        s = c["summary"]
-        lines.append(f"{c['label']:>12} {f(s['gm0_m'], '9.5f'):>9} {f(s['max_gz_m'], '9.5f'):>9} "
-                     f"{f(s['angle_of_max_gz_deg'], '7.1f'):>7} "
-                     f"{f(s['angle_of_vanishing_stability_deg'], '10.2f'):>10} "
-                     f"{f(s['area_0_30_m_rad'], '9.5f'):>9} "
-                     f"{c['n_converged']:>4}/{c['n_states']:<4}")  # fmt: skip
+        s = c["summary"] or {}
+        lines.append(f"{c['label']:>12} {f(s.get('gm0_m'), '9.5f'):>9} "
+                     f"{f(s.get('max_gz_m'), '9.5f'):>9} "
+                     f"{f(s.get('angle_of_max_gz_deg'), '7.1f'):>7} "
+                     f"{f(s.get('angle_of_vanishing_stability_deg'), '10.2f'):>10} "
+                     f"{f(s.get('area_0_30_m_rad'), '9.5f'):>9} "
+                     f"{c['n_converged']:>4}/{c['n_states']:<4}  {c.get('status', '')}")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

@@ -38,10 +38,12 @@ import atexit
 import dataclasses
 import hashlib
 import json
+import logging
 import os
 import shutil
 import tempfile
 import time
+import warnings
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -208,6 +210,7 @@ def solve_case(task: dict) -> dict:
 
 
 def _task(study: Study, case) -> dict:
+    method, settings = study.case_method(case)
     problem_file = None if study.problem.file is None else str(study.problem.file)
     key = hashlib.sha256(study.problem_bytes + json.dumps(
         {"file": problem_file, "extra": study.inputs_record(case)["extra_files_sha256"]},
@@ -220,8 +223,8 @@ def _task(study: Study, case) -> dict:
         "extra_files": dict(study.extra_files),
         "case_id": case.case_id,
         "parameters": case.parameters,
-        "method": study.method,
-        "settings": study.settings,
+        "method": method,
+        "settings": settings,
         "heels_deg": list(study.heels_deg),
         "heel_spec": study.heel_spec,
         "study": study.name,
@@ -264,20 +267,22 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
         raise InputError(CMDLINE, "--jobs", f"must be a whole number >= 1, got {jobs!r}")
     out = check_out_dir(out_dir)
 
+    cases_dir = case_root(study, out)
     planned = []  # (case, hash, stored result or None)
     for case in study.cases:
         h = study.inputs_sha256(case)
-        planned.append((case, h, _stored_result(out / "cases" / case.case_id, case, h)))
+        planned.append((case, h, _stored_result(cases_dir / case.case_id, case, h)))
     todo = [(c, h) for c, h, r in planned if r is None]
     results = {c.case_id: r for c, _, r in planned if r is not None}
 
     with ExitStack() as stack:
+        if todo:
+            stack.enter_context(quiet_dask())
         # Reach the workers before writing anything: a scheduler that cannot be reached
         # is an error that leaves DIR as it was.
         client = stack.enter_context(_client(jobs, scheduler)) if todo else None
-        cases_dir = out / "cases"
         cases_dir.mkdir(parents=True, exist_ok=True)
-        _remove_temporaries(cases_dir)
+        _remove_temporaries(cases_dir, [c.case_id for c in study.cases])
         tracker = _Progress(progress, len(study.cases))
         tracker.skipped(sum(not r.failed for r in results.values()),
                         sum(r.failed for r in results.values()))  # fmt: skip
@@ -292,11 +297,26 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
                 try:
                     res = fut.result()
                 except Exception as err:  # noqa: BLE001 - KilledWorker, a lost connection
-                    res = {"ok": False, "error": f"worker lost: {type(err).__name__}: {err}"}
+                    res = {"ok": False, "error": _lost(err)}
                 fut.release()
-                results[case.case_id] = _finish_case(study, out, case, h, res)
+                results[case.case_id] = _finish_case(study, cases_dir, case, h, res)
                 tracker.finished(results[case.case_id].failed)
     return [results[c.case_id] for c in study.cases]
+
+
+def case_root(study: Study, out: Path) -> Path:
+    """The directory holding the study's case directories: DIR/cases, or DIR itself."""
+    return out / study.cases_dir if study.cases_dir else out
+
+
+def _lost(err) -> str:
+    """The row of a case whose worker died or could not be reached."""
+    if type(err).__name__ == "KilledWorker":
+        # dask's message names the worker's address and a web page; what the row needs
+        # is what happened
+        return ("worker lost: KilledWorker: the worker process died while solving this "
+                "case (every attempt dask.distributed allows)")
+    return f"worker lost: {type(err).__name__}: {err}"
 
 
 def check_out_dir(out_dir) -> Path:
@@ -315,18 +335,68 @@ def check_out_dir(out_dir) -> Path:
     return p
 
 
+# The loggers dask.distributed and the libraries under it write to stderr with.
+DASK_LOGGERS = ("distributed", "tornado", "bokeh", "asyncio")
+_SILENT = logging.CRITICAL + 10  # above every level a library logs at
+
+
+@contextmanager
+def quiet_dask():
+    """dask.distributed says nothing on this process's stderr while the engine runs.
+
+    What it would say (a worker restarted after its process died, a task marked failed,
+    a worker still alive at shutdown and killed, an event loop slowed by a busy machine)
+    is either in the row of the case concerned or no business of the user's: a study's
+    stderr holds eqsolve's own lines only. Its loggers are set above CRITICAL and its
+    Python warnings ignored, and put back as they were on leaving, after the cluster has
+    shut down; the worker processes of a LocalCluster are quieted by QUIET_PRELOAD.
+    """
+    saved = {}
+    for name in DASK_LOGGERS:
+        lg = logging.getLogger(name)
+        saved[name] = lg.level
+        lg.setLevel(_SILENT)
+    with warnings.catch_warnings():
+        for module in DASK_LOGGERS:
+            warnings.filterwarnings("ignore", module=rf"{module}(\.|$)")
+        try:
+            yield
+        finally:
+            for name, level in saved.items():
+                logging.getLogger(name).setLevel(level)
+
+
+# Run in each worker process of the engine's LocalCluster at its start (dask's preload):
+# its stderr is the driver's.
+QUIET_PRELOAD = "eqsolve.studies.quiet_worker"
+
+
 @contextmanager
 def _client(jobs, scheduler):
     if scheduler is None:
         # The workers' statistical profiler (every 10 ms) serves the dashboard, which is
-        # not started; a case is one long CPU-bound call, which it only slows.
-        with dask.config.set({"distributed.worker.profile.enabled": False}):
+        # not started; a case is one long CPU-bound call, which it only slows. The
+        # workers run in the driver's environment: dask's default caps the BLAS and
+        # OpenMP threads of a worker at one (and sets malloc's trim threshold), which
+        # changes the rounding of an nlp state at the 1e-14 level, so a worker would not
+        # reproduce the serial command, and slowed the nlp stability check's
+        # eigenvalue iterations tenfold (docs/studies.md).
+        with dask.config.set({"distributed.worker.profile.enabled": False,
+                              "distributed.nanny.pre-spawn-environ": {},
+                              "distributed.nanny.environ": {}}):
             cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")  # fmt: skip
-        client = Client(cluster)
+                                   dashboard_address=None, silence_logs=_SILENT,
+                                   preload=[QUIET_PRELOAD])  # fmt: skip
+        try:
+            client = Client(cluster)
+        except BaseException:
+            cluster.close()
+            raise
         try:
             yield client
         finally:
+            # The client first (it holds no task then), then the workers and the
+            # scheduler; all within quiet_dask, whose loggers see the shutdown.
             client.close()
             cluster.close()
     elif isinstance(scheduler, str):
@@ -458,7 +528,7 @@ def _result_from_document(case, h, status, doc, wall_s) -> CaseResult:
                       len(states), sum(c["converged"] for c in curve), wall_s, h)  # fmt: skip
 
 
-def _finish_case(study, out, case, h, res) -> CaseResult:
+def _finish_case(study, cases_dir, case, h, res) -> CaseResult:
     """Write a solved case's files (atomically, with inputs.json); its CaseResult."""
     if not res.get("ok"):
         return CaseResult(case.case_id, case.parameters, f"failed: {res.get('error')}",
@@ -477,7 +547,7 @@ def _finish_case(study, out, case, h, res) -> CaseResult:
               **study.inputs_record(case)}  # fmt: skip
     files = dict(res["files"])
     files[INPUTS_FILE] = dumps(inputs).encode()
-    write_case_dir(out / "cases", case.case_id, files)
+    write_case_dir(cases_dir, case.case_id, files)
     out_result = _result_from_document(case, h, status, doc, res.get("wall_s"))
     out_result.cpu_s = res.get("cpu_s")
     return out_result
@@ -511,11 +581,16 @@ def write_case_dir(cases_dir: Path, case_id: str, files: dict) -> Path:
     return target
 
 
-def _remove_temporaries(cases_dir: Path):
-    """Left by a driver killed while writing a case: never a complete case."""
+def _remove_temporaries(cases_dir: Path, case_ids):
+    """Left by a driver killed while writing a case: never a complete case. Only the
+    names write_case_dir gives this study's cases (DIR may be a directory of the user's
+    with other hidden entries, as for the pressure study's DIR itself)."""
+    stems = {cid[:40] for cid in case_ids}
     for p in cases_dir.iterdir():
-        if p.is_dir() and (p.name.startswith(TMP_PREFIX) or p.name.startswith(OLD_PREFIX)):
-            shutil.rmtree(p, ignore_errors=True)
+        for prefix in (TMP_PREFIX, OLD_PREFIX):
+            if (p.is_dir() and p.name.startswith(prefix)
+                    and p.name[len(prefix):].rpartition("-")[0] in stems):
+                shutil.rmtree(p, ignore_errors=True)
 
 
 __all__ = ["CaseResult", "StudyOutcome", "run_study", "run_cases", "format_progress",

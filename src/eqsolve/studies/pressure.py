@@ -1,32 +1,53 @@
 """The pressure study: the stability curve at several bag pressures, and with rigid bags.
 
-For every pressure (every bag's design gauge pressure set to it, as `--pressure`
-does) the nlp curve with sensitivities, then the rigid-bag curve (drainage by default:
-rigid nlp reproduces it). Below DIR:
+A study on the engine of eqsolve.studies.grid whose one axis is the bag pressure: for
+every pressure (every bag's design gauge pressure set to it, as `--pressure` does) the
+nlp curve with sensitivities, then one more case, every bag rigid, solved by the rigid
+method (drainage by default: rigid nlp reproduces it). The engine gives it its workers
+(--jobs, --scheduler), its resumability and its failed rows. Below DIR:
 
     DIR/pressure_005000Pa/...   one results folder per pressure (curve.json, .csv, .png:
-    DIR/rigid/...               exactly what `eqsolve --pressure P --sensitivity` writes)
+    DIR/rigid/...               exactly what `eqsolve --pressure P --sensitivity` writes,
+                                and the engine's inputs.json)
     DIR/pressure_study.png      GZ against heel of every curve, and dM/dp against heel
     DIR/summary.csv             one row per curve: the stability summary, the maximum
     DIR/summary.json            righting moment and its heel, the sensitivities at the
-                                sensitivity heels (summary.json also has every setting)
+                                sensitivity heels, the status (summary.json also has
+                                every setting)
 
-The command line `eqsolve study pressure` (eqsolve.cli.study) validates the input and
-reports; this module solves and writes.
+    pressure_study(problem_path, pressures, heels, rigid_method) -> Study
+    run_pressure_study(..., out_dir, jobs, scheduler, progress) -> (StudyOutcome, summary)
+
+The command line `eqsolve study pressure` (eqsolve.cli.study) parses and reports; this
+module builds the study and its summary files.
 """
 
 from __future__ import annotations
 
 import io
+import json
 import time
 from pathlib import Path
 
 import numpy as np
 
 from eqsolve import __version__
+from eqsolve.errors import InputError
 from eqsolve.methods import registry
-from eqsolve.report.document import build_document, dumps
-from eqsolve.report.files import atomic_write, table_csv, write_results
+from eqsolve.model.checks import check_physics
+from eqsolve.report.document import dumps
+from eqsolve.report.files import atomic_write, table_csv
+from eqsolve.studies import grid
+from eqsolve.studies.study_file import (
+    Case,
+    Study,
+    load_base_problem,
+    parse_heel_value,
+)
+
+CMDLINE = "command line"
+STUDY_NAME = "pressure"  # the `study` of every curve's settings
+RIGID_ID = "rigid"
 
 
 def label_dir(pressure) -> str:
@@ -36,60 +57,107 @@ def label_dir(pressure) -> str:
     return f"pressure_{pressure:013.6f}Pa"
 
 
-def run_study(problem, variants, rigid, heels, sens_heels, rigid_method, out, heel_spec=None,
-              progress=None) -> dict:
-    """Solve every curve, write every file below `out`; returns the summary document.
+def curve_settings(method) -> dict:
+    """A curve's method settings: the sensitivities where the method has them (the nlp
+    curves'), every other setting at its default."""
+    m = registry.method(method)
+    return m.resolve({"sensitivity": True} if m.setting("sensitivity") else {})
 
-    variants   : [(pressure Pa, problem at that pressure)], ascending pressure
-    rigid      : the problem with every bag rigid, solved by `rigid_method`
-    sens_heels : heels (of `heels`) whose sensitivities go into the summary
-    progress   : None or callable(curve, n_curves, label, method, done, total, heel_deg),
-                 called with done = 0 (heel_deg None) when a curve starts and after
-                 every state of it
+
+def pressure_study(problem_path, pressures, heels, rigid_method="drainage") -> Study:
+    """The pressure study as a Study of the engine (module doc). InputError for bad input
+    (no bags, a pressure or the rigid bags making a problem that fails its checks), before
+    anything is solved.
+
+    problem_path : a problem file, or None for the bundled model
+    pressures    : gauge pressures, Pa, > 0 (the cases in ascending order, rigid last)
+    heels        : a SPEC string or a list of heels, deg
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    runs = [(f"{p:g} Pa", p, label_dir(p), v, "nlp") for p, v in variants]
-    runs.append(("rigid", None, "rigid", rigid, rigid_method))
+    path = None if problem_path is None else Path(problem_path).expanduser().resolve()
+    problem, problem_bytes, extra = load_base_problem(path, CMDLINE)
+    if not problem.bags:
+        raise InputError(problem.file or CMDLINE, "bag", "the problem has no bags: a "
+                         "pressure study needs at least one")  # fmt: skip
+    for p in sorted(pressures):
+        check_physics(problem.with_pressure(p))
+    check_physics(problem.with_rigid_bags())
+    spec, heel_list = parse_heel_value(CMDLINE, "--heel", heels)
+    nlp = curve_settings("nlp")
+    cases = [Case(label_dir(p), {"pressure": float(p)}, "nlp", nlp) for p in sorted(pressures)]
+    cases.append(Case(RIGID_ID, {"rigid": True}, rigid_method, curve_settings(rigid_method)))
+    return Study(
+        source=CMDLINE, name=STUDY_NAME, problem=problem, problem_bytes=problem_bytes,
+        extra_files=extra, method="nlp", settings=nlp, heels_deg=tuple(heel_list),
+        heel_spec=spec, axes=("pressure", "rigid"), cases=tuple(cases),
+        overlay=tuple(c.case_id for c in cases), kind="pressure", cases_dir="",
+    )  # fmt: skip
+
+
+def run_pressure_study(problem_path, pressures, heels, sens_heels, out_dir,
+                       rigid_method="drainage", jobs=1, scheduler=None, progress=None):
+    """Solve the pressure study (pressure_study's arguments) on the engine and write DIR
+    (module doc); returns (the engine's StudyOutcome, the summary document).
+
+    sens_heels : heels (of `heels`) whose sensitivities go into the summary
+    jobs, scheduler, progress : as eqsolve.studies.grid.run_study
+    """
+    t0 = time.perf_counter()
+    study = pressure_study(problem_path, pressures, heels, rigid_method)
+    results = grid.run_cases(study, out_dir, jobs, scheduler, progress)
+    out = Path(out_dir).expanduser()
+    summary = summary_document(study, results, out, sens_heels, rigid_method)
+    atomic_write(out / "pressure_study.png", overlay_png(summary, out))
+    atomic_write(out / "summary.csv", summary_csv(summary))
+    atomic_write(out / "summary.json", dumps(summary))
+    outcome = grid.StudyOutcome(out, results, summary, time.perf_counter() - t0)
+    return outcome, summary
+
+
+def summary_document(study, results, out, sens_heels, rigid_method) -> dict:
+    """DIR/summary.json of the solved (or stored) cases, in study order."""
+    problem = study.problem
     curves = []
-    for k, (label, p, sub, prob, method) in enumerate(runs):
-        step = None
-        if progress is not None:
-            progress(k + 1, len(runs), label, method, 0, len(heels), None)
-
-            def step(done, total, heel_deg, k=k, label=label, method=method):
-                progress(k + 1, len(runs), label, method, done, total, heel_deg)
-
-        # the nlp curves carry the sensitivities; every other setting at its default
-        m = registry.method(method)
-        settings = m.resolve({"sensitivity": True} if m.setting("sensitivity") else {})
-        t0 = time.perf_counter()
-        curve = registry.solve_curve(prob, heels, method, dict(settings), step)
-        wall = time.perf_counter() - t0
-        doc = build_document(prob, method, curve, {
-            "rigid": p is None, "pressure_override_Pa": p, "heel_spec": heel_spec,
-            "study": "pressure", **settings})  # fmt: skip
-        write_results(out / sub, doc, curve)
-        curves.append(curve_entry(label, p, sub, method, doc, sens_heels, wall))
-    summary = {
+    for case, r in zip(study.cases, results, strict=True):
+        pressure = case.parameters.get("pressure")
+        label = RIGID_ID if pressure is None else f"{pressure:g} Pa"
+        method = study.case_method(case)[0]
+        doc = None
+        if r.summary is not None:  # the case has its files (done, skipped, not converged)
+            doc = json.loads((grid.case_root(study, out) / case.case_id / "curve.json")
+                             .read_text())  # fmt: skip
+        entry = (failed_entry(label, pressure, case.case_id, method, sens_heels) if doc is None
+                 else curve_entry(label, pressure, case.case_id, method, doc, sens_heels,
+                                  r.wall_s))  # fmt: skip
+        entry["status"] = r.status
+        curves.append(entry)
+    return {
         "eqsolve_version": __version__,
-        "study": "pressure",
+        "study": STUDY_NAME,
         "problem": {"name": problem.name,
                     "file": None if problem.file is None else str(problem.file),
                     "sha256": problem.sha256},
-        "heel_spec": heel_spec,
-        "heels_deg": list(heels),
-        "pressures_Pa": [p for p, _ in variants],
+        "heel_spec": study.heel_spec,
+        "heels_deg": list(study.heels_deg),
+        "pressures_Pa": [c.parameters["pressure"] for c in study.cases
+                         if "pressure" in c.parameters],
         "sensitivity_heels_deg": list(sens_heels),
         "rigid_method": rigid_method,
         "weight_N": problem.weight,
         "curves": curves,
         "n_failed_states": sum(c["n_states"] - c["n_converged"] for c in curves),
-    }
-    atomic_write(out / "pressure_study.png", overlay_png(summary, out))
-    atomic_write(out / "summary.csv", summary_csv(summary))
-    atomic_write(out / "summary.json", dumps(summary))
-    return summary
+        "n_failed_cases": sum(r.failed for r in results),
+    }  # fmt: skip
+
+
+def failed_entry(label, pressure, sub, method, sens_heels) -> dict:
+    """The summary entry of a curve without results (its status says why)."""
+    return {
+        "label": label, "pressure_Pa": pressure, "method": method, "bag_model": None,
+        "dir": sub, "n_states": 0, "n_converged": 0, "wall_s": None,
+        "max_righting_moment_Nm": None, "angle_of_max_moment_deg": None,
+        **parabolic_peak([]), "summary": {}, "curve": [],
+        "sensitivity": {f"{h:g}": None for h in sens_heels},
+    }  # fmt: skip
 
 
 def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
@@ -183,7 +251,7 @@ def summary_csv(summary) -> str:
     for c in summary["curves"]:
         row = {"label": c["label"], "pressure_Pa": c["pressure_Pa"], "method": c["method"],
                "n_converged": c["n_converged"], "n_states": c["n_states"]}
-        row.update({k: c["summary"].get(k) for k in SUMMARY_KEYS})
+        row.update({k: (c["summary"] or {}).get(k) for k in SUMMARY_KEYS})
         row["max_righting_moment_Nm"] = c["max_righting_moment_Nm"]
         row["angle_of_max_moment_deg"] = c["angle_of_max_moment_deg"]
         for k in ("max_righting_moment_parabolic_Nm", "angle_of_max_moment_parabolic_deg",
@@ -198,7 +266,13 @@ def summary_csv(summary) -> str:
                     row[f"sens_{h}deg_{k}"] = v
         row["wall_s"] = c["wall_s"]
         rows.append(row)
-    return table_csv(rows, ["label", "pressure_Pa", "method"])
+    columns = ["label", "pressure_Pa", "method"]
+    for row in rows:
+        columns += [k for k in row if k not in columns]
+    columns.append("status")  # last, as in every study's summary.csv
+    for row, c in zip(rows, summary["curves"], strict=True):
+        row["status"] = c.get("status")
+    return table_csv([{k: row.get(k) for k in columns} for row in rows], columns)
 
 
 def overlay_png(summary, out=None) -> bytes:

@@ -65,10 +65,15 @@ class Case:
     case_id    : the directory name below DIR/cases/ and the summary's case_id
     parameters : {axis: value}, JSON-ready, axes in AXES order (pressure.<bag> after
                  pressure); only the axes this case sets
+    method     : None (the study's), or this case's own method, with its resolved
+    settings     settings: a study built in code may mix methods (the pressure study's
+                 rigid reference curve is solved by drainage, its flexible curves by nlp)
     """
 
     case_id: str
     parameters: dict
+    method: Optional[str] = None
+    settings: Optional[dict] = None
 
 
 @dataclass(frozen=True)
@@ -89,7 +94,8 @@ class Study:
     cases         : the cases, in study order
     overlay       : case ids drawn in DIR/overlay.png
     overlay_quantity : "gz_m" or "righting_moment_Nm"
-    kind          : "grid" or "failures" (the summary's layout)
+    kind          : "grid", "failures" or "pressure" (the summary's layout)
+    cases_dir     : the directory of the case directories, relative to DIR ("" for DIR)
     """
 
     source: str
@@ -107,6 +113,13 @@ class Study:
     overlay_quantity: str = "gz_m"
     kind: str = "grid"
     description: str = ""
+    cases_dir: str = "cases"
+
+    def case_method(self, case: Case) -> tuple:
+        """(method, settings) of a case: its own, else the study's."""
+        if case.method is None:
+            return self.method, self.settings
+        return case.method, case.settings
 
     @property
     def problem_sha256(self) -> str:
@@ -126,8 +139,8 @@ class Study:
             "extra_files_sha256": {k: hashlib.sha256(v).hexdigest()
                                    for k, v in sorted(self.extra_files.items())},
             "parameters": case.parameters,
-            "method": self.method,
-            "settings": self.settings,
+            "method": self.case_method(case)[0],
+            "settings": self.case_method(case)[1],
             "heels_deg": list(self.heels_deg),
             "eqsolve_version": __version__,
         }  # fmt: skip
