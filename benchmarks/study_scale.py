@@ -1,8 +1,15 @@
 """The study engine at scale: jobs=2 against jobs=1, the engine's per-case cost, a projection.
 
-    python benchmarks/study_scale.py [--quick] [--bundled]
+    python benchmarks/study_scale.py [--bundled]   about 4 min on an idle 2-core machine
+                                                   (5 with --bundled)
+    python benchmarks/study_scale.py --quick       a reduced run (about 1 min idle) that
+                                                   proves the script works: its figures go
+                                                   to a temporary file and stdout only
+    python benchmarks/study_scale.py --docs-only   docs/studies.md's block again from the
+                                                   stored benchmarks/study_scale.json
 
-Writes benchmarks/study_scale.json and prints the same figures:
+Writes benchmarks/study_scale.json and the block between the study_scale markers of
+docs/studies.md ("Measured"), and prints the same figures:
 
   1. speedup of jobs=2 over jobs=1, side by side:
        drainage, the bundled model, 8 cases (cg_z x 4, failed none / rear_port),
@@ -19,7 +26,8 @@ Writes benchmarks/study_scale.json and prints the same figures:
      start/stop) / 50 is what a case costs beyond its own work: the task's round trip,
      the files' transfer and atomic write, the hashes.
   3. a projection of a 500-case nlp study on K workers from (1) and (2): see
-     project() (--quick: 4 drainage cases, 2 nlp cases, 12 overhead cases). The same
+     project() (--quick: 2 drainage cases of 4 states, 2 nlp cases of 2 states, 6
+     overhead cases). The same
      projection for the bundled model's flexible curve 0:5:90 uses its time from
      benchmarks/bundled_nlp.py (docs/performance.md), or with --bundled one such case
      measured here through the engine.
@@ -42,6 +50,9 @@ ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
 BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
 OUT = Path(__file__).with_suffix(".json")
+DOCS = ROOT / "docs" / "studies.md"
+BEGIN = "<!-- begin: written by benchmarks/study_scale.py -->"
+END = "<!-- end: written by benchmarks/study_scale.py -->"
 PROJECTED_CASES = 500
 PROJECTED_WORKERS = (1, 2, 8, 32, 100)
 
@@ -142,17 +153,25 @@ def project(t_case, overhead_s, start, efficiency, n=PROJECTED_CASES):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    if "--docs-only" in argv:
+        write_docs(json.loads(OUT.read_text()))
+        print(f"wrote {DOCS.relative_to(ROOT)} from {OUT.relative_to(ROOT)}")
+        return
     quick = "--quick" in argv
     load0 = os.getloadavg()
+    t_total = time.perf_counter()
     result = {"cpus": os.cpu_count(), "quick": quick}
     with tempfile.TemporaryDirectory(prefix="eqsolve-bench-studies-") as tmp:
-        cg_z = "[0.2123, 0.22]" if quick else "[0.2023, 0.2123, 0.2223, 0.2323]"
+        cg_z = "[0.2123]" if quick else "[0.2023, 0.2123, 0.2223, 0.2323]"
+        drain_heels = "0:30:90" if quick else "0:10:90"
         drain = study_file(tmp, "drainage", BUNDLED,
-                           f'method = "drainage"\nheel = "0:10:90"\n[axes]\ncg_z = {cg_z}\n'
-                           'failed = [[], ["rear_port"]]\n')  # fmt: skip
+                           f'method = "drainage"\nheel = "{drain_heels}"\n[axes]\n'
+                           f'cg_z = {cg_z}\nfailed = [[], ["rear_port"]]\n')  # fmt: skip
         pressures = "[15000.0, 25000.0]" if quick else "[10000.0, 15000.0, 20000.0, 30000.0]"
+        nlp_heels = "0,10" if quick else "0:10:60"
         nlp = study_file(tmp, "nlp", BARGE,
-                         f'method = "nlp"\nheel = "0:10:60"\n[axes]\npressure = {pressures}\n')
+                         f'method = "nlp"\nheel = "{nlp_heels}"\n[axes]\n'
+                         f'pressure = {pressures}\n')  # fmt: skip
         result["cluster_start_stop_s"] = {"jobs_1": cluster_start_stop(1),
                                           "jobs_2": cluster_start_stop(2)}  # fmt: skip
         result["drainage"] = speedup(drain)
@@ -165,7 +184,7 @@ def main(argv=None):
               f"{result['nlp']['jobs_1']['wall_s']:.1f} s, jobs=2 "
               f"{result['nlp']['jobs_2']['wall_s']:.1f} s, speedup "
               f"{result['nlp']['speedup']:.2f}", flush=True)  # fmt: skip
-        result["overhead"] = overhead(tmp, 12 if quick else 50)
+        result["overhead"] = overhead(tmp, 6 if quick else 50)
         o = result["overhead"]
         print(f"overhead, {o['cases']} one-state drainage cases: engine "
               f"{o['engine_jobs_1_s']:.1f} s, loop {o['loop_one_process_s']:.1f} s, cluster "
@@ -199,11 +218,101 @@ def main(argv=None):
         "wall_s_bundled_on_K_workers_own_cores": project(bundled_s, over, start, 1.0),
     })  # fmt: skip
     result["load_average_1min"] = {"start": load0[0], "end": os.getloadavg()[0]}
-    OUT.write_text(json.dumps(result, indent=2) + "\n")
+    result["total_s"] = time.perf_counter() - t_total
     print(f"projection, {PROJECTED_CASES} nlp cases of {t_case:.1f} s + {over * 1e3:.0f} ms: "
           + ", ".join(f"K={k}: {v / 60:.1f} min" for k, v in
                       result["projection"]["wall_s_on_K_workers_own_cores"].items()))
-    print(f"wrote {OUT.relative_to(ROOT)}")
+    if quick:  # a check that the script works, not figures to keep
+        path = Path(tempfile.gettempdir()) / "study_scale_quick.json"
+        path.write_text(json.dumps(result, indent=2) + "\n")
+        print(docs_block(result))
+        print(f"quick run: wrote {path} (nothing in the repository), {result['total_s']:.0f} s")
+        return
+    OUT.write_text(json.dumps(result, indent=2) + "\n")
+    write_docs(result)
+    print(f"wrote {OUT.relative_to(ROOT)} and {DOCS.relative_to(ROOT)} "
+          f"({result['total_s']:.0f} s)")
+
+
+def _t(s) -> str:
+    """A duration for the tables: s, min or h."""
+    if s < 120:
+        return f"{s:.1f} s"
+    if s < 7200:
+        return f"{s / 60:.1f} min"
+    return f"{s / 3600:.1f} h"
+
+
+def docs_block(r) -> str:
+    """The markdown of docs/studies.md's measured figures, from a result of main()."""
+    la = r["load_average_1min"]
+    lines = [
+        f"Figures of `python benchmarks/study_scale.py` (benchmarks/study_scale.json) on "
+        f"{r['cpus']} cores; 1-minute load average {la['start']:.1f} at the start, "
+        f"{la['end']:.1f} at the end (above {r['cpus']} other processes shared the cores, "
+        "and the wall-time ratios measure that contention as much as the engine). "
+        "`cpu / wall` is the worker processes' CPU time for their cases over the cases' "
+        "wall time: 1 on an idle core.",
+        "",
+        "| study | jobs=1 wall | jobs=2 wall | speedup | case CPU, jobs=1 / jobs=2 | "
+        "cpu / wall, jobs=1 / jobs=2 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, what in (("drainage", "drainage, bundled model, {n} cases (cg_z x failed)"),
+                      ("nlp", "nlp, two-sphere barge, {n} cases (bag pressure)")):
+        d = r[key]
+        one, two = d["jobs_1"], d["jobs_2"]
+        lines.append(f"| {what.format(n=one['cases'])} | {one['wall_s']:.1f} s | "
+                     f"{two['wall_s']:.1f} s | **{d['speedup']:.2f}** | "
+                     f"{one['case_cpu_sum_s']:.1f} / {two['case_cpu_sum_s']:.1f} s | "
+                     f"{one['case_cpu_over_wall']:.2f} / {two['case_cpu_over_wall']:.2f} |")
+    c = r["cluster_start_stop_s"]
+    o = r["overhead"]
+    lines += [
+        "",
+        f"Starting and stopping the LocalCluster: {c['jobs_1']:.1f} s (1 worker), "
+        f"{c['jobs_2']:.1f} s (2 workers).",
+        "",
+        f"**Per-case overhead.** {o['cases']} drainage cases of one state each (the barge "
+        f"at 0 deg, body mass varied): the engine with jobs=1 {o['engine_jobs_1_s']:.1f} s, "
+        f"the same cases in a loop in one process {o['loop_one_process_s']:.1f} s, the "
+        f"cluster's start and stop {o['cluster_start_stop_jobs_1_s']:.1f} s: "
+        f"**{o['overhead_per_case_s'] * 1e3:.0f} ms a case** beyond its own work (a case's "
+        f"CPU {o['engine_case_cpu_mean_s']:.2f} s on the worker, "
+        f"{o['loop_case_cpu_mean_s']:.2f} s in the loop).",
+        "",
+    ]
+    pj = r["projection"]
+    lines += [
+        f"**Projection: {pj['cases']} nlp cases on K workers**, "
+        "T(K) = start + ceil(cases / K) x (t_case + overhead) / efficiency, with the "
+        f"cluster's start {pj['start_s']:.1f} s, the overhead "
+        f"{pj['overhead_per_case_s'] * 1e3:.0f} ms a case, t_case {pj['case_s']:.1f} s "
+        f"({pj['case']}) or {pj['bundled_nlp_curve_s']:.1f} s ({pj['bundled_note']}), "
+        "and an efficiency of 1 (workers on cores of their own) or the "
+        f"{pj['efficiency_measured']:.2f} measured here (the nlp speedup over 2). Equal "
+        "cases are assumed: a study whose cases differ ends with the slowest worker's "
+        "last case; each machine also compiles the kernels once.",
+        "",
+        "| K workers | barge nlp cases, own cores | barge nlp cases, efficiency "
+        f"{pj['efficiency_measured']:.2f} | bundled nlp curves, own cores |",
+        "|---|---|---|---|",
+    ]
+    for k in pj["wall_s_on_K_workers_own_cores"]:
+        lines.append(f"| {k} | {_t(pj['wall_s_on_K_workers_own_cores'][k])} | "
+                     f"{_t(pj['wall_s_on_K_workers_measured_efficiency'][k])} | "
+                     f"{_t(pj['wall_s_bundled_on_K_workers_own_cores'][k])} |")
+    return "\n".join(lines)
+
+
+def write_docs(result, path=DOCS) -> None:
+    """Replace the block between BEGIN and END in docs/studies.md."""
+    text = path.read_text()
+    head, sep, rest = text.partition(BEGIN)
+    _, sep2, tail = rest.partition(END)
+    if not sep or not sep2:
+        raise SystemExit(f"{path}: no {BEGIN} ... {END} block to replace")
+    path.write_text(f"{head}{BEGIN}\n{docs_block(result)}\n{END}{tail}")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ import multiprocessing
 import os
 import random
 import shutil
+import signal
 from pathlib import Path
 
 import pytest
@@ -197,6 +198,40 @@ def test_bad_study_file_names_file_and_field_and_touches_nothing(tmp_path, text,
     assert sorted((str(p), p.stat().st_mtime_ns) for p in out.rglob("*")) == before
 
 
+def snapshot(root):
+    """Every entry below root: its bytes (files), its mode and mtime."""
+    return {str(p.relative_to(root)): (p.read_bytes() if p.is_file() else None,
+                                       p.stat().st_mode, p.stat().st_mtime_ns)
+            for p in sorted(root.rglob("*"))}  # fmt: skip
+
+
+@pytest.mark.parametrize("text, fld, words", [BAD[0], BAD[3], BAD[6], BAD[-1]])
+def test_bad_study_file_on_the_command_line(tmp_path, capsys, text, fld, words):
+    """One stderr line naming the file and the field, exit 2, DIR byte for byte as it was
+    (a previous study's results in it)."""
+    from eqsolve.cli import main as eqsolve_main
+
+    out = tmp_path / "out"
+    (out / "cases" / "old").mkdir(parents=True)
+    (out / "cases" / "old" / "curve.json").write_bytes(b'{"states": []}\n')
+    (out / "summary.csv").write_bytes(b"case_id,status\nold,done\n")
+    before = snapshot(out)
+    body = text if "method =" in text else f'method = "drainage"\n{text}'
+    path = tmp_path / "bad.toml"
+    if text.startswith("problem"):
+        path.write_text(body)
+    else:
+        shutil.copy(BARGE, tmp_path / BARGE.name)
+        path.write_text(f'problem = "{BARGE.name}"\n' + body)
+    assert eqsolve_main(["study", "grid", str(path), "--out", str(out), "--jobs", "2"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.count("\n") == 1
+    assert captured.err.startswith(f"eqsolve: error: {path.resolve()}: {fld}: ")
+    assert words in captured.err
+    assert snapshot(out) == before
+
+
 def test_out_dir_that_is_a_file_is_refused_before_writing(tmp_path):
     study = write_study(tmp_path, GRID)
     out = tmp_path / "out"
@@ -299,13 +334,31 @@ def _drop_column(text, name):
     return [ln[:k] + ln[k + 1:] for ln in lines]
 
 
+def _counting_solve_case(task):
+    """The engine's task, each solve logged beside the problem file (on any worker)."""
+    with open(Path(task["problem_file"]).parent / "solves.log", "a") as f:
+        f.write(task["case_id"] + "\n")
+    return _REAL_SOLVE_CASE(task)
+
+
+def solves(tmp_path):
+    log = tmp_path / "solves.log"
+    found = sorted(log.read_text().split()) if log.exists() else []
+    log.unlink(missing_ok=True)
+    return found
+
+
 def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
     small = GRID.replace("cg_z = [0.05, 0.08]\n", "")
     first = write_study(tmp_path, small.replace("[10000.0, 20000.0]", "[10000.0]"), "part.toml")
     full = write_study(tmp_path, small, "full.toml")
     out = tmp_path / "out"
+    monkeypatch.setattr(grid, "solve_case", _counting_solve_case)
+    # The study interrupted after its first two cases: what it leaves is what the part
+    # study (those two cases) writes.
     part = grid.run_study(first, out, scheduler=client)
     assert [r.status for r in part.results] == ["done"] * 2
+    assert solves(tmp_path) == sorted(r.case_id for r in part.results)
     stamps = {p.name: (p / "curve.json").stat().st_ino for p in (out / "cases").iterdir()}
     # A driver killed while writing a case leaves only a hidden temporary directory.
     leftover = out / "cases" / ".tmp-pressure=20000_failed=none-x"
@@ -314,6 +367,8 @@ def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
 
     rest = grid.run_study(full, out, scheduler=client)
     status = {r.case_id: r.status for r in rest.results}
+    # only the two cases missing were solved
+    assert solves(tmp_path) == sorted(c for c in status if not c.startswith("pressure=10000"))
     old = {cid for cid in status if cid.startswith("pressure=10000")}
     assert old == set(stamps) and len(status) == 4
     assert all(status[c] == "skipped" for c in old)
@@ -332,13 +387,13 @@ def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
 
     monkeypatch.setattr(grid, "_client", no_cluster)
     again = grid.run_study(full, out, jobs=1)
-    assert again.n_skipped == 4
-    monkeypatch.undo()
+    assert again.n_skipped == 4 and solves(tmp_path) == []
+    monkeypatch.setattr(grid, "_client", _REAL_CLIENT)
 
     # Other inputs (the heels here) make another hash: solved again, replaced whole.
     changed = write_study(tmp_path, small.replace(HEELS, "-20:10:20"), "full.toml")
     third = grid.run_study(changed, out, scheduler=client)
-    assert third.n_done == 4
+    assert third.n_done == 4 and len(solves(tmp_path)) == 4
     assert len(curve_doc(out, third.results[0].case_id)["states"]) == 5
     assert sorted(p.name for p in (out / "cases").iterdir()) == sorted(status)
 
@@ -374,13 +429,15 @@ body_mass = [560.0, 5000.0, 500.0]
 
 
 def _dies_on_heavy_case(task):
-    """The engine's task, except that the worker process dies on the 600 kg case."""
+    """The engine's task, except that the worker process is killed (SIGKILL, as by the
+    kernel's out-of-memory killer) on the 600 kg case."""
     if task["parameters"].get("body_mass") == 600.0:
-        os._exit(3)
+        os.kill(os.getpid(), signal.SIGKILL)
     return _REAL_SOLVE_CASE(task)
 
 
 _REAL_SOLVE_CASE = grid.solve_case
+_REAL_CLIENT = grid._client
 
 
 def test_a_lost_worker_fails_its_case_only_with_jobs(tmp_path, monkeypatch):
@@ -405,6 +462,85 @@ body_mass = [560.0, 600.0]
     assert status["body_mass=560"] == "done"
     assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
     assert outcome.exit_code == 1
+
+
+KILLER = """
+import os, signal, sys
+
+from eqsolve.studies import grid
+
+_real = grid.solve_case
+
+
+def dies(task):
+    if task["parameters"].get("body_mass") == 600.0:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return _real(task)
+
+
+if __name__ == "__main__":
+    from eqsolve.cli import main
+
+    import killer  # the workers unpickle killer.dies: this file, on their path
+
+    grid.solve_case = killer.dies
+    sys.exit(main(sys.argv[1:]))
+"""
+
+
+def run_cli(tmp_path, args, kill=False):
+    """`eqsolve ARGS` in a process of its own (its stderr is what a user sees); with
+    `kill`, through a script whose workers are killed on the 600 kg case, dask allowing
+    no retry (a worker's death is final) and one task per worker at a time."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    src = Path(grid.__file__).resolve().parents[2]
+    env["PYTHONPATH"] = os.pathsep.join([str(src), str(tmp_path)])
+    if kill:
+        (tmp_path / "killer.py").write_text(KILLER)
+        env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "0"
+        env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"
+        cmd = [sys.executable, str(tmp_path / "killer.py"), *args]
+    else:
+        cmd = [sys.executable, "-m", "eqsolve", *args]
+    return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+
+
+def foreign_lines(stderr):
+    return [ln for ln in stderr.splitlines() if not ln.startswith("eqsolve")]
+
+
+@pytest.mark.parametrize("kill", [False, True], ids=["clean", "a-worker-killed"])
+def test_a_two_worker_study_prints_only_eqsolve_lines_on_stderr(tmp_path, kill):
+    """The command line with --jobs 2: on stderr the progress bar and eqsolve's warning,
+    nothing of dask.distributed's (the cluster's start and shutdown, and with a worker
+    killed the scheduler's and nanny's reports of it and the worker's restart)."""
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[axes]
+body_mass = [550.0, 600.0, 570.0]
+"""
+    write_study(tmp_path, text)
+    done = run_cli(tmp_path, ["study", "grid", "study.toml", "--out", "out", "--jobs", "2"],
+                   kill=kill)  # fmt: skip
+    assert foreign_lines(done.stderr) == [], done.stderr
+    lines = done.stderr.splitlines()
+    assert lines[0] == "eqsolve study: [------------------------] 0/3 cases"
+    assert lines[1].endswith("0/3 cases, 2 running")
+    status = {r["case_id"]: r["status"] for r in
+              json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]}  # fmt: skip
+    if not kill:
+        assert done.returncode == 0 and set(status.values()) == {"done"}
+        return
+    assert done.returncode == 1
+    assert status["body_mass=550"] == status["body_mass=570"] == "done"
+    assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
+    assert lines[-1].startswith("eqsolve: warning: 1 of 3 cases failed")
+    assert "body_mass=600" in done.stdout and "failed: worker lost" in done.stdout
 
 
 def test_failure_study_cases_mirror_and_verdict(tmp_path, client):
