@@ -249,8 +249,10 @@ def docs_block(r) -> str:
     lines = [
         f"Figures of `python benchmarks/study_scale.py` (benchmarks/study_scale.json) on "
         f"{r['cpus']} cores; 1-minute load average {la['start']:.1f} at the start, "
-        f"{la['end']:.1f} at the end (above {r['cpus']} other processes shared the cores, "
-        "and the wall-time ratios measure that contention as much as the engine). "
+        f"{la['end']:.1f} at the end"
+        + (" (more runnable processes than cores: the wall-time ratios measure that "
+           "contention as much as the engine). " if max(la.values()) > r["cpus"] else ". ")
+        + "Quick run (reduced sizes), not figures to keep. " * bool(r.get("quick")) +
         "`cpu / wall` is the worker processes' CPU time for their cases over the cases' "
         "wall time: 1 on an idle core.",
         "",
