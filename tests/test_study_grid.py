@@ -5,7 +5,7 @@ Drainage on the two-sphere barge with few heels: a case costs a few tenths of a 
 (mostly its curve.png), so what is measured is the engine. One LocalCluster of two
 workers is shared by the module; the serial reference is the same cases made by hand in
 this process (Problem methods, the method registry, the report) and compared field by
-field; the lost-worker test runs the engine's own LocalCluster (jobs=1).
+field; the lost-worker test runs the engine's own LocalCluster (jobs=2).
 """
 
 from __future__ import annotations
@@ -430,10 +430,21 @@ body_mass = [560.0, 5000.0, 500.0]
 
 def _dies_on_heavy_case(task):
     """The engine's task, except that the worker process is killed (SIGKILL, as by the
-    kernel's out-of-memory killer) on the 600 kg case."""
+    kernel's out-of-memory killer) on the 600 kg case, once the driver has written the
+    other case (its result no longer on a worker, nor that case waiting behind this one
+    on the dying worker, where dask would count it a suspect of the death too)."""
     if task["parameters"].get("body_mass") == 600.0:
+        _wait_for(Path(task["problem_file"]).parent / "out" / "cases" / "body_mass=560")
         os.kill(os.getpid(), signal.SIGKILL)
     return _REAL_SOLVE_CASE(task)
+
+
+def _wait_for(path, timeout_s=300.0):
+    import time
+
+    t0 = time.monotonic()
+    while not path.exists() and time.monotonic() - t0 < timeout_s:
+        time.sleep(0.1)
 
 
 _REAL_SOLVE_CASE = grid.solve_case
@@ -451,13 +462,11 @@ body_mass = [560.0, 600.0]
 """
     study = write_study(tmp_path, text)
     monkeypatch.setattr(grid, "solve_case", _dies_on_heavy_case)
-    # No retries: the first death is final (the default is three), and one task at a time
-    # on the worker, so that the other case waits on the scheduler, not in the dying
-    # worker's queue (whose tasks all count as suspects of the death).
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}):
-        # jobs=1: the LocalCluster the engine starts itself, under this configuration
-        outcome = grid.run_study(study, tmp_path / "out", jobs=1)
+    # No retries: the first death is final (the default is three). Two workers, one case
+    # each: the 600 kg case's worker dies once the other case is written.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        # the LocalCluster the engine starts itself, under this configuration
+        outcome = grid.run_study(study, tmp_path / "out", jobs=2)
     status = {r.case_id: r.status for r in outcome.results}
     assert status["body_mass=560"] == "done"
     assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
@@ -465,7 +474,8 @@ body_mass = [560.0, 600.0]
 
 
 KILLER = """
-import os, signal, sys
+import os, signal, sys, time
+from pathlib import Path
 
 from eqsolve.studies import grid
 
@@ -473,7 +483,11 @@ _real = grid.solve_case
 
 
 def dies(task):
-    if task["parameters"].get("body_mass") == 600.0:
+    if task["parameters"].get("body_mass") == 600.0:  # once the other case is written
+        other = Path(task["problem_file"]).parent / "out" / "cases" / "body_mass=560"
+        t0 = time.monotonic()
+        while not other.exists() and time.monotonic() - t0 < 300.0:
+            time.sleep(0.1)
         os.kill(os.getpid(), signal.SIGKILL)
     return _real(task)
 
@@ -490,8 +504,8 @@ if __name__ == "__main__":
 
 def run_cli(tmp_path, args, kill=False):
     """`eqsolve ARGS` in a process of its own (its stderr is what a user sees); with
-    `kill`, through a script whose workers are killed on the 600 kg case, dask allowing
-    no retry (a worker's death is final) and one task per worker at a time."""
+    `kill`, through a script whose worker is killed on the 600 kg case once the 560 kg
+    case is written (as _dies_on_heavy_case), dask allowing no retry."""
     import subprocess
     import sys
 
@@ -501,7 +515,6 @@ def run_cli(tmp_path, args, kill=False):
     if kill:
         (tmp_path / "killer.py").write_text(KILLER)
         env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "0"
-        env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"
         cmd = [sys.executable, str(tmp_path / "killer.py"), *args]
     else:
         cmd = [sys.executable, "-m", "eqsolve", *args]
@@ -522,24 +535,24 @@ def test_a_two_worker_study_prints_only_eqsolve_lines_on_stderr(tmp_path, kill):
 method = "drainage"
 heel = "{HEELS}"
 [axes]
-body_mass = [550.0, 600.0, 570.0]
+body_mass = [560.0, 600.0]
 """
     write_study(tmp_path, text)
     done = run_cli(tmp_path, ["study", "grid", "study.toml", "--out", "out", "--jobs", "2"],
                    kill=kill)  # fmt: skip
     assert foreign_lines(done.stderr) == [], done.stderr
     lines = done.stderr.splitlines()
-    assert lines[0] == "eqsolve study: [------------------------] 0/3 cases"
-    assert lines[1].endswith("0/3 cases, 2 running")
+    assert lines[0] == "eqsolve study: [------------------------] 0/2 cases"
+    assert lines[1].endswith("0/2 cases, 2 running")
     status = {r["case_id"]: r["status"] for r in
               json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]}  # fmt: skip
     if not kill:
         assert done.returncode == 0 and set(status.values()) == {"done"}
         return
     assert done.returncode == 1
-    assert status["body_mass=550"] == status["body_mass=570"] == "done"
+    assert status["body_mass=560"] == "done"
     assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
-    assert lines[-1].startswith("eqsolve: warning: 1 of 3 cases failed")
+    assert lines[-1].startswith("eqsolve: warning: 1 of 2 cases failed")
     assert "body_mass=600" in done.stdout and "failed: worker lost" in done.stdout
 
 
