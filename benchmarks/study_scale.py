@@ -198,7 +198,8 @@ def main(argv=None):
     result["projection"] = {
         "cases": PROJECTED_CASES,
         "case_s": t_case,
-        "case": "one nlp case of section 1 (the barge, 7 states) on one worker",
+        "case": f"one nlp case of section 1 (the barge, {2 if quick else 7} states) on one "
+                "worker",
         "overhead_per_case_s": over,
         "start_s": start,
         "efficiency_measured": eff,
