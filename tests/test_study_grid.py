@@ -15,6 +15,7 @@ import json
 import multiprocessing
 import os
 import random
+import re
 import shutil
 import signal
 from pathlib import Path
@@ -426,6 +427,58 @@ body_mass = [560.0, 5000.0, 500.0]
     # A rerun tries the failed case again and skips the others.
     again = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
     assert [r.status[:6] for r in again.results] == ["skippe", "failed", "skippe"]
+
+
+def _solver_raises_on_heavy_case(task):
+    """The engine's task, the method raising on the 600 kg case (as IPOPT's interface
+    may): within solve_case, in the worker process."""
+    if task["parameters"].get("body_mass") != 600.0:
+        return _REAL_SOLVE_CASE(task)
+
+    def raises(*args, **kwargs):
+        raise RuntimeError("the method gave up")
+
+    real, grid.solve_curve = grid.solve_curve, raises
+    try:
+        return _REAL_SOLVE_CASE(task)
+    finally:
+        grid.solve_curve = real
+
+
+def test_each_kind_of_failing_case_gets_its_row(tmp_path, client, monkeypatch):
+    """A solver error, states that did not converge (the CG over the bow end: no trim
+    balances it) and bad parameters each get their row; the other case is done; exit 1.
+    (A lost worker: test_a_lost_worker_fails_its_case_only_with_jobs.)"""
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[[case]]
+name = "ok"
+[[case]]
+name = "raises"
+body_mass = 600.0
+[[case]]
+name = "bow"
+cg = [0.0, 0.0, 0.05]
+[[case]]
+name = "sinks"
+body_mass = 5000.0
+"""
+    monkeypatch.setattr(grid, "solve_case", _solver_raises_on_heavy_case)
+    out = tmp_path / "out"
+    outcome = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
+    status = {r.case_id.split("_")[0]: r.status for r in outcome.results}
+    assert status["ok"] == "done"
+    assert status["raises"] == "failed: solver error: RuntimeError: the method gave up"
+    assert re.fullmatch(r"failed: [1-6] of 6 states did not converge \(heel -?\d.* deg\)",
+                        status["bow"]), status["bow"]
+    assert status["sinks"].startswith("failed: bad parameters: ")
+    assert outcome.exit_code == 1 and outcome.n_failed == 3
+    bow = next(r for r in outcome.results if r.case_id.startswith("bow"))
+    assert (out / "cases" / bow.case_id / "curve.json").is_file()  # its files are kept
+    assert not any(p.name.startswith(("raises", "sinks")) for p in (out / "cases").iterdir())
+    rows = (out / "summary.csv").read_text().splitlines()
+    assert sum("failed: " in r for r in rows) == 3  # the status cell, quoted when it has commas
 
 
 def _dies_on_heavy_case(task):

@@ -9,7 +9,8 @@ The engine must give every field of every curve.json and of the summary equal to
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
 status). The nlp stability check's smallest curvature comes from ARPACK, whose
 iterations start from a random vector: two runs of the same process differ in its last
-digits, so that field alone is compared to 1e-9 relative.
+digits, so that field alone is compared to 1e-9 relative; the other numbers to 1e-12
+relative (1e-10 absolute, for the values that are zero).
 
 The two-sphere barge (tests/data), one flexible pressure and the rigid curve, three
 heels: about ten seconds of solving.
@@ -61,6 +62,11 @@ def assert_equal_docs(got, ref, path=""):
             assert_equal_docs(a, b, f"{path}[{i}]")
     elif path.endswith(".min_curvature") and ref is not None:
         assert got == pytest.approx(ref, rel=1e-9), path
+    elif isinstance(ref, float) and isinstance(got, float):
+        # alone, the two give the same bits; within the whole suite the process that
+        # makes the reference has solved much before, and a moment of zero (heel 0)
+        # came out 3e-14 N m against -5e-14
+        assert got == pytest.approx(ref, rel=1e-12, abs=1e-10), path
     else:
         assert got == ref, path
 

@@ -178,7 +178,8 @@ def format_summary(summary) -> str:
                      f"{f(s.get('angle_of_max_gz_deg'), '7.1f'):>7} "
                      f"{f(s.get('angle_of_vanishing_stability_deg'), '10.2f'):>10} "
                      f"{f(s.get('area_0_30_m_rad'), '9.5f'):>9} "
-                     f"{c['n_converged']:>4}/{c['n_states']:<4}  {c.get('status', '')}")  # fmt: skip
+                     f"{c['n_converged']:>4}/{c['n_states']:<4}  "
+                     f"{c.get('status', '')}")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

@@ -297,7 +297,7 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
                 try:
                     res = fut.result()
                 except Exception as err:  # noqa: BLE001 - KilledWorker, a lost connection
-                    res = {"ok": False, "error": _lost(err)}
+                    res = {"ok": False, "error": _task_error(err)}
                 fut.release()
                 results[case.case_id] = _finish_case(study, cases_dir, case, h, res)
                 tracker.finished(results[case.case_id].failed)
@@ -309,14 +309,21 @@ def case_root(study: Study, out: Path) -> Path:
     return out / study.cases_dir if study.cases_dir else out
 
 
-def _lost(err) -> str:
-    """The row of a case whose worker died or could not be reached."""
-    if type(err).__name__ == "KilledWorker":
+def _task_error(err) -> str:
+    """The row of a case whose task raised: its worker died or could not be reached, or
+    (outside solve_case's own handling: the task's transfer, a worker out of memory) an
+    error on the worker."""
+    name = type(err).__name__
+    if name == "KilledWorker":
         # dask's message names the worker's address and a web page; what the row needs
         # is what happened
         return ("worker lost: KilledWorker: the worker process died while solving this "
                 "case (every attempt dask.distributed allows)")
-    return f"worker lost: {type(err).__name__}: {err}"
+    if isinstance(err, (OSError, TimeoutError)) or name in ("CommClosedError",
+                                                             "CancelledError",
+                                                             "FutureCancelledError"):
+        return f"worker lost: {name}: {err}"
+    return f"error on the worker: {name}: {err}"
 
 
 def check_out_dir(out_dir) -> Path:
