@@ -5,7 +5,7 @@ Drainage on the two-sphere barge with few heels: a case costs a few tenths of a 
 (mostly its curve.png), so what is measured is the engine. One LocalCluster of two
 workers is shared by the module; the serial reference is the same cases made by hand in
 this process (Problem methods, the method registry, the report) and compared field by
-field; the lost-worker test runs the engine's own LocalCluster (jobs=1).
+field; the lost-worker test runs the engine's own LocalCluster (jobs=2).
 """
 
 from __future__ import annotations
@@ -15,7 +15,9 @@ import json
 import multiprocessing
 import os
 import random
+import re
 import shutil
+import signal
 from pathlib import Path
 
 import pytest
@@ -197,6 +199,40 @@ def test_bad_study_file_names_file_and_field_and_touches_nothing(tmp_path, text,
     assert sorted((str(p), p.stat().st_mtime_ns) for p in out.rglob("*")) == before
 
 
+def snapshot(root):
+    """Every entry below root: its bytes (files), its mode and mtime."""
+    return {str(p.relative_to(root)): (p.read_bytes() if p.is_file() else None,
+                                       p.stat().st_mode, p.stat().st_mtime_ns)
+            for p in sorted(root.rglob("*"))}  # fmt: skip
+
+
+@pytest.mark.parametrize("text, fld, words", [BAD[0], BAD[3], BAD[6], BAD[-1]])
+def test_bad_study_file_on_the_command_line(tmp_path, capsys, text, fld, words):
+    """One stderr line naming the file and the field, exit 2, DIR byte for byte as it was
+    (a previous study's results in it)."""
+    from eqsolve.cli import main as eqsolve_main
+
+    out = tmp_path / "out"
+    (out / "cases" / "old").mkdir(parents=True)
+    (out / "cases" / "old" / "curve.json").write_bytes(b'{"states": []}\n')
+    (out / "summary.csv").write_bytes(b"case_id,status\nold,done\n")
+    before = snapshot(out)
+    body = text if "method =" in text else f'method = "drainage"\n{text}'
+    path = tmp_path / "bad.toml"
+    if text.startswith("problem"):
+        path.write_text(body)
+    else:
+        shutil.copy(BARGE, tmp_path / BARGE.name)
+        path.write_text(f'problem = "{BARGE.name}"\n' + body)
+    assert eqsolve_main(["study", "grid", str(path), "--out", str(out), "--jobs", "2"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.count("\n") == 1
+    assert captured.err.startswith(f"eqsolve: error: {path.resolve()}: {fld}: ")
+    assert words in captured.err
+    assert snapshot(out) == before
+
+
 def test_out_dir_that_is_a_file_is_refused_before_writing(tmp_path):
     study = write_study(tmp_path, GRID)
     out = tmp_path / "out"
@@ -299,13 +335,31 @@ def _drop_column(text, name):
     return [ln[:k] + ln[k + 1:] for ln in lines]
 
 
+def _counting_solve_case(task):
+    """The engine's task, each solve logged beside the problem file (on any worker)."""
+    with open(Path(task["problem_file"]).parent / "solves.log", "a") as f:
+        f.write(task["case_id"] + "\n")
+    return _REAL_SOLVE_CASE(task)
+
+
+def solves(tmp_path):
+    log = tmp_path / "solves.log"
+    found = sorted(log.read_text().split()) if log.exists() else []
+    log.unlink(missing_ok=True)
+    return found
+
+
 def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
     small = GRID.replace("cg_z = [0.05, 0.08]\n", "")
     first = write_study(tmp_path, small.replace("[10000.0, 20000.0]", "[10000.0]"), "part.toml")
     full = write_study(tmp_path, small, "full.toml")
     out = tmp_path / "out"
+    monkeypatch.setattr(grid, "solve_case", _counting_solve_case)
+    # The study interrupted after its first two cases: what it leaves is what the part
+    # study (those two cases) writes.
     part = grid.run_study(first, out, scheduler=client)
     assert [r.status for r in part.results] == ["done"] * 2
+    assert solves(tmp_path) == sorted(r.case_id for r in part.results)
     stamps = {p.name: (p / "curve.json").stat().st_ino for p in (out / "cases").iterdir()}
     # A driver killed while writing a case leaves only a hidden temporary directory.
     leftover = out / "cases" / ".tmp-pressure=20000_failed=none-x"
@@ -314,6 +368,8 @@ def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
 
     rest = grid.run_study(full, out, scheduler=client)
     status = {r.case_id: r.status for r in rest.results}
+    # only the two cases missing were solved
+    assert solves(tmp_path) == sorted(c for c in status if not c.startswith("pressure=10000"))
     old = {cid for cid in status if cid.startswith("pressure=10000")}
     assert old == set(stamps) and len(status) == 4
     assert all(status[c] == "skipped" for c in old)
@@ -332,13 +388,13 @@ def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
 
     monkeypatch.setattr(grid, "_client", no_cluster)
     again = grid.run_study(full, out, jobs=1)
-    assert again.n_skipped == 4
-    monkeypatch.undo()
+    assert again.n_skipped == 4 and solves(tmp_path) == []
+    monkeypatch.setattr(grid, "_client", _REAL_CLIENT)
 
     # Other inputs (the heels here) make another hash: solved again, replaced whole.
     changed = write_study(tmp_path, small.replace(HEELS, "-20:10:20"), "full.toml")
     third = grid.run_study(changed, out, scheduler=client)
-    assert third.n_done == 4
+    assert third.n_done == 4 and len(solves(tmp_path)) == 4
     assert len(curve_doc(out, third.results[0].case_id)["states"]) == 5
     assert sorted(p.name for p in (out / "cases").iterdir()) == sorted(status)
 
@@ -373,14 +429,79 @@ body_mass = [560.0, 5000.0, 500.0]
     assert [r.status[:6] for r in again.results] == ["skippe", "failed", "skippe"]
 
 
+def _solver_raises_on_heavy_case(task):
+    """The engine's task, the method raising on the 600 kg case (as IPOPT's interface
+    may): within solve_case, in the worker process."""
+    if task["parameters"].get("body_mass") != 600.0:
+        return _REAL_SOLVE_CASE(task)
+
+    def raises(*args, **kwargs):
+        raise RuntimeError("the method gave up")
+
+    real, grid.solve_curve = grid.solve_curve, raises
+    try:
+        return _REAL_SOLVE_CASE(task)
+    finally:
+        grid.solve_curve = real
+
+
+def test_each_kind_of_failing_case_gets_its_row(tmp_path, client, monkeypatch):
+    """A solver error, states that did not converge (the CG over the bow end: no trim
+    balances it) and bad parameters each get their row; the other case is done; exit 1.
+    (A lost worker: test_a_lost_worker_fails_its_case_only_with_jobs.)"""
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[[case]]
+name = "ok"
+[[case]]
+name = "raises"
+body_mass = 600.0
+[[case]]
+name = "bow"
+cg = [0.0, 0.0, 0.05]
+[[case]]
+name = "sinks"
+body_mass = 5000.0
+"""
+    monkeypatch.setattr(grid, "solve_case", _solver_raises_on_heavy_case)
+    out = tmp_path / "out"
+    outcome = grid.run_study(write_study(tmp_path, text), out, scheduler=client)
+    status = {r.case_id.split("_")[0]: r.status for r in outcome.results}
+    assert status["ok"] == "done"
+    assert status["raises"] == "failed: solver error: RuntimeError: the method gave up"
+    assert re.fullmatch(r"failed: [1-6] of 6 states did not converge \(heel -?\d.* deg\)",
+                        status["bow"]), status["bow"]
+    assert status["sinks"].startswith("failed: bad parameters: ")
+    assert outcome.exit_code == 1 and outcome.n_failed == 3
+    bow = next(r for r in outcome.results if r.case_id.startswith("bow"))
+    assert (out / "cases" / bow.case_id / "curve.json").is_file()  # its files are kept
+    assert not any(p.name.startswith(("raises", "sinks")) for p in (out / "cases").iterdir())
+    rows = (out / "summary.csv").read_text().splitlines()
+    assert sum("failed: " in r for r in rows) == 3  # the status cell, quoted when it has commas
+
+
 def _dies_on_heavy_case(task):
-    """The engine's task, except that the worker process dies on the 600 kg case."""
+    """The engine's task, except that the worker process is killed (SIGKILL, as by the
+    kernel's out-of-memory killer) on the 600 kg case, once the driver has written the
+    other case (its result no longer on a worker, nor that case waiting behind this one
+    on the dying worker, where dask would count it a suspect of the death too)."""
     if task["parameters"].get("body_mass") == 600.0:
-        os._exit(3)
+        _wait_for(Path(task["problem_file"]).parent / "out" / "cases" / "body_mass=560")
+        os.kill(os.getpid(), signal.SIGKILL)
     return _REAL_SOLVE_CASE(task)
 
 
+def _wait_for(path, timeout_s=300.0):
+    import time
+
+    t0 = time.monotonic()
+    while not path.exists() and time.monotonic() - t0 < timeout_s:
+        time.sleep(0.1)
+
+
 _REAL_SOLVE_CASE = grid.solve_case
+_REAL_CLIENT = grid._client
 
 
 def test_a_lost_worker_fails_its_case_only_with_jobs(tmp_path, monkeypatch):
@@ -394,17 +515,98 @@ body_mass = [560.0, 600.0]
 """
     study = write_study(tmp_path, text)
     monkeypatch.setattr(grid, "solve_case", _dies_on_heavy_case)
-    # No retries: the first death is final (the default is three), and one task at a time
-    # on the worker, so that the other case waits on the scheduler, not in the dying
-    # worker's queue (whose tasks all count as suspects of the death).
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}):
-        # jobs=1: the LocalCluster the engine starts itself, under this configuration
-        outcome = grid.run_study(study, tmp_path / "out", jobs=1)
+    # No retries: the first death is final (the default is three). Two workers, one case
+    # each: the 600 kg case's worker dies once the other case is written.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        # the LocalCluster the engine starts itself, under this configuration
+        outcome = grid.run_study(study, tmp_path / "out", jobs=2)
     status = {r.case_id: r.status for r in outcome.results}
     assert status["body_mass=560"] == "done"
     assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
     assert outcome.exit_code == 1
+
+
+KILLER = """
+import os, signal, sys, time
+from pathlib import Path
+
+from eqsolve.studies import grid
+
+_real = grid.solve_case
+
+
+def dies(task):
+    if task["parameters"].get("body_mass") == 600.0:  # once the other case is written
+        other = Path(task["problem_file"]).parent / "out" / "cases" / "body_mass=560"
+        t0 = time.monotonic()
+        while not other.exists() and time.monotonic() - t0 < 300.0:
+            time.sleep(0.1)
+        os.kill(os.getpid(), signal.SIGKILL)
+    return _real(task)
+
+
+if __name__ == "__main__":
+    from eqsolve.cli import main
+
+    import killer  # the workers unpickle killer.dies: this file, on their path
+
+    grid.solve_case = killer.dies
+    sys.exit(main(sys.argv[1:]))
+"""
+
+
+def run_cli(tmp_path, args, kill=False):
+    """`eqsolve ARGS` in a process of its own (its stderr is what a user sees); with
+    `kill`, through a script whose worker is killed on the 600 kg case once the 560 kg
+    case is written (as _dies_on_heavy_case), dask allowing no retry."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    src = Path(grid.__file__).resolve().parents[2]
+    env["PYTHONPATH"] = os.pathsep.join([str(src), str(tmp_path)])
+    if kill:
+        (tmp_path / "killer.py").write_text(KILLER)
+        env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "0"
+        cmd = [sys.executable, str(tmp_path / "killer.py"), *args]
+    else:
+        cmd = [sys.executable, "-m", "eqsolve", *args]
+    return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+
+
+def foreign_lines(stderr):
+    return [ln for ln in stderr.splitlines() if not ln.startswith("eqsolve")]
+
+
+@pytest.mark.parametrize("kill", [False, True], ids=["clean", "a-worker-killed"])
+def test_a_two_worker_study_prints_only_eqsolve_lines_on_stderr(tmp_path, kill):
+    """The command line with --jobs 2: on stderr the progress bar and eqsolve's warning,
+    nothing of dask.distributed's (the cluster's start and shutdown, and with a worker
+    killed the scheduler's and nanny's reports of it and the worker's restart)."""
+    text = f"""
+method = "drainage"
+heel = "{HEELS}"
+[axes]
+body_mass = [560.0, 600.0]
+"""
+    write_study(tmp_path, text)
+    done = run_cli(tmp_path, ["study", "grid", "study.toml", "--out", "out", "--jobs", "2"],
+                   kill=kill)  # fmt: skip
+    assert foreign_lines(done.stderr) == [], done.stderr
+    lines = done.stderr.splitlines()
+    assert lines[0] == "eqsolve study: [------------------------] 0/2 cases"
+    assert lines[1].endswith("0/2 cases, 2 running")
+    status = {r["case_id"]: r["status"] for r in
+              json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]}  # fmt: skip
+    if not kill:
+        assert done.returncode == 0 and set(status.values()) == {"done"}
+        return
+    assert done.returncode == 1
+    assert status["body_mass=560"] == "done"
+    assert status["body_mass=600"].startswith("failed: worker lost: KilledWorker")
+    assert lines[-1].startswith("eqsolve: warning: 1 of 2 cases failed")
+    assert "body_mass=600" in done.stdout and "failed: worker lost" in done.stdout
 
 
 def test_failure_study_cases_mirror_and_verdict(tmp_path, client):
