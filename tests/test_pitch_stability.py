@@ -184,4 +184,7 @@ def test_nlp_records_carry_stable_and_min_curvature():
                             {"sensitivity": False})
     r = curve.states[0].record
     assert r["stable"] is True and r["min_curvature"] > 0
-    assert list(r)[-2:] == ["stable", "min_curvature"]
+    assert list(r)[-4:] == ["stable", "min_curvature", "refinement", "branches"]
+    assert set(r["refinement"]) == {"reason", "intermediate_heels_deg", "iterations",
+                                    "converged"}
+    assert r["branches"] == []

@@ -27,7 +27,8 @@ DATA = Path(__file__).parent / "data"
 BARGE = DATA / "barge_two_spheres.toml"
 DEG = math.pi / 180.0
 SIDE_KEYS = {"max_gz_m", "angle_of_max_gz_deg", "angle_of_vanishing_stability_deg",
-             "range_of_positive_stability_deg", "area_m_rad"}  # fmt: skip
+             "range_of_positive_stability_deg", "area_m_rad", "capsized_equilibrium_heel_deg",
+             "area_vanishing_to_capsized_m_rad"}  # fmt: skip
 
 
 def run(heels, g, ok=None):

@@ -385,13 +385,14 @@ def format_table(document, bags_text) -> str:
         f"eqsolve {document['eqsolve_version']}: {prob['name']} ({prob['file']}): "
         f"method {document['method']}, {bags_text}, {len(document['states'])} states"
     ]
+    # pitch beside trim: near 90 deg a large trim is a small pitch (docs/reference.md)
     lines.append(f"{'heel_deg':>9} {'righting_moment_Nm':>19} {'gz_m':>10} {'trim_deg':>9} "
-                 f"{'cg_height_m':>12} {'converged':>9}")  # fmt: skip
+                 f"{'pitch_deg':>9} {'cg_height_m':>12} {'converged':>9}")  # fmt: skip
     for s in document["states"]:
         lines.append(
             f"{_f(s.get('heel_deg'), '9.2f'):>9} {_f(s.get('righting_moment_Nm'), '19.6g'):>19} "
             f"{_f(s.get('gz_m'), '10.5f'):>10} {_f(s.get('trim_deg'), '9.3f'):>9} "
-            f"{_f(s.get('cg_height_m'), '12.5f'):>12} "
+            f"{_f(s.get('pitch_deg'), '9.3f'):>9} {_f(s.get('cg_height_m'), '12.5f'):>12} "
             f"{'yes' if s.get('converged') else 'no':>9}"
         )
     lines += format_summary(document["summary"])
@@ -403,13 +404,14 @@ def format_table(document, bags_text) -> str:
 
 def _has_load_case(document) -> bool:
     """The two-sided lines (equilibrium heel, both sides, openings) matter when the curve
-    may be asymmetric or the heels reach both sides; from 0 they would read n/a."""
+    may be asymmetric, the heels reach both sides, or they go past 90 deg (the capsized
+    equilibrium is a two-sided value); from 0 they would read n/a."""
     s = document["settings"]
     heels = [st.get("heel_deg") for st in document["states"]]
     return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), dict)
                 or s.get("heeling_moment_Nm")
                 or any(st.get("heel_free") for st in document["states"])
-                or any(h is not None and h < 0 for h in heels))  # fmt: skip
+                or any(h is not None and (h < 0 or h > 90.0) for h in heels))  # fmt: skip
 
 
 def format_criteria(summary) -> list:

@@ -17,6 +17,26 @@ A state's record is a StateRecord (typed) turned into the JSON-ready dict of
 docs/reference.md in one place, StateRecord.as_record; a bag that is part of the body
 is rigid_bag_record; a state not reached is failed_record.
 
+Adaptive continuation (a method that sets `adaptive = True` and implements measure and
+branch_record; nlp does). After each converged state b, reached from the last accepted
+state a on its side, the step is checked:
+
+- the set of bags in contact with the hull (a contact force above CONTACT_FRACTION of
+  the weight W) differs between a and b; or
+- M(b) departs from the secant through the two states before it (a and the one before
+  a) by more than ADAPT_M_FRACTION of the largest |M| accepted so far plus
+  ADAPT_FLOOR_GZ_M times W. A smooth curve passes this with the steps users take;
+  landing on another equilibrium, a bag changing its seat, does not. The first step
+  from the start of a side has no secant: only the contact test applies to it.
+
+Such a step is re-solved through its midpoint (each half checked the same way,
+recursively, down to steps of ADAPT_MIN_STEP_DEG). When the refined path ends on the
+same equilibrium as the direct step (M within BRANCH_M_FRACTION of the largest |M| plus
+BRANCH_FLOOR_GZ_M W, and the same bags in contact), the state is the direct one, as
+without the check; when it ends on another, both are kept in the state's `branches` and
+the refined one, continued from the upright through the finer steps, is the curve's.
+Every nlp state says what happened in `refinement` (docs/reference.md).
+
 The floating attitude (heel an unknown too, under a constant heeling moment M_h that
 heels toward +heel) is one state: its righting moment is M_h, its residuals add
 heel_moment_Nm (the righting moment of its final geometry minus M_h), and where no
@@ -40,6 +60,43 @@ CAPSIZES = "capsizes: heeling moment above the maximum righting moment"
 #: The floating attitude is sought within +-HEEL_LIMIT_FREE_DEG of upright (at 90 deg
 #: trim turns into a yaw, physics.pose.trim_is_yaw); reaching it is capsizing.
 HEEL_LIMIT_FREE_DEG = 89.0
+
+
+#: Adaptive continuation (module doc): a step is refined when M departs from the secant
+#: of the two states before it by more than ADAPT_M_FRACTION * max|M| + ADAPT_FLOOR_GZ_M * W
+ADAPT_M_FRACTION = 0.1
+ADAPT_FLOOR_GZ_M = 1e-3  # m of GZ
+ADAPT_MIN_STEP_DEG = 1.25  # no sub-step shorter than this
+#: a bag is in contact with the hull when its contact force exceeds this fraction of W
+CONTACT_FRACTION = 1e-2  # (1e-3 flickered with bags resting at a few N on the hull)
+#: two converged states at one heel are different equilibria when their M differ by more
+#: than BRANCH_M_FRACTION * max|M| + BRANCH_FLOOR_GZ_M * W (well above the solver's
+#: repeatability, 1e-10 W m on Pi / W) or their bags in contact differ
+BRANCH_M_FRACTION = 1e-4
+BRANCH_FLOOR_GZ_M = 1e-6
+
+
+def no_refinement() -> dict:
+    """The `refinement` of a state reached by one step (or not continued at all)."""
+    return {"reason": None, "intermediate_heels_deg": [], "iterations": 0, "converged": None}
+
+
+def adaptive_settings() -> dict:
+    """The adaptive continuation's tolerances, as a run stamps them into its settings."""
+    return {"m_fraction": ADAPT_M_FRACTION, "floor_gz_m": ADAPT_FLOOR_GZ_M,
+            "min_step_deg": ADAPT_MIN_STEP_DEG, "contact_fraction": CONTACT_FRACTION,
+            "branch_m_fraction": BRANCH_M_FRACTION, "branch_floor_gz_m": BRANCH_FLOOR_GZ_M}
+
+
+@dataclass
+class Measure:
+    """What the adaptive continuation compares between neighbouring states."""
+
+    heel_deg: float
+    moment_Nm: float
+    weight_N: float
+    contact: frozenset  # names of the bags in contact with the hull
+    attempt: Any = None
 
 
 def pitch_deg(heel_deg, trim_rad) -> float:
@@ -210,6 +267,106 @@ class ContinuationMethod:
     def curve_settings(self) -> dict:
         return {}
 
+    # ---- adaptive continuation (module doc)
+    adaptive = False
+
+    def measure(self, attempt: Attempt, heel_deg: float) -> Measure:
+        """M, W and the bags in contact of a converged attempt (adaptive methods)."""
+        raise NotImplementedError
+
+    def branch_record(self, m: Measure, from_heel_deg: float, curve: bool) -> dict:
+        """The `branches` entry of one equilibrium found at a heel (adaptive methods)."""
+        raise NotImplementedError
+
+    def add_iterations(self, attempt: Attempt, n: int) -> None:
+        """Count n further solver iterations (a refinement) on the attempt's result."""
+
+    def _reaches(self, attempt) -> int:
+        return int(getattr(attempt.result, "iterations", 0) or 0)
+
+    def _jump(self, hist, b: Measure, scale):
+        """Why the step from hist[-1] to b is refined, or None (module doc)."""
+        a = hist[-1]
+        if b.contact != a.contact:
+            return "bags in contact"
+        if len(hist) < 2 or abs(a.heel_deg - hist[-2].heel_deg) < 1e-12:
+            return None
+        p = hist[-2]
+        pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
+            a.heel_deg - p.heel_deg)
+        tol = ADAPT_M_FRACTION * scale + ADAPT_FLOOR_GZ_M * b.weight_N
+        return "righting moment" if abs(b.moment_Nm - pred) > tol else None
+
+    @staticmethod
+    def _same(a: Measure, b: Measure, scale) -> bool:
+        tol = BRANCH_M_FRACTION * scale + BRANCH_FLOOR_GZ_M * a.weight_N
+        return a.contact == b.contact and abs(a.moment_Nm - b.moment_Nm) <= tol
+
+    def _walk(self, hist, target_deg, scale, found, visited):
+        """The state at target_deg reached from hist[-1], a step refined through its
+        midpoint where it jumps (recursively, down to ADAPT_MIN_STEP_DEG). Accepted
+        states are appended to hist; a converged step to target_deg that a finer path
+        superseded goes to `found` with the heel it came from; each midpoint to
+        `visited`. Returns (the Measure reached or None if a step failed, iterations)."""
+        a = hist[-1]
+        attempt = self.solve_state(np.radians(target_deg), a.attempt.result)
+        iters = self._reaches(attempt)
+        if not attempt.converged:
+            return None, iters
+        b = self.measure(attempt, target_deg)
+        step = target_deg - a.heel_deg
+        if abs(step) <= ADAPT_MIN_STEP_DEG * (1 + 1e-9) or self._jump(hist, b, scale) is None:
+            hist.append(b)
+            return b, iters
+        found.append((b, a.heel_deg))
+        mid = a.heel_deg + step / 2
+        m, it = self._walk(hist, mid, scale, [], visited)
+        iters += it
+        if m is None:
+            return None, iters
+        visited.append(mid)
+        r, it = self._walk(hist, target_deg, scale, found, visited)
+        return r, iters + it
+
+    def _adapt(self, hist, heel_deg, direct: Attempt, scale):
+        """(attempt, refinement, branches) of a converged direct step to heel_deg from
+        hist[-1] (module doc); hist gets the accepted states."""
+        a = hist[-1]
+        b = self.measure(direct, heel_deg)
+        if abs(heel_deg - a.heel_deg) <= 1e-12:  # the start itself, solved again
+            hist[-1] = b
+            return direct, no_refinement(), []
+        scale = max(scale, abs(b.moment_Nm))
+        reason = self._jump(hist, b, scale)
+        if reason is None:
+            hist.append(b)
+            return direct, no_refinement(), []
+        sub, found, visited = list(hist), [], []
+        mid = a.heel_deg + (heel_deg - a.heel_deg) / 2
+        m, iters = self._walk(sub, mid, scale, [], visited)
+        refined = None
+        if m is not None:
+            visited.append(mid)
+            refined, it = self._walk(sub, heel_deg, scale, found, visited)
+            iters += it
+        refinement = {"reason": reason,
+                      "intermediate_heels_deg": sorted(visited, key=lambda h: abs(h - a.heel_deg)),
+                      "iterations": int(iters), "converged": refined is not None}
+        total = self._reaches(direct) + iters
+        if refined is None or self._same(b, refined, scale):
+            self.add_iterations(direct, iters)
+            hist.append(b)
+            return direct, refinement, []
+        # another equilibrium: the refined path's is the curve's, then the others found
+        kept = [(refined, sub[-2].heel_deg)]
+        for m_, frm in [(b, a.heel_deg)] + found:
+            if all(not self._same(m_, k, scale) for k, _ in kept):
+                kept.append((m_, frm))
+        branches = [self.branch_record(m_, frm, n == 0) for n, (m_, frm) in enumerate(kept)]
+        self.add_iterations(refined.attempt, total - self._reaches(refined.attempt))
+        hist[:] = sub
+        return refined.attempt, refinement, branches
+
     # ---- the continuation
     def solve_curve(self, heels_deg, progress=None) -> CurveOutcome:
         order, start = continuation_order(heels_deg)
@@ -217,14 +374,30 @@ class ContinuationMethod:
         upright = self.upright()
         starts = {}
         gm0 = None
+        hist = {}
+        if self.adaptive and upright is not None:
+            m0 = self.measure(Attempt(True, upright), 0.0)
+            hist = {True: [m0], False: [m0]}
         for done, i in enumerate(order):
             heel_deg = float(heels_deg[i])
             side = i >= start
             t0 = time.perf_counter()
             attempt = self.solve_state(np.radians(heel_deg), starts.get(side, upright))
+            extra = None
+            if self.adaptive and attempt.converged:
+                if side in hist:
+                    scale = max(abs(m.moment_Nm) for ms in hist.values() for m in ms)
+                    attempt, refinement, branches = self._adapt(hist[side], heel_deg, attempt,
+                                                                scale)
+                else:  # a cold start: the history of this side begins here
+                    hist[side] = [self.measure(attempt, heel_deg)]
+                    refinement, branches = no_refinement(), []
+                extra = {"refinement": refinement, "branches": branches}
             wall = time.perf_counter() - t0
             if attempt.converged:
                 outcomes[i], gm = self.converged_outcome(attempt, heel_deg, wall)
+                if extra is not None:
+                    outcomes[i].record.update(extra)
                 if heel_deg == 0.0:
                     gm0 = gm
             else:

@@ -59,6 +59,22 @@ sides
           (the whole area under the restoring lever), trapezoid rule through the
           states between them, both ends at L = 0; None when L does not vanish
           within the heels asked (the area is not known, and not guessed).
+      capsized_equilibrium_heel_deg  the second equilibrium on that side, the stable
+          one beyond the vanishing angle (a side-floating or inverted body): the first
+          heel beyond the vanishing angle where L goes from < 0 back to >= 0 (M = 0
+          with restoring slope dM/dphi > 0), linearly interpolated between the two
+          states around the change; a state at L = 0 (|GZ| <= ZERO_GZ_REL max|GZ|, as
+          for the equilibrium heel) after L < 0 counts as it is when it is the last
+          heel asked or L is > 0 beyond it (a touch of 0 between two negative values is
+          no crossing). None when L does not come back up within the heels asked (or
+          does not vanish). A box barge upright on its flat bottom has it at 180 deg by
+          symmetry.
+      area_vanishing_to_capsized_m_rad  integral of L d(phi), phi in rad, from the
+          vanishing angle to the capsized equilibrium, trapezoid rule, both ends at
+          L = 0: the negative lobe of the curve, signed (<= 0 when L stays negative in
+          between). Its magnitude times W is the work needed to heel the body back from
+          the capsized equilibrium over the vanishing angle. None with the capsized
+          equilibrium.
     Angles are heels as in the states (signed: the negative side's are < 0); the
     range is a width. A side is None when no heel beyond e was asked on it, and both
     are None when equilibrium_heel_deg is None (nothing to measure from).
@@ -234,6 +250,37 @@ def _first_drop(x, v):
     return None, None
 
 
+def _capsized(x, lever, k, vanishing, side_sign, tol):
+    """(heel, area_m_rad) of the capsized equilibrium on one side (module doc), or
+    (None, None). x, lever: the side's samples from e outwards (lever[0] = 0 at e); the
+    vanishing angle lies between x[k] and x[k + 1]; |L| <= tol is L = 0."""
+    sign = np.where(lever > tol, 1, np.where(lever < -tol, -1, 0))
+    n = len(x)
+    j = k + 1
+    while j < n and sign[j] >= 0:  # the first sample below 0 beyond the vanishing angle
+        j += 1
+    found = None
+    while found is None and j < n - 1:
+        if sign[j + 1] > 0:
+            a, b = lever[j], lever[j + 1]
+            found = (j, float(x[j] - a * (x[j + 1] - x[j]) / (b - a)))
+        elif sign[j + 1] == 0:
+            m = j + 1
+            while m < n and sign[m] == 0:
+                m += 1
+            if m == n or sign[m] > 0:
+                found = (j, float(x[j + 1]))
+            j = m  # else a touch of 0 between negative values: go on from there
+        else:
+            j += 1
+    if found is None:
+        return None, None
+    j, heel = found
+    xa = np.radians(np.concatenate([[vanishing], x[k + 1 : j + 1], [heel]]))
+    ya = np.concatenate([[0.0], lever[k + 1 : j + 1], [0.0]])
+    return heel, float(side_sign * np.sum(0.5 * (ya[1:] + ya[:-1]) * np.diff(xa)))
+
+
 def side_summary(heels_deg, gz_m, e, sign):
     """The summary of one side of a sorted curve from its equilibrium heel e (module doc).
 
@@ -248,9 +295,12 @@ def side_summary(heels_deg, gz_m, e, sign):
     k, vanishing = _first_drop(x, lever)
     last = len(x) - 1 if k is None else k  # the last sample of the positive range
     i = 1 + int(np.argmax(lever[1 : last + 1]))  # lever[0] is the equilibrium itself
+    capsized = capsized_area = None
     if k is None:
         span = area_m_rad = None
     else:
+        tol = ZERO_GZ_REL * float(np.max(np.abs(gz_m)))
+        capsized, capsized_area = _capsized(x, lever, k, vanishing, sign, tol)
         span = abs(vanishing - e)
         xa = np.radians(np.concatenate([x[: k + 1], [vanishing]]))
         ya = np.concatenate([lever[: k + 1], [0.0]])
@@ -261,6 +311,8 @@ def side_summary(heels_deg, gz_m, e, sign):
         "angle_of_vanishing_stability_deg": vanishing,
         "range_of_positive_stability_deg": span,
         "area_m_rad": area_m_rad,
+        "capsized_equilibrium_heel_deg": capsized,
+        "area_vanishing_to_capsized_m_rad": capsized_area,
     }
 
 

@@ -15,6 +15,8 @@ SIDE_ROWS = [
     ("angle of vanishing stability", "angle_of_vanishing_stability_deg", ".2f", "deg"),
     ("range of positive stability", "range_of_positive_stability_deg", ".2f", "deg"),
     ("area under the restoring lever", "area_m_rad", ".5f", "m rad"),
+    ("capsized equilibrium", "capsized_equilibrium_heel_deg", ".2f", "deg"),
+    ("area vanishing to capsized", "area_vanishing_to_capsized_m_rad", ".5f", "m rad"),
 ]
 
 

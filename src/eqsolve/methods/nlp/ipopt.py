@@ -51,6 +51,28 @@ WARM_OPTIONS = {
 }
 
 
+#: the largest trim (rad) a warm start across 90 deg is given (carried_trim): at 90 deg
+#: the pitch no longer depends on the trim, so a start there would have no direction
+MAX_CARRIED_TRIM = np.radians(80.0)
+
+
+def carried_trim(heel_from, trim, heel_to) -> float:
+    """The trim (rad) that starts a step from (heel_from, trim) to heel_to (rad).
+
+    The trim itself unless the step crosses heel +-90 deg. Under Rx(heel) Ry(trim) the
+    body's pitch is asin(cos(heel) sin(trim)) (methods.skeleton.pitch_deg): across 90 deg
+    cos(heel) changes sign, so the same trim would tilt the nose the other way, and the
+    capsized side would start from the mirror of the attitude just left. Across it the
+    start keeps the pitch instead: sin(trim') = sin(trim) cos(heel_from) / cos(heel_to),
+    within +-MAX_CARRIED_TRIM. A step that does not cross 90 deg (every step of a curve
+    that stays below it) is started exactly as before."""
+    c0, c1 = np.cos(heel_from), np.cos(heel_to)
+    if trim_is_yaw(heel_from) or trim_is_yaw(heel_to) or c0 * c1 > 0.0:
+        return float(trim)
+    s = np.clip(np.sin(trim) * c0 / c1, -np.sin(MAX_CARRIED_TRIM), np.sin(MAX_CARRIED_TRIM))
+    return float(np.arcsin(s))
+
+
 @dataclass
 class Solution:
     heel: float
@@ -84,7 +106,7 @@ class NLPSolver:
             solver, args = self.cold, {"x0": x0}
         else:
             # The bags carried rigidly with the body to the new heel: no penetration.
-            h, trim = start.x[0], 0.0 if held else start.x[1]
+            h, trim = start.x[0], 0.0 if held else carried_trim(start.heel, start.x[1], heel)
             x0 = self.model.initial_guess((h, trim, heel), self.model.bag_body_vertices(start.x))
             solver, args = self.warm, {"x0": x0, "lam_g0": start.lam_g, "lam_x0": start.lam_x}
         return self._run(heel, solver, self.p, (lbx, ubx, lbg, ubg), args)

@@ -23,8 +23,10 @@ from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from eqsolve.methods.nlp.stability import state_stability
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.errors import InputError
-from eqsolve.methods.skeleton import (CAPSIZES, HEEL_LIMIT_FREE_DEG, Attempt, ContinuationMethod,
-                                      StateRecord, bag_record_head, failed_record,
+from eqsolve.methods.skeleton import (CAPSIZES, CONTACT_FRACTION, HEEL_LIMIT_FREE_DEG, Attempt,
+                                      ContinuationMethod, Measure, StateRecord,
+                                      adaptive_settings, bag_record_head, failed_record,
+                                      no_refinement,
                                       rigid_bag_record, world_meshes)
 from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.residuals import final_geometry
@@ -97,6 +99,22 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
     return StateOutcome(record.as_record(), meshes), fg.gm_waterplane
 
 
+def contact_forces(model: EquilibriumNLP, sol: Solution) -> dict:
+    """{bag index: magnitude of the hull's resultant contact force on it (N)} of the
+    flexible bags with contact rows, as state_outcome reports it."""
+    h, trim, heel = sol.x[:3]
+    bag_body = model.bag_body_vertices(sol.x)
+    R = rotation(heel, trim)
+    out = {}
+    for lay in model.layout:
+        if lay.contact_row0 < 0:
+            continue
+        lam = sol.lam_g[lay.contact_row0 : lay.contact_row0 + lay.n_nodes]
+        f_body = (-model.W * lam)[:, None] * contact_gradients(model, bag_body[lay.bag])
+        out[lay.bag] = float(np.linalg.norm(f_body.sum(axis=0) @ R.T))
+    return out
+
+
 def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:
     """(n, 3) gradient of the hull's implicit at body-frame points X (n, 3); the mapped
     function of each size is kept on the model (EquilibriumNLP.contact_gradient_maps)."""
@@ -137,6 +155,31 @@ class NLP(ContinuationMethod):
                 sol.iterations = iterations
         return Attempt(sol.success, sol, f"IPOPT: {sol.status}")
 
+    # ---- adaptive continuation (methods.skeleton)
+    adaptive = True
+
+    def measure(self, attempt, heel_deg) -> Measure:
+        sol = attempt.result
+        model = self.solver.model
+        names = [b.name for b in self.problem.bags]
+        touching = frozenset(names[i] for i, f in contact_forces(model, sol).items()
+                             if f > CONTACT_FRACTION * model.W)
+        return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt)
+
+    def branch_record(self, m: Measure, from_heel_deg, curve) -> dict:
+        sol = m.attempt.result
+        out = {"curve": bool(curve), "righting_moment_Nm": m.moment_Nm,
+               "gz_m": m.moment_Nm / m.weight_N, "potential_J": float(sol.f * m.weight_N),
+               "trim_deg": float(np.degrees(sol.x[1])),
+               "bags_in_contact": [b.name for b in self.problem.bags if b.name in m.contact],
+               "reached_from_heel_deg": float(from_heel_deg),
+               "step_deg": float(m.heel_deg - from_heel_deg)}
+        out.update(state_stability(self.solver, sol))
+        return out
+
+    def add_iterations(self, attempt, n):
+        attempt.result.iterations += int(n)
+
     def converged_outcome(self, attempt, heel_deg, wall_s):
         outcome, gm = state_outcome(self.solver, attempt.result, wall_s, heel_deg)
         outcome.record.update(state_stability(self.solver, attempt.result))
@@ -158,6 +201,7 @@ def stamped_settings(solver: NLPSolver, build_s: float) -> dict:
         "n_unknowns": model.n_x,
         "n_constraints": model.n_g,
         "build_s": build_s,
+        "adaptive_continuation": adaptive_settings(),
     }
 
 
@@ -204,7 +248,8 @@ def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
         sol.iterations = iterations
         outcome = state_outcome(solver, sol, wall, heeling_moment=M_h)[0]
         # not checked: the heel is an unknown here, not imposed
-        outcome.record.update({"stable": None, "min_curvature": None})
+        outcome.record.update({"stable": None, "min_curvature": None,
+                               "refinement": no_refinement(), "branches": []})
     if progress:
         progress(1, 1, outcome.record["heel_deg"])
     settings_out = {**stamped_settings(solver, build_s), "heeling_moment_Nm": M_h,

@@ -23,6 +23,13 @@ Two numbers, both from sparse factorisations of the KKT matrix:
   most negative values of that operator (which="SA") are the negative eigenvalues.
 
 stable: no negative curvature and lambda_min > STABLE_TOL; min_curvature: lambda_min.
+Both null when the inertia cannot be trusted: it counts fewer negative pivots than
+active rows (impossible in exact arithmetic), or a negative curvature that the bounded
+search for negative eigenvalues (SA_MAXITER restarts) does not find. The pivots are
+taken without a stability test on a matrix whose Schur complement carries J_A' J_A /
+EPS, so a curvature below about 1e-6 of the largest entries can lose its sign; Lanczos
+resolves those (min_curvature), the inertia the large negative ones. On the bundled
+0:5:180 curve 3 of 37 states came out null this way (40, 100 and 105 deg).
 `reduced_hessian_dense` forms Z (QR of J_A') and the whole spectrum, for tests.
 
 Units: the NLP's, f = potential / W (m) over its scaled unknowns (h in m, angles in
@@ -101,6 +108,7 @@ def negative_curvatures(H, JA, eps=EPS):
 
 
 REFINE = 3  # refinement steps of a K(sigma) solve on the K_eps factorisation
+SA_MAXITER = 30  # Lanczos restarts in the search for negative eigenvalues
 
 
 def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
@@ -123,9 +131,18 @@ def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
 
     k = max(1, min(k, n - m - 1))
     A = spla.LinearOperator((n, n), matvec=op, dtype=float)
-    mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9)
-    if which == "SA":
-        mu = mu[mu < 0]
+    if which != "SA":
+        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9)
+        return np.sort(sigma + 1.0 / mu)
+    # Without an eigenvalue below sigma the smallest values of the operator are the
+    # cluster 1 / lambda of the stiff directions near 0+, on which Lanczos does not
+    # converge (minutes on the bundled model): bounded, and what converged is kept.
+    try:
+        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9,
+                        maxiter=SA_MAXITER)
+    except spla.ArpackNoConvergence as e:
+        mu = np.asarray(e.eigenvalues, float)
+    mu = mu[mu < 0]
     return np.sort(sigma + 1.0 / mu)
 
 
@@ -145,11 +162,16 @@ def state_stability(solver, sol) -> dict:
     try:
         H, JA = active_system(solver, sol)
         n_neg = negative_curvatures(H, JA)
-        if n_neg is None:
-            return {"stable": None, "min_curvature": None}
+        if n_neg is None or n_neg < 0:  # fewer negative pivots than active rows: the
+            return {"stable": None, "min_curvature": None}  # pivots lost their sign
         ev = list(reduced_eigenvalues(H, JA))
         if n_neg > 0:
-            ev += list(reduced_eigenvalues(H, JA, k=min(n_neg, N_EIG), which="SA"))
+            neg = list(reduced_eigenvalues(H, JA, k=min(n_neg, N_EIG), which="SA"))
+            if not neg and min(ev) > 0:
+                # the inertia counts a negative curvature that the eigenvalue search
+                # does not find: the two disagree, and the verdict is not known
+                return {"stable": None, "min_curvature": None}
+            ev += neg
     except (RuntimeError, ValueError, spla.ArpackNoConvergence, np.linalg.LinAlgError):
         return {"stable": None, "min_curvature": None}
     lam = float(min(ev))
