@@ -131,15 +131,20 @@ def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
 
     k = max(1, min(k, n - m - 1))
     A = spla.LinearOperator((n, n), matvec=op, dtype=float)
+    # ARPACK's default start is a random vector: the digits of min_curvature, and the
+    # Lanczos iteration count, then depend on the process (a study worker against the
+    # serial run). A fixed start, mapped once into the operator's range (the tangent
+    # space of the active constraints), makes them reproducible.
+    v0 = op(np.random.default_rng(0).standard_normal(n))
     if which != "SA":
-        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9)
+        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9, v0=v0)
         return np.sort(sigma + 1.0 / mu)
     # Without an eigenvalue below sigma the smallest values of the operator are the
     # cluster 1 / lambda of the stiff directions near 0+, on which Lanczos does not
     # converge (minutes on the bundled model): bounded, and what converged is kept.
     try:
         mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9,
-                        maxiter=SA_MAXITER)
+                        maxiter=SA_MAXITER, v0=v0)
     except spla.ArpackNoConvergence as e:
         mu = np.asarray(e.eigenvalues, float)
     mu = mu[mu < 0]
