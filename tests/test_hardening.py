@@ -825,8 +825,11 @@ def test_cli_the_longest_bag_name_makes_a_valid_mesh_file(tmp_path, earlier):
     for heel in ("heel_+000.0", "heel_+010.0"):
         ply = out / "meshes" / heel / f"{safe_name(name)}.ply"
         assert len(ply.name.encode()) <= 255 and ply.read_bytes().startswith(b"ply\n")
+    vtu = ply.with_suffix(".vtu")  # the ParaView file of the same part, the same cut
+    assert len(vtu.name.encode()) <= 255 and vtu.is_file()
     assert sorted(p.name for p in ply.parent.iterdir()) == sorted(
-        [ply.name, "hull.ply", "starboard.ply"])  # fmt: skip
+        [ply.name, "hull.ply", "starboard.ply", vtu.name, "hull.vtu", "starboard.vtu",
+         "straps.vtu", "waterplane.vtu"])  # fmt: skip
     # the earlier run's port.ply files and the user's file are not this run's: left alone
     assert (out / "meshes" / "heel_+005.0" / "port.ply").is_file()
     assert (out / "meshes" / "heel_+000.0" / "port.ply").is_file()
@@ -889,7 +892,9 @@ def test_cli_results_files_get_the_users_umask(earlier):
     fixed 0644)."""
     paths = [earlier, *earlier.rglob("*")]
     files = [p for p in paths if p.is_file() and p.name != "notes.txt"]
-    assert len(files) == 3 + 2 * 3  # curve.csv/.png/.json; hull and two bags per heel
+    # curve.csv/.png/.json, meshes/curve.pvd; per heel the PLY of the hull and two bags
+    # and the VTU of those three, the straps and the waterplane
+    assert len(files) == 3 + 1 + 2 * (3 + 5)
     assert {p.stat().st_mode & 0o777 for p in files} == {0o640}
     assert {p.stat().st_mode & 0o777 for p in paths if p.is_dir()} == {0o750}
 

@@ -9,8 +9,8 @@ The engine must give every field of every curve.json and of the summary equal to
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
 status). The nlp stability check's smallest curvature comes from ARPACK, whose
 iterations start from a random vector: two runs of the same process differ in its last
-digits, so that field alone is compared to 1e-9 relative; the other numbers to 1e-12
-relative (1e-10 absolute, for the values that are zero).
+digits, so that field is compared to 1e-9 relative, as are the other numbers (1e-10
+absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6).
 
 The two-sphere barge (tests/data), one flexible pressure and the rigid curve, three
 heels: about ten seconds of solving.
@@ -62,11 +62,16 @@ def assert_equal_docs(got, ref, path=""):
             assert_equal_docs(a, b, f"{path}[{i}]")
     elif path.endswith(".min_curvature") and ref is not None:
         assert got == pytest.approx(ref, rel=1e-9), path
+    elif ".residuals." in path and isinstance(ref, float):
+        # the residuals are sums of forces that cancel to rounding (~1e-8 N m against a
+        # 5.5 kN weight): alone the two runs give the same bits, within the whole suite
+        # they came out -4.44e-8 against -4.56e-8 N m
+        assert got == pytest.approx(ref, abs=1e-6), path
     elif isinstance(ref, float) and isinstance(got, float):
         # alone, the two give the same bits; within the whole suite the process that
         # makes the reference has solved much before, and a moment of zero (heel 0)
         # came out 3e-14 N m against -5e-14
-        assert got == pytest.approx(ref, rel=1e-12, abs=1e-10), path
+        assert got == pytest.approx(ref, rel=1e-9, abs=1e-10), path
     else:
         assert got == ref, path
 

@@ -109,6 +109,7 @@ def negative_curvatures(H, JA, eps=EPS):
 
 REFINE = 3  # refinement steps of a K(sigma) solve on the K_eps factorisation
 SA_MAXITER = 30  # Lanczos restarts in the search for negative eigenvalues
+LM_MAXITER = 60  # Lanczos restarts in the search for the eigenvalues nearest sigma
 
 
 def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
@@ -137,7 +138,16 @@ def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
     # space of the active constraints), makes them reproducible.
     v0 = op(np.random.default_rng(0).standard_normal(n))
     if which != "SA":
-        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9, v0=v0)
+        # Bounded as the search below: on a tension-field state (wrinkled skin, a
+        # cluster of near-zero curvatures near sigma) the unbounded default ran for
+        # minutes. What converged are the eigenvalues nearest sigma; none is an error.
+        try:
+            mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9,
+                            v0=v0, maxiter=LM_MAXITER)
+        except spla.ArpackNoConvergence as e:
+            mu = np.asarray(e.eigenvalues, float)
+            if mu.size == 0:
+                raise
         return np.sort(sigma + 1.0 / mu)
     # Without an eigenvalue below sigma the smallest values of the operator are the
     # cluster 1 / lambda of the stiff directions near 0+, on which Lanczos does not
