@@ -10,7 +10,8 @@ bar the wall times and what the engine adds (each curve's `study_case` setting, 
 status). The nlp stability check's smallest curvature comes from ARPACK, whose
 iterations start from a random vector: two runs of the same process differ in its last
 digits, so that field is compared to 1e-9 relative, as are the other numbers (1e-10
-absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6).
+absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6; the
+sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4 relative).
 
 The two-sphere barge (tests/data), one flexible pressure and the rigid curve, three
 heels: about ten seconds of solving.
@@ -62,6 +63,11 @@ def assert_equal_docs(got, ref, path=""):
             assert_equal_docs(a, b, f"{path}[{i}]")
     elif path.endswith(".min_curvature") and ref is not None:
         assert got == pytest.approx(ref, rel=1e-9), path
+    elif ".kkt." in path and isinstance(ref, float):
+        # the KKT diagnostics divide by slacks and multipliers near zero: a difference in
+        # the solution at rounding (below) shows in their sixth digit (a margin came out
+        # 1099175.7 against 1099170.5 within the whole suite)
+        assert got == pytest.approx(ref, rel=1e-4), path
     elif ".residuals." in path and isinstance(ref, float):
         # the residuals are sums of forces that cancel to rounding (~1e-8 N m against a
         # 5.5 kN weight): alone the two runs give the same bits, within the whole suite
