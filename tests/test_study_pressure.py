@@ -9,8 +9,8 @@ The engine must give every field of every curve.json and of the summary equal to
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
 status). The nlp stability check's smallest curvature comes from ARPACK, whose
 iterations start from a random vector: two runs of the same process differ in its last
-digits, so that field is compared to 1e-9 relative, as are the other numbers (1e-10
-absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6; the
+digits, so that field is compared to 1e-9 relative; the other numbers to 1e-6 relative,
+a hundred times the solver's tolerance (1e-10 absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6; the
 sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4 relative).
 
 The two-sphere barge (tests/data), one flexible pressure and the rigid curve, three
@@ -75,9 +75,10 @@ def assert_equal_docs(got, ref, path=""):
         assert got == pytest.approx(ref, abs=1e-6), path
     elif isinstance(ref, float) and isinstance(got, float):
         # alone, the two give the same bits; within the whole suite the process that
-        # makes the reference has solved much before, and a moment of zero (heel 0)
-        # came out 3e-14 N m against -5e-14
-        assert got == pytest.approx(ref, rel=1e-9, abs=1e-10), path
+        # makes the reference has solved much before, and the two agree to the solver's
+        # tolerance only: a moment of zero (heel 0) came out 3e-14 N m against -5e-14, a
+        # strap tension 3.73825441 against 3.73825447 N (1.7e-8 relative)
+        assert got == pytest.approx(ref, rel=1e-6, abs=1e-10), path
     else:
         assert got == ref, path
 
