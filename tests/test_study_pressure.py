@@ -7,11 +7,12 @@ with_rigid_bags, the method registry with the sensitivities where the method has
 the results document with the study's settings), summarised by the same curve_entry.
 The engine must give every field of every curve.json and of the summary equal to it,
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
-status). The nlp stability check's smallest curvature comes from ARPACK, whose
-iterations start from a random vector: two runs of the same process differ in its last
-digits, so that field is compared to 1e-9 relative; the other numbers to 1e-6 relative,
-a hundred times the solver's tolerance (1e-10 absolute, for the values that are zero; the residuals, zero to rounding, to 1e-6; the
-sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4 relative).
+status). Alone, the two give the same bits. Within the whole suite, the process that
+makes the reference has solved much before and the two agree to the solver's tolerance
+only, so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
+absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
+absolute; the sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4
+relative; the stability check's smallest curvature to 1e-9 relative.
 
 The two-sphere barge (tests/data), one flexible pressure and the rigid curve, three
 heels: about ten seconds of solving.
