@@ -35,6 +35,7 @@ from eqsolve.report.figures import (
     solved_problem,
     verdict_text,
 )
+from eqsolve.report.table import NO_HEELS, NOT_REACHED, SIDE_ROWS
 
 PAGE_IN = (8.27, 11.69)  # A4 portrait
 STATE_ROWS = 44  # rows of the table of states on one page
@@ -236,13 +237,6 @@ SUMMARY_ROWS = [
     ("area 30-40 deg", "area_30_40_m_rad", ".5f", "m rad"),
     ("equilibrium heel", "equilibrium_heel_deg", ".3f", "deg"),
 ]
-SIDE_ROWS = [
-    ("max GZ (restoring lever)", "max_gz_m", ".4f", "m"),
-    ("angle of max GZ", "angle_of_max_gz_deg", ".2f", "deg"),
-    ("angle of vanishing stability", "angle_of_vanishing_stability_deg", ".2f", "deg"),
-    ("range of positive stability", "range_of_positive_stability_deg", ".2f", "deg"),
-    ("area to the vanishing angle", "area_m_rad", ".5f", "m rad"),
-]
 
 
 def _summary_page(pages, document, comparison, page_no):
@@ -268,14 +262,14 @@ def _summary_page(pages, document, comparison, page_no):
     # without an equilibrium heel there is nothing to measure from; otherwise a side
     # without states is one no heel was asked on
     e = summ.get("equilibrium_heel_deg")
-    none_side = "n/a" if e is None else "no heels"
+    none_side = "n/a" if e is None else NO_HEELS
     for label, key, fmt, unit in SIDE_ROWS:
         cells = [label]
         for name in ("positive", "negative"):
             side = sides.get(name)
             v = None if side is None else side.get(key)
             cells.append(none_side if side is None else
-                         "not reached" if v is None else f"{v:{fmt}} {unit}")  # fmt: skip
+                         NOT_REACHED if v is None else f"{v:{fmt}} {unit}")  # fmt: skip
         pg.row(cells, xs)
     if e is None:
         pg.wrapped("n/a: the heels asked bracket no equilibrium heel (no upward crossing of "
