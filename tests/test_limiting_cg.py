@@ -32,6 +32,7 @@ from eqsolve.studies.limiting_cg import (
 )
 
 DATA = Path(__file__).parent / "data"
+BARGE_FILE = DATA / "barge_two_spheres.toml"
 HEELS = [float(h) for h in range(-5, 91, 5)]
 REACHABLE = parse_criteria("""
 name = "barge: limits the barge reaches"
@@ -77,7 +78,7 @@ def _verdicts(problem, z, criteria, method="drainage", settings=None):
 
 
 def test_bracket_two_mm_above_fails_two_mm_below_passes(barge):
-    rows = limiting_cg(barge, REACHABLE, heels=HEELS, method="drainage")
+    rows = limiting_cg(BARGE_FILE, REACHABLE, heels=HEELS, method="drainage")
     assert len(rows) == 1
     row = rows[0]
     assert list(row)[: len(COLUMNS)] == COLUMNS
@@ -102,7 +103,7 @@ def test_gm0_limit_in_closed_form(barge):
     chord = math.sin(math.radians(5.0)) / math.radians(5.0)
     z_exact = z0 + (doc0["summary"]["gm0_m"] - 0.2) / (share * chord)
 
-    row = limiting_cg(barge, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage")[0]
     assert row["binding_criterion"] == "gm0"
     assert row["limiting_cg_z_m"] == pytest.approx(z_exact, abs=2e-5)
     assert row["bracket_low_m"] <= z_exact <= row["bracket_high_m"]
@@ -121,7 +122,7 @@ def test_gm0_limit_in_closed_form(barge):
 
 def test_one_row_per_mass_and_files(barge, tmp_path):
     masses = [500.0, 620.0]
-    rows = limiting_cg(barge, REACHABLE, masses=masses, heels=HEELS, method="drainage")
+    rows = limiting_cg(BARGE_FILE, REACHABLE, masses=masses, heels=HEELS, method="drainage")
     assert [r["total_mass_kg"] for r in rows] == masses
     bags = barge.total_mass - barge.body.mass
     for r in rows:
@@ -151,7 +152,7 @@ kind = "reserve_buoyancy"
 comparison = ">="
 limit = 0.6
 """, "r.toml")  # fmt: skip
-    row = limiting_cg(barge, crit, heels=HEELS, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, crit, heels=HEELS, method="drainage")[0]
     assert row["limiting_cg_z_m"] is None and row["bracket_low_m"] is None
     assert row["binding_criterion"] == "reserve_buoyancy"
 
@@ -168,10 +169,10 @@ limit = 0.2
 
 def test_bad_mass(barge):
     with pytest.raises(InputError) as info:
-        limiting_cg(barge, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
+        limiting_cg(BARGE_FILE, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
     assert info.value.field == "--masses"
     with pytest.raises(InputError) as info:
-        limiting_cg(barge, GM0_ONLY, heels="free", method="drainage")
+        limiting_cg(BARGE_FILE, GM0_ONLY, heels="free", method="drainage")
     assert info.value.field == "--heel"
 
 
@@ -193,7 +194,7 @@ def test_limiting_cg_nlp_flexible_bracket(barge):
     """The same bracket with flexible bags (nlp, its KKT dM/dz as the Newton step)."""
     heels = [-10.0, 0.0, 10.0, 20.0, 30.0]
     crit = parse_criteria(GM0_ONLY_TEXT, "gm0.toml")
-    row = limiting_cg(barge, crit, heels=heels, method="nlp")[0]
+    row = limiting_cg(BARGE_FILE, crit, heels=heels, method="nlp")[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     for dz, ok in ((-2e-3, True), (2e-3, False)):
         p = problem_at(barge, cg_z_m=row["limiting_cg_z_m"] + dz)
@@ -210,7 +211,7 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
 
     exact = mod._dgz_dz
     monkeypatch.setattr(mod, "_dgz_dz", lambda *a: factor * exact(*a))
-    row = limiting_cg(barge, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage")[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY)
     above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY)
@@ -228,7 +229,132 @@ kind = "range_of_positive_stability"
 comparison = ">="
 limit = 60.0
 """, "r.toml")  # fmt: skip
-    row = limiting_cg(barge, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
+    row = limiting_cg(BARGE_FILE, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
                       method="drainage")[0]  # fmt: skip
     assert row["limiting_cg_z_m"] is None
     assert row["binding_criterion"] == "range (null)"
+
+
+# ------------------------------------------------------------- on the study engine
+
+ENGINE_HEELS = "-5:5:40"
+
+
+def _rows_without_times(rows):
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+
+from eqsolve.studies.grid import open_client as _REAL_OPEN_CLIENT  # noqa: E402
+
+
+def test_on_the_engine_resumable_and_parallel(tmp_path, monkeypatch):
+    """Every height is a case of the engine below DIR/cases: two workers give the rows of
+    one; a rerun solves nothing and reaches the same rows; a study that lost some cases
+    (an interrupted run) solves exactly those again."""
+    from eqsolve.studies import grid
+    from eqsolve.studies.limiting_cg import run_limiting_cg
+
+    masses = [500.0, 620.0]
+    one = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+                          heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
+    two = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "two", masses=masses,
+                          heels=ENGINE_HEELS, method="drainage", jobs=2)  # fmt: skip
+    assert one.exit_code == 0 and all(r["status"] == "done" for r in one.rows)
+    assert _rows_without_times(one.rows) == _rows_without_times(two.rows)
+    cases = sorted(p.name for p in (tmp_path / "one" / "cases").iterdir())
+    assert len(cases) == sum(r["solves"] for r in one.rows) == len(one.solves)
+    assert all(s["status"] == "done" for s in one.solves)
+    for p in ("summary.csv", "summary.json", "solves.csv", "limiting_cg.png"):
+        assert (tmp_path / "one" / p).is_file()
+
+    # a rerun: every height stored for the same inputs, nothing solved, no cluster
+    def no_cluster(*args):
+        raise AssertionError("a cluster was started with nothing to solve")
+
+    monkeypatch.setattr(grid, "open_client", no_cluster)
+    solved = []
+    real = grid.run_cases
+
+    def counting(study, *a, **k):
+        results = real(study, *a, **k)
+        solved.extend(r.case_id for r in results if r.status == "done")
+        return results
+
+    monkeypatch.setattr(grid, "run_cases", counting)
+    again = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+                            heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
+    assert solved == []
+    monkeypatch.setattr(grid, "open_client", _REAL_OPEN_CLIENT)
+    assert {s["status"] for s in again.solves} == {"skipped"}
+    assert _rows_without_times(again.rows) == _rows_without_times(one.rows)
+
+    # interrupted: the last two cases of the first run never written
+    import shutil
+
+    lost = [s["case_id"] for s in one.solves[-2:]]
+    for cid in lost:
+        shutil.rmtree(tmp_path / "one" / "cases" / cid)
+    third = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+                            heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
+    assert sorted(solved) == sorted(lost)
+    assert _rows_without_times(third.rows) == _rows_without_times(one.rows)
+
+
+def test_a_failing_solve_ends_its_mass_only(tmp_path, monkeypatch):
+    """A solve that fails (here every height of the heavier mass: a solver error on the
+    worker) gives that mass a failed row; the other mass gets its limit; exit code 1."""
+    from eqsolve.studies import grid
+    from eqsolve.studies.limiting_cg import run_limiting_cg
+
+    monkeypatch.setattr(grid, "solve_case", _fails_heavy_case)
+    out = run_limiting_cg(BARGE_FILE, GM0_ONLY, tmp_path / "out", masses=[500.0, 620.0],
+                          heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
+    light, heavy = out.rows
+    assert light["status"] == "done" and light["limiting_cg_z_m"] is not None
+    assert heavy["limiting_cg_z_m"] is None and heavy["binding_criterion"] is None
+    assert heavy["status"].startswith("failed: CG z ")
+    assert "solver error: RuntimeError: injected" in heavy["status"]
+    assert out.exit_code == 1
+    with open(tmp_path / "out" / "summary.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert list(table[0])[-1] == "status" and table[1]["status"] == heavy["status"]
+
+
+def _fails_heavy_case(task):
+    from eqsolve.studies.grid import solve_case
+
+    if task["parameters"]["body_mass"] > 600.0:
+        return {"ok": False, "error": "solver error: RuntimeError: injected"}
+    return solve_case(task)
+
+
+def test_cli_limiting_cg_on_workers_and_bad_masses(tmp_path, capsys):
+    """`eqsolve study limiting-cg --jobs 2` writes the study; a mass below the bags' own
+    is one line naming --masses, exit 2, nothing written."""
+    from eqsolve.cli import main
+
+    out = tmp_path / "out"
+    rc = main(["study", "limiting-cg", str(BARGE_FILE), "--criteria",
+               str(_criteria_file(tmp_path)), "--masses", "500,620", "--heel", ENGINE_HEELS,
+               "--method", "drainage", "--jobs", "2", "--out", str(out), "--quiet"])
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    with open(out / "summary.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert [float(r["total_mass_kg"]) for r in table] == [500.0, 620.0]
+    assert all(r["status"] == "done" for r in table)
+    assert "total_mass_kg" in captured.out
+
+    bad = tmp_path / "bad"
+    rc = main(["study", "limiting-cg", str(BARGE_FILE), "--criteria",
+               str(_criteria_file(tmp_path)), "--masses", "1", "--heel", ENGINE_HEELS,
+               "--method", "drainage", "--out", str(bad), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "--masses" in err
+    assert not bad.exists()
+
+
+def _criteria_file(tmp_path):
+    p = tmp_path / "gm0.toml"
+    p.write_text(GM0_ONLY_TEXT)
+    return p

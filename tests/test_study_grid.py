@@ -386,10 +386,10 @@ def test_rerun_solves_only_what_is_missing(tmp_path, client, monkeypatch):
     def no_cluster(*args):
         raise AssertionError("a cluster was started with nothing to solve")
 
-    monkeypatch.setattr(grid, "_client", no_cluster)
+    monkeypatch.setattr(grid, "open_client", no_cluster)
     again = grid.run_study(full, out, jobs=1)
     assert again.n_skipped == 4 and solves(tmp_path) == []
-    monkeypatch.setattr(grid, "_client", _REAL_CLIENT)
+    monkeypatch.setattr(grid, "open_client", _REAL_CLIENT)
 
     # Other inputs (the heels here) make another hash: solved again, replaced whole.
     changed = write_study(tmp_path, small.replace(HEELS, "-20:10:20"), "full.toml")
@@ -501,7 +501,7 @@ def _wait_for(path, timeout_s=300.0):
 
 
 _REAL_SOLVE_CASE = grid.solve_case
-_REAL_CLIENT = grid._client
+_REAL_CLIENT = grid.open_client
 
 
 def test_a_lost_worker_fails_its_case_only_with_jobs(tmp_path, monkeypatch):

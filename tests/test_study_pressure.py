@@ -158,7 +158,7 @@ def test_a_rerun_solves_nothing_and_reports_the_same(studied, monkeypatch, capsy
     def no_cluster(*args):
         raise AssertionError("a cluster was started with nothing to solve")
 
-    monkeypatch.setattr(grid, "_client", no_cluster)
+    monkeypatch.setattr(grid, "open_client", no_cluster)
     capsys.readouterr()
     assert eqsolve_main(argv) == 0
     assert "skipped" in capsys.readouterr().out

@@ -25,13 +25,11 @@ from eqsolve.cli.common import (
     add_problem_argument,
     add_quiet_option,
     check_out_dir,
-    load,
     out,
     parse_heels,
     warn,
 )
 from eqsolve.errors import InputError
-from eqsolve.model import checks
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.studies import failures, grid, limiting_cg, pressure
@@ -196,8 +194,7 @@ def add_limiting_cg_arguments(p) -> None:
                    help=f"heels solved at every CG height (default {DEFAULT_HEELS})")
     p.add_argument("--method", choices=tuple(registry.METHODS), default="nlp",
                    help="default nlp (its KKT sensitivities give the CG-height derivative)")
-    p.add_argument("--out", metavar="DIR", required=True, help="write the study below DIR")
-    add_quiet_option(p)
+    add_engine_arguments(p)
 
 
 def parse_masses(text):
@@ -220,28 +217,20 @@ def parse_masses(text):
 def execute_limiting_cg(args) -> int:
     criteria = load_criteria(args.criteria)
     masses = parse_masses(args.masses)
-    heels = parse_heels(args.heel)
-    out_dir = check_out_dir(args.out)
-    problem = load(args.problem)
-    checks.check_physics(problem)
-    if masses is not None:
-        body_and_rest = problem.total_mass - problem.body.mass
-        for m in masses:
-            if not m > body_and_rest:
-                raise InputError(CMDLINE, "--masses", f"{m:g} kg is not more than the bags' "
-                                 f"and straps' own {body_and_rest:g} kg")  # fmt: skip
+    jobs = read_jobs(args)
     log = (lambda line: warn_progress(line)) if not args.quiet else None
-    rows = limiting_cg.limiting_cg(problem, criteria, masses=masses, heels=heels,
-                                   method=args.method, progress=log)  # fmt: skip
-    limiting_cg.write_limiting_cg(out_dir, rows, problem=problem, criteria=criteria,
-                                  method=args.method, heels=heels)  # fmt: skip
-    out(format_limiting_cg(rows))
-    missing = [r for r in rows if r.get("limiting_cg_z_m") is None]
+    outcome = limiting_cg.run_limiting_cg(
+        args.problem, criteria, args.out, masses=masses, heels=args.heel,
+        method=args.method, jobs=jobs, scheduler=args.scheduler,
+        progress=CaseProgress(enabled=not args.quiet), solve_progress=log)  # fmt: skip
+    out(format_limiting_cg(outcome.rows))
+    missing = [r for r in outcome.rows if r.get("limiting_cg_z_m") is None]
     if missing:
-        warn(f"{len(missing)} of {len(rows)} masses have no CG height at which every "
-             "criterion passes")  # fmt: skip
-        return 1
-    return 0
+        failed = sum(r["status"] != limiting_cg.STATUS_OK for r in missing)
+        warn(f"{len(missing)} of {len(outcome.rows)} masses have no CG height at which every "
+             f"criterion passes" + (f" ({failed} because a solve failed: see their status "
+                                   "in summary.csv)" if failed else ""))  # fmt: skip
+    return outcome.exit_code
 
 
 def warn_progress(line) -> None:

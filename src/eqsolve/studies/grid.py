@@ -280,7 +280,7 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
             stack.enter_context(quiet_dask())
         # Reach the workers before writing anything: a scheduler that cannot be reached
         # is an error that leaves DIR as it was.
-        client = stack.enter_context(_client(jobs, scheduler)) if todo else None
+        client = stack.enter_context(open_client(jobs, scheduler)) if todo else None
         cases_dir.mkdir(parents=True, exist_ok=True)
         _remove_temporaries(cases_dir, [c.case_id for c in study.cases])
         tracker = _Progress(progress, len(study.cases))
@@ -379,7 +379,11 @@ QUIET_PRELOAD = "eqsolve.studies.quiet_worker"
 
 
 @contextmanager
-def _client(jobs, scheduler):
+def open_client(jobs, scheduler):
+    """A distributed.Client for `jobs` local workers (a LocalCluster, closed on leaving),
+    the scheduler at an address, `scheduler` itself when it is a Client (left open), or
+    what `scheduler()` returns when it is a callable (a client its caller opens once,
+    the first time a case needs solving, and closes). Enter it within quiet_dask."""
     if scheduler is None:
         # The workers' statistical profiler (every 10 ms) serves the dashboard, which is
         # not started; a case is one long CPU-bound call, which it only slows. The
@@ -416,6 +420,8 @@ def _client(jobs, scheduler):
             yield client
         finally:
             client.close()
+    elif callable(scheduler):  # a client made on first need, kept by its maker
+        yield scheduler()
     else:
         yield scheduler
 

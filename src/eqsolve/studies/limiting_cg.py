@@ -55,16 +55,30 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import json
 import math
+import tempfile
 import time
+from contextlib import ExitStack
+from pathlib import Path
 
 import numpy as np
 
 from eqsolve.errors import InputError
+from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.methods.registry import solve_curve
+from eqsolve.model.checks import check_physics
 from eqsolve.report.criteria import CriteriaSet, evaluate_detailed, load_criteria
 from eqsolve.report.document import build_document
+from eqsolve.studies import grid
+from eqsolve.studies.study_file import (
+    Case,
+    Study,
+    apply_parameters,
+    case_id,
+    load_base_problem,
+    parse_heel_value,
+)
 
 BRACKET_WIDTH_M = 2e-3  # the confirmed bracket's width
 BISECT_TOL_M = 1e-5  # bisection on the linear model
@@ -74,7 +88,10 @@ MAX_NEWTON = 4
 MAX_BRACKET_SOLVES = 30
 COLUMNS = ["total_mass_kg", "limiting_cg_z_m", "bracket_low_m", "bracket_high_m",
            "binding_criterion"]  # fmt: skip
+SOLVE_COLUMNS = ["total_mass_kg", "cg_z_m", "verdict", "status", "case_id"]
 CMDLINE = "command line"
+STUDY_NAME = "limiting-cg"  # the `study` of every solve's settings
+STATUS_OK = "done"  # a row whose search ran to its end (a limit, or none that passes)
 
 
 @dataclasses.dataclass
@@ -197,129 +214,316 @@ class _LinearModel:
         return lo, _failing(res_hi)
 
 
-def limiting_cg(problem, criteria, masses=None, heels=None, method="nlp", settings=None,
-                progress=None) -> list[dict]:  # fmt: skip
-    """One row per total mass: the limiting CG and its confirmed bracket (module doc).
+@dataclasses.dataclass
+class LimitingCgOutcome:
+    """A finished limiting-CG study.
 
-    problem  : eqsolve.model.Problem (overrides such as failed bags already applied); its
-               rigid body's CG z is where the search starts
-    criteria : a CriteriaSet, or a bundled set's name or a criteria file (load_criteria)
-    masses   : total masses, kg (default: the problem's own)
-    heels    : heels solved at every CG height, deg (the criteria are read on them)
-    method   : "nlp" | "relax" | "drainage"; nlp gets sensitivity = True (its dM/dz)
-    settings : the method's settings (eqsolve.methods.registry)
-    progress : callable(str) or None, told of every solve
-
-    Each row: total_mass_kg, limiting_cg_z_m, bracket_low_m (every criterion passes
-    there, re-solved), bracket_high_m (one fails there, re-solved), binding_criterion,
-    then body_mass_kg, start_cg_z_m, newton_steps, solves, wall_s.
+    rows   : one per total mass (limiting_cg's rows), ascending mass
+    solves : one per CG height solved, in the order asked: total_mass_kg, cg_z_m,
+             case_id, status (the engine's: done, skipped, failed: why), verdict
+             ("all pass", "fails <criteria>", or None without results)
     """
+
+    out_dir: object
+    rows: list
+    solves: list
+    wall_s: float
+
+    @property
+    def n_failed(self) -> int:
+        return sum(r["status"] != STATUS_OK for r in self.rows)
+
+    @property
+    def exit_code(self) -> int:
+        """0 every mass has its limit, 1 one has none (no height passes, or a solve
+        failed); a bad input (2) is raised."""
+        return 1 if any(r.get("limiting_cg_z_m") is None for r in self.rows) else 0
+
+
+class _SolveFailed(Exception):
+    """A CG height whose case has no usable results: the mass's search stops there."""
+
+
+def limiting_cg_study(problem_path, masses=None, heels=None, method="nlp",
+                      settings=None) -> tuple:  # fmt: skip
+    """(base Study without cases, masses, the method's resolved settings) for the
+    limiting-CG study: InputError for bad input, before anything is solved.
+
+    problem_path : a problem file, or None for the bundled model
+    masses       : total masses, kg (default: the problem's own)
+    heels        : a SPEC string or a list of heels, deg
+    method       : a method of eqsolve.methods.registry; nlp gets sensitivity = True
+    settings     : the method's settings
+    """
+    path = None if problem_path is None else Path(problem_path).expanduser().resolve()
+    problem, problem_bytes, extra = load_base_problem(path, CMDLINE)
+    check_physics(problem)
+    if heels is None or (not isinstance(heels, str) and not list(heels)):
+        raise InputError(CMDLINE, "--heel", "no heels to solve: the limiting CG needs "
+                         "imposed heels (deg)")  # fmt: skip
+    if isinstance(heels, (list, tuple)):
+        try:
+            heels = [float(h) for h in heels]
+        except (TypeError, ValueError):
+            raise InputError(CMDLINE, "--heel", "the limiting CG needs imposed heels "
+                             f"(numbers, deg), got {heels!r}") from None  # fmt: skip
+    spec, heel_list = parse_heel_value(CMDLINE, "--heel", heels)
+    m = registry.method(method, CMDLINE)
+    given = dict(settings or {})
+    if m.setting("sensitivity") is not None:
+        given.setdefault("sensitivity", True)  # dM/dz from the KKT sensitivities
+    resolved = m.resolve(given, CMDLINE)
+    rest = problem.total_mass - problem.body.mass  # bags and straps
+    totals = [problem.total_mass] if masses is None else sorted({float(x) for x in masses})
+    for total in totals:
+        if not (math.isfinite(total) and total > rest):
+            raise InputError(CMDLINE, "--masses", f"total mass {total:g} kg is not more "
+                             f"than the bags' and straps' own {rest:g} kg")  # fmt: skip
+    study = Study(
+        source=CMDLINE, name=STUDY_NAME, problem=problem, problem_bytes=problem_bytes,
+        extra_files=extra, method=method, settings=resolved, heels_deg=tuple(heel_list),
+        heel_spec=spec, axes=("body_mass", "cg_z"), cases=(), overlay=(),
+        kind=STUDY_NAME,
+    )  # fmt: skip
+    return study, totals, resolved
+
+
+def run_limiting_cg(problem_path, criteria, out_dir, masses=None, heels=None,
+                    method="nlp", settings=None, jobs=1, scheduler=None, progress=None,
+                    solve_progress=None) -> LimitingCgOutcome:  # fmt: skip
+    """The limiting CG of every total mass, solved on the study engine (module doc), and
+    DIR/summary.csv, summary.json, solves.csv and limiting_cg.png written.
+
+    criteria       : a CriteriaSet, or a bundled set's name or a criteria file
+    out_dir        : DIR; the solves go to DIR/cases/<case id>/ (resumable: a rerun
+                     solves only the heights not stored for the same inputs)
+    jobs, scheduler, progress : as eqsolve.studies.grid.run_study (progress per round)
+    solve_progress : callable(str) or None, told the verdict at every height
+    Other arguments as limiting_cg_study. InputError before anything is written.
+    """
+    t0 = time.perf_counter()
     if not isinstance(criteria, CriteriaSet):
         criteria = load_criteria(criteria)
-    try:
-        heels = sorted(float(h) for h in (heels if heels is not None else ()))
-    except (TypeError, ValueError):
-        raise InputError(CMDLINE, "--heel", "the limiting CG needs imposed heels (numbers, "
-                         f"deg), got {heels!r}") from None  # fmt: skip
-    if not heels:
-        raise InputError(CMDLINE, "--heel", "no heels to solve")
-    settings = dict(settings or {})
-    if method == "nlp":
-        settings.setdefault("sensitivity", True)
-    masses = [problem.total_mass] if masses is None else [float(m) for m in masses]
-    rows = []
-    for total in masses:
-        rows.append(_one_mass(problem_at(problem, total_mass_kg=total), criteria, heels,
-                              method, settings, progress))  # fmt: skip
-    return rows
+    study, totals, settings = limiting_cg_study(problem_path, masses, heels, method, settings)
+    out = grid.check_out_dir(out_dir)
+    base = study.problem
+    searches = {}
+    for total in totals:
+        body_mass = total - (base.total_mass - base.body.mass)
+        searches[total] = _Search(total, body_mass, float(base.body.center_of_gravity[2]),
+                                  study, criteria)  # fmt: skip
+    solves = []
+    with ExitStack() as stack:
+        # one cluster for every round, started when a round first has a case to solve
+        # (a rerun that finds every height stored starts none)
+        clients = []
 
+        def client():
+            if not clients:
+                stack.enter_context(grid.quiet_dask())
+                clients.append(stack.enter_context(grid.open_client(jobs, scheduler)))
+            return clients[0]
 
-def _one_mass(base, criteria, heels, method, settings, progress) -> dict:
-    t0 = time.perf_counter()
-    cache: dict[float, _Solved] = {}
-
-    def solve_at(z) -> _Solved:
-        key = round(z, 9)
-        if key not in cache:
-            p = problem_at(base, cg_z_m=z)
-            curve = solve_curve(p, heels, method, settings)
-            doc = build_document(p, method, curve, settings)
-            res = evaluate_detailed(criteria, doc)
-            cache[key] = _Solved(z, p, curve, doc, res, _all_pass(res))
-            if progress is not None:
-                verdict = "all pass" if cache[key].ok else f"fails {_failing(res)}"
-                progress(f"total mass {base.total_mass:g} kg, CG z {z:.6f} m: {verdict}")
-        return cache[key]
-
-    z0 = float(base.body.center_of_gravity[2])
-    row = {"total_mass_kg": base.total_mass, "limiting_cg_z_m": None, "bracket_low_m": None,
-           "bracket_high_m": None, "binding_criterion": None,
-           "body_mass_kg": base.body.mass, "start_cg_z_m": z0}  # fmt: skip
-
-    # Newton: linearise at the latest solve, bracket the model's limit by two re-solves;
-    # where a re-solve disagrees with the model, linearise again there.
-    half = 0.5 * BRACKET_WIDTH_M
-    solved, steps = solve_at(z0), 0
-    while True:
-        steps += 1
-        dz, failing = _LinearModel(solved, method, settings, criteria).limit()
-        if dz is None:
-            row.update(binding_criterion=failing, newton_steps=steps, solves=len(cache),
-                       wall_s=time.perf_counter() - t0)  # fmt: skip
-            return row
-        z_model = solved.z + dz
-        lo, hi = z_model - half, z_model + half
-        low_ok, high_ok = solve_at(lo).ok, solve_at(hi).ok
-        if (low_ok and not high_ok) or steps >= MAX_NEWTON:
-            break
-        solved = solve_at(hi if low_ok else lo)
-
-    if not (low_ok and not high_ok):
-        lo, hi = _bracket_from(cache, solve_at, z_model)
-    while hi - lo > BRACKET_WIDTH_M * (1.0 + 1e-9):
-        mid = 0.5 * (lo + hi)
-        if solve_at(mid).ok:
-            lo = mid
-        else:
-            hi = mid
-    limit = z_model if lo <= z_model <= hi else 0.5 * (lo + hi)
-    row.update(limiting_cg_z_m=limit, bracket_low_m=lo, bracket_high_m=hi,
-               binding_criterion=_failing(solve_at(hi).results), newton_steps=steps,
-               solves=len(cache), wall_s=time.perf_counter() - t0)  # fmt: skip
-    return row
-
-
-def _bracket_from(cache, solve_at, z_model):
-    """(lo, hi): a passing and a failing height, lo < hi, from the solves so far (cache),
-    walking by doubling steps from the nearest one when they hold no such pair."""
-    solves = sorted(cache.values(), key=lambda s: s.z)
-    passing = [s.z for s in solves if s.ok]
-    failing = [s.z for s in solves if not s.ok]
-    pairs = [(a.z, b.z) for a, b in zip(solves, solves[1:]) if a.ok and not b.ok]
-    if pairs:  # a pass just below a fail: the pair nearest the model's limit
-        return min(pairs, key=lambda pf: abs(0.5 * (pf[0] + pf[1]) - z_model))
-    step = BRACKET_WIDTH_M
-    if passing:  # everything solved passes: walk up from the highest
-        lo = passing[-1]
         while True:
-            hi = lo + step
-            if not solve_at(hi).ok:
-                return lo, hi
-            lo, step = hi, 2.0 * step
-            _check_budget(cache)
-    hi = failing[0]  # everything solved fails: walk down from the lowest
-    while True:
-        lo = hi - step
-        if solve_at(lo).ok:
-            return lo, hi
-        hi, step = lo, 2.0 * step
-        _check_budget(cache)
+            asked = {}  # case id -> (search, z)
+            for s in searches.values():
+                for z in s.wanted():
+                    asked.setdefault(case_id(s.parameters(z)), []).append((s, z))
+            if not asked:
+                break
+            cases = tuple(Case(cid, pairs[0][0].parameters(pairs[0][1]))
+                          for cid, pairs in asked.items())  # fmt: skip
+            round_study = dataclasses.replace(study, cases=cases)
+            results = grid.run_cases(round_study, out, scheduler=client, progress=progress)
+            root = grid.case_root(round_study, out)
+            for case, res in zip(cases, results, strict=True):
+                for s, z in asked[case.case_id]:
+                    solved = s.receive(z, res, root / case.case_id)
+                    verdict = None if solved is None else (
+                        "all pass" if solved.ok else f"fails {_failing(solved.results)}")
+                    solves.append({"total_mass_kg": s.total, "cg_z_m": z,
+                                   "case_id": case.case_id, "status": res.status,
+                                   "verdict": verdict})  # fmt: skip
+                    if solve_progress is not None:
+                        solve_progress(f"total mass {s.total:g} kg, CG z {z:.6f} m: "
+                                       f"{verdict or res.status}")  # fmt: skip
+    rows = [searches[t].row() for t in totals]
+    write_limiting_cg(out, rows, problem=base, criteria=criteria, method=method,
+                      heels=list(study.heels_deg), settings=settings, solves=solves)  # fmt: skip
+    return LimitingCgOutcome(out, rows, solves, time.perf_counter() - t0)
 
 
-def _check_budget(cache):
-    if len(cache) > MAX_BRACKET_SOLVES:
-        raise RuntimeError(f"limiting CG: no change of verdict within {MAX_BRACKET_SOLVES} "
-                           "solves")  # fmt: skip
+def limiting_cg(problem_path, criteria, masses=None, heels=None, method="nlp",
+                settings=None, out_dir=None, jobs=1, scheduler=None) -> list[dict]:  # fmt: skip
+    """The rows of run_limiting_cg (one per total mass); with out_dir None the study is
+    solved in a temporary directory that is removed after."""
+    if out_dir is not None:
+        return run_limiting_cg(problem_path, criteria, out_dir, masses, heels, method,
+                               settings, jobs, scheduler).rows  # fmt: skip
+    with tempfile.TemporaryDirectory(prefix="eqsolve-limiting-cg-") as tmp:
+        return run_limiting_cg(problem_path, criteria, tmp, masses, heels, method, settings,
+                               jobs, scheduler).rows  # fmt: skip
+
+
+class _Search:
+    """The search of one total mass as a sequence of rounds: wanted() names the CG
+    heights it needs solved next, receive() takes each one's result; row() is its row
+    once wanted() is empty. The Newton steps, the bracket walk and the bisection are
+    the generator _steps, which yields the heights it needs and is sent their solves."""
+
+    def __init__(self, total, body_mass, z0, study, criteria):
+        self.total, self.body_mass, self.z0 = total, body_mass, z0
+        self.study, self.criteria = study, criteria
+        self.cache: dict[float, _Solved] = {}
+        self.failure = None
+        self.t0 = time.perf_counter()
+        self._row = None
+        self._gen = self._steps()
+        self._asked = self._advance(None)
+
+    def parameters(self, z) -> dict:
+        return {"body_mass": self.body_mass, "cg_z": z}
+
+    def wanted(self) -> list:
+        return [] if self._row is not None else [z for z in self._asked
+                                                 if z not in self.cache]  # fmt: skip
+
+    def receive(self, z, result, case_dir):
+        """Take the engine's result at height z; the _Solved, or None without results."""
+        if z in self.cache or self._row is not None:
+            return self.cache.get(z)
+        solved = None
+        if result.failed:
+            self.failure = f"CG z {z:.6f} m: {result.status}"
+        else:
+            solved = self._solved(z, case_dir)
+            self.cache[z] = solved
+        if self.failure is not None:
+            self._finish(self._failed_row())
+        elif not self.wanted():
+            self._asked = self._advance(True)
+        return solved
+
+    def row(self) -> dict:
+        assert self._row is not None, "the search has not finished"
+        return self._row
+
+    # the generator's plumbing
+    def _advance(self, value):
+        try:
+            asked = self._gen.send(value)
+        except StopIteration as stop:
+            self._finish(stop.value)
+            return []
+        except _SolveFailed as err:
+            self.failure = str(err)
+            self._finish(self._failed_row())
+            return []
+        return [round(float(z), 9) for z in asked]
+
+    def _finish(self, row):
+        status = row.pop("status", STATUS_OK)
+        row["solves"] = len(self.cache)
+        row["wall_s"] = time.perf_counter() - self.t0
+        row["status"] = status  # last, as in every study's summary.csv
+        self._row = row
+
+    def _failed_row(self) -> dict:
+        row = self._base_row()
+        row.update(newton_steps=None, status=f"failed: {self.failure}")
+        return row
+
+    def _base_row(self) -> dict:
+        return {"total_mass_kg": self.total, "limiting_cg_z_m": None, "bracket_low_m": None,
+                "bracket_high_m": None, "binding_criterion": None,
+                "body_mass_kg": self.body_mass, "start_cg_z_m": self.z0}  # fmt: skip
+
+    def _solved(self, z, case_dir) -> _Solved:
+        """The stored results at z (curve.json, read back: a rerun that skips the solve
+        sees exactly what the first run saw)."""
+        doc = json.loads((Path(case_dir) / "curve.json").read_text())
+        problem, _ = apply_parameters(self.study.problem, self.parameters(z))
+        states = [StateOutcome(record=s) for s in doc["states"]]
+        curve = CurveOutcome(states, {}, (doc.get("summary") or {}).get("gm0_waterplane_m"))
+        res = evaluate_detailed(self.criteria, doc)
+        return _Solved(z, problem, curve, doc, res, _all_pass(res))
+
+    def _get(self, *zs):
+        """Yield the heights not solved yet; the _Solved of each (generator helper)."""
+        keys = [round(float(z), 9) for z in zs]
+        if any(k not in self.cache for k in keys):
+            yield keys
+        return [self.cache[k] for k in keys]
+
+    def _steps(self):
+        """Newton: linearise at the latest solve, bracket the model's limit by two
+        re-solves solved together; where a re-solve disagrees with the model, linearise
+        again there. Returns the row."""
+        row = self._base_row()
+        z0 = round(self.z0, 9)
+        half = 0.5 * BRACKET_WIDTH_M
+        (solved,) = yield from self._get(z0)
+        steps = 0
+        method, settings = self.study.method, self.study.settings
+        while True:
+            steps += 1
+            dz, failing = _LinearModel(solved, method, settings, self.criteria).limit()
+            if dz is None:
+                row.update(binding_criterion=failing, newton_steps=steps)
+                return row
+            z_model = solved.z + dz
+            s_lo, s_hi = yield from self._get(z_model - half, z_model + half)
+            lo, hi = s_lo.z, s_hi.z
+            low_ok, high_ok = s_lo.ok, s_hi.ok
+            if (low_ok and not high_ok) or steps >= MAX_NEWTON:
+                break
+            solved = s_hi if low_ok else s_lo
+
+        if not (low_ok and not high_ok):
+            lo, hi = yield from self._bracket_from(z_model)
+        while hi - lo > BRACKET_WIDTH_M * (1.0 + 1e-9):
+            mid = 0.5 * (lo + hi)
+            (s_mid,) = yield from self._get(mid)
+            if s_mid.ok:
+                lo = s_mid.z
+            else:
+                hi = s_mid.z
+        limit = z_model if lo <= z_model <= hi else 0.5 * (lo + hi)
+        (s_hi,) = yield from self._get(hi)
+        row.update(limiting_cg_z_m=limit, bracket_low_m=lo, bracket_high_m=hi,
+                   binding_criterion=_failing(s_hi.results), newton_steps=steps)  # fmt: skip
+        return row
+
+    def _bracket_from(self, z_model):
+        """(lo, hi): a passing and a failing height, lo < hi, from the solves so far,
+        walking by doubling steps from the nearest one when they hold no such pair."""
+        solves = sorted(self.cache.values(), key=lambda s: s.z)
+        passing = [s.z for s in solves if s.ok]
+        failing = [s.z for s in solves if not s.ok]
+        pairs = [(a.z, b.z) for a, b in zip(solves, solves[1:]) if a.ok and not b.ok]
+        if pairs:  # a pass just below a fail: the pair nearest the model's limit
+            return min(pairs, key=lambda pf: abs(0.5 * (pf[0] + pf[1]) - z_model))
+        step = BRACKET_WIDTH_M
+        if passing:  # everything solved passes: walk up from the highest
+            lo = passing[-1]
+            while True:
+                (s,) = yield from self._get(lo + step)
+                if not s.ok:
+                    return lo, s.z
+                lo, step = s.z, 2.0 * step
+                self._check_budget()
+        hi = failing[0]  # everything solved fails: walk down from the lowest
+        while True:
+            (s,) = yield from self._get(hi - step)
+            if s.ok:
+                return s.z, hi
+            hi, step = s.z, 2.0 * step
+            self._check_budget()
+
+    def _check_budget(self):
+        if len(self.cache) > MAX_BRACKET_SOLVES:
+            raise _SolveFailed(f"limiting CG: no change of verdict within "
+                               f"{MAX_BRACKET_SOLVES} solves")  # fmt: skip
 
 
 # --------------------------------------------------------------------------- files
@@ -395,15 +599,14 @@ def limiting_cg_png(rows, title="", criteria_label="", nominal=None) -> bytes:
 
 
 def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, heels=None,
-                      settings=None) -> list:  # fmt: skip
-    """Write DIR/summary.csv, DIR/summary.json and DIR/limiting_cg.png (atomic each).
+                      settings=None, solves=None) -> list:  # fmt: skip
+    """Write DIR/summary.csv, DIR/summary.json and DIR/limiting_cg.png (atomic each),
+    and DIR/solves.csv with `solves` (every CG height solved, LimitingCgOutcome.solves).
 
     problem, criteria, method, heels, settings: stamped into summary.json and the plot
     when given (the problem's own mass and CG z is marked as the loading as given).
     Returns the paths written.
     """
-    from pathlib import Path
-
     from eqsolve import __version__
     from eqsolve.report.document import dumps, problem_file_text
     from eqsolve.report.files import atomic_write
@@ -431,6 +634,7 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
         "settings": settings,
         "bracket_width_m": BRACKET_WIDTH_M,
         "rows": rows,
+        "solves": solves,
     }  # fmt: skip
     nominal = None if problem is None else (problem.total_mass, problem.body.center_of_gravity[2])
     title = "" if problem is None else problem.name
@@ -440,7 +644,12 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
                           criteria_label="" if criteria is None else
                           f"{criteria.title} ({Path(criteria.set_id).name})",
                           nominal=nominal)  # fmt: skip
-    return [
+    from eqsolve.report.files import table_csv
+
+    written = []
+    if solves is not None:
+        written.append(atomic_write(out / "solves.csv", table_csv(solves, SOLVE_COLUMNS)))
+    return written + [
         atomic_write(out / "summary.csv", summary_csv(rows)),
         atomic_write(out / "summary.json", dumps(meta)),
         atomic_write(out / "limiting_cg.png", png),
