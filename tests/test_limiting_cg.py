@@ -126,7 +126,7 @@ def test_one_row_per_mass_and_files(barge, tmp_path):
     assert [r["total_mass_kg"] for r in rows] == masses
     bags = barge.total_mass - barge.body.mass
     for r in rows:
-        assert r["body_mass_kg"] == pytest.approx(r["total_mass_kg"] - bags, abs=1e-12)
+        assert r["body_mass_kg"] == pytest.approx(r["total_mass_kg"] - bags, abs=1e-9)
         assert r["bracket_high_m"] - r["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     # a heavier barge floats deeper on the same hull: a different limit
     assert abs(rows[0]["limiting_cg_z_m"] - rows[1]["limiting_cg_z_m"]) > 5e-3

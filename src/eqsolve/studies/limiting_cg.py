@@ -309,7 +309,8 @@ def run_limiting_cg(problem_path, criteria, out_dir, masses=None, heels=None,
     base = study.problem
     searches = {}
     for total in totals:
-        body_mass = total - (base.total_mass - base.body.mass)
+        # to 1e-9 kg, so that the case ids read as the masses do
+        body_mass = round(total - (base.total_mass - base.body.mass), 9)
         searches[total] = _Search(total, body_mass, float(base.body.center_of_gravity[2]),
                                   study, criteria)  # fmt: skip
     solves = []
@@ -376,7 +377,7 @@ class _Search:
         self.study, self.criteria = study, criteria
         self.cache: dict[float, _Solved] = {}
         self.failure = None
-        self.t0 = time.perf_counter()
+        self.solve_s = 0.0  # the workers' time on this mass's solves
         self._row = None
         self._gen = self._steps()
         self._asked = self._advance(None)
@@ -393,6 +394,7 @@ class _Search:
         if z in self.cache or self._row is not None:
             return self.cache.get(z)
         solved = None
+        self.solve_s += result.wall_s or 0.0
         if result.failed:
             self.failure = f"CG z {z:.6f} m: {result.status}"
         else:
@@ -424,7 +426,7 @@ class _Search:
     def _finish(self, row):
         status = row.pop("status", STATUS_OK)
         row["solves"] = len(self.cache)
-        row["wall_s"] = time.perf_counter() - self.t0
+        row["wall_s"] = self.solve_s
         row["status"] = status  # last, as in every study's summary.csv
         self._row = row
 
