@@ -573,17 +573,18 @@ def test_stored_rigid_curve_is_reproduced(bundled_rigid):
 
 
 def test_stored_curves_are_complete():
-    """Every heel of 0:10:90 is there; a state that did not converge is recorded as
-    such (null numbers and the reason), never with the last iterate's numbers. The
-    flexible curve's 80 deg state hit the 400,000-step cap (docs/relax.md)."""
+    """Every heel of 0:10:90 is there and converged, each at rest (within the floor
+    where the residual stalls above its tolerance), with the defaults of the command
+    line: mass scaling on the flexible curve, the caps from the heave period."""
     for kind in ("rigid", "flexible"):
         doc = _stored(kind)
         heels = [s["heel_deg"] for s in doc["states"]]
         assert heels == [float(h) for h in range(0, 91, 10)]
-        assert sum(s["converged"] for s in doc["states"]) >= 9
+        assert doc["settings"]["mass_scaling"] is (kind == "flexible")
+        assert doc["settings"]["max_steps"] is not None and doc["settings"]["heave_period_s"]
         for s in doc["states"]:
-            if not s["converged"]:
-                assert s["righting_moment_Nm"] is None and s["failure"]
+            assert s["converged"], (kind, s["heel_deg"], s.get("failure"))
+            assert s["stop"]["reason"] in ("at rest", "at rest within the floor")
         assert (RESULTS / kind / "curve.csv").exists()
 
 
@@ -702,12 +703,12 @@ def test_nlp_matches_stored_relax_curves(bundled, kind):
     with rigid bags, 1 % flexible)."""
     from eqsolve.methods.nlp import api as nlp
 
-    # 0-70 deg (the tip-fence model: at most 0.50 % flexible, 0.07 % rigid):
-    # the flexible relax state at 80 deg hit its step cap, and at 90 deg nlp and drainage
-    # hold the trim at 0 while relax keeps it free (docs/relax.md)
+    # flexible: every heel (at most 0.50 %, at 10 deg); rigid: 0-70 deg (at most
+    # 0.07 %), since at 80 deg, where the trim stiffness is nearly gone, the rigid
+    # relax state rests within the floor 0.21 % off (docs/relax.md)
     doc = _stored(kind)
     prob = bundled.with_rigid_bags() if kind == "rigid" else bundled
-    states = [s for s in doc["states"] if s["heel_deg"] <= 70.0]
+    states = [s for s in doc["states"] if kind == "flexible" or s["heel_deg"] <= 70.0]
     heels = [s["heel_deg"] for s in states]
     Mn = moments(nlp.solve_curve(prob, heels, {}))
     Mr = np.array([s["righting_moment_Nm"] for s in states])
