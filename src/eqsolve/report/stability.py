@@ -67,8 +67,9 @@ sides
           for the equilibrium heel) after L < 0 counts as it is when it is the last
           heel asked or L is > 0 beyond it (a touch of 0 between two negative values is
           no crossing). None when L does not come back up within the heels asked (or
-          does not vanish). A box barge upright on its flat bottom has it at 180 deg by
-          symmetry.
+          does not vanish); beyond +-180 deg only when the heels asked span a whole
+          turn (periodic, below). A box barge upright on its flat bottom has it at 180
+          deg by symmetry.
       area_vanishing_to_capsized_m_rad  integral of L d(phi), phi in rad, from the
           vanishing angle to the capsized equilibrium, trapezoid rule, both ends at
           L = 0: the negative lobe of the curve, signed (<= 0 when L stays negative in
@@ -83,6 +84,21 @@ sides
     of an upright equilibrium; where L dips below 0 before its largest value the
     single-sided summary looks past the dip, the two-sided one stops at it (beyond
     it the body heels on by itself).
+periodic (heel is an angle: the pose at heel h + 360 is the pose at h)
+    When the heels asked span a whole turn (-180 to 180 deg, converged or not at the
+    ends), each side goes on past its end of the range into the other end of the
+    curve: the positive side after +180 with the states at -175, -170, ... as heels
+    185, 190, ... (h + 360), the negative side after -180 with 175, 170, ... as -185,
+    -190, ... (h - 360), both up to one turn from e; a side keeps its own state at
+    +-180 (the other end's, the same pose, is not used twice). A value found there is
+    reported as such a continued heel, beyond +-180 (a capsized equilibrium at 181.5 deg
+    on the positive side is the pose at heel -178.5 deg), so that a side's heels grow
+    steadily from e and its ranges and areas read as they do below 180. A curve that
+    stops at 180 deg without -180 (0:5:180) does not wrap: an equilibrium just beyond
+    180 deg is then not reached within the heels asked (None); ask -180:5:180.
+    A slightly asymmetric model can have its inverted equilibrium just beyond 180 deg
+    (the bundled one: upright at about -0.1 deg, M(180) < 0): on the positive side
+    only the whole turn reaches it.
 
 immersion_heels (the openings of the results document)
     The first heel from e toward each side where a point's freeboard (height above
@@ -109,6 +125,7 @@ from __future__ import annotations
 import numpy as np
 
 HEEL_TOL_DEG = 1e-9  # two heels closer than this are the same heel
+FULL_TURN_DEG = 360.0  # heel is periodic: the pose at h + 360 is the pose at h
 # |GZ| at or below this fraction of the curve's max |GZ| is a state at GZ = 0
 # (round-off of a symmetric upright state is ~1e-16 of it)
 ZERO_GZ_REL = 1e-9
@@ -231,13 +248,37 @@ def equilibrium_heel(heels_deg, gz_m):
     return min(candidates, key=lambda e: (abs(e), e))
 
 
-def _side(heels_deg, values, e, sign):
-    """(x, v): the samples beyond heel e toward sign (+1 / -1), nearest e first."""
+def full_turn(heels_deg):
+    """True when the heels span a whole turn (max - min >= 360 deg): the curve is then
+    periodic, the pose at heel h + 360 being the pose at h (module doc, "periodic")."""
+    h = np.array([np.nan if v is None else v for v in heels_deg], float).reshape(-1)
+    h = h[np.isfinite(h)]
+    return bool(len(h) > 1 and h.max() - h.min() >= FULL_TURN_DEG - HEEL_TOL_DEG)
+
+
+def _side(heels_deg, values, e, sign, periodic=False):
+    """(x, v): the samples beyond heel e toward sign (+1 / -1), nearest e first.
+
+    periodic: past the last sample on that side the curve goes on with the samples of
+    the other end shifted by one turn (h + 360 on the positive side, h - 360 on the
+    negative), up to one turn from e; a shifted sample that repeats the side's own end
+    (-180 shifted onto +180) is left out, so each side keeps its own end state."""
     if sign > 0:
         keep = heels_deg > e + HEEL_TOL_DEG
-        return heels_deg[keep], values[keep]
+        x, v = heels_deg[keep], values[keep]
+        if periodic and len(heels_deg):
+            ext = heels_deg + FULL_TURN_DEG
+            more = (ext > heels_deg[-1] + HEEL_TOL_DEG) & (ext < e + FULL_TURN_DEG - HEEL_TOL_DEG)
+            x, v = np.concatenate([x, ext[more]]), np.concatenate([v, values[more]])
+        return x, v
     keep = heels_deg < e - HEEL_TOL_DEG
-    return heels_deg[keep][::-1], values[keep][::-1]
+    x, v = heels_deg[keep][::-1], values[keep][::-1]
+    if periodic and len(heels_deg):
+        ext = heels_deg - FULL_TURN_DEG
+        more = (ext < heels_deg[0] - HEEL_TOL_DEG) & (ext > e - FULL_TURN_DEG + HEEL_TOL_DEG)
+        x = np.concatenate([x, ext[more][::-1]])
+        v = np.concatenate([v, values[more][::-1]])
+    return x, v
 
 
 def _first_drop(x, v):
@@ -281,13 +322,17 @@ def _capsized(x, lever, k, vanishing, side_sign, tol):
     return heel, float(side_sign * np.sum(0.5 * (ya[1:] + ya[:-1]) * np.diff(xa)))
 
 
-def side_summary(heels_deg, gz_m, e, sign):
+def side_summary(heels_deg, gz_m, e, sign, periodic=None):
     """The summary of one side of a sorted curve from its equilibrium heel e (module doc).
 
-    heels_deg, gz_m : sorted converged samples (deg, m); e : deg; sign : +1 or -1.
+    heels_deg, gz_m : sorted converged samples (deg, m); e : deg; sign : +1 or -1;
+    periodic : go on past +-180 deg into the other end of the curve (module doc,
+    "periodic"); None: when the samples themselves span a whole turn (full_turn).
     Returns the JSON-ready dict, or None when no heel beyond e was asked on that side.
     """
-    xs, gs = _side(heels_deg, gz_m, e, sign)
+    if periodic is None:
+        periodic = full_turn(heels_deg)
+    xs, gs = _side(heels_deg, gz_m, e, sign, periodic)
     if len(xs) == 0:
         return None
     x = np.concatenate([[e], xs])
@@ -316,14 +361,17 @@ def side_summary(heels_deg, gz_m, e, sign):
     }
 
 
-def two_sided(heels_deg, gz_m):
-    """(equilibrium_heel_deg, sides) of sorted converged samples (module doc)."""
+def two_sided(heels_deg, gz_m, periodic=None):
+    """(equilibrium_heel_deg, sides) of sorted converged samples (module doc);
+    periodic as in side_summary."""
     e = equilibrium_heel(heels_deg, gz_m)
     if e is None:
         return None, {"positive": None, "negative": None}
+    if periodic is None:
+        periodic = full_turn(heels_deg)
     return e, {
-        "positive": side_summary(heels_deg, gz_m, e, +1),
-        "negative": side_summary(heels_deg, gz_m, e, -1),
+        "positive": side_summary(heels_deg, gz_m, e, +1, periodic),
+        "negative": side_summary(heels_deg, gz_m, e, -1, periodic),
     }
 
 
@@ -335,7 +383,9 @@ def immersion_heels(heels_deg, freeboard_m, converged, equilibrium_heel_deg):
     converged            : (n,) bool
     equilibrium_heel_deg : the summary's equilibrium heel, or None
     Each is a heel in deg, or None when not reached within the heels asked (module doc).
+    Periodic (beyond +-180 deg) when the heels asked span a whole turn, as the sides.
     """
+    periodic = full_turn(heels_deg)
     h, f = _converged_curve(heels_deg, freeboard_m, converged)
     e = equilibrium_heel_deg
     if e is None or len(h) == 0 or e < h[0] - HEEL_TOL_DEG or e > h[-1] + HEEL_TOL_DEG:
@@ -343,7 +393,7 @@ def immersion_heels(heels_deg, freeboard_m, converged, equilibrium_heel_deg):
     f_e = float(np.interp(e, h, f))
     out = []
     for sign in (+1, -1):
-        xs, fs = _side(h, f, e, sign)
+        xs, fs = _side(h, f, e, sign, periodic)
         if len(xs) == 0:
             out.append(None)
         elif f_e <= 0.0:
@@ -400,7 +450,7 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
     if gm0_waterplane_m is not None and np.isfinite(gm0_waterplane_m):
         gm0_wp = float(gm0_waterplane_m)
 
-    equilibrium, sides = two_sided(h, g)
+    equilibrium, sides = two_sided(h, g, full_turn(heels_deg))
 
     return {
         "gm0_m": gm0,
