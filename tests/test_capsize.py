@@ -396,3 +396,80 @@ def test_rigid_nlp_equals_drainage_to_180_on_the_bundled_model():
     # a step across 90 deg that skips it: 85 -> 95 directly, the same 95 deg state
     n2 = _nlp_curve(rigid, [85.0, 95.0])
     assert _rel(n2[1]["righting_moment_Nm"], d[19]["righting_moment_Nm"], scale) < 1e-6
+
+
+# ------------------------------------------------------------ the barge upright: stable false
+
+def _barge_upright(path):
+    from eqsolve.methods.nlp.solver import NLP
+
+    m = NLP(load_problem(path), {"sensitivity": False})
+    return m, m.upright()
+
+
+def test_the_barge_upright_is_a_bag_spinning_on_slack_straps():
+    """The test barge upright reads stable false with min_curvature -4.7e-6: a real
+    negative pair of the discrete potential, not the solver's tolerance (1e-10) nor the
+    inertia's eps (the dense reduced Hessian gives it too). Each eigenvector is one bag
+    turning about its own centre, about the body's y axis (|w_y| ~ 1), with the
+    helicopter's pose at rest: the straps hang slack by millimetres (their rows are not
+    active), so nothing holds the bag's attitude but its hydrostatics, and the
+    curvature is that of its faceted sphere spinning in the water (the bag's
+    hydrostatic term gives all of it). A round sphere is neutral in that direction; the
+    facets of this 0.08 m mesh make it slightly negative (finer bags: next test)."""
+    import casadi as ca
+    import scipy.linalg as sla
+
+    from eqsolve.methods.nlp.sensitivity import _ratio
+    from eqsolve.methods.nlp.stability import active_system, state_stability
+
+    m, sol = _barge_upright(DATA / "barge_two_spheres.toml")
+    out = state_stability(m.solver, sol)
+    assert out["stable"] is False and -1e-5 < out["min_curvature"] < -1e-6
+    H, JA = active_system(m.solver, sol)
+    Q, R = sla.qr(JA.toarray().T, mode="full")
+    Z = Q[:, JA.shape[0]:]
+    assert np.abs(np.diag(R)).min() > 1e-12 * np.abs(R).max()  # J_A of full rank
+    w, V = np.linalg.eigh(Z.T @ (H @ Z))
+    assert w[0] == pytest.approx(out["min_curvature"], rel=1e-6)
+    assert w[1] == pytest.approx(w[0], rel=1e-6) and w[2] > -1e-10  # one per bag
+    model = m.solver.model
+    x = sol.x
+    lbx, ubx, lbg, ubg = model.bounds(sol.heel)
+    g = np.asarray(model.nlp.jac_g(x, m.solver.p)[0], float).ravel()
+    for j in range(2):
+        v = Z @ V[:, j]
+        assert np.sum(v[:6] ** 2) < 1e-12  # the pose (h, trim, heel, r) takes no part
+        spin = [abs(v[lay.q0 + 4]) for lay in model.layout]  # w_y of each bag
+        assert max(spin) > 0.99 and min(spin) < 1e-6
+    for lay in model.layout:
+        rows = slice(lay.strap_row0, lay.strap_row0 + lay.n_straps)
+        ratio, slack = _ratio(g[rows], lbg[rows], ubg[rows], sol.lam_g[rows])
+        assert np.all(slack > 1e-3) and np.all(ratio < 1e-3)  # slack by > 1 mm: inactive
+    # the curvature along the first pair's vector, by term: the bag's hydrostatics
+    v = Z @ V[:, 0]
+    nlp, p = model.nlp, np.asarray(m.solver.p, float)
+    lay = next(lay for lay in model.layout if abs(v[lay.q0 + 4]) > 0.99)
+    name = m.problem.bags[lay.bag].name
+    grp = next(gr for gr in nlp.groups if gr.name == f"{name}_hydro")
+    fg = ca.sum2(grp.values(nlp.x, nlp.p, compiled=False))
+    hv = ca.Function("hv", [nlp.x, nlp.p], [ca.jtimes(ca.gradient(fg, nlp.x), nlp.x, ca.DM(v))])
+    hydro = float(v @ np.asarray(hv(x, p), float).ravel())
+    assert hydro == pytest.approx(w[0], rel=0.02)
+
+
+@pytest.mark.slow
+def test_the_spinning_bag_is_neutral_on_a_finer_mesh(tmp_path):
+    """The same barge with its bags meshed at 0.05 m instead of 0.08 m: the spin's
+    curvature is then of the order of the solver's tolerance, not -4.7e-6, and of the
+    other sign (1.7e-10 measured): the discrete curvature of a physically neutral
+    direction, which the facets decide. The verdict is left as the second-order test
+    gives it (a strict minimum or not); docs/theory.md, section 7, explains it."""
+    text = (DATA / "barge_two_spheres.toml").read_text()
+    path = tmp_path / "barge_fine.toml"
+    path.write_text(text.replace("mesh_size = 0.08", "mesh_size = 0.05"))
+    from eqsolve.methods.nlp.stability import state_stability
+
+    m, sol = _barge_upright(path)
+    out = state_stability(m.solver, sol)
+    assert abs(out["min_curvature"]) < 1e-8

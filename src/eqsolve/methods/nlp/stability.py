@@ -32,6 +32,17 @@ resolves those (min_curvature), the inertia the large negative ones. On the bund
 0:5:180 curve 3 of 37 states came out null this way (40, 100 and 105 deg).
 `reduced_hessian_dense` forms Z (QR of J_A') and the whole spectrum, for tests.
 
+A negative curvature that is the mesh's. The test barge upright reads stable false,
+min_curvature -4.7e-6: its straps hang slack by 3-9 mm (rows not active), so each bag
+is free to turn about its own centre, and the eigenvector pair is exactly that, one
+bag each, turning about the body's y axis with the pose at rest. The curvature is the
+bag's hydrostatic term (-4.76e-6; membrane +3e-8, gravity +2e-11): a faceted sphere
+spinning in the water, where a round one is neutral. It is no tolerance (the dense
+spectrum gives it, 4e4 times IPOPT's), and no threshold tells it from a real negative
+curvature without a scale for "the mesh's": with the bags meshed at 0.06 and 0.05 m it
+is +2.7e-12 and +1.7e-10. The verdict is left as the second-order test gives it; the
+pose of such a state takes no part in the mode (tests/test_capsize.py).
+
 Units: the NLP's, f = potential / W (m) over its scaled unknowns (h in m, angles in
 rad, node displacements and bag-frame translations in DISPLACEMENT_SCALE = 0.01 m,
 strap elongations in STRAP_SCALE = 1e-5 m, volume ratios, the attitude row r), Z
@@ -53,9 +64,11 @@ N_EIG = 3  # eigenvalues nearest the shift
 SIGMA = -1e-9  # the shift, NLP units (m per unit^2): below 0 so a neutral K is regular
 EPS = 1e-10  # the regularisation of K_eps for the inertia
 #: stable when lambda_min > STABLE_TOL (NLP units): below it the direction is neutral to
-#: IPOPT's tolerance (1e-10 on f), such as a bag afloat on slack straps drifting
-#: sideways (1e-12 on the test barge upright); the softest stiff direction there, a
-#: slack strap's elongation unknown, is 2e-8.
+#: IPOPT's tolerance (1e-10 on f), such as a bag afloat on slack straps drifting fore
+#: and aft (1.8e-12 on the test barge upright); the softest stiff direction of the
+#: barge heeled 5-10 deg is 2.3e-8. Not a scale of the model: a curvature well above
+#: it but negative is one the discrete potential has (module doc, "A negative
+#: curvature that is the mesh's").
 STABLE_TOL = 1e-10
 
 
