@@ -94,7 +94,7 @@ periodic (heel is an angle: the pose at heel h + 360 is the pose at h)
     reported as such a continued heel, beyond +-180 (a capsized equilibrium at 181.5 deg
     on the positive side is the pose at heel -178.5 deg), so that a side's heels grow
     steadily from e and its ranges and areas read as they do below 180. A curve that
-    stops at 180 deg without -180 (0:5:180) does not wrap: an equilibrium just beyond
+    stops at 180 deg without -180 (-10:5:180) does not wrap: an equilibrium just beyond
     180 deg is then not reached within the heels asked (None); ask -180:5:180.
     A slightly asymmetric model can have its inverted equilibrium just beyond 180 deg
     (the bundled one: upright at about -0.1 deg, M(180) < 0): on the positive side
