@@ -29,7 +29,14 @@ search for negative eigenvalues (SA_MAXITER restarts) does not find. The pivots 
 taken without a stability test on a matrix whose Schur complement carries J_A' J_A /
 EPS, so a curvature below about 1e-6 of the largest entries can lose its sign; Lanczos
 resolves those (min_curvature), the inertia the large negative ones. On the bundled
-0:5:180 curve 3 of 37 states came out null this way (40, 100 and 105 deg).
+0:5:180 curve 3 of 37 states came out null this way (40, 100 and 105 deg), on
+-180:5:180 14 of 73. The count is that fragile where the state has near-neutral
+directions (curvatures 4e-9 to 4e-7, pivots down to 1e-15): on bundled states at 15
+and 40 deg that read stable, of eps = 1e-12, 1e-11, ..., 1e-7 two count two negative
+pivots more than the rows (1e-12 and 1e-11 at 15 deg, 1e-12 and 1e-8 at 40 deg), the
+others none, and the Lanczos ends find no negative eigenvalue; the same equilibrium reached by 5 and 2.5 deg steps can read
+true on one curve and null on the other. A null is therefore the check's limit, not a
+property of the state.
 `reduced_hessian_dense` forms Z (QR of J_A') and the whole spectrum, for tests.
 
 A negative curvature that is the mesh's. The test barge upright reads stable false,
