@@ -473,3 +473,34 @@ def test_the_spinning_bag_is_neutral_on_a_finer_mesh(tmp_path):
     m, sol = _barge_upright(path)
     out = state_stability(m.solver, sol)
     assert abs(out["min_curvature"]) < 1e-8
+
+
+@pytest.mark.slow
+def test_bundled_whole_turn_finds_the_inverted_equilibrium_beyond_180():
+    """`eqsolve --heel -180:5:180` with flexible bags: M(180) < 0 (the inverted body
+    still turns on, the model being slightly asymmetric), so the inverted equilibrium
+    lies just beyond 180 deg. Over the whole turn the positive side of the summary goes
+    on past 180 with the states at -175, ... and finds it between 180 and 185 deg; the
+    negative side reaches the same pose from its own end (within the 3e-5 of max |M| by
+    which the two continuations' states at +-180 differ); without -180 it is null."""
+    from eqsolve import bundled_problem
+
+    heels = list(np.arange(-180.0, 180.0 + 1e-9, 5.0))
+    recs = _nlp_curve(bundled_problem(), heels)
+    assert all(r["converged"] for r in recs)
+    M = {r["heel_deg"]: r["righting_moment_Nm"] for r in recs}
+    scale = max(abs(v) for v in M.values())
+    assert M[180.0] < 0 and M[-180.0] < 0
+    assert abs(M[180.0] - M[-180.0]) < 1e-4 * scale  # one pose, reached from both ends
+    s = summary([r["heel_deg"] for r in recs], [r["gz_m"] for r in recs], [True] * len(recs))
+    pos, neg = s["sides"]["positive"], s["sides"]["negative"]
+    assert 180.0 < pos["capsized_equilibrium_heel_deg"] < 185.0
+    assert neg["capsized_equilibrium_heel_deg"] == pytest.approx(
+        pos["capsized_equilibrium_heel_deg"] - 360.0, abs=0.01)
+    assert pos["area_vanishing_to_capsized_m_rad"] < 0
+    short = [r for r in recs if r["heel_deg"] >= -10.0]
+    s10 = summary([r["heel_deg"] for r in short], [r["gz_m"] for r in short],
+                  [True] * len(short))["sides"]["positive"]
+    assert s10["capsized_equilibrium_heel_deg"] is None
+    assert s10["angle_of_vanishing_stability_deg"] == pytest.approx(
+        pos["angle_of_vanishing_stability_deg"], abs=1e-12)
