@@ -84,7 +84,12 @@ def run(args):
     out = relax.solve_curve(prob, [args.heel], settings)
     wall = time.perf_counter() - t0
     st = out.states[0]
-    doc = {"command": "python benchmarks/relax_residual_history.py run " + " ".join(sys.argv[2:]),
+    argv = sys.argv[2:]
+    if "--out" in argv:  # where it was written is no part of the measurement
+        k = argv.index("--out")
+        argv = argv[:k] + argv[k + 2:]
+    argv = [a for a in argv if not a.startswith("--out=")]
+    doc = {"command": "python benchmarks/relax_residual_history.py run " + " ".join(argv),
            "heel_deg": args.heel, "wall_s": wall,
            "mesh_m": {"hull": prob.body.hull.mesh_size, "bags": prob.bags[0].mesh_size}, "settings": out.settings,
            "record": {k: st.record.get(k) for k in ("converged", "righting_moment_Nm",
