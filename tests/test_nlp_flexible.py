@@ -1,6 +1,12 @@
 """The nlp method with flexible bags, on a small well-posed problem (a box barge with
-two sphere bags strapped to its sides, tests/data/barge_two_spheres.toml)."""
+two sphere bags strapped to its sides, tests/data/barge_two_spheres.toml).
 
+The checks on the solved curve (M = dPi*/dphi, the isothermal law, zero moment upright,
+flexible below rigid, contact and straps) run for both membrane laws: the St
+Venant-Kirchhoff default and the tension-field membrane (docs/tension-field.md), whose
+energy must give the same physics wherever it applies."""
+
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +25,11 @@ def barge():
     return load_problem(BARGE)
 
 
-@pytest.fixture(scope="module")
-def curve(barge):
-    return nlp.solve_curve(barge, [0.0, 9.5, 10.0, 10.5, 20.0, 30.0], {})
+@pytest.fixture(scope="module", params=["svk", "tension-field"])
+def curve(barge, request):
+    bags = tuple(dataclasses.replace(b, membrane=request.param) for b in barge.bags)
+    problem = dataclasses.replace(barge, bags=bags)
+    return nlp.solve_curve(problem, [0.0, 9.5, 10.0, 10.5, 20.0, 30.0], {})
 
 
 def rec(curve, heel):

@@ -149,6 +149,17 @@ def box_flexible(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def box_tension_field(tmp_path_factory):
+    """The flexible box with the tension-field membrane (docs/tension-field.md): a smooth
+    energy, so the KKT derivative exists and must equal the re-solved differences."""
+
+    prob = box_problem(tmp_path_factory.mktemp("boxtf"))
+    bags = tuple(dataclasses.replace(b, membrane="tension-field") for b in prob.bags)
+    prob = dataclasses.replace(prob, bags=bags)
+    return prob, Curve(prob, [5.0, 20.0, 45.0])
+
+
+@pytest.fixture(scope="module")
 def box_rigid(tmp_path_factory):
     prob = box_problem(tmp_path_factory.mktemp("boxr"), rigid=True)
     return prob, Curve(prob, [5.0, 20.0, 45.0])
@@ -201,6 +212,29 @@ def test_flexible_box_matches_central_differences(box_flexible):
     assert check_against_fd(curve, prob, [5.0, 20.0, 45.0]) >= 9
 
 
+def test_tension_field_box_central_differences_converge_to_kkt(box_tension_field):
+    """With the tension-field membrane M(p) bends sharply where wrinkled regions grow
+    (at 45 deg the port bag's 1 % pressure step is already off by 2 %), so the central
+    difference is checked by its convergence: its error against the KKT derivative
+    falls as step^2 (a factor ~4 per halving; measured 2.2e-7, 8.7e-8, 2.3e-8, 3.9e-9,
+    9.2e-10 N m/Pa from 1 % down to 0.05 %) and ends within 1e-3 of it. The mass and CG
+    derivatives, which wrinkling hardly bends, match at the usual steps."""
+    prob, curve = box_tension_field
+    W = curve.solver.model.W
+    sol = curve.states[45.0]
+    dM = -W * kkt_derivatives(curve.solver, sol).dlam_dp[0]
+    p0 = prob.bags[0].pressure
+    errors = [abs(curve.central_difference(sol, 0, f * p0) - dM[0]) for f in (2e-3, 1e-3, 5e-4)]
+    assert errors[0] / errors[1] > 2.5 and errors[1] / errors[2] > 2.5, errors
+    assert errors[2] < 1e-3 * abs(dM[0])
+    n = len(prob.bags)
+    for h in (5.0, 20.0, 45.0):
+        s = curve.states[h]
+        d = -W * kkt_derivatives(curve.solver, s).dlam_dp[0]
+        for j, step in ((n, 0.1), (n + 1, 1e-3)):  # body mass (kg), CG height (m)
+            assert d[j] == pytest.approx(curve.central_difference(s, j, step), rel=RTOL)
+
+
 def test_rigid_box_matches_central_differences_and_pressure_is_zero(box_rigid):
     prob, curve = box_rigid
     for h in (5.0, 20.0, 45.0):
@@ -211,7 +245,7 @@ def test_rigid_box_matches_central_differences_and_pressure_is_zero(box_rigid):
     assert check_against_fd(curve, prob, [5.0, 20.0, 45.0]) == 6  # mass and CG, 3 heels
 
 
-@pytest.mark.parametrize("which", ["box_flexible", "box_rigid"])
+@pytest.mark.parametrize("which", ["box_flexible", "box_tension_field", "box_rigid"])
 def test_cg_height_derivative_is_minus_weight_sin_heel(which, request):
     """Raising the body's CG by dz (body frame) changes Pi* by m g cos(phi) cos(theta) dz
     (envelope theorem), so dM/dz = -m g (sin phi cos theta + cos phi sin theta dtheta/dphi):
