@@ -70,9 +70,9 @@ def barge():
     return load_problem(DATA / "barge_two_spheres.toml")
 
 
-def _verdicts(problem, z, criteria, method="drainage", settings=None):
+def _verdicts(problem, z, criteria, method="drainage", settings=None, heels=HEELS):
     p = problem_at(problem, cg_z_m=z)
-    curve = solve_curve(p, HEELS, method, settings or {})
+    curve = solve_curve(p, heels, method, settings or {})
     doc = build_document(p, method, curve, settings or {})
     return {r.criterion.name: r.passed for r in evaluate_detailed(criteria, doc)}, doc
 
@@ -211,10 +211,13 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
 
     exact = mod._dgz_dz
     monkeypatch.setattr(mod, "_dgz_dz", lambda *a: factor * exact(*a))
-    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    # GM0 needs only the heels about the upright; the many rounds a wrong step takes
+    # each solve a curve
+    heels = [-5.0, 0.0, 5.0, 10.0]
+    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=heels, method="drainage")[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
-    below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY)
-    above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY)
+    below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY, heels=heels)
+    above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY, heels=heels)
     assert below == {"gm0": True} and above == {"gm0": False}
     assert row["solves"] > 3
 
