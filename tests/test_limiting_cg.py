@@ -317,6 +317,7 @@ def test_a_failing_solve_ends_its_mass_only(tmp_path, monkeypatch):
     assert heavy["limiting_cg_z_m"] is None and heavy["binding_criterion"] is None
     assert heavy["status"].startswith("failed: CG z ")
     assert "solver error: RuntimeError: injected" in heavy["status"]
+    assert heavy["status"].count("failed") == 1
     assert out.exit_code == 1
     with open(tmp_path / "out" / "summary.csv", newline="") as f:
         table = list(csv.DictReader(f))

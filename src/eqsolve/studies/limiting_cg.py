@@ -396,7 +396,9 @@ class _Search:
         solved = None
         self.solve_s += result.wall_s or 0.0
         if result.failed:
-            self.failure = f"CG z {z:.6f} m: {result.status}"
+            # the case's status reads "failed: <why>"; the row says "failed:" once
+            why = result.status.removeprefix("failed: ")
+            self.failure = f"CG z {z:.6f} m: {why}"
         else:
             solved = self._solved(z, case_dir)
             self.cache[z] = solved
