@@ -657,6 +657,28 @@ def test_sides_from_curve_by_hand():
     assert neg["max_gz_m"] == pytest.approx(1.0, abs=1e-15)
 
 
+def test_summary_rows_share_the_side_columns_when_a_side_is_null():
+    """A curve that starts at its upright has no negative side (null) and another with a
+    failed bag has both: the two rows of summary.csv still have the same columns, the
+    null side's as empty cells, and no column holds a whole side."""
+    from eqsolve.report.stability import SIDE_FIELDS, two_sided
+    from eqsolve.studies.grid_summary import flat_summary
+
+    import numpy as np
+
+    heels = np.arange(0.0, 61.0, 10.0)
+    _, sides = two_sided(heels, np.sin(np.radians(2 * heels)))
+    assert sides["negative"] is None and list(sides["positive"]) == list(SIDE_FIELDS)
+    one = flat_summary({"sides": sides})
+    both = flat_summary({"sides": {"positive": sides["positive"],
+                                   "negative": sides["positive"]}})  # fmt: skip
+    assert list(one) == list(both)
+    assert "sides_negative" not in one and "sides_positive" not in one
+    assert all(one[f"sides_negative_{f}"] is None for f in SIDE_FIELDS)
+    assert one["sides_positive_max_gz_m"] == sides["positive"]["max_gz_m"]
+    assert list(flat_summary({"sides": None})) == list(both)
+
+
 def test_a_worker_rebuilds_the_problem_and_its_mesh_file_from_the_task(tmp_path):
     """The task alone makes the case: the problem file and the mesh file it names
     (relative, above it) travel as bytes; the originals may be gone from the worker."""

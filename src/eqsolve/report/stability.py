@@ -361,6 +361,12 @@ def side_summary(heels_deg, gz_m, e, sign, periodic=None):
     }
 
 
+# The fields of one side of the summary, in the order side_summary returns them.
+SIDE_FIELDS = ("max_gz_m", "angle_of_max_gz_deg", "angle_of_vanishing_stability_deg",
+               "range_of_positive_stability_deg", "area_m_rad",
+               "capsized_equilibrium_heel_deg", "area_vanishing_to_capsized_m_rad")
+
+
 def two_sided(heels_deg, gz_m, periodic=None):
     """(equilibrium_heel_deg, sides) of sorted converged samples (module doc);
     periodic as in side_summary."""

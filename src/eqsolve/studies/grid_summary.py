@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from eqsolve import __version__
 from eqsolve.report.document import dumps, jsonable, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
+from eqsolve.report.stability import SIDE_FIELDS
 from eqsolve.studies.study_file import OVERLAY_QUANTITIES, value_text
 
 CMDLINE = "command line"
@@ -35,13 +36,17 @@ def flat_summary(summ, prefix="") -> dict:
 
     sides.positive.max_gz_m -> sides_positive_max_gz_m, ship_criteria.gm0 ->
     ship_criteria_gm0, a list of named records (openings) -> openings_<name>_<field>;
-    the criteria's explanatory note is left to summary.json.
+    the criteria's explanatory note is left to summary.json. A side without heels (null)
+    gives its fields as empty cells, so that every row has the same side columns.
     """
     out = {}
     for k, v in (summ or {}).items():
         name = f"{prefix}{k}"
         if k == "note":
             continue
+        if k == "sides" and not prefix:
+            v = {side: (v or {}).get(side) or dict.fromkeys(SIDE_FIELDS)
+                 for side in ("positive", "negative")}  # fmt: skip
         if isinstance(v, dict):
             out.update(flat_summary(v, f"{name}_"))
         elif isinstance(v, list):
