@@ -5,8 +5,10 @@
 Prints (and writes benchmarks/bundled_nlp.json):
   1. the flexible curve 0:5:90 at the default mesh: total wall time including the
      model build, build time, time and IPOPT iterations of every state, status;
-  2. time per state against the number of unknowns at three bag mesh sizes
-     (0.06, 0.05, 0.04 m; states 0, 5, 10 deg), with the fitted exponent;
+  2. time per IPOPT iteration against the number of unknowns at three bag mesh sizes
+     (0.06, 0.05, 0.04 m; states 0, 5, 10 deg), with the fitted exponent (per
+     iteration: whether the adaptive continuation re-solves a step through
+     intermediate heels depends on the mesh, and its iterations count in the state's);
 The targets: the whole curve within 60 s including the build, 2 s a state after the
 first. docs/performance.md records the figures. The relax / nlp wall-time ratio for one
 state is benchmarks/relax_vs_nlp.py.
@@ -55,7 +57,17 @@ def main(argv=None):
     curve, wall = timed(lambda: nlp.solve_curve(prob, heels, {}))
     rows = states(curve)
     after = [r["wall_s"] for r in rows[1:]]
+    in_states = sum(r["wall_s"] for r in rows)
+    refined = [s.record.get("refinement") or {} for s in curve.states]
     out["curve_0_5_90"] = {"total_s": wall, "build_s": curve.settings["build_s"],
+                           # the upright solve and every state's second-order check
+                           # (stable, min_curvature), which a state's wall_s leaves out
+                           "outside_states_s": wall - in_states - curve.settings["build_s"],
+                           "iterations": sum(r["iterations"] for r in rows),
+                           "refinement_iterations": sum(r.get("iterations") or 0
+                                                        for r in refined),
+                           "refined_heels_deg": [r["heel_deg"] for r, f in zip(rows, refined)
+                                                 if f.get("reason")],
                            "n_unknowns": curve.settings["n_unknowns"],
                            "mean_s_per_state_after_first": float(np.mean(after)),
                            "max_s_per_state_after_first": float(np.max(after)),
@@ -63,7 +75,11 @@ def main(argv=None):
     print(f"nlp flexible, bundled, 0:5:90: total {wall:.1f} s (build "
           f"{curve.settings['build_s']:.1f} s), after the first state mean "
           f"{np.mean(after):.1f} s, max {np.max(after):.1f} s; "
-          f"{sum(r['converged'] for r in rows)}/{len(rows)} converged")
+          f"{sum(r['converged'] for r in rows)}/{len(rows)} converged; "
+          f"{out['curve_0_5_90']['iterations']} IPOPT iterations, "
+          f"{out['curve_0_5_90']['refinement_iterations']} of them re-solving the steps at "
+          f"{out['curve_0_5_90']['refined_heels_deg']} through intermediate heels; "
+          f"{out['curve_0_5_90']['outside_states_s']:.1f} s outside the states")
     for r in rows:
         print(f"  {r['heel_deg']:5.1f} deg  {r['wall_s']:7.2f} s  {r['iterations']:4d} it  "
               f"M {r['M_Nm']}")
@@ -73,17 +89,20 @@ def main(argv=None):
         for size in (0.06, 0.05, 0.04):
             c, w = timed(lambda p=with_bag_mesh(prob, size): nlp.solve_curve(p, [0.0, 5.0, 10.0], {}))
             r = states(c)
+            its = [s["iterations"] for s in r]
             scal.append({"bag_mesh_size_m": size, "n_unknowns": c.settings["n_unknowns"],
                          "per_state_s": float(np.mean([s["wall_s"] for s in r])),
-                         "iterations": [s["iterations"] for s in r],
+                         "per_iteration_s": float(sum(s["wall_s"] for s in r) / sum(its)),
+                         "iterations": its,
                          "M_Nm": [s["M_Nm"] for s in r]})
             print(f"  bag mesh {size}: {c.settings['n_unknowns']} unknowns, "
-                  f"{scal[-1]['per_state_s']:.2f} s/state, iterations {scal[-1]['iterations']}")
+                  f"{scal[-1]['per_state_s']:.2f} s/state, "
+                  f"{1e3 * scal[-1]['per_iteration_s']:.1f} ms/iteration, iterations {its}")
         n = np.array([s["n_unknowns"] for s in scal], float)
-        t = np.array([s["per_state_s"] for s in scal])
+        t = np.array([s["per_iteration_s"] for s in scal])
         slope = float(np.polyfit(np.log(n), np.log(t), 1)[0])
         out["mesh_scaling"] = {"rows": scal, "fitted_exponent": slope}
-        print(f"time per state ~ n_unknowns^{slope:.2f}")
+        print(f"time per iteration ~ n_unknowns^{slope:.2f}")
 
     (ROOT / "benchmarks" / "bundled_nlp.json").write_text(json.dumps(out, indent=2))
 

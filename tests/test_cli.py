@@ -315,6 +315,17 @@ def test_subprocess_bad_input(box_file):
     assert r.returncode == 0 and r.stdout.strip() == f"eqsolve {__version__}"
 
 
+def test_readme_example_prints_what_the_readme_says(capsys):
+    """README.md's example command gives the block printed below it, line for line."""
+    page = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = page[page.index("## Example"):]
+    command = section.split("```")[1].strip().removeprefix("$ ").split()
+    expected = section.split("```")[3].strip("\n")
+    assert command[:1] == ["eqsolve"]
+    assert eqsolve_main(command[1:]) == 0
+    assert capsys.readouterr().out.strip("\n").splitlines() == expected.splitlines()
+
+
 def test_negative_heel_start_as_separate_argument(monkeypatch):
     # `--heel -90:10:90` must not be taken for an option
     assert common.join_heel_value(["--heel", "-90:10:90", "x"]) == ["--heel=-90:10:90", "x"]
