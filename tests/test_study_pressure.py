@@ -9,7 +9,9 @@ The engine must give every field of every curve.json and of the summary equal to
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
 status). Alone, the two give the same bits. Within the whole suite, the process that
 makes the reference has solved much before and the two agree to the solver's tolerance
-only, so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
+only (the cause is not known: the same curve solved three times in one process gives the
+same solution bits each time, all but min_curvature's last digits, docs/theory.md
+section 7), so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
 absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
 absolute; the sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4
 relative; the stability check's smallest curvature to 1e-9 relative.

@@ -155,7 +155,11 @@ def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
     # ARPACK's default start is a random vector: the digits of min_curvature, and the
     # Lanczos iteration count, then depend on the process (a study worker against the
     # serial run). A fixed start, mapped once into the operator's range (the tangent
-    # space of the active constraints), makes them reproducible.
+    # space of the active constraints), makes the search nearest sigma reproducible. The
+    # negative-end search below still varies in its last digits from call to call
+    # (measured: 1e-13 relative on the same matrices), most likely because ARPACK draws
+    # the vectors of its restarts from a random seed it keeps between calls
+    # (docs/theory.md, section 7).
     v0 = op(np.random.default_rng(0).standard_normal(n))
     if which != "SA":
         # Bounded as the search below: on a tension-field state (wrinkled skin, a
