@@ -712,6 +712,26 @@ def test_a_worker_rebuilds_the_problem_and_its_mesh_file_from_the_task(tmp_path)
     assert not res["ok"] and res["error"].startswith("worker runs eqsolve ")
 
 
+def _environ_of(keys):
+    return {k: os.environ.get(k) for k in keys}
+
+
+def test_workers_do_not_inherit_the_thread_caps_another_cluster_left(monkeypatch):
+    """dask's nannies leave OMP/MKL/OPENBLAS_NUM_THREADS=1 (and malloc's trim threshold)
+    in the os.environ of the process that started them; the engine's workers must still
+    run in the environment the driver had, as the serial command does."""
+    import dask
+
+    leaked = {k: str(v) for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()}
+    assert leaked, "dask no longer sets pre-spawn variables: this test checks nothing"
+    for k, v in leaked.items():
+        monkeypatch.setenv(k, v)
+    with grid.quiet_dask(), grid.open_client(1, None) as c:
+        (worker_env,) = c.run(_environ_of, list(leaked)).values()
+    assert worker_env == grid._DRIVER_SPAWN_ENV
+    assert all(os.environ[k] == v for k, v in leaked.items())  # the process's own, kept
+
+
 # --------------------------------------------------------------------------- kernel cache
 
 

@@ -377,6 +377,36 @@ def quiet_dask():
 # its stderr is the driver's.
 QUIET_PRELOAD = "eqsolve.studies.quiet_worker"
 
+# A dask nanny writes its pre-spawn variables (one BLAS/OpenMP thread, malloc's trim
+# threshold) into the os.environ of the process that starts it and never takes them
+# back, so after one LocalCluster with dask's defaults in a process (a user's, or a
+# test's) every later worker process inherits them, the engine's too. Measured: a
+# flexible barge curve solved by such a worker differs from the serial one at solver
+# tolerance, and a stability verdict at its trust limit flipped (true against null).
+# The values this process had when eqsolve's engine was imported (before it starts any
+# cluster) are put back while the engine's own workers are spawned.
+_SPAWN_KEYS = tuple(dask.config.get("distributed.nanny.pre-spawn-environ", {}) or ())
+_DRIVER_SPAWN_ENV = {k: os.environ.get(k) for k in _SPAWN_KEYS}
+
+
+def _set_environ(values):
+    for k, v in values.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+@contextmanager
+def driver_spawn_environ():
+    """os.environ's pre-spawn variables as the driver had them, within the block."""
+    saved = {k: os.environ.get(k) for k in _DRIVER_SPAWN_ENV}
+    _set_environ(_DRIVER_SPAWN_ENV)
+    try:
+        yield
+    finally:
+        _set_environ(saved)
+
 
 @contextmanager
 def open_client(jobs, scheduler):
@@ -394,7 +424,7 @@ def open_client(jobs, scheduler):
         # eigenvalue iterations tenfold (docs/studies.md).
         with dask.config.set({"distributed.worker.profile.enabled": False,
                               "distributed.nanny.pre-spawn-environ": {},
-                              "distributed.nanny.environ": {}}):
+                              "distributed.nanny.environ": {}}), driver_spawn_environ():
             cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=_SILENT,
                                    preload=[QUIET_PRELOAD])  # fmt: skip
