@@ -7,11 +7,13 @@ with_rigid_bags, the method registry with the sensitivities where the method has
 the results document with the study's settings), summarised by the same curve_entry.
 The engine must give every field of every curve.json and of the summary equal to it,
 bar the wall times and what the engine adds (each curve's `study_case` setting, its
-status). Alone, the two give the same bits. Within the whole suite, the process that
-makes the reference has solved much before and the two agree to the solver's tolerance
-only (the cause is not known: the same curve solved three times in one process gives the
-same solution bits each time, all but min_curvature's last digits, docs/theory.md
-section 7), so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
+status). Alone, the two give the same bits. Within the whole suite they agreed to the
+solver's tolerance only, and once a stability verdict differed (true against null): an
+earlier test's LocalCluster with dask's defaults had left one-thread BLAS/OpenMP caps in
+this process's environment, which the engine's workers inherited. The engine now starts
+its workers in the driver's environment (test_study_grid, the thread caps test), and
+after the rest of the suite in one process this test passes; the tolerances stay, since
+min_curvature's last digits vary from call to call (docs/theory.md section 7), so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
 absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
 absolute; the sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4
 relative; the stability check's smallest curvature to 1e-9 relative.
@@ -114,10 +116,9 @@ def studied(tmp_path_factory):
     return out, code, argv
 
 
-# Slow: within the whole default suite the in-process reference, solved after much else,
-# agreed with the engine's fresh workers only to the solver's tolerance, and once the
-# stability check's verdict at a state flipped between true and null (an inertia count
-# at its trust limit); run alone, or in its own file, the two give the same bits.
+# Slow: it failed within the whole default suite (a verdict true against null) until the
+# engine's workers stopped inheriting the thread caps an earlier test's cluster left
+# (module doc); it passes there now, and stays here until CI has shown that too.
 @pytest.mark.slow
 def test_the_engine_gives_the_serial_loop_s_curves_and_summary(studied):
     out, code, _ = studied
