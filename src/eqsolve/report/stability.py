@@ -263,21 +263,15 @@ def _side(heels_deg, values, e, sign, periodic=False):
     the other end shifted by one turn (h + 360 on the positive side, h - 360 on the
     negative), up to one turn from e; a shifted sample that repeats the side's own end
     (-180 shifted onto +180) is left out, so each side keeps its own end state."""
-    if sign > 0:
-        keep = heels_deg > e + HEEL_TOL_DEG
-        x, v = heels_deg[keep], values[keep]
-        if periodic and len(heels_deg):
-            ext = heels_deg + FULL_TURN_DEG
-            more = (ext > heels_deg[-1] + HEEL_TOL_DEG) & (ext < e + FULL_TURN_DEG - HEEL_TOL_DEG)
-            x, v = np.concatenate([x, ext[more]]), np.concatenate([v, values[more]])
-        return x, v
-    keep = heels_deg < e - HEEL_TOL_DEG
-    x, v = heels_deg[keep][::-1], values[keep][::-1]
+    if sign < 0:  # the positive side of the mirrored curve (heel -> -heel), mirrored back
+        x, v = _side(-heels_deg[::-1], values[::-1], -e, +1, periodic)
+        return -x, v
+    keep = heels_deg > e + HEEL_TOL_DEG
+    x, v = heels_deg[keep], values[keep]
     if periodic and len(heels_deg):
-        ext = heels_deg - FULL_TURN_DEG
-        more = (ext < heels_deg[0] - HEEL_TOL_DEG) & (ext > e - FULL_TURN_DEG + HEEL_TOL_DEG)
-        x = np.concatenate([x, ext[more][::-1]])
-        v = np.concatenate([v, values[more][::-1]])
+        ext = heels_deg + FULL_TURN_DEG
+        more = (ext > heels_deg[-1] + HEEL_TOL_DEG) & (ext < e + FULL_TURN_DEG - HEEL_TOL_DEG)
+        x, v = np.concatenate([x, ext[more]]), np.concatenate([v, values[more]])
     return x, v
 
 
