@@ -226,7 +226,7 @@ def execute_limiting_cg(args) -> int:
     out(format_limiting_cg(outcome.rows))
     missing = [r for r in outcome.rows if r.get("limiting_cg_z_m") is None]
     if missing:
-        failed = sum(r["status"] != limiting_cg.STATUS_OK for r in missing)
+        failed = outcome.n_failed
         warn(f"{len(missing)} of {len(outcome.rows)} masses have no CG height at which every "
              f"criterion passes" + (f" ({failed} because a solve failed: see their status "
                                    "in summary.csv)" if failed else ""))  # fmt: skip

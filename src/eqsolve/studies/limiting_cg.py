@@ -64,12 +64,14 @@ from pathlib import Path
 
 import numpy as np
 
+from eqsolve import __version__
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.model.checks import check_physics
 from eqsolve.report.criteria import CriteriaSet, evaluate_detailed, load_criteria
-from eqsolve.report.document import build_document
+from eqsolve.report.document import build_document, dumps, problem_file_text
+from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import (
     Case,
@@ -534,8 +536,6 @@ class _Search:
 
 
 def summary_csv(rows) -> str:
-    from eqsolve.report.files import table_csv
-
     return table_csv(rows, COLUMNS)
 
 
@@ -611,10 +611,6 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
     when given (the problem's own mass and CG z is marked as the loading as given).
     Returns the paths written.
     """
-    from eqsolve import __version__
-    from eqsolve.report.document import dumps, problem_file_text
-    from eqsolve.report.files import atomic_write
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if criteria is not None and not isinstance(criteria, CriteriaSet):
@@ -648,8 +644,6 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
                           criteria_label="" if criteria is None else
                           f"{criteria.title} ({Path(criteria.set_id).name})",
                           nominal=nominal)  # fmt: skip
-    from eqsolve.report.files import table_csv
-
     written = []
     if solves is not None:
         written.append(atomic_write(out / "solves.csv", table_csv(solves, SOLVE_COLUMNS)))
