@@ -42,15 +42,19 @@ class HullKind:
     validate : Hull -> None; ValueError (ParameterError) for impossible parameters
     mesh     : Hull -> TriMesh, closed and outward, body frame (validated first)
     phi      : (Hull, p, B) -> phi expression at p = (x, y, z) with backend B
-               (geometry.sdf.NUMPY or CASADI), or None: the kind has no implicit
+               (geometry.sdf.NUMPY or CASADI), or None: the kind has no closed-form
+               implicit (then `implicit` gives a sampled one)
     depth    : (Hull, TriMesh) -> function points (n, 3) -> (n,) m, how deep each
                point is inside the hull (<= 0 outside), for the physical checks
     check    : Hull -> None, the kind's own physical checks before meshing
                (ParameterError naming the key)
     estimate : Hull -> (triangles, grid_cells), floats: what meshing it would cost,
                computed without meshing (grid_cells: the cells of a meshing grid
-               over its bounding box, 0 when the kind has none), so that the work
-               caps (eqsolve.model.bounds) refuse a problem before any memory is spent
+               over its bounding box, or the nodes of a sampled implicit, 0 when the
+               kind has none), so that the work caps (eqsolve.model.bounds) refuse a
+               problem before any memory is spent
+    implicit : None, or Hull -> geometry.grid_implicit.GridImplicit: the sampled C2
+               implicit of a kind without a closed form (phi None), for contact
     """
 
     name: str
@@ -62,6 +66,7 @@ class HullKind:
     depth: Callable
     check: Callable = lambda hull: None
     estimate: Callable = lambda hull: (0.0, 0.0)
+    implicit: Optional[Callable] = None
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,8 @@ class Hull:
     kind: a key of eqsolve.geometry.HULL_KINDS ("box" | "cylinder" | "sphere" | "mesh" |
     "fuselage"); each kind uses its own fields:
     box: center, size; cylinder: center, axis, radius, length; sphere: center, radius;
-    mesh: file (absolute Path), scale; fuselage: fuselage (FuselageParams).
+    mesh: file (absolute Path), scale, contact_resolution (m or None: the default
+    rule of geometry/hulls/mesh_file.py); fuselage: fuselage (FuselageParams).
     """
 
     kind: str
@@ -49,6 +50,7 @@ class Hull:
     length: Optional[float] = None
     file: Optional[Path] = None
     scale: float = 1.0
+    contact_resolution: Optional[float] = None
     fuselage: Optional[object] = None  # eqsolve.geometry.FuselageParams
 
 

@@ -1,6 +1,10 @@
 """Hull kind "mesh": a closed triangle mesh read from `file` (any format trimesh reads), times `scale`.
 
-It has no implicit description, so flexible bags cannot touch it (contact needs phi).
+Its contact implicit is sampled from the mesh (geometry/grid_implicit.py): the
+saturated signed distance on a narrow band of a grid of spacing `contact_resolution`
+(default: half the median edge length, within [DEFAULT_RESOLUTION_RANGE]),
+interpolated by cubic B-splines. It is built once per mesh content and spacing and
+kept in the cache folder beside the compiled kernels (implicit_<hash>.npz).
 Nothing is repaired: a mesh that is not watertight, not consistently wound, or
 wound inwards is refused with the reason.
 """
@@ -8,6 +12,7 @@ wound inwards is refused with the reason.
 from __future__ import annotations
 
 import functools
+import hashlib
 import os
 import stat
 from pathlib import Path
@@ -15,6 +20,12 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from eqsolve.geometry.grid_implicit import (
+    BAND_SPACINGS,
+    BRICK,
+    GridImplicit,
+    build_grid_implicit,
+)
 from eqsolve.geometry.inside import mesh_depth_function
 from eqsolve.geometry.kinds import HullKind, ParameterError
 from eqsolve.geometry.mesh import TriMesh
@@ -26,6 +37,13 @@ from eqsolve.geometry.primitives import positive
 MAX_MESH_FILE_BYTES = 64 << 20
 # The factor from the file's units to metres: from micrometres to thousands of km.
 MESH_SCALE = (1.0e-6, 1.0e6)
+# The default grid spacing of the contact implicit is half the median edge length
+# (the implicit then resolves every facet), clamped to this range relative to the
+# mesh's largest dimension: not finer than 1/2000 of it (memory), not coarser than 1/100.
+DEFAULT_RESOLUTION_RANGE = (1.0 / 2000.0, 1.0 / 100.0)
+# Bump when the construction of the implicit changes: cached grids of older versions
+# are then rebuilt, not read.
+IMPLICIT_VERSION = 1
 
 
 def _regular_file(name, path) -> Path:
@@ -80,7 +98,17 @@ def read(t) -> dict:
         raise ParameterError("file", f"mesh file {path} holds no triangles")
     scale = t.number("scale", default=1.0, gt=0.0, ge=MESH_SCALE[0], le=MESH_SCALE[1])
     t.check_extent("scale", np.asarray(mesh.bounds, float) * scale, f"mesh file {path} scaled")
-    return dict(file=path, scale=scale)
+    resolution = t.number("contact_resolution", default=None, gt=0.0)
+    if resolution is not None:
+        extent = float(np.max(np.ptp(np.asarray(mesh.vertices, float), axis=0))) * scale
+        lo = DEFAULT_RESOLUTION_RANGE[0] * extent
+        if not lo <= resolution <= 0.25 * extent:
+            raise ParameterError(
+                "contact_resolution",
+                f"{resolution:g} m is outside [{lo:.3g}, {0.25 * extent:.3g}] m "
+                f"(1/2000 to 1/4 of the mesh's largest dimension, {extent:.3g} m)",
+            )
+    return dict(file=path, scale=scale, contact_resolution=resolution)
 
 
 def validate(hull) -> None:
@@ -146,7 +174,66 @@ def mesh(hull):
 
 
 def estimate(hull):
-    return float(len(_trimesh(hull.file).faces)), 0.0
+    """(triangles, grid nodes of the contact implicit's narrow band): the band is about
+    2 (D + 2 h + brick diagonal) thick over the surface's area."""
+    tm = _trimesh(hull.file)
+    h = contact_resolution(hull)
+    thickness = 2.0 * (BAND_SPACINGS + 2.0 + np.sqrt(3.0) * BRICK) * h
+    area = float(tm.area) * hull.scale**2
+    return float(len(tm.faces)), area * thickness / h**3
+
+
+def contact_resolution(hull) -> float:
+    """The grid spacing of the contact implicit, m: `contact_resolution`, or half the
+    median edge length clamped to DEFAULT_RESOLUTION_RANGE of the largest dimension."""
+    if getattr(hull, "contact_resolution", None) is not None:
+        return float(hull.contact_resolution)
+    tm = _trimesh(hull.file)
+    v = np.asarray(tm.vertices, float) * hull.scale
+    extent = float(np.max(np.ptp(v, axis=0)))
+    edges = np.asarray(tm.edges_unique_length, float) * hull.scale
+    h = 0.5 * float(np.median(edges))
+    lo, hi = DEFAULT_RESOLUTION_RANGE
+    return float(np.clip(h, lo * extent, hi * extent))
+
+
+@functools.lru_cache(maxsize=4)
+def _implicit(key: str, path: Path, scale: float, h: float) -> GridImplicit:
+    from eqsolve.jit import cache_dir
+
+    file = cache_dir() / f"implicit_{key}.npz"
+    try:
+        with np.load(file) as data:
+            return GridImplicit.from_arrays(data)
+    except (OSError, ValueError, KeyError):
+        pass  # not cached yet, or unreadable: build it again
+    tm = mesh(_Scaled(path, scale))
+    implicit = build_grid_implicit(tm.vertices, tm.faces, h)
+    try:
+        file.parent.mkdir(parents=True, exist_ok=True)
+        tmp = file.with_suffix(f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, **implicit.arrays())
+        os.replace(tmp, file)  # atomic: a parallel run sees all or nothing
+    except OSError:
+        pass  # a read-only cache costs a rebuild next time, nothing else
+    return implicit
+
+
+class _Scaled:
+    def __init__(self, file, scale):
+        self.file, self.scale = file, scale
+
+
+def implicit(hull) -> GridImplicit:
+    """The contact implicit of the mesh hull (module docstring), from the disk cache when
+    this mesh content has been sampled at this spacing before."""
+    tm = load_mesh_file(hull.file, hull.scale)
+    h = contact_resolution(hull)
+    digest = hashlib.sha256()
+    digest.update(np.ascontiguousarray(tm.vertices, np.float64).tobytes())
+    digest.update(np.ascontiguousarray(tm.faces, np.int64).tobytes())
+    digest.update(f"{h!r} {IMPLICIT_VERSION}".encode())
+    return _implicit(digest.hexdigest()[:24], Path(hull.file), float(hull.scale), h)
 
 
 def depth(hull, hmesh):
@@ -154,7 +241,7 @@ def depth(hull, hmesh):
 
 
 KIND = HullKind(
-    name="mesh", keys=("kind", "file", "scale"),
+    name="mesh", keys=("kind", "file", "scale", "contact_resolution"),
     read=read, validate=validate, mesh=mesh, phi=None, depth=depth, check=check,
-    estimate=estimate,
+    estimate=estimate, implicit=implicit,
 )  # fmt: skip

@@ -125,6 +125,17 @@ class ElementGroup:
         v, gr = gk(self.local_inputs(x), self.local_params(p))
         return v, ca.reshape(gr, -1, 1)
 
+    #: A group that compiles its own kernels (compile_own) instead of through
+    #: AssembledNLP._compile_kernels: one whose element is not one SX kernel
+    #: (methods/nlp/grid_contact.py).
+    own_kernels = False
+
+    def hessian_entries(self, x: ca.MX, p: ca.MX, w: ca.MX):
+        """((n_ut, n_e) MX: w times the upper-triangular entries of every element's
+        Hessian, element by element; the local (a, b) pair of each entry)."""
+        hk, a, b = self.hessian_kernel()
+        return self.hessian_map(hk)(self.local_inputs(x), self.local_params(p), w), a, b
+
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
         """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
         local (a, b) pair of every entry."""
@@ -286,8 +297,11 @@ class AssembledNLP:
         """Compile every group's value, gradient and Hessian kernel to C (jit.py); the
         value kernel is used for f and g only (grp.values(compiled=True)). Identical
         kernels (the same term on several bags) are compiled once."""
-        unique, owner = {}, []
+        unique, owner, own_ok = {}, [], True
         for grp in self.groups:
+            if grp.own_kernels:
+                own_ok = grp.compile_own() and own_ok
+                continue
             for kind, fn in (("v", grp.kernel), ("g", grp.gradient_kernel()),
                              ("h", grp.hessian_kernel()[0])):
                 if grp.zero_when is not None:
@@ -304,7 +318,7 @@ class AssembledNLP:
                 grp._grad_kernel = compiled[name]
             else:
                 grp._hess_kernel = compiled[name]
-        return ok
+        return ok and own_ok
 
     def _gradient_function(self) -> ca.Function:
         """grad f assembled from the element gradients (one constant scatter matrix)."""
@@ -359,15 +373,14 @@ class AssembledNLP:
         lam_g = ca.MX.sym("lam_g", self.n_g)
         rows_all, cols_all, chunks = [], [], []
         for grp in self.groups:
-            hk, a, b = grp.hessian_kernel()
-            gi, gj = grp.index[:, a], grp.index[:, b]  # (n_e, n_ut)
-            rows_all.append(np.minimum(gi, gj).ravel())
-            cols_all.append(np.maximum(gi, gj).ravel())
             if grp.rows is None:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
-            ent = grp.hessian_map(hk)(grp.local_inputs(self.x), grp.local_params(self.p), w)
+            ent, a, b = grp.hessian_entries(self.x, self.p, w)
+            gi, gj = grp.index[:, a], grp.index[:, b]  # (n_e, n_ut)
+            rows_all.append(np.minimum(gi, gj).ravel())
+            cols_all.append(np.maximum(gi, gj).ravel())
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
         for t, out in zip(self.dense_terms, self._dense_out):
             gi, gj = t.index[t.triu[0]], t.index[t.triu[1]]

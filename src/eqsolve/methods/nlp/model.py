@@ -47,9 +47,10 @@ from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness
 from eqsolve.energy.tension_field import tension_field_kernel
-from eqsolve.geometry import hull_implicit
+from eqsolve.geometry import hull_grid_implicit, hull_implicit
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
+from eqsolve.methods.nlp.grid_contact import GridContactGroup
 from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw, world_to_body
 from eqsolve.physics.system import System, enclosed_volume
 
@@ -291,7 +292,14 @@ class EquilibriumNLP:
         self.contact_gradient_maps = {}
         self._kernels = {}  # _kernel: each term's kernels, built once
         flex = [i for i, b in enumerate(prob.bags) if not b.rigid]
+        # The hull's implicit: a closed-form SX phi (generated kinds), or the sampled
+        # GridImplicit of a mesh hull (grid_phi); contact needs one of the two.
         self.phi = hull_implicit(prob.body.hull) if flex and contact else None
+        self.grid_phi = (hull_grid_implicit(prob.body.hull)
+                         if flex and contact and self.phi is None else None)
+        if flex and contact and self.phi is None and self.grid_phi is None:
+            raise ValueError(f"hull kind {prob.body.hull.kind!r} has no implicit description: "
+                             "contact of the flexible bags against it cannot be resolved")
         self._lay_out(flex)
         self.n_bags = len(prob.bags)
         self.heeling = heeling
@@ -328,7 +336,7 @@ class EquilibriumNLP:
         for lay in self.layout:
             lay.v = n_x
             n_x += 1
-            if self.phi is not None:
+            if self.has_contact:
                 lay.contact_row0 = n_row
                 n_row += lay.n_nodes
             lay.n_straps = len(system.bags[lay.bag].strap_nodes)
@@ -493,22 +501,45 @@ class EquilibriumNLP:
         self.groups.append(ElementGroup(f"{b.name}_strap_rows", row, idx, par,
                                         rows=lay.strap_row0 + np.arange(lay.n_straps)))
 
+    @property
+    def has_contact(self) -> bool:
+        """Whether the flexible bags have contact rows against the hull."""
+        return self.phi is not None or self.grid_phi is not None
+
+    def contact_gradients(self, X) -> np.ndarray:
+        """(n, 3) grad phi of the hull's implicit at body-frame points X (n, 3)."""
+        if self.grid_phi is not None:
+            return self.grid_phi.evaluate(X, order=1)[1]
+        maps = self.contact_gradient_maps
+        if len(X) not in maps:
+            p = ca.SX.sym("p", 3)
+            jac = ca.Function("dphi", [p], [ca.gradient(self.phi(p), p)])
+            maps[len(X)] = jac.map(len(X))
+        return np.asarray(maps[len(X)](X.T)).T
+
     def _bag_contact(self, b: "_BagTerms"):
         """phi_hull(body-frame position of each node) >= 0; x = [pose; u; q],
         p = [X_ref; C0]."""
-        if self.phi is None:
+        if not self.has_contact:
             return
         x, p = ca.SX.sym("x", 12), ca.SX.sym("p", 6)
         pose = x[0:3]
         R = rotation(pose[2], pose[1], ca)
         Xw = _place(x[6:12], p[0:3] + DISPLACEMENT_SCALE * x[3:6], p[3:6])
         body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
+        Xr = b.Xr
+        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), b.unode, b.qn])
+        if self.grid_phi is not None:
+            self.groups.append(GridContactGroup(
+                f"{b.name}_contact", ca.Function("contact_place", [x, p], [body]), idx,
+                np.hstack([Xr, np.tile(b.C0, (len(Xr), 1))]),
+                rows=b.lay.contact_row0 + np.arange(len(Xr)), parallel=True,
+                implicit=self.grid_phi))
+            return
         y = ca.SX.sym("y", 3)
         chain = (ca.Function("contact_place", [x, p], [body]),
                  ca.Function("contact_phi", [y, p], [self.phi(y)]))
         kern = ca.Function("contact", [x, p], [chain[1](body, p)])
-        Xr = b.Xr
-        idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), b.unode, b.qn])
         self.groups.append(ElementGroup(
             f"{b.name}_contact", kern, idx, np.hstack([Xr, np.tile(b.C0, (len(Xr), 1))]),
             rows=b.lay.contact_row0 + np.arange(len(Xr)), parallel=True, chain=chain))

@@ -117,14 +117,9 @@ def contact_forces(model: EquilibriumNLP, sol: Solution) -> dict:
 
 
 def contact_gradients(model: EquilibriumNLP, X) -> np.ndarray:
-    """(n, 3) gradient of the hull's implicit at body-frame points X (n, 3); the mapped
-    function of each size is kept on the model (EquilibriumNLP.contact_gradient_maps)."""
-    maps = model.contact_gradient_maps
-    if len(X) not in maps:
-        p = ca.SX.sym("p", 3)
-        jac = ca.Function("dphi", [p], [ca.gradient(model.phi(p), p)])
-        maps[len(X)] = jac.map(len(X))
-    return np.asarray(maps[len(X)](X.T)).T
+    """(n, 3) gradient of the hull's implicit at body-frame points X (n, 3)
+    (EquilibriumNLP.contact_gradients)."""
+    return model.contact_gradients(X)
 
 
 class NLP(ContinuationMethod):
@@ -198,7 +193,7 @@ def stamped_settings(solver: NLPSolver, build_s: float) -> dict:
     return {
         "ipopt_tol": IPOPT_TOL,
         "displacement_scale_m": DISPLACEMENT_SCALE,
-        "contact": model.phi is not None,
+        "contact": model.has_contact,
         "n_unknowns": model.n_x,
         "n_constraints": model.n_g,
         "build_s": build_s,

@@ -1,0 +1,216 @@
+"""A C2 implicit description of a closed triangle mesh: a saturated signed distance on a
+narrow band of a regular grid, interpolated by tensor-product cubic B-splines.
+
+The contact constraints need phi(p) < 0 inside, > 0 outside, about the signed distance
+near the surface, with exact first and second derivatives (IPOPT's Hessian). A mesh
+from CAD has no formula, so phi is sampled:
+
+1. the exact signed distance d of the mesh (closest point on its triangles; the sign
+   from the generalised winding number, robust to small defects) at the nodes of a
+   regular grid of spacing h, computed only in the narrow band of bricks (B^3 nodes)
+   whose nodes can lie within D + h of the surface;
+2. saturated, f = D q(d / D), q(t) = t - 2 t^3 / 3 + t^5 / 5 for |t| <= 1 and
+   q(+-1) = +-8/15 beyond: q(0) = 0, q'(0) = 1, and q', q'' vanish at |t| = 1, so f is
+   C2, keeps the zero level and the unit slope of d at the surface exactly, and is a
+   constant +-8 D / 15 away from it (the bricks outside the band store nothing);
+3. turned into B-spline coefficients c = f - (1/6) sum_k delta_k^2 f (delta_k^2 the
+   second difference along axis k): the uniform cubic B-spline through c then
+   reproduces f at the nodes to O(h^4) instead of the O(h^2) of using f itself, whose
+   bias shifts the zero level of a surface of radius R by about h^2 / (6 R).
+
+phi is the spline: C2 everywhere, exact derivatives to any order by differentiating
+the basis. Its error against the mesh's own distance is that of cubic interpolation of
+d where d is smooth, and near a facet edge or a sharp corner, where d is not smooth
+on the scale of h, the spline rounds the edge over about h (docs/own-aircraft.md gives
+the measured figures and the default h).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Nodes per side of a brick of the narrow band.
+BRICK = 4
+#: Saturation distance D in grid spacings.
+BAND_SPACINGS = 4.0
+#: q(1): the saturated value of f / D.
+Q_SAT = 8.0 / 15.0
+#: Evaluated in chunks of this many points (bounded memory for (n, 4, 4, 4) gathers).
+_CHUNK = 20_000
+
+
+def saturate(d, D):
+    """f = D q(d / D) (module docstring): the C2 saturation of a signed distance."""
+    t = np.clip(np.asarray(d, float) / D, -1.0, 1.0)
+    return D * (t - 2.0 * t**3 / 3.0 + t**5 / 5.0)
+
+
+@dataclass(frozen=True)
+class GridImplicit:
+    """The spline phi of a mesh: origin (3,) m of node (0, 0, 0), spacing h (m), band D
+    (m), brick table (nb_x, nb_y, nb_z) int32 of block numbers (0: all +F outside,
+    1: all -F inside, >= 2: a stored block), blocks (n_blocks, BRICK^3) of coefficients.
+    """
+
+    origin: np.ndarray
+    h: float
+    band: float
+    table: np.ndarray
+    blocks: np.ndarray
+
+    @property
+    def n_nodes(self) -> np.ndarray:
+        return np.asarray(self.table.shape) * BRICK
+
+    @property
+    def stored_nodes(self) -> int:
+        return int((self.blocks.shape[0] - 2) * BRICK**3)
+
+    def evaluate(self, points, order: int = 2):
+        """phi (n,) m; with order >= 1 also grad (n, 3); with order 2 also the Hessian
+        (n, 3, 3) 1/m, of the spline at points (n, 3) m."""
+        p = np.asarray(points, float).reshape(-1, 3)
+        n = len(p)
+        phi = np.empty(n)
+        grad = np.empty((n, 3)) if order >= 1 else None
+        hess = np.empty((n, 3, 3)) if order >= 2 else None
+        for a in range(0, n, _CHUNK):
+            b = min(a + _CHUNK, n)
+            out = self._evaluate(p[a:b], order)
+            phi[a:b] = out[0]
+            if order >= 1:
+                grad[a:b] = out[1]
+            if order >= 2:
+                hess[a:b] = out[2]
+        if order == 0:
+            return phi
+        if order == 1:
+            return phi, grad
+        return phi, grad, hess
+
+    def __call__(self, points):
+        return self.evaluate(points, order=0)
+
+    def _evaluate(self, p, order):
+        N = self.n_nodes
+        t = (p - self.origin) / self.h
+        # Outside [1, N - 3) every node of the stencil is in an outside brick (the
+        # grid's margin), so the spline is the constant there: clamping is exact.
+        t = np.clip(t, 1.0, N - 3.0 - 1e-9)
+        i = np.floor(t).astype(np.int64)
+        u = t - i
+        nodes = i[:, :, None] + np.arange(-1, 3)[None, None, :]  # (n, 3, 4)
+        brick, local = np.divmod(nodes, BRICK)
+        blk = self.table[brick[:, 0, :, None, None], brick[:, 1, None, :, None],
+                         brick[:, 2, None, None, :]]
+        loc = (local[:, 0, :, None, None] * BRICK + local[:, 1, None, :, None]) * BRICK \
+            + local[:, 2, None, None, :]
+        c = self.blocks.reshape(-1)[blk.astype(np.int64) * BRICK**3 + loc]  # (n, 4, 4, 4)
+        w = _basis(u, order)  # w[k][axis]: (n, 4), k-th derivative in t
+        inv_h = 1.0 / self.h
+
+        def contract(kx, ky, kz):
+            cz = np.einsum("nabc,nc->nab", c, w[kz][2])
+            cy = np.einsum("nab,nb->na", cz, w[ky][1])
+            return np.einsum("na,na->n", cy, w[kx][0])
+
+        phi = contract(0, 0, 0)
+        if order == 0:
+            return (phi,)
+        grad = np.stack([contract(1, 0, 0), contract(0, 1, 0), contract(0, 0, 1)], -1) * inv_h
+        if order == 1:
+            return phi, grad
+        hess = np.empty((len(p), 3, 3))
+        for r, s in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)):
+            k = [0, 0, 0]
+            k[r] += 1
+            k[s] += 1
+            hess[:, r, s] = hess[:, s, r] = contract(*k) * inv_h * inv_h
+        return phi, grad, hess
+
+    def arrays(self) -> dict:
+        """The arrays that define it (for the disk cache)."""
+        return dict(origin=self.origin, h=np.float64(self.h), band=np.float64(self.band),
+                    table=self.table, blocks=self.blocks)
+
+    @classmethod
+    def from_arrays(cls, a) -> "GridImplicit":
+        return cls(np.asarray(a["origin"], float), float(a["h"]), float(a["band"]),
+                   np.asarray(a["table"], np.int32), np.asarray(a["blocks"], float))
+
+
+def _basis(u, order):
+    """Uniform cubic B-spline weights of the four nodes i-1..i+2 at u in [0, 1) of cell
+    i, and their first and second derivatives in u: [w, w', w''][k] is (n, 3, 4) read
+    as w[k][:, axis] via w[k][axis] below."""
+    u2, u3 = u * u, u * u * u
+    w0 = np.stack([(1 - u) ** 3, 3 * u3 - 6 * u2 + 4, -3 * u3 + 3 * u2 + 3 * u + 1, u3],
+                  -1) / 6.0
+    out = [w0]
+    if order >= 1:
+        out.append(np.stack([-(1 - u) ** 2, 3 * u2 - 4 * u, -3 * u2 + 2 * u + 1, u2], -1) / 2.0)
+    if order >= 2:
+        out.append(np.stack([1 - u, 3 * u - 2, 1 - 3 * u, u], -1))
+    return [[wk[:, 0], wk[:, 1], wk[:, 2]] for wk in out]
+
+
+def signed_distance(vertices, faces, points) -> np.ndarray:
+    """Exact distance to the closest point of the triangles, signed by the fast
+    generalised winding number (< 0 inside), m; libigl's AABB tree."""
+    import igl
+
+    P = np.ascontiguousarray(points, float).reshape(-1, 3)
+    if len(P) == 0:
+        return np.zeros(0)
+    out = igl.signed_distance(P, np.ascontiguousarray(vertices, float),
+                              np.ascontiguousarray(faces, np.int64),
+                              sign_type=igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
+    return np.asarray(out[0], float)
+
+
+def build_grid_implicit(vertices, faces, h: float, band: float | None = None) -> GridImplicit:
+    """The GridImplicit of a closed, outward mesh (vertices (n, 3) m, faces (m, 3)) at grid
+    spacing h (m); band: the saturation distance D (default BAND_SPACINGS h)."""
+    V = np.asarray(vertices, float)
+    Fc = np.asarray(faces, np.int64)
+    h = float(h)
+    D = float(band) if band is not None else BAND_SPACINGS * h
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    # Outside bricks all round: the stencil of a clamped point sees constants only.
+    half_diag = 0.5 * np.sqrt(3.0) * (BRICK - 1) * h
+    margin = D + 2.0 * h + 2.0 * BRICK * h
+    origin = lo - margin
+    nb = np.ceil((hi - lo + 2.0 * margin) / (BRICK * h)).astype(int) + 1
+    # Classify bricks by the distance at their centre: every node of a brick lies within
+    # half_diag of it, so a brick with |d_c| >= D + h + half_diag has every node and
+    # every node's neighbour saturated (their coefficients are the constant +-F).
+    gi = [np.arange(k) for k in nb]
+    bc = np.stack(np.meshgrid(*gi, indexing="ij"), -1).reshape(-1, 3)
+    centres = origin + (bc * BRICK + 0.5 * (BRICK - 1)) * h
+    d_c = signed_distance(V, Fc, centres)
+    active = np.abs(d_c) < D + h + half_diag
+    table = np.where(d_c < 0.0, 1, 0).astype(np.int32)
+    n_act = int(active.sum())
+    table[active] = 2 + np.arange(n_act, dtype=np.int32)
+    table = table.reshape(tuple(nb))
+    # The nodes of the active bricks and their six neighbours: exact distances there.
+    off = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    act_b = bc[active]
+    nodes = (act_b[:, None, :] * BRICK + off[None, :, :]).reshape(-1, 3)  # block order
+    steps = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0],
+                      [0, 0, 1], [0, 0, -1]])
+    Ntot = nb * BRICK
+    stencil = nodes[:, None, :] + steps[None, :, :]  # (k, 7, 3)
+    key = np.ravel_multi_index(stencil.reshape(-1, 3).T, tuple(Ntot))
+    uniq, inv = np.unique(key, return_inverse=True)
+    upts = origin + np.stack(np.unravel_index(uniq, tuple(Ntot)), -1) * h
+    f = saturate(signed_distance(V, Fc, upts), D)[inv].reshape(-1, 7)
+    lap = f[:, 1:].sum(axis=1) - 6.0 * f[:, 0]
+    coef = f[:, 0] - lap / 6.0
+    F = D * Q_SAT
+    blocks = np.empty((n_act + 2, BRICK**3))
+    blocks[0], blocks[1] = F, -F
+    blocks[2:] = coef.reshape(n_act, BRICK**3)
+    return GridImplicit(origin, h, D, table, blocks)
