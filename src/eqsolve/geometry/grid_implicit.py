@@ -9,10 +9,12 @@ from CAD has no formula, so phi is sampled:
    from the generalised winding number, robust to small defects) at the nodes of a
    regular grid of spacing h, computed only in the narrow band of bricks (B^3 nodes)
    whose nodes can lie within D + h of the surface;
-2. saturated, f = D q(d / D), q(t) = t - 2 t^3 / 3 + t^5 / 5 for |t| <= 1 and
-   q(+-1) = +-8/15 beyond: q(0) = 0, q'(0) = 1, and q', q'' vanish at |t| = 1, so f is
-   C2, keeps the zero level and the unit slope of d at the surface exactly, and is a
-   constant +-8 D / 15 away from it (the bricks outside the band store nothing);
+2. saturated, f = D q(d / D), q'(t) = (1 - t^4)^2, q(t) = t - 2 t^5 / 5 + t^9 / 9 for
+   |t| <= 1 and q(+-1) = +-32/45 beyond: q(0) = 0, q'(0) = 1 and the next three
+   derivatives vanish at 0 (f is d to O(d^5) near the surface, so the spline
+   interpolates it there as well as it would d), and q', q'' vanish at |t| = 1, so f
+   is C2, keeps the zero level and the unit slope of d at the surface exactly, and is
+   a constant +-32 D / 45 away from it (the bricks outside the band store nothing);
 3. turned into B-spline coefficients c = f - (1/6) sum_k delta_k^2 f (delta_k^2 the
    second difference along axis k): the uniform cubic B-spline through c then
    reproduces f at the nodes to O(h^4) instead of the O(h^2) of using f itself, whose
@@ -36,7 +38,7 @@ BRICK = 4
 #: Saturation distance D in grid spacings.
 BAND_SPACINGS = 4.0
 #: q(1): the saturated value of f / D.
-Q_SAT = 8.0 / 15.0
+Q_SAT = 32.0 / 45.0
 #: Evaluated in chunks of this many points (bounded memory for (n, 4, 4, 4) gathers).
 _CHUNK = 20_000
 
@@ -44,7 +46,8 @@ _CHUNK = 20_000
 def saturate(d, D):
     """f = D q(d / D) (module docstring): the C2 saturation of a signed distance."""
     t = np.clip(np.asarray(d, float) / D, -1.0, 1.0)
-    return D * (t - 2.0 * t**3 / 3.0 + t**5 / 5.0)
+    t4 = t**4
+    return D * t * (1.0 - 0.4 * t4 + t4 * t4 / 9.0)
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from eqsolve.errors import InputError
+from eqsolve.geometry.hulls import HULL_KINDS
 from eqsolve.methods import drainage
 from eqsolve.methods.nlp import solver as nlp_solver
 from eqsolve.methods.records import CurveOutcome, StateOutcome
@@ -126,6 +127,11 @@ class Method:
     #: solve_free(problem, settings, heeling_moment_Nm, progress, system) -> CurveOutcome:
     #: the floating attitude (heel free), or None when the method has none.
     solve_free: Callable | None = None
+    #: The hull kinds against which this method resolves the contact of flexible bags
+    #: (through the kind's closed-form or sampled implicit). A flexible bag on another
+    #: kind is an InputError (check_supported), never a run without contact. None:
+    #: the method makes every bag rigid, so no contact is needed.
+    contact_hull_kinds: tuple[str, ...] | None = ()
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -168,6 +174,7 @@ METHODS: dict[str, Method] = {
             nlp_solver.solve_curve,
             (SENSITIVITY,),
             solve_free=nlp_solver.solve_free,
+            contact_hull_kinds=tuple(HULL_KINDS),
         ),
         Method(
             "relax",
@@ -210,12 +217,14 @@ METHODS: dict[str, Method] = {
                         "penalty contact stiffness, N/m (default: 0.1 E t of the stiffest "
                         "bag)"),
             ),
+            contact_hull_kinds=tuple(HULL_KINDS),
         ),
         Method(
             "drainage",
             "every bag rigid at its design shape: classical hydrostatics, free heave and trim",
             drainage.solve_curve,
             solve_free=drainage.solve_free,
+            contact_hull_kinds=None,
         ),
     )
 }
@@ -227,6 +236,20 @@ def method(name: str, source: str = "settings") -> Method:
     except KeyError:
         raise InputError(source, "method", f"unknown method {name!r} "
                          f"(one of {', '.join(METHODS)})") from None  # fmt: skip
+
+
+def check_supported(problem, m: Method, source: str = "settings") -> None:
+    """InputError when `m` cannot resolve the contact of the problem's flexible bags
+    against its hull kind (Method.contact_hull_kinds)."""
+    if m.contact_hull_kinds is None or all(b.rigid for b in problem.bags):
+        return
+    kind = problem.body.hull.kind
+    if kind not in m.contact_hull_kinds:
+        able = [n for n, x in METHODS.items()
+                if x.contact_hull_kinds is None or kind in x.contact_hull_kinds]
+        raise InputError(source, "method", f"method {m.name} cannot resolve the contact of "
+                         f"flexible bags against a {kind} hull (methods that can: "
+                         f"{', '.join(able)}; or make the bags rigid)")
 
 
 def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
@@ -252,6 +275,7 @@ def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
     resolved = m.resolve(settings)
+    check_supported(problem, m)
     try:
         outcome = m.solve_curve(problem, list(heels_deg), resolved, progress)
     except NoEquilibrium as err:
@@ -269,6 +293,7 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
         raise InputError("settings", "heel", f"method {m.name} has no free heel "
                          f"(methods with one: {with_free})")  # fmt: skip
     resolved = m.resolve(settings)
+    check_supported(problem, m)
     try:
         outcome = m.solve_free(problem, resolved, heeling_moment_Nm, progress)
     except NoEquilibrium as err:

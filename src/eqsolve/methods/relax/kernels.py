@@ -6,7 +6,8 @@ BagFaceForces   per face of every flexible bag: the nodal St Venant-Kirchhoff
                 forces, -grad of eqsolve.energy.membrane.svk_triangle_kernel (the
                 law nlp uses), plus the uniform water pressure, the area vector
                 and the volume share, in one compiled call.
-HullImplicit    phi and grad phi of eqsolve.geometry.hull_implicit at body-frame
+HullImplicit    phi and grad phi of eqsolve.geometry.hull_implicit (or of a mesh
+                hull's hull_grid_implicit) at body-frame
                 points (penalty contact).
 
 Why not call energy.membrane.svk_forces every step: measured on the bundled
@@ -27,7 +28,7 @@ import scipy.sparse as sps
 
 from eqsolve.energy.bending import hinge_bending_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
-from eqsolve.geometry import hull_implicit
+from eqsolve.geometry import hull_grid_implicit, hull_implicit
 from eqsolve.jit import compile_kernels
 
 def _face_function():
@@ -160,15 +161,21 @@ class HullImplicit:
     """phi (k,) m and grad phi (k, 3) of the hull's implicit at body-frame points (k, 3).
 
     phi < 0 inside the hull. Evaluated by a jit-compiled CasADi Function (the
-    interpreted one without a compiler), mapped over blocks of BLOCK points.
+    interpreted one without a compiler), mapped over blocks of BLOCK points; for a mesh
+    hull, the sampled GridImplicit (`grid`) the nlp's contact rows use too.
     """
 
     BLOCK = 16
 
     def __init__(self, hull, jit: bool = True):
         phi = hull_implicit(hull)
-        if phi is None:
-            raise ValueError("a mesh hull has no implicit: relax has no contact with it")
+        # A mesh hull: its sampled implicit, evaluated in numpy with its exact gradient.
+        self.grid = hull_grid_implicit(hull) if phi is None else None
+        if phi is None and self.grid is None:
+            raise ValueError(f"hull kind {hull.kind!r} has no implicit description")
+        if self.grid is not None:
+            self.jit = False
+            return
         p = ca.SX.sym("p", 3)
         e = phi(p)
         f = ca.Function("relax_hull_phi", [p], [e, ca.gradient(e, p)])
@@ -184,6 +191,8 @@ class HullImplicit:
 
     def __call__(self, points):
         pts = np.asarray(points, float).reshape(-1, 3)
+        if self.grid is not None:
+            return self.grid.evaluate(pts, order=1)
         k = len(pts)
         phi, grad = np.zeros(k), np.zeros((k, 3))
         for a in range(0, k, self.BLOCK):

@@ -274,10 +274,9 @@ class RelaxModel:
         self.k_contact = (CONTACT_STIFFNESS_FRACTION * Et if contact_stiffness is None
                           else float(contact_stiffness))
         if self.k_contact > 0:
-            try:
-                self.contact = HullImplicit(self.system.problem.body.hull, jit=self.jit)
-            except ValueError:  # a mesh hull has no implicit: no contact (as nlp)
-                self.k_contact = 0.0
+            # Every hull kind has an implicit (closed-form or sampled): a hull without
+            # one is an error here, never a run without contact.
+            self.contact = HullImplicit(self.system.problem.body.hull, jit=self.jit)
 
     # ---------------------------------------------------------------- masses
 
@@ -383,7 +382,8 @@ class RelaxModel:
             moved = np.sqrt(np.max(np.einsum("ij,ij->i", Y - self._cand_Y, Y - self._cand_Y)))
             if moved < 0.25 * CONTACT_MARGIN:
                 return self._cand
-        phi = hull_phi_numpy(self.system.problem.body.hull, Y)
+        phi = (self.contact.grid.evaluate(Y, order=0) if self.contact.grid is not None
+               else hull_phi_numpy(self.system.problem.body.hull, Y))
         self._cand = np.flatnonzero(phi < CONTACT_MARGIN)
         self._cand_Y = Y.copy()
         return self._cand
