@@ -103,6 +103,31 @@ class GridImplicit:
         # grid's margin), so the spline is the constant there: clamping is exact.
         t = np.clip(t, 1.0, N - 3.0 - 1e-9)
         i = np.floor(t).astype(np.int64)
+        # A stencil (nodes i-1 .. i+2 on each axis) spans at most two bricks a side:
+        # where all eight corner bricks are the same constant block, so is the spline
+        # (most of a bag's nodes, away from the hull), and only the rest is evaluated.
+        lo, hi = (i - 1) // BRICK, (i + 2) // BRICK
+        corners = [self.table[a[:, 0], b[:, 1], c[:, 2]]
+                   for a in (lo, hi) for b in (lo, hi) for c in (lo, hi)]
+        first = corners[0]
+        const = first < 2
+        for other in corners[1:]:
+            const &= other == first
+        n = len(p)
+        phi = np.where(first == 1, -1.0, 1.0) * self.band * Q_SAT
+        grad = np.zeros((n, 3)) if order >= 1 else None
+        hess = np.zeros((n, 3, 3)) if order >= 2 else None
+        live = np.flatnonzero(~const)
+        if len(live):
+            out = self._spline(t[live], i[live], order)
+            phi[live] = out[0]
+            if order >= 1:
+                grad[live] = out[1]
+            if order >= 2:
+                hess[live] = out[2]
+        return (phi, grad, hess)[: order + 1]
+
+    def _spline(self, t, i, order):
         u = t - i
         nodes = i[:, :, None] + np.arange(-1, 3)[None, None, :]  # (n, 3, 4)
         brick, local = np.divmod(nodes, BRICK)
@@ -125,7 +150,7 @@ class GridImplicit:
         grad = np.stack([contract(1, 0, 0), contract(0, 1, 0), contract(0, 0, 1)], -1) * inv_h
         if order == 1:
             return phi, grad
-        hess = np.empty((len(p), 3, 3))
+        hess = np.empty((len(t), 3, 3))
         for r, s in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)):
             k = [0, 0, 0]
             k[r] += 1

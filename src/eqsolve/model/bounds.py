@@ -87,9 +87,12 @@ def check_elements(problem, max_elements=None) -> None:
         raise InputError(file, "body.hull", str(err))
     hull_field = "body.hull.file" if hull.kind == "mesh" else "body.hull.mesh_size"
     if cells > GRID_CELLS_PER_ELEMENT * cap:
+        what = (f"contact_resolution {_resolution(hull):.3g} m "
+                "needs a contact grid" if hull.kind == "mesh"
+                else f"mesh_size {hull.mesh_size:g} m needs a meshing grid")
         raise InputError(
-            file, hull_field,
-            f"mesh_size {hull.mesh_size:g} m needs a meshing grid of about {cells:.3g} cells, "
+            file, "body.hull.contact_resolution" if hull.kind == "mesh" else hull_field,
+            f"{what} of about {cells:.3g} cells, "
             f"more than the limit of {GRID_CELLS_PER_ELEMENT * cap:.3g} "
             f"({GRID_CELLS_PER_ELEMENT} per allowed triangle) {raise_hint}",
         )  # fmt: skip
@@ -116,6 +119,12 @@ def check_elements(problem, max_elements=None) -> None:
             f"the hull and the bags together give about {_count(total)} triangles "
             f"({what}: {_count(n)}), more than the limit of {cap} {raise_hint}",
         )  # fmt: skip
+
+
+def _resolution(hull) -> float:
+    from eqsolve.geometry.hulls.mesh_file import contact_resolution
+
+    return contact_resolution(hull)
 
 
 def _count(n) -> str:
