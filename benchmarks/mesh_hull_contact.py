@@ -11,8 +11,10 @@ sampled contact implicit against the parametric fuselage's closed-form one.
    at points of the parametric surface (the vertices of its mesh at 0.0125) near the
    bags, at the STL's own vertices and face centres near the bags, and at the nodes
    in contact in the parametric solution.
-3. The flexible nlp curve of both, side by side: M against max |M|, the bags in
-   contact, convergence, and the time per IPOPT iteration (the ratio).
+3. The time per IPOPT iteration of the two, side by side (the upright state, cold,
+   alternating), and their flexible nlp curves: M against max |M|, the bags in
+   contact, convergence; |phi| of the STL's implicit at the nodes the parametric
+   fuselage pushes on.
 4. The build time of the implicit of a fuselage mesh of about 100,000 triangles.
 """
 
@@ -35,7 +37,11 @@ import eqsolve
 from eqsolve.geometry import bag_mesh, hull_mesh
 from eqsolve.geometry.grid_implicit import build_grid_implicit, signed_distance
 from eqsolve.geometry.hulls import mesh_file
+from eqsolve.methods.drainage import RigidFloat
+from eqsolve.methods.nlp.ipopt import NLPSolver
 from eqsolve.model.loader import load_problem
+from eqsolve.physics.pose import world_to_body
+from eqsolve.physics.system import build_system
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
@@ -78,10 +84,58 @@ def accuracy(problem, stl_mesh, implicit):
 def curve(problem, heels):
     t = time.perf_counter()
     c = eqsolve.solve(problem, heels=heels, method="nlp", criteria=None)
-    wall = time.perf_counter() - t
-    d = c.to_dict()
-    states = d["states"]
-    return d, states, wall
+    return c, time.perf_counter() - t
+
+
+def contact_points(c, problem):
+    """Body-frame positions of the bag nodes the hull pushes on, over every state."""
+    G = np.asarray(problem.body.center_of_gravity, float)
+    pts = []
+    for st in c.outcome.states:
+        r = st.record
+        if not r.get("converged"):
+            continue
+        for name, f in (st.contact_forces or {}).items():
+            on = np.linalg.norm(f, axis=1) > 1e-6 * problem.weight
+            X = st.meshes[name].vertices[on]
+            pts.append(world_to_body(X, np.radians(r["heel_deg"]), np.radians(r["trim_deg"]),
+                                     r["cg_height_m"], G))
+    return np.vstack(pts) if pts else np.zeros((0, 3))
+
+
+def in_contact(state):
+    return sorted(b["name"] for b in state["bags"] if (b.get("contact_force_N") or 0) > 1.0)
+
+
+def seconds_per_iteration(problems, repeats=3):
+    """The upright state of each problem solved cold from the same start, alternating:
+    the least wall time per IPOPT iteration of each (the NLPs are built beforehand)."""
+    solvers = {}
+    for name, prob in problems.items():
+        system = build_system(prob)
+        rig = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)
+        solvers[name] = (NLPSolver(system, (rig.h, rig.trim, 0.0)), rig)
+    best = {name: np.inf for name in problems}
+    iters = {}
+    for _ in range(repeats):
+        for name, (solver, rig) in solvers.items():
+            x0 = solver.model.initial_guess((rig.h, rig.trim, 0.0))
+            t = time.perf_counter()
+            sol = solver.solve(0.0, None, x0=x0)
+            best[name] = min(best[name], (time.perf_counter() - t) / max(1, sol.iterations))
+            iters[name] = sol.iterations
+    return best, iters
+
+
+def build_100k():
+    """The implicit of the bundled fuselage meshed to about 100,000 triangles (0.0165 m)."""
+    base = load_problem(BUNDLED)
+    hm = hull_mesh(dataclasses.replace(base.body.hull, mesh_size=0.0165))
+    h = 0.5 * float(np.median(trimesh.Trimesh(hm.vertices, hm.faces).edges_unique_length))
+    t = time.perf_counter()
+    g = build_grid_implicit(hm.vertices, hm.faces, h)
+    return {"triangles": int(len(hm.faces)), "spacing_m": h, "stored_nodes": g.stored_nodes,
+            "build_s": time.perf_counter() - t}
 
 
 def main(argv=None):
@@ -93,6 +147,8 @@ def main(argv=None):
     base = load_problem(BUNDLED)
     base = dataclasses.replace(base, body=dataclasses.replace(
         base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
+    out["implicit_100k"] = build_100k()
+    print(json.dumps(out, indent=1), flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         stl = Path(tmp) / "fuselage.stl"
         hm = hull_mesh(base.body.hull)
@@ -107,25 +163,38 @@ def main(argv=None):
                            "build_s": time.perf_counter() - t}
         out["accuracy"] = accuracy(base, trimesh.Trimesh(tm.vertices, tm.faces), implicit)
         print(json.dumps(out, indent=1), flush=True)
-        d_par, s_par, w_par = curve(base, args.heel)
-        d_stl, s_stl, w_stl = curve(sp, args.heel)
+        spi, its = seconds_per_iteration({"parametric": base, "stl": sp})
+        out["iteration"] = {"seconds_per_iteration": spi, "upright_iterations": its,
+                            "ratio_stl_over_parametric": spi["stl"] / spi["parametric"]}
+        print(json.dumps(out["iteration"], indent=1), flush=True)
+        c_par, w_par = curve(base, args.heel)
+        c_stl, w_stl = curve(sp, args.heel)
+        s_par, s_stl = c_par.states, c_stl.states
         M_par = np.array([s["righting_moment_Nm"] for s in s_par], float)
         M_stl = np.array([s["righting_moment_Nm"] for s in s_stl], float)
         scale = np.nanmax(np.abs(M_par))
-        it_par = sum(s.get("iterations") or 0 for s in s_par)
-        it_stl = sum(s.get("iterations") or 0 for s in s_stl)
+        P = contact_points(c_par, base)
+        phi_c, grad_c = implicit.evaluate(P, order=1)
+        out["at_parametric_contact_nodes"] = {
+            "nodes": int(len(P)),
+            "max_abs_phi_m": float(np.abs(phi_c).max()) if len(P) else None,
+            "max_grad_norm_error": float(np.abs(np.linalg.norm(grad_c, axis=1) - 1).max())
+            if len(P) else None,
+        }
         out["curve"] = {
             "heel_deg": [s["heel_deg"] for s in s_par],
             "M_parametric_Nm": M_par.tolist(), "M_stl_Nm": M_stl.tolist(),
             "max_abs_dM_over_max_abs_M": float(np.nanmax(np.abs(M_stl - M_par)) / scale),
             "converged_parametric": [s["converged"] for s in s_par],
             "converged_stl": [s["converged"] for s in s_stl],
-            "in_contact_parametric": [sorted(s.get("bags_in_contact") or []) for s in s_par],
-            "in_contact_stl": [sorted(s.get("bags_in_contact") or []) for s in s_stl],
-            "iterations_parametric": it_par, "iterations_stl": it_stl,
+            "in_contact_parametric": [in_contact(s) for s in s_par],
+            "in_contact_stl": [in_contact(s) for s in s_stl],
+            "iterations_parametric": sum(s.get("iterations") or 0 for s in s_par),
+            "iterations_stl": sum(s.get("iterations") or 0 for s in s_stl),
             "wall_parametric_s": w_par, "wall_stl_s": w_stl,
         }
-        print(json.dumps(out["curve"], indent=1), flush=True)
+        print(json.dumps({k: out[k] for k in ("at_parametric_contact_nodes", "curve")},
+                         indent=1), flush=True)
     if args.out:
         Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     return 0

@@ -5,10 +5,12 @@ The contact constraints need phi(p) < 0 inside, > 0 outside, about the signed di
 near the surface, with exact first and second derivatives (IPOPT's Hessian). A mesh
 from CAD has no formula, so phi is sampled:
 
-1. the exact signed distance d of the mesh (closest point on its triangles; the sign
-   from the generalised winding number, robust to small defects) at the nodes of a
-   regular grid of spacing h, computed only in the narrow band of bricks (B^3 nodes)
-   whose nodes can lie within D + h of the surface;
+1. the exact signed distance d of the mesh (closest point on its triangles, libigl's
+   AABB tree; the sign from the angle-weighted pseudonormal, exact for the closed,
+   consistently oriented meshes eqsolve accepts) at the nodes of a regular grid of
+   spacing h, computed only in the narrow band of bricks (B^3 nodes) that come
+   within D + h of a triangle's bounding box; the bricks off the band are inside or
+   outside by region (one generalised winding number per connected region);
 2. saturated, f = D q(d / D), q'(t) = (1 - t^4)^2, q(t) = t - 2 t^5 / 5 + t^9 / 9 for
    |t| <= 1 and q(+-1) = +-32/45 beyond: q(0) = 0, q'(0) = 1 and the next three
    derivatives vanish at 0 (f is d to O(d^5) near the surface, so the spline
@@ -34,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 #: Nodes per side of a brick of the narrow band.
-BRICK = 4
+BRICK = 2
 #: Saturation distance D in grid spacings.
 BAND_SPACINGS = 4.0
 #: q(1): the saturated value of f / D.
@@ -184,18 +186,58 @@ def _basis(u, order):
     return [[wk[:, 0], wk[:, 1], wk[:, 2]] for wk in out]
 
 
-def signed_distance(vertices, faces, points) -> np.ndarray:
-    """Exact distance to the closest point of the triangles, signed by the fast
-    generalised winding number (< 0 inside), m; libigl's AABB tree."""
+def signed_distance(vertices, faces, points, sign: str = "pseudonormal") -> np.ndarray:
+    """Exact distance to the closest point of the triangles, m, < 0 inside; libigl's AABB
+    tree. sign "pseudonormal": from the angle-weighted normal at the closest feature,
+    exact for a closed, consistently oriented mesh (what eqsolve accepts); "winding":
+    from the fast generalised winding number (robust to holes, about twice the cost)."""
     import igl
 
     P = np.ascontiguousarray(points, float).reshape(-1, 3)
     if len(P) == 0:
         return np.zeros(0)
+    kind = (igl.SIGNED_DISTANCE_TYPE_PSEUDONORMAL if sign == "pseudonormal"
+            else igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
     out = igl.signed_distance(P, np.ascontiguousarray(vertices, float),
-                              np.ascontiguousarray(faces, np.int64),
-                              sign_type=igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
+                              np.ascontiguousarray(faces, np.int64), sign_type=kind)
     return np.asarray(out[0], float)
+
+
+def _band_bricks(tri, origin, h, nb, reach):
+    """(nb) bool: a conservative band of bricks, every node of the others farther than
+    `reach` (m) from the surface: the bricks a triangle's bounding box touches, dilated
+    by `reach` rounded up to whole bricks."""
+    from scipy import ndimage
+
+    size = BRICK * h
+    lo = np.clip(np.floor((tri.min(axis=1) - origin) / size).astype(np.int64), 0, nb - 1)
+    hi = np.clip(np.floor((tri.max(axis=1) - origin) / size).astype(np.int64), 0, nb - 1)
+    span = hi - lo
+    mark = np.zeros(tuple(nb), bool)
+    for dx in range(int(span[:, 0].max()) + 1):
+        for dy in range(int(span[:, 1].max()) + 1):
+            for dz in range(int(span[:, 2].max()) + 1):
+                ok = (span[:, 0] >= dx) & (span[:, 1] >= dy) & (span[:, 2] >= dz)
+                mark[lo[ok, 0] + dx, lo[ok, 1] + dy, lo[ok, 2] + dz] = True
+    r = int(np.ceil(reach / size))
+    return ndimage.maximum_filter(mark, size=2 * r + 1, mode="constant", cval=False)
+
+
+def _outside_sign(active, centres_of, vertices, faces):
+    """(nb) int32 of 0 (outside) or 1 (inside) for the bricks off the band: each
+    connected region of them is wholly on one side of the closed surface (the band
+    separates the sides), so one winding-number query per region decides it."""
+    from scipy import ndimage
+
+    labels, n = ndimage.label(~active)
+    side = np.zeros(n + 1, np.int32)
+    if n:
+        first = ndimage.minimum_position(np.arange(labels.size).reshape(labels.shape),
+                                         labels, np.arange(1, n + 1))
+        probe = centres_of(np.asarray(first, np.int64).reshape(-1, 3))
+        d = signed_distance(vertices, faces, probe, sign="winding")
+        side[1:] = (d < 0).astype(np.int32)
+    return side[labels]
 
 
 def build_grid_implicit(vertices, faces, h: float, band: float | None = None) -> GridImplicit:
@@ -206,39 +248,48 @@ def build_grid_implicit(vertices, faces, h: float, band: float | None = None) ->
     h = float(h)
     D = float(band) if band is not None else BAND_SPACINGS * h
     lo, hi = V.min(axis=0), V.max(axis=0)
-    # Outside bricks all round: the stencil of a clamped point sees constants only.
-    half_diag = 0.5 * np.sqrt(3.0) * (BRICK - 1) * h
+    # Off-band bricks all round: the stencil of a clamped point sees constants only.
     margin = D + 2.0 * h + 2.0 * BRICK * h
     origin = lo - margin
     nb = np.ceil((hi - lo + 2.0 * margin) / (BRICK * h)).astype(int) + 1
-    # Classify bricks by the distance at their centre: every node of a brick lies within
-    # half_diag of it, so a brick with |d_c| >= D + h + half_diag has every node and
-    # every node's neighbour saturated (their coefficients are the constant +-F).
-    gi = [np.arange(k) for k in nb]
-    bc = np.stack(np.meshgrid(*gi, indexing="ij"), -1).reshape(-1, 3)
-    centres = origin + (bc * BRICK + 0.5 * (BRICK - 1)) * h
-    d_c = signed_distance(V, Fc, centres)
-    active = np.abs(d_c) < D + h + half_diag
-    table = np.where(d_c < 0.0, 1, 0).astype(np.int32)
-    n_act = int(active.sum())
+    # The band: every brick with a node within D + h of the surface. The nodes of the
+    # others and their neighbours are then all saturated, so their coefficients are
+    # the constant +-F exactly (f - lap f / 6 with a constant f).
+    active = _band_bricks(V[Fc], origin, h, nb, D + h)
+
+    def centres_of(b):
+        return origin + (b * BRICK + 0.5 * (BRICK - 1)) * h
+
+    # Trim the band: a brick whose centre is farther than D + h + its half diagonal
+    # from the surface has no node within D + h (one query per brick, 1/64 of a node's).
+    half_diag = 0.5 * np.sqrt(3.0) * (BRICK - 1) * h
+    cand = np.argwhere(active)
+    d_c = signed_distance(V, Fc, centres_of(cand))
+    far = np.abs(d_c) >= D + h + half_diag
+    active[tuple(cand[far].T)] = False
+    table = _outside_sign(active, centres_of, V, Fc)
+    act_b = np.argwhere(active)
+    n_act = len(act_b)
     table[active] = 2 + np.arange(n_act, dtype=np.int32)
-    table = table.reshape(tuple(nb))
-    # The nodes of the active bricks and their six neighbours: exact distances there.
+    # Exact distances at the band's nodes, saturated: f in blocks like the coefficients.
     off = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1).reshape(-1, 3)
-    act_b = bc[active]
     nodes = (act_b[:, None, :] * BRICK + off[None, :, :]).reshape(-1, 3)  # block order
-    steps = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0],
-                      [0, 0, 1], [0, 0, -1]])
-    Ntot = nb * BRICK
-    stencil = nodes[:, None, :] + steps[None, :, :]  # (k, 7, 3)
-    key = np.ravel_multi_index(stencil.reshape(-1, 3).T, tuple(Ntot))
-    uniq, inv = np.unique(key, return_inverse=True)
-    upts = origin + np.stack(np.unravel_index(uniq, tuple(Ntot)), -1) * h
-    f = saturate(signed_distance(V, Fc, upts), D)[inv].reshape(-1, 7)
-    lap = f[:, 1:].sum(axis=1) - 6.0 * f[:, 0]
-    coef = f[:, 0] - lap / 6.0
     F = D * Q_SAT
-    blocks = np.empty((n_act + 2, BRICK**3))
-    blocks[0], blocks[1] = F, -F
-    blocks[2:] = coef.reshape(n_act, BRICK**3)
-    return GridImplicit(origin, h, D, table, blocks)
+    f_blocks = np.empty((n_act + 2, BRICK**3))
+    f_blocks[0], f_blocks[1] = F, -F
+    f_blocks[2:] = saturate(signed_distance(V, Fc, origin + nodes * h), D).reshape(n_act, -1)
+    # The six neighbours' f: in the band, from its blocks; off it, the constant of the
+    # brick (every node there is saturated).
+    lap = -6.0 * f_blocks[2:].reshape(-1)
+    Ntot = nb * BRICK
+    for axis in range(3):
+        for step in (-1, 1):
+            nbr = nodes.copy()
+            nbr[:, axis] = np.clip(nbr[:, axis] + step, 0, Ntot[axis] - 1)
+            brick, local = np.divmod(nbr, BRICK)
+            blk = table[brick[:, 0], brick[:, 1], brick[:, 2]].astype(np.int64)
+            loc = (local[:, 0] * BRICK + local[:, 1]) * BRICK + local[:, 2]
+            lap += f_blocks.reshape(-1)[blk * BRICK**3 + loc]
+    blocks = f_blocks.copy()
+    blocks[2:] -= lap.reshape(n_act, -1) / 6.0
+    return GridImplicit(origin, h, D, table.astype(np.int32), blocks)

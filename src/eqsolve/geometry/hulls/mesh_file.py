@@ -43,7 +43,7 @@ MESH_SCALE = (1.0e-6, 1.0e6)
 DEFAULT_RESOLUTION_RANGE = (1.0 / 2000.0, 1.0 / 100.0)
 # Bump when the construction of the implicit changes: cached grids of older versions
 # are then rebuilt, not read.
-IMPLICIT_VERSION = 2
+IMPLICIT_VERSION = 3
 
 
 def _regular_file(name, path) -> Path:
