@@ -26,6 +26,7 @@ from eqsolve.geometry.grid_implicit import (
     GridImplicit,
     build_grid_implicit,
 )
+from eqsolve.geometry import mesh_defects
 from eqsolve.geometry.inside import mesh_depth_function
 from eqsolve.geometry.kinds import HullKind, ParameterError
 from eqsolve.geometry.mesh import TriMesh
@@ -121,27 +122,11 @@ def validate(hull) -> None:
 
 
 def check(hull) -> None:
-    """The user's mesh is closed, consistently wound and outward (trimesh's own tests)."""
-    mesh = _trimesh(hull.file)
-    if not mesh.is_watertight:
-        edges = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1)
-        raise ParameterError(
-            "file",
-            f"mesh {hull.file} is not closed: {len(edges)} edges belong to one triangle only "
-            "(the hull must be watertight to enclose a volume)",
-        )
-    if not mesh.is_winding_consistent:
-        raise ParameterError(
-            "file",
-            f"mesh {hull.file} is not consistently oriented: neighbouring triangles disagree "
-            "on which side is outside",
-        )
-    if not mesh.volume > 0.0:
-        raise ParameterError(
-            "file",
-            f"mesh {hull.file} has inward normals (enclosed volume {mesh.volume:.4g} m^3 "
-            "before scaling): flip its faces so that they face the water",
-        )
+    """The user's mesh is closed, manifold, consistently wound, outward and does not pass
+    through itself (geometry/mesh_defects.py: the first defect, where, and its repair)."""
+    found = mesh_defects.defects(_trimesh(hull.file))
+    if found:
+        raise ParameterError("file", f"mesh {hull.file} {found[0]}")
 
 
 def load_mesh_file(path, scale) -> TriMesh:
