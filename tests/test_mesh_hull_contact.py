@@ -40,7 +40,7 @@ def as_mesh_hull(problem, folder, mesh_size=None, resolution=None):
     stl = Path(folder) / "hull.stl"
     trimesh.Trimesh(m.vertices, m.faces, process=False).export(stl)
     mesh_hull = dataclasses.replace(hull, kind="mesh", file=stl, scale=1.0, center=None,
-                                    size=None, contact_resolution=resolution)
+                                    size=None, fuselage=None, contact_resolution=resolution)
     return dataclasses.replace(problem, body=dataclasses.replace(problem.body, hull=mesh_hull))
 
 
@@ -98,3 +98,55 @@ def test_an_unsupported_hull_kind_is_refused_not_run_without_contact(plate_pair)
     rigid = dataclasses.replace(pm, bags=tuple(dataclasses.replace(b, rigid=True)
                                                for b in pm.bags))
     registry.check_supported(rigid, row)  # rigid bags: no contact to resolve
+
+
+def test_the_implicit_is_cached_on_disk_per_content_and_spacing(tmp_path, monkeypatch):
+    from eqsolve.geometry.hulls import mesh_file
+
+    monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    ball.export(tmp_path / "ball.stl")
+    hull = load_problem(plate_case.PLATE).body.hull
+    hull = dataclasses.replace(hull, kind="mesh", file=tmp_path / "ball.stl", scale=1.0,
+                               center=None, size=None, contact_resolution=0.05)
+    mesh_file._implicit.cache_clear()
+    first = hull_grid_implicit(hull)
+    files = sorted((tmp_path / "cache").glob("implicit_*.npz"))
+    assert len(files) == 1
+    mesh_file._implicit.cache_clear()
+    again = hull_grid_implicit(hull)  # read back from the file
+    assert np.array_equal(again.blocks, first.blocks) and again.h == first.h
+    hull2 = dataclasses.replace(hull, contact_resolution=0.04)
+    assert hull_grid_implicit(hull2).h == 0.04
+    assert len(list((tmp_path / "cache").glob("implicit_*.npz"))) == 2
+    # another content (scaled) is another entry
+    hull3 = dataclasses.replace(hull, scale=1.1)
+    hull_grid_implicit(hull3)
+    assert len(list((tmp_path / "cache").glob("implicit_*.npz"))) == 3
+    mesh_file._implicit.cache_clear()
+
+
+@pytest.mark.slow
+def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path, bundled_path):
+    """The bundled model at hull mesh_size 0.025 on its parametric fuselage and on that
+    fuselage written out as an STL (45,210 triangles) and read back as a mesh hull: the
+    flexible curve 0:10:60 within 2 % of max |M|, every state converged, the same bags
+    in contact (benchmarks/mesh_hull_contact.py measures it and the implicit)."""
+    import eqsolve
+
+    base = load_problem(bundled_path)
+    base = dataclasses.replace(base, body=dataclasses.replace(
+        base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
+    stl = as_mesh_hull(base, tmp_path)
+    assert len(trimesh.load(stl.body.hull.file).faces) == 45210
+    a = eqsolve.solve(base, heels="0:10:60", criteria=None).states
+    b = eqsolve.solve(stl, heels="0:10:60", criteria=None).states
+    assert all(s["converged"] for s in a + b)
+    Ma = np.array([s["righting_moment_Nm"] for s in a])
+    Mb = np.array([s["righting_moment_Nm"] for s in b])
+    assert np.abs(Mb - Ma).max() < 0.02 * np.abs(Ma).max()
+
+    def touching(s):
+        return sorted(x["name"] for x in s["bags"] if (x.get("contact_force_N") or 0) > 1.0)
+
+    assert [touching(s) for s in a] == [touching(s) for s in b]
