@@ -175,11 +175,18 @@ def main(argv=None):
         scale = np.nanmax(np.abs(M_par))
         P = contact_points(c_par, base)
         phi_c, grad_c = implicit.evaluate(P, order=1)
+        d_c = signed_distance(tm.vertices, tm.faces, P)
         out["at_parametric_contact_nodes"] = {
             "nodes": int(len(P)),
-            "max_abs_phi_m": float(np.abs(phi_c).max()) if len(P) else None,
-            "max_grad_norm_error": float(np.abs(np.linalg.norm(grad_c, axis=1) - 1).max())
-            if len(P) else None,
+            # phi there: the STL's own departure from the parametric surface plus the
+            # spline's from the STL
+            "max_abs_phi_m": float(np.abs(phi_c).max()),
+            "share_abs_phi_below_0.5mm": float(np.mean(np.abs(phi_c) < 5e-4)),
+            "max_abs_stl_distance_m": float(np.abs(d_c).max()),
+            "max_abs_phi_minus_stl_distance_m": float(np.abs(phi_c - d_c).max()),
+            "max_grad_norm_error": float(np.abs(np.linalg.norm(grad_c, axis=1) - 1).max()),
+            "grad_norm_error_p90": float(np.percentile(
+                np.abs(np.linalg.norm(grad_c, axis=1) - 1), 90)),
         }
         out["curve"] = {
             "heel_deg": [s["heel_deg"] for s in s_par],
