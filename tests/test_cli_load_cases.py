@@ -13,7 +13,8 @@ from eqsolve.cli import main
 @pytest.fixture
 def run(capsys, barge_path):
     def run_cli(*args):
-        rc = main([str(barge_path), "--method", "drainage", "--quiet", *args])
+        method = [] if "--method" in args else ["--method", "drainage"]  # given once
+        rc = main([str(barge_path), *method, "--quiet", *args])
         out, err = capsys.readouterr()
         return rc, out, err
 
@@ -42,7 +43,8 @@ def test_bad_load_case_is_one_line_naming_the_option(run, tmp_path, args, option
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     (out_dir / "curve.json").write_text("earlier\n")
-    rc, _, err = run("--heel", "0,10", *args, "--out", str(out_dir))
+    heel = [] if "--heel" in args else ["--heel", "0,10"]  # --heel may be given once
+    rc, _, err = run(*heel, *args, "--out", str(out_dir))
     assert rc == 2
     assert f"command line: {option}: " in one_line(err)
     assert (out_dir / "curve.json").read_text() == "earlier\n"
@@ -91,7 +93,7 @@ def test_a_moment_above_the_largest_righting_moment_capsizes(run):
     s = json.loads(out)["states"][0]
     assert s["converged"] is False
     assert s["failure"] == "capsizes: heeling moment above the maximum righting moment"
-    assert "did not converge (heel free)" in err
+    assert "did not converge (heel free: capsizes" in err
 
 
 def test_an_out_path_component_too_long_is_a_usage_error(run, tmp_path):

@@ -14,25 +14,31 @@ docs/api.md has a worked example.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import io
 import importlib.resources
+import re
+import signal
 from dataclasses import dataclass
 from pathlib import Path, PurePath
 from typing import Callable, Mapping, Optional
 
 import numpy as np
 
+from eqsolve import interrupts
 from eqsolve.errors import InputError
 from eqsolve.heels import FREE, parse_heels
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
 from eqsolve.model.checks import check_physics
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
+from eqsolve.model.problem import (MAX_GAUGE_PRESSURE, Bag, Body, Environment, FailedBag, Hull,
+                                   Opening, Problem, Strap)
 from eqsolve.report import files
-from eqsolve.report.criteria import DEFAULT_SET, CriteriaSet, evaluate, load_criteria
+from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, check_against_problem,
+                                     evaluate, load_criteria)
 from eqsolve.report.document import build_document
 from eqsolve.report.figures import curve_figure
 
@@ -69,6 +75,12 @@ def validate_problem(problem, max_elements=None) -> Problem:
     """
     if not isinstance(problem, Problem):
         raise InputError(API, "problem", "must be an eqsolve Problem (eqsolve.load_problem)")
+    failed = problem.failed
+    if not isinstance(failed, (tuple, list)) or not all(isinstance(f, FailedBag)
+                                                        for f in failed):
+        raise InputError(PROBLEM, "failed", "must be the FailedBag records of "
+                         "Problem.with_failed(names); to fail bags by name pass "
+                         "solve(..., failed=[names])")  # fmt: skip
     data = _file_tables(problem)
     read = loader.problem_from_data(data, Path(PROBLEM), sha256=problem.sha256, check=False,
                                     max_elements=max_elements)  # fmt: skip
@@ -242,10 +254,24 @@ class Curve:
         return curve_figure(self.document, problem=self.problem)
 
     def write(self, out_dir, export_meshes: bool = False, extra_files=None) -> list:
-        """The files of --out DIR (all or none); returns the paths written."""
-        return files.write_results(Path(out_dir), self.document, self.outcome,
-                                   export_meshes=export_meshes, extra_files=extra_files,
-                                   problem=self.problem)  # fmt: skip
+        """The files of --out DIR (all or none); returns the paths written. A folder that
+        cannot be made or written is InputError("argument", "out_dir", ...)."""
+        if not isinstance(out_dir, (str, PurePath)) or not str(out_dir).strip():
+            raise _bad("out_dir", "a folder's path", out_dir)
+        if not _is_bool(export_meshes):
+            raise _bad("export_meshes", "True or False", export_meshes)
+        if extra_files is not None and (not isinstance(extra_files, Mapping) or not all(
+                isinstance(k, str) and isinstance(v, (bytes, str))
+                for k, v in extra_files.items())):
+            raise _bad("extra_files", "None or {file name: bytes or str}", extra_files)
+        try:
+            return files.write_results(Path(out_dir), self.document, self.outcome,
+                                       export_meshes=bool(export_meshes),
+                                       extra_files=extra_files,
+                                       problem=self.problem)  # fmt: skip
+        except (OSError, ValueError) as err:
+            raise InputError(API, "out_dir", f"cannot write the results below {out_dir}: "
+                             f"{getattr(err, 'strerror', None) or err}") from None
 
 
 def solve(
@@ -284,6 +310,20 @@ def solve(
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
               "sensitivity": "sensitivity", **(fields or {})}  # fmt: skip
+    if source == API:
+        # each argument checked where it enters, named as the argument (the command
+        # line has checked its own options already)
+        heels, rigid, pressure, failed, sensitivity, progress, settings, criteria = _arguments(
+            heels, method, rigid, pressure, failed, heeling_moment, sensitivity, progress,
+            settings, criteria, max_elements)
+    with _api_names(source):
+        return _solve(problem, heels, method, rigid, pressure, failed, heeling_moment,
+                      sensitivity, progress, settings, criteria, max_elements, source, fields,
+                      heel_spec)
+
+
+def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sensitivity,
+           progress, settings, criteria, max_elements, source, fields, heel_spec) -> Curve:
     problem = validate_problem(problem, max_elements)
     if method not in registry.METHODS:
         raise InputError(source, fields["method"], f"unknown method {method!r} "
@@ -303,6 +343,7 @@ def solve(
         DEFAULT_SET if criteria is None else criteria)  # fmt: skip
     case = LoadCase(pressure, tuple(failed or ()), bool(rigid))
     solved = case.apply(problem, method, source, fields, max_elements)
+    check_against_problem(criteria_set, solved)  # before the solve, not after it
     resolved = m.resolve(given, source)
     if heel_list == FREE:
         solve_free = getattr(m, "solve_free", None)
@@ -322,16 +363,128 @@ def solve(
     }
     document = build_document(solved, method, outcome, stamped)
     document["summary"]["criteria"] = evaluate(criteria_set, document)
+    interrupts.check()  # a signal held back during the last CasADi call
     return Curve(document, outcome, solved)
+
+
+#: A bound on |heeling_moment| (N m): the heaviest body (1e9 kg) at the strongest
+#: gravity (1e3 m/s^2) at the farthest lever (1e4 m) of the problem file's bounds.
+MAX_HEELING_MOMENT = 1.0e16
+
+
+def _bad(field, accepts, value) -> InputError:
+    text = repr(value)
+    text = text if len(text) <= 80 else text[:77] + "..."
+    return InputError(API, field, f"must be {accepts}, got {type(value).__name__} {text}")
+
+
+def _is_bool(v) -> bool:
+    return isinstance(v, (bool, np.bool_))
+
+
+def _arguments(heels, method, rigid, pressure, failed, heeling_moment, sensitivity,
+               progress, settings, criteria, max_elements):
+    """solve()'s arguments checked as they enter: InputError naming the argument and
+    what it accepts. Strings are never read as booleans (rigid="false") nor as lists of
+    names (failed="port"). Returns the ones normalised (numpy arrays as lists, numpy
+    booleans as bool, a mapping of settings as a dict)."""
+    if isinstance(heels, np.ndarray):
+        heels = heels.tolist()
+    if not isinstance(heels, (str, list, tuple)):
+        raise _bad("heels", 'a SPEC string ("0:5:90", "0,10,35"), a list of degrees or '
+                   '"free"', heels)
+    if not isinstance(method, str):
+        raise _bad("method", f"a method name ({', '.join(registry.METHODS)})", method)
+    if not _is_bool(rigid):
+        raise _bad("rigid", "True or False", rigid)
+    if not _is_bool(sensitivity):
+        raise _bad("sensitivity", "True or False", sensitivity)
+    pressure = _pressure_argument(pressure)
+    if isinstance(failed, (str, bytes)) or not isinstance(failed, (list, tuple)):
+        if failed is not None:
+            raise _bad("failed", 'a list of bag names (failed=["port"])', failed)
+        failed = ()
+    for i, name in enumerate(failed):
+        if not isinstance(name, str):
+            raise _bad(f"failed[{i}]", "a bag name (a string)", name)
+    if heeling_moment is not None:
+        _finite(heeling_moment, API, "heeling_moment")
+    if progress is not None and not callable(progress):
+        raise _bad("progress", "None or a callable(done, total, heel_deg)", progress)
+    if settings is not None:
+        if not isinstance(settings, Mapping):
+            raise _bad("settings", "None or a mapping {setting name: value}", settings)
+        for k in settings:
+            if not isinstance(k, str):
+                raise _bad("settings", "a mapping whose keys are setting names", settings)
+        settings = dict(settings)
+    if criteria is not None and not isinstance(criteria, (str, PurePath, CriteriaSet)):
+        raise _bad("criteria", "None, a bundled set's name, a criteria file or a "
+                   "CriteriaSet", criteria)
+    if max_elements is not None and (_is_bool(max_elements) or not isinstance(
+            max_elements, (int, np.integer)) or max_elements < 1):
+        raise _bad("max_elements", "None or a whole number >= 1", max_elements)
+    return heels, bool(rigid), pressure, tuple(failed), bool(sensitivity), progress, \
+        settings, criteria
+
+
+def _pressure_argument(pressure):
+    """None, a gauge pressure in (0, 1e9] Pa, or {bag name: such a pressure}."""
+    accepts = "None, a gauge pressure in Pa (> 0, <= 1e9) or {bag name: Pa}"
+
+    def one(field, v):
+        if _is_bool(v) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise _bad(field, accepts, v)
+        try:
+            x = float(v)
+        except OverflowError:
+            raise _bad(field, accepts, v) from None
+        if not (x > 0 and x <= MAX_GAUGE_PRESSURE):
+            raise _bad(field, accepts, v)
+        return x
+
+    if pressure is None:
+        return None
+    if isinstance(pressure, Mapping):
+        out = {}
+        for name, v in pressure.items():
+            if not isinstance(name, str):
+                raise _bad("pressure", "a mapping whose keys are bag names", pressure)
+            out[name] = one(f"pressure[{name!r}]", v)
+        return out
+    return one("pressure", pressure)
+
+
+@contextlib.contextmanager
+def _api_names(source):
+    """In Python, an error that a shared check words for the command line names the
+    argument instead (--max-elements N is max_elements=N); the signal handling of
+    eqsolve.interrupts while solving, when Ctrl-C is still Python's own."""
+    with interrupts.handling(signals=(signal.SIGINT,), only_default=True):
+        try:
+            yield
+        except InputError as err:
+            if source != API or "--" not in err.message + err.field:
+                raise
+            raise InputError(err.file, _python_name(err.field),
+                             _python_name(err.message)) from None
+
+
+def _python_name(text: str) -> str:
+    return re.sub(r"--([a-z][a-z-]*)( N)?", lambda m: m.group(1).replace("-", "_")
+                  + ("=N" if m.group(2) else ""), text)
 
 
 def _finite(value, source, field) -> float:
     try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if isinstance(value, bool) or not abs(v) < float("inf"):
-        raise InputError(source, field, f"must be a finite number (N m), got {value!r}")
+        v = float(value) if isinstance(value, (int, float, np.integer, np.floating)) \
+            else float("nan")
+    except OverflowError:  # an integer of 400 digits
+        v = float("inf")
+    if _is_bool(value) or not abs(v) <= MAX_HEELING_MOMENT:
+        text = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
+        raise InputError(source, field, f"must be a finite number of N m, at most "
+                         f"{MAX_HEELING_MOMENT:g} in size, got {text}")  # fmt: skip
     return v
 
 

@@ -18,9 +18,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from eqsolve import __version__
+from eqsolve import __version__, interrupts
 from eqsolve.cli import check, design, example, guard, run, study
-from eqsolve.cli.common import UsageParser, run_command
+from eqsolve.cli.common import UsageParser, interrupted, run_command
 
 COMMANDS = {"run": run, "study": study, "design": design, "check": check, "example": example}
 # Arguments that belong to `eqsolve` itself, not to the default command
@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """`eqsolve ARGS`: the exit code (0, 1, 2, 3 or 130).
+    """`eqsolve ARGS`: the exit code (0, 1, 2, 3, 130 or 143).
 
     --debug anywhere prints the traceback of an internal error instead of logging it
     (exit 3 either way, eqsolve.cli.guard)."""
@@ -61,6 +61,12 @@ def main(argv=None) -> int:
     argv = [a for a in argv if a != DEBUG]
     if not argv or (argv[0] not in COMMANDS and argv[0] not in TOP_LEVEL):
         argv = ["run", *argv]
-    return guard.run_guarded(
-        lambda a: run_command(build_parser(), lambda args: args.execute(args), a),
-        argv, debug=debug, quiet=QUIET in argv)  # fmt: skip
+    # Ctrl-C and SIGTERM end the run within about a second, also inside a solve
+    # (eqsolve.interrupts), and are reported by run_command as one line
+    with interrupts.handling():
+        try:
+            return guard.run_guarded(
+                lambda a: run_command(build_parser(), lambda args: args.execute(args), a),
+                argv, debug=debug, quiet=QUIET in argv)  # fmt: skip
+        except KeyboardInterrupt as err:  # one that arrived outside run_command
+            return interrupted(err)

@@ -11,6 +11,7 @@ import argparse
 import importlib.resources
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from eqsolve import heels
 from eqsolve.api import BUNDLED_PROBLEM
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
+from eqsolve.notes import notes_to
 from eqsolve.report.files import CURVE_FILES, MESHES, NAME_MAX, check_targets
 
 CMDLINE = "command line"
@@ -42,6 +44,24 @@ class UsageParser(argparse.ArgumentParser):
     def error(self, message):
         raise usage_error(message)
 
+    def parse_known_args(self, args=None, namespace=None):
+        if args is not None:
+            self._refuse_repeats(list(args))
+        return super().parse_known_args(args, namespace)
+
+    def _refuse_repeats(self, args) -> None:
+        """An option that takes one value given twice is an error: argparse would keep
+        the last silently (`--pressure 1e4 --pressure 2e4`). Options that accumulate
+        (`--failed`, action append) may repeat."""
+        end = args.index("--") if "--" in args else len(args)
+        for action in self._actions:
+            if not isinstance(action, argparse._StoreAction):
+                continue
+            for opt in action.option_strings:
+                n = sum(1 for a in args[:end] if a == opt or a.startswith(opt + "="))
+                if n > 1:
+                    raise InputError(CMDLINE, opt, f"given {n} times; give it once")
+
 
 def usage_error(message: str) -> InputError:
     """An argparse message turned into InputError with the option at fault as FIELD."""
@@ -55,13 +75,24 @@ def usage_error(message: str) -> InputError:
     return InputError(CMDLINE, "usage", message)
 
 
+NEGATIVE_VALUE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
 def join_heel_value(argv):
-    """`--heel -90:10:90` as `--heel=-90:10:90`: argparse would read -90:10:90 as an option."""
+    """`--heel -90:10:90` as `--heel=-90:10:90`, and any option followed by a negative
+    number (`--heeling-moment -1e6`) as `--option=-1e6`: argparse would read the value
+    as an option (it knows only plain negative integers and decimals as numbers)."""
     out, i = [], 0
     while i < len(argv):
         a = argv[i]
-        if a == "--heel" and i + 1 < len(argv) and not argv[i + 1].startswith("--"):
-            out.append(f"--heel={argv[i + 1]}")
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if a == "--heel" and nxt is not None and not nxt.startswith("--"):
+            out.append(f"--heel={nxt}")
+            i += 2
+            continue
+        if (a.startswith("--") and "=" not in a and a != "--" and nxt is not None
+                and NEGATIVE_VALUE.match(nxt)):
+            out.append(f"{a}={nxt}")
             i += 2
             continue
         out.append(a)
@@ -108,6 +139,8 @@ def check_out_dir(out, field="--out", *, files=(), folders=()) -> Path:
     writable directory). `files` and `folders` (paths relative to DIR) are what the run
     will write: nothing may be in their way (report.files.check_targets). Nothing is
     created here: these are the checks that can be made before solving."""
+    if not str(out).strip():
+        raise InputError(CMDLINE, field, f"must name a folder, got {str(out)!r}")
     for part in Path(str(out)).parts:
         if len(os.fsencode(part)) > NAME_MAX:
             raise InputError(CMDLINE, field, f"a name in the path is {len(os.fsencode(part))} "
@@ -173,6 +206,11 @@ def fail(err: InputError, stream=None) -> int:
     return 2
 
 
+def _print_note(text: str) -> None:
+    sys.stderr.write(f"eqsolve: note: {text}\n")
+    sys.stderr.flush()
+
+
 def warn(text: str) -> None:
     sys.stderr.write(f"eqsolve: warning: {text}\n")
     sys.stderr.flush()
@@ -186,14 +224,24 @@ def out(text) -> None:
 
 def guarded(command, args) -> int:
     """command(args) -> exit code, with InputError reported as one line (exit 2) and
-    Ctrl-C as exit 130."""
+    Ctrl-C as exit 130 (SIGTERM 143)."""
     try:
-        return int(command(args) or 0)
+        with notes_to(_print_note):
+            return int(command(args) or 0)
     except InputError as err:
         return fail(err)
-    except KeyboardInterrupt:
-        sys.stderr.write("\neqsolve: interrupted\n")
-        return 130
+    except KeyboardInterrupt as err:
+        return interrupted(err)
+
+
+def interrupted(err) -> int:
+    """The one line of an interrupted run; its exit code (130 SIGINT, 143 SIGTERM)."""
+    try:
+        sys.stderr.write("eqsolve: interrupted\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+    return getattr(err, "exit_code", 130)
 
 
 def run_command(parser, execute, argv) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -33,7 +34,9 @@ class Progress:
         if not self.enabled:
             return
         elapsed = self.clock() - self.t0
-        heel = f"heel {float(heel_deg) + 0.0:+6.1f} deg"
+        h = float("nan") if heel_deg is None else float(heel_deg)
+        # a free heel that found no attitude (capsize) has no heel to show
+        heel = f"heel {h + 0.0:+6.1f} deg" if math.isfinite(h) else "heel free (none found)"
         if self.tty:
             filled = int(self.WIDTH * done / total) if total else self.WIDTH
             bar = "#" * filled + "-" * (self.WIDTH - filled)

@@ -39,7 +39,7 @@ from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.report.pdf import report_pdf
 from eqsolve.report.table import format_load_case_summary
-from eqsolve.studies.comparison import rigid_comparison
+from eqsolve.studies.comparison import rigid_comparison, rigid_free_comparison
 from eqsolve.report.document import describe_bags, dumps
 
 SUMMARY = "the stability curve of one problem (the default command)"
@@ -101,9 +101,9 @@ def add_load_options(p) -> None:
     g.add_argument("--rigid", action="store_true", help="treat every bag as rigid")
     g.add_argument("--pressure", metavar="PA|NAME=PA[,NAME=PA...]",
                    help="design gauge pressure of every bag, Pa, or of the bags named")
-    g.add_argument("--failed", metavar="NAME[,NAME...]",
+    g.add_argument("--failed", metavar="NAME[,NAME...]", action="append",
                    help="those bags have failed (lost their gas); their mass stays on the "
-                   "body at the bag's center")
+                   "body at the bag's center; may be given more than once")
     g.add_argument("--max-elements", metavar="N",
                    help="raise the cap on the mesh triangles a problem may ask for "
                    "(docs/robustness.md)")
@@ -140,11 +140,18 @@ def read_pressure(args):
 
 
 def read_failed(args) -> tuple:
+    """The bags of every --failed (it accumulates: `--failed A --failed B` is A,B)."""
     if args.failed is None:
         return ()
-    names = [n.strip() for n in args.failed.split(",")]
-    if not all(names):
-        raise InputError(CMDLINE, "--failed", f"a comma list of bag names, got {args.failed!r}")
+    names = []
+    for text in args.failed:
+        parts = [n.strip() for n in text.split(",")]
+        if not all(parts):
+            raise InputError(CMDLINE, "--failed", f"a comma list of bag names, got {text!r}")
+        for n in parts:
+            if n in names:
+                raise InputError(CMDLINE, "--failed", f"bag {n!r} named twice")
+            names.append(n)
     return tuple(names)
 
 
@@ -165,12 +172,14 @@ def add_output_options(p) -> None:
 
 
 def read_out_dir(args):
-    if args.report and not args.out:
+    if args.report and args.out is None:
         raise InputError(CMDLINE, "--report", "needs --out DIR to write report.pdf into")
-    if args.export_meshes and not args.out:
+    if args.export_meshes and args.out is None:
         raise InputError(CMDLINE, "--export-meshes", "needs --out DIR to write the meshes into")
     extra = ("report.pdf",) if args.report else ()
-    return check_results_out_dir(args.out, args.export_meshes, extra) if args.out else None
+    if args.out is None:
+        return None
+    return check_results_out_dir(args.out, args.export_meshes, extra)
 
 
 # --------------------------------------------------------------------------- method options
@@ -321,9 +330,10 @@ def execute(args) -> int:
     finally:
         progress.close()
     document = curve.document
-    if req.compare == "rigid":
-        heels = [s["heel_deg"] for s in document["states"] if s.get("heel_deg") is not None]
-        document["comparison"] = rigid_comparison(curve.problem, heels)
+    if req.compare == "rigid" and req.heels == FREE:
+        document["comparison"] = rigid_free_comparison(curve.problem, req.heeling_moment)
+    elif req.compare == "rigid":
+        document["comparison"] = rigid_comparison(curve.problem, req.heels)
     extra = {}
     if req.report:
         extra["report.pdf"] = report_pdf(document, command_line=" ".join(["eqsolve", *argv_of(args)]),
@@ -336,15 +346,22 @@ def execute(args) -> int:
         except OSError as err:
             raise InputError(CMDLINE, "--out", f"cannot write the results below "
                              f"{req.out_dir}: {err.strerror or err}")  # fmt: skip
+        except InputError as err:
+            if err.field != "out_dir":
+                raise
+            raise InputError(CMDLINE, "--out", err.message) from None  # the option, here
 
     if req.json:
         out(dumps(document))
     else:
         out(format_table(document, describe_bags(curve.problem, req.method)))
 
-    failed = [s["heel_deg"] for s in document["states"] if not s.get("converged")]
+    failed = [s for s in document["states"] if not s.get("converged")]
     if failed:
-        heels_txt = ", ".join("free" if h is None else f"{h:g} deg" for h in failed)
+        # a free heel without an attitude says why (a capsize): there is no heel to name
+        heels_txt = ", ".join(
+            f"free: {s.get('failure') or 'no attitude found'}" if s.get("heel_deg") is None
+            else f"{s['heel_deg']:g} deg" for s in failed)
         warn(f"{len(failed)} of {len(document['states'])} states did not converge "
              f"(heel {heels_txt})")  # fmt: skip
         return 1
@@ -363,7 +380,7 @@ def build_parser(prog="eqsolve run") -> argparse.ArgumentParser:
 
 
 def main(argv) -> int:
-    """`eqsolve run ARGS`: the exit code (0, 1, 2 or 130)."""
+    """`eqsolve run ARGS`: the exit code (0, 1, 2, 130 or 143)."""
     return run_command(build_parser(), execute, argv)
 
 

@@ -32,7 +32,9 @@ from eqsolve.cli.common import (
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
+from eqsolve.notes import note
 from eqsolve.studies import failures, grid, limiting_cg, pressure
+from eqsolve.studies.study_file import MAX_CASES, load_study
 
 SUMMARY = "studies of many curves: pressure, limiting-cg, grid, failures"
 FAILURES_HEELS = "-90:5:90"
@@ -66,6 +68,8 @@ def add_arguments(p) -> None:
         "already there for the same inputs is skipped; a failing case gets its row.",
     )  # fmt: skip
     sp.add_argument("study_file", metavar="STUDY.toml", help="the study file")
+    sp.add_argument("--max-cases", metavar="N",
+                    help=f"raise the cap on the cases of a study (default {MAX_CASES})")
     add_engine_arguments(sp)
     sp.set_defaults(execute=execute_grid)
     sp = studies.add_parser(
@@ -111,6 +115,9 @@ def parse_pressures(text) -> list:
     """Sorted unique gauge pressures > 0 (Pa) from a comma list."""
     field = "--pressures"
     parts = [s.strip() for s in str(text).split(",")]
+    if len(parts) > MAX_CASES:  # a curve each: bounded as a grid's cases are
+        raise InputError(CMDLINE, field, f"{len(parts):,} pressures, more than the limit "
+                         f"of {MAX_CASES:,}")  # fmt: skip
     if not parts or any(s == "" for s in parts):
         raise InputError(CMDLINE, field, f"{text!r}: give a comma list of pressures in Pa, "
                          "e.g. 5e3,10e3,20e3")  # fmt: skip
@@ -201,6 +208,9 @@ def parse_masses(text):
     if text is None:
         return None
     parts = [s.strip() for s in str(text).split(",")]
+    if len(parts) > MAX_CASES:  # a search each: bounded as a grid's cases are
+        raise InputError(CMDLINE, "--masses", f"{len(parts):,} masses, more than the limit "
+                         f"of {MAX_CASES:,}")  # fmt: skip
     values = []
     for s in parts:
         try:
@@ -267,6 +277,9 @@ def add_engine_arguments(p) -> None:
 
 
 def read_jobs(args) -> int:
+    """--jobs as a whole number from 1 to 256, capped (with one note) at what this
+    machine can run at once (eqsolve.studies.grid.machine_workers); --scheduler's
+    address checked for a scheme eqsolve can reach (grid.check_scheduler_address)."""
     try:
         jobs = int(args.jobs)
     except ValueError:
@@ -274,7 +287,27 @@ def read_jobs(args) -> int:
     if not 1 <= jobs <= 256:
         raise InputError(CMDLINE, "--jobs", f"must be a whole number from 1 to 256, got "
                          f"{args.jobs!r}")  # fmt: skip
+    if getattr(args, "scheduler", None) is not None:
+        grid.check_scheduler_address(args.scheduler)
+    cap, why = grid.machine_workers()
+    if jobs > cap:
+        note(f"--jobs {jobs} is more than this machine runs at once ({why}): {cap} "
+             f"worker{'s' * (cap != 1)}")
+        jobs = cap
     return jobs
+
+
+def read_max_cases(args):
+    if getattr(args, "max_cases", None) is None:
+        return None
+    try:
+        v = int(args.max_cases)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise InputError(CMDLINE, "--max-cases", f"must be a whole number >= 1, got "
+                         f"{args.max_cases!r}")  # fmt: skip
+    return v
 
 
 class CaseProgress:
@@ -291,8 +324,10 @@ class CaseProgress:
 
 
 def execute_grid(args) -> int:
+    study = load_study(args.study_file, max_cases=read_max_cases(args))
     jobs = read_jobs(args)
-    outcome = grid.run_study(args.study_file, args.out, jobs=jobs, scheduler=args.scheduler,
+    grid.check_out_dir(args.out, (study.cases_dir,))
+    outcome = grid.run_study(study, args.out, jobs=jobs, scheduler=args.scheduler,
                              progress=CaseProgress(enabled=not args.quiet))  # fmt: skip
     out(grid.format_outcome(outcome))
     return _study_exit(outcome)

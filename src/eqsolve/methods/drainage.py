@@ -125,10 +125,14 @@ def free_equilibrium(rf: RigidFloat, upright: RigidState, heeling_moment: float)
 
     The heel is marched toward the side the unbalanced moment turns it, each step 1.5
     times the secant (first: the upright stiffness W GM0) prediction of the root, at
-    most FREE_HEEL_MAX_STEP_DEG, until M - M_h changes sign; then Brent's method. If M
-    stops growing toward M_h first (past its maximum, when the maximum, searched
-    between the last three heels, stays below M_h) or the heel leaves
-    +-HEEL_LIMIT_FREE_DEG: Capsize."""
+    most FREE_HEEL_MAX_STEP_DEG, until M - M_h changes sign; then Brent's method. The
+    body turns while the moment on it keeps its sign, so the attitude is the first
+    root on that side whatever M does on the way: a local maximum of M below M_h (the
+    bundled model with every bag failed: M 2.00 N m at 0 deg, 2.09 at -4, 0 at
+    -10.7) is passed, not taken for a capsize. Where M - M_h, after approaching 0,
+    turns away from it, its extremum between the last three heels is searched, so that
+    two roots closer than a step are not stepped over. Only a heel beyond
+    +-HEEL_LIMIT_FREE_DEG without a root is a Capsize."""
     last = [upright]
     solved = {0.0: upright}  # heel -> equilibrium: Brent asks again for the bracket's ends
 
@@ -143,6 +147,7 @@ def free_equilibrium(rf: RigidFloat, upright: RigidState, heeling_moment: float)
         return upright
     s = 1.0 if f0 < 0 else -1.0  # M < M_h: the body heels toward +heel
     max_step, limit = np.radians(FREE_HEEL_MAX_STEP_DEG), np.radians(HEEL_LIMIT_FREE_DEG)
+    # a step in the direction s nears the root where dM/dphi > 0 (W GM0 upright)
     slope = rf.weight * gm_waterplane(upright.sub, upright.cg_world)
     seen = [(0.0, f0)]
     bracket = None
@@ -155,17 +160,19 @@ def free_equilibrium(rf: RigidFloat, upright: RigidState, heeling_moment: float)
         fk = f(phi)
         if fk == 0.0 or np.sign(fk) != np.sign(f_a):
             bracket = (phi_a, phi)
-        elif s * (fk - f_a) <= 0:
-            # M stopped growing: is its maximum above M_h between the last heels?
-            lo, hi = sorted((seen[-2][0] if len(seen) > 1 else phi_a, phi))
+            break
+        approached = len(seen) > 1 and s * (f_a - seen[-2][1]) > 0
+        if s * (fk - f_a) <= 0 and approached:
+            # turned away from 0: does its extremum between the last heels reach it?
+            lo, hi = sorted((seen[-2][0], phi))
             best = minimize_scalar(lambda t: -s * f(t), bounds=(lo, hi), method="bounded",
                                    options={"xatol": 1e-3})
-            if s * f(best.x) < 0:
-                raise Capsize(CAPSIZES)
-            bracket = (phi_a, best.x)
-        else:
-            slope = (fk - f_a) / (phi - phi_a) * s
-            seen.append((phi, fk))
+            if s * f(best.x) >= 0:
+                first = seen[-2][0] if s * best.x < s * phi_a else phi_a
+                bracket = (first, float(best.x))
+                break
+        slope = (fk - f_a) / (phi - phi_a)
+        seen.append((phi, fk))
     phi = bracket[1]
     if bracket[0] != bracket[1]:
         phi = brentq(f, min(bracket), max(bracket), xtol=FREE_HEEL_XTOL,

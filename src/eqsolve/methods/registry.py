@@ -283,6 +283,19 @@ def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -
     return accepted(problem, outcome)
 
 
+def _free_progress(progress):
+    """progress as a method calls it, with the heel of a free state that found no
+    attitude (a capsize: heel None in its record) given as NaN: a callback is always
+    handed a number."""
+    if progress is None:
+        return None
+
+    def call(done, total, heel_deg):
+        progress(done, total, float("nan") if heel_deg is None else heel_deg)
+
+    return call
+
+
 def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
                progress=None) -> CurveOutcome:
     """The floating attitude (one state, heel free) under a constant heeling moment (N m,
@@ -295,7 +308,7 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
     resolved = m.resolve(settings)
     check_supported(problem, m)
     try:
-        outcome = m.solve_free(problem, resolved, heeling_moment_Nm, progress)
+        outcome = m.solve_free(problem, resolved, heeling_moment_Nm, _free_progress(progress))
     except NoEquilibrium as err:
         outcome = no_equilibrium(problem, [None], err, heel_free=True)
     return accepted(problem, outcome)

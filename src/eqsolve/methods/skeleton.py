@@ -51,6 +51,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from eqsolve import interrupts
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.physics.pose import body_to_world, trim_is_yaw
@@ -405,6 +406,7 @@ class ContinuationMethod:
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt
+            interrupts.check()  # a signal held back during the state's CasADi calls
             if progress:
                 progress(done + 1, len(heels_deg), heels_deg[i])
         return CurveOutcome(outcomes, self.curve_settings(), gm0)

@@ -20,14 +20,12 @@ import difflib
 import hashlib
 import json
 import math
-import os
 import re
-import stat
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from eqsolve import readers
 from eqsolve.errors import InputError
 from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model import bounds as B
@@ -76,22 +74,9 @@ def load_problem(path, *, check: bool = True, max_elements=None) -> Problem:
                    checked even with check=False: it meshes nothing.
     Raises InputError only.
     """
-    path = Path(path).expanduser()
-    try:
-        path = path.resolve()
-    except (OSError, RuntimeError) as err:  # RuntimeError: a symlink loop (Python 3.11)
-        raise InputError(path.absolute(), "file", f"cannot read the problem file: {_why(err)}")
-    raw = _read_problem_file(path)
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise InputError(path, "<toml>", f"not UTF-8 text: {_one_line(err)}")
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(path, "<toml>", f"malformed TOML: {_one_line(err)}")
-    except RecursionError:
-        raise InputError(path, "<toml>", "malformed TOML: arrays or tables nested too deeply")
-    except Exception as err:  # noqa: BLE001 - e.g. ValueError: an integer of 5 000 digits
-        raise InputError(path, "<toml>", f"cannot parse the TOML: {_one_line(err)}")
+    path = readers.resolved(path, "problem file")
+    raw = readers.read_regular(path, "problem file", B.MAX_PROBLEM_BYTES)
+    data = readers.parse_toml(raw, path)
 
     return problem_from_data(data, path, sha256=hashlib.sha256(raw).hexdigest(), check=check,
                              max_elements=max_elements)
@@ -106,7 +91,7 @@ def problem_from_data(data, file, *, sha256=None, check: bool = True,
     path = Path(file)
     top = _Table(path, "", data)
     top.check_keys(TOP_KEYS)
-    name = top.string("name")
+    name = _printable_name(top, "name")
     description = top.string(
         "description", default="", nonempty=False, max_chars=B.MAX_DESCRIPTION_CHARS
     )
@@ -134,60 +119,6 @@ def problem_from_data(data, file, *, sha256=None, check: bool = True,
     if check:
         check_physics(problem, max_elements=max_elements)
     return problem
-
-
-def _read_problem_file(path: Path) -> bytes:
-    """The bytes of the problem file: a regular file of at most MAX_PROBLEM_BYTES.
-
-    stat first, so that a directory, a FIFO (which would block) or a device such as
-    /dev/zero (which never ends) is refused before it is opened; opened non-blocking
-    and checked again on the descriptor, in case the name changed in between.
-    """
-    try:
-        info = os.stat(path)
-    except OSError as err:
-        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
-    _check_regular(path, info)
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as err:
-        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
-    try:
-        _check_regular(path, os.fstat(fd))
-        chunks, size = [], 0
-        while size <= B.MAX_PROBLEM_BYTES:
-            chunk = os.read(fd, B.MAX_PROBLEM_BYTES + 1 - size)
-            if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-    except OSError as err:
-        raise InputError(path, "file", f"cannot read the problem file: {_why(err)}")
-    finally:
-        os.close(fd)
-    if size > B.MAX_PROBLEM_BYTES:
-        raise InputError(path, "file", _too_big(size))
-    return b"".join(chunks)
-
-
-def _check_regular(path, info) -> None:
-    mode = info.st_mode
-    if stat.S_ISDIR(mode):
-        raise InputError(path, "file", "is a directory, not a problem file")
-    if not stat.S_ISREG(mode):
-        what = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else
-                "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
-                "a socket" if stat.S_ISSOCK(mode) else "not a regular file")  # fmt: skip
-        raise InputError(path, "file", f"is {what}: the problem file must be a regular file")
-    if info.st_size > B.MAX_PROBLEM_BYTES:
-        raise InputError(path, "file", _too_big(info.st_size))
-
-
-def _too_big(size) -> str:
-    return (
-        f"the problem file is {size}{'+' if size > B.MAX_PROBLEM_BYTES else ''} bytes, more "
-        f"than the limit of {B.MAX_PROBLEM_BYTES} bytes (1 MiB)"
-    )
 
 
 def _why(err) -> str:
@@ -421,7 +352,16 @@ def _strap(t: "_Table", bags) -> Strap:
 
 def _opening(t: "_Table") -> Opening:
     t.check_keys(OPENING_KEYS)
-    return Opening(name=t.string("name"), position=t.vector("position"))
+    return Opening(name=_printable_name(t, "name"), position=t.vector("position"))
+
+
+def _printable_name(t: "_Table", key) -> str:
+    """A name that prints on one line of a table or a report: no control characters."""
+    name = t.string(key)
+    bad = next((c for c in name if ord(c) < 32 or ord(c) == 127), None)
+    if bad is not None:
+        raise t.error(key, f"contains the control character {bad!r}: names print on one line")
+    return name
 
 
 def _check_opening_names(file, openings) -> None:

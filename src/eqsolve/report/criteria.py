@@ -42,17 +42,22 @@ from __future__ import annotations
 import difflib
 import importlib.resources
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from eqsolve import readers
 from eqsolve.errors import InputError
 from eqsolve.report import stability
 from eqsolve.report.stability import HEEL_TOL_DEG
 
 DEFAULT_SET = "imo-2008-is-2.2"
+MAX_CRITERIA_BYTES = 1 << 20  # 1 MiB, as a problem file; the bundled sets are 2 kB
+MAX_CRITERIA = 1000  # criteria in one set
+MAX_NAME_CHARS = 256  # a name, source or opening, as a problem file's names
+MAX_DESCRIPTION_CHARS = 10_000
+MAX_LIMIT = 1.0e6  # |limit| in its kind's unit (m rad, m, deg, -): far beyond any rule
 COMPARISONS = (">=", "<=")
 TOP_KEYS = ("name", "description", "source", "criterion")
 COMMON_KEYS = ("name", "kind", "limit", "comparison", "description")
@@ -181,24 +186,23 @@ def load_criteria(name_or_path) -> CriteriaSet:
             raise InputError(text, "criteria", "not a criteria file and not a bundled set "
                              f"{_suggest(text, names)}(bundled: {', '.join(names)})")  # fmt: skip
         ref = importlib.resources.files("eqsolve").joinpath("criteria", f"{text}.toml")
-        return parse_criteria(ref.read_text(encoding="utf-8"), f"{text}.toml", set_id=text)
-    try:
-        raw = Path(text).expanduser().read_bytes()
-    except OSError as err:
-        raise InputError(text, "file", f"cannot read the criteria file: {err.strerror or err}")
-    try:
-        body = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise InputError(text, "<toml>", f"not UTF-8 text: {err}") from None
-    return parse_criteria(body, text, set_id=text)
+        data = readers.parse_toml(ref.read_bytes(), f"{text}.toml")
+        return criteria_from_data(data, f"{text}.toml", set_id=text)
+    # the problem file's guards: a regular file, the size cap, UTF-8, bounded nesting
+    # and integers (a FIFO or /dev/zero is refused at once)
+    path = readers.resolved(text, "criteria file")
+    data, _ = readers.read_toml(path, "criteria file", MAX_CRITERIA_BYTES)
+    return criteria_from_data(data, text, set_id=text)
 
 
 def parse_criteria(text: str, file: str, set_id: str | None = None) -> CriteriaSet:
     """The criteria set in TOML `text`; `file` names it in errors (InputError only)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(file, "<toml>", f"malformed TOML: {err}") from None
+    data = readers.parse_toml(str(text).encode("utf-8", "surrogatepass"), file)
+    return criteria_from_data(data, file, set_id)
+
+
+def criteria_from_data(data: dict, file: str, set_id: str | None = None) -> CriteriaSet:
+    """The criteria set of a parsed criteria file (InputError only)."""
     _check_keys(file, "", data, TOP_KEYS)
     title = _string(file, "name", data, required=True)
     description = _string(file, "description", data, required=False)
@@ -208,6 +212,9 @@ def parse_criteria(text: str, file: str, set_id: str | None = None) -> CriteriaS
         raise InputError(file, "criterion", "no [[criterion]] table: a set needs at least one")
     if not isinstance(rows, list) or not rows or not all(isinstance(r, dict) for r in rows):
         raise InputError(file, "criterion", "must be an array of tables, written [[criterion]]")
+    if len(rows) > MAX_CRITERIA:
+        raise InputError(file, "criterion", f"{len(rows)} criteria, more than the limit of "
+                         f"{MAX_CRITERIA}")  # fmt: skip
     criteria = []
     seen = set()
     for i, row in enumerate(rows):
@@ -241,6 +248,9 @@ def _criterion(file, path, row) -> Criterion:
     if "limit" not in row:
         raise InputError(file, f"{path}.limit", "required key is missing")
     limit = _number(file, f"{path}.limit", row["limit"])
+    if not abs(limit) <= MAX_LIMIT:
+        raise InputError(file, f"{path}.limit", f"must be within +-{MAX_LIMIT:g} (the "
+                         f"documented bound), got {limit:g}")  # fmt: skip
     params = {}
     if kind == "area":
         for key in ("from", "to"):
@@ -310,6 +320,18 @@ def _string(file, path, data, key=None, required=True) -> str:
         raise InputError(file, path, f"must be a string, got {value!r}")
     if required and not value.strip():
         raise InputError(file, path, "must not be empty")
+    if key != "description" and path != "description":
+        # names print in tables and reports: one line each, of a bounded length
+        bad = next((c for c in value if ord(c) < 32 or ord(c) == 127), None)
+        if bad is not None:
+            raise InputError(file, path, f"contains the control character {bad!r}")
+        cap = MAX_DESCRIPTION_CHARS if path == "source" else MAX_NAME_CHARS
+        if len(value) > cap:
+            raise InputError(file, path, f"is {len(value)} characters long, more than the "
+                             f"limit of {cap}")  # fmt: skip
+    elif len(value) > MAX_DESCRIPTION_CHARS:
+        raise InputError(file, path, f"is {len(value)} characters long, more than the limit "
+                         f"of {MAX_DESCRIPTION_CHARS}")  # fmt: skip
     return value
 
 
@@ -512,6 +534,28 @@ def _compare(value, limit, comparison):
     if value is None:
         return None
     return bool(value >= limit) if comparison == ">=" else bool(value <= limit)
+
+
+def check_against_problem(criteria: CriteriaSet, problem) -> None:
+    """Every opening the criteria name is one of the problem's (InputError naming the
+    criterion's field otherwise): checked before anything is solved."""
+    names = [o.name for o in getattr(problem, "openings", ()) or ()]
+    known = ", ".join(names) or "none"
+    for crit in criteria.criteria:
+        wanted = []
+        if crit.kind == "opening_freeboard":
+            wanted.append(("opening", crit.params["opening"]))
+        for key in ("from", "to"):
+            end = crit.params.get(key) if crit.kind == "area" else None
+            for j, item in enumerate(end or ()):
+                if isinstance(item, str) and item.startswith(OPENING_PREFIX):
+                    where = f"{key}[{j}]" if len(end) > 1 else key
+                    wanted.append((where, item[len(OPENING_PREFIX):]))
+        for where, name in wanted:
+            if name not in names:
+                raise InputError(criteria.file or criteria.set_id, f"{crit.field}.{where}",
+                                 f"the problem has no opening named {name!r} (openings: "
+                                 f"{known})")  # fmt: skip
 
 
 def _check_opening(criteria, crit, curve, name, where):

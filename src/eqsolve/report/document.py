@@ -28,6 +28,7 @@ import numpy as np
 
 import eqsolve
 from eqsolve import __version__
+from eqsolve.errors import InputError
 from eqsolve.geometry import bag_mesh
 from eqsolve.physics.pose import body_to_world
 from eqsolve.physics.system import enclosed_volume
@@ -267,3 +268,34 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
             "summary": summ,
         }
     )
+
+
+_STATE_NUMBERS = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m")
+
+
+def check_document(document, field="document") -> dict:
+    """`document` if it has the shape of a results document (the states and summary the
+    figures and the report read), else InputError("argument", field, ...): a function
+    handed something else says so instead of failing deep inside."""
+    def bad(what):
+        return InputError("argument", field, f"must be a results document "
+                          f"(Curve.to_dict(), curve.json): {what}")  # fmt: skip
+
+    if not isinstance(document, dict):
+        raise bad(f"got {type(document).__name__}")
+    states = document.get("states")
+    if not isinstance(states, list) or not all(isinstance(x, dict) for x in states):
+        raise bad("its states are not a list of objects")
+    for i, st in enumerate(states):
+        for key in _STATE_NUMBERS:
+            v = st.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                                  or not math.isfinite(v)):
+                raise bad(f"states[{i}].{key} is not a number or null")
+        if not isinstance(st.get("converged", False), bool):
+            raise bad(f"states[{i}].converged is not true or false")
+    for key in ("summary", "problem", "settings"):
+        if not isinstance(document.get(key), dict):
+            raise bad(f"its {key} is not an object")
+    return document
+

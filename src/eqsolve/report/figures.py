@@ -32,7 +32,7 @@ import eqsolve
 from eqsolve.errors import InputError
 from eqsolve.model import loader
 from eqsolve.report import stability
-from eqsolve.report.document import BUNDLED
+from eqsolve.report.document import BUNDLED, check_document
 from eqsolve.report.stability import HEEL_TOL_DEG
 
 ONE_RAD_DEG = math.degrees(1.0)  # 57.2958: the GM0 tangent reaches GM0 there
@@ -501,6 +501,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
     problem    : the Problem as solved, for the body CG in the title; default the one
                  solved_problem reads back from the document's problem file
     """
+    check_document(document)
     if comparison is None:
         comparison = document.get("comparison")
     if problem is None:

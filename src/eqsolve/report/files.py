@@ -31,14 +31,17 @@ import csv
 import errno
 import hashlib
 import io
+import math
 import os
 import shutil
 import tempfile
+import time
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from eqsolve import interrupts
 from eqsolve.report.document import dumps, jsonable, sorted_states
 from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
 from eqsolve.report.vtk import vtk_entries
@@ -109,9 +112,11 @@ def write_files(out_dir, entries) -> list:
     created = []  # folders this call made
     staging = None
     moved = []  # (target, backup or None): what to undo
+    interrupts.check()  # a run interrupted before its files writes none
     try:
         _make_dirs(out, created)
-        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
+        remove_stale_staging(out)
+        staging = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=out))
         staged = []
         for i, (rel, data) in enumerate(entries):
             rel = Path(rel)
@@ -124,35 +129,86 @@ def write_files(out_dir, entries) -> list:
         check_targets(out, [target.relative_to(out) for _, target in staged])
         for _, target in staged:
             created = _make_dirs(target.parent, created)
-        for n, (tmp, target) in enumerate(staged):
-            backup = None
-            if os.path.lexists(target):
-                backup = staging / f"{n:06d}.old"
-                try:
-                    os.link(target, backup, follow_symlinks=False)
-                except (OSError, NotImplementedError):  # a file system without hard links
-                    shutil.copy2(target, backup, follow_symlinks=False)
-            os.replace(tmp, target)
-            moved.append((target, backup))
+        # A signal may not break into the moves (nor into their undoing below): it is
+        # held back, and a run interrupted here is put back as it was.
+        with interrupts.deferred():
+            for n, (tmp, target) in enumerate(staged):
+                backup = None
+                if os.path.lexists(target):
+                    backup = staging / f"{n:06d}.old"
+                    try:
+                        os.link(target, backup, follow_symlinks=False)
+                    except (OSError, NotImplementedError):  # no hard links here
+                        shutil.copy2(target, backup, follow_symlinks=False)
+                os.replace(tmp, target)
+                moved.append((target, backup))
+                if interrupts.requested() is not None:
+                    raise interrupts.Interrupted(interrupts.requested())
     except BaseException:
-        for target, backup in reversed(moved):
-            try:
-                if backup is not None:
-                    os.replace(backup, target)
-                else:
-                    os.unlink(target)
-            except OSError:
-                pass  # nothing more can be done; the original error is what matters
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
-        for d in reversed(created):
-            try:
-                d.rmdir()
-            except OSError:
-                pass
+        with interrupts.deferred():
+            _undo(moved, staging, created)
         raise
     shutil.rmtree(staging, ignore_errors=True)
     return [target for target, _ in moved]
+
+
+def _undo(moved, staging, created) -> None:
+    """Put back what write_files replaced, remove its staging folder and the folders it
+    made."""
+    for target, backup in reversed(moved):
+        try:
+            if backup is not None:
+                os.replace(backup, target)
+            else:
+                os.unlink(target)
+        except OSError:
+            pass  # nothing more can be done; the original error is what matters
+    if staging is not None:
+        shutil.rmtree(staging, ignore_errors=True)
+    for d in reversed(created):
+        try:
+            d.rmdir()
+        except OSError:
+            pass
+
+
+STALE_STAGING_S = 600  # a staging folder whose name holds no process id, this old, is stale
+
+
+def remove_stale_staging(out: Path) -> None:
+    """Remove the staging folders a killed run left in out (only SIGKILL or a power cut
+    can): those named for a process that no longer runs, and unnamed ones older than
+    STALE_STAGING_S. A staging folder holds nothing but copies, never a result."""
+    try:
+        entries = list(os.scandir(out))
+    except OSError:
+        return
+    now = time.time()
+    for e in entries:
+        if not e.name.startswith(STAGING_PREFIX):
+            continue
+        pid_text = e.name[len(STAGING_PREFIX):].partition("-")[0]
+        try:
+            if not e.is_dir(follow_symlinks=False):
+                continue
+            if pid_text.isdigit() and int(pid_text) > 0:
+                if int(pid_text) == os.getpid() or _alive(int(pid_text)):
+                    continue
+            elif now - e.stat(follow_symlinks=False).st_mtime < STALE_STAGING_S:
+                continue
+        except OSError:
+            continue
+        shutil.rmtree(e.path, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True  # someone else's process, or not a pid: leave its folder alone
+    return True
 
 
 def check_targets(out_dir, files=(), folders=()) -> None:
@@ -219,8 +275,15 @@ def _make_dirs(path: Path, created: list) -> list:
     return created
 
 
+FREE_LABEL = "heel_free"  # a free-heel state that found no attitude (a capsize)
+
+
 def heel_label(heel_deg) -> str:
-    """'heel_+030.0' for 30, 'heel_-010.0' for -10 (f"{heel:+06.1f}"; -0 is +000.0)."""
+    """'heel_+030.0' for 30, 'heel_-010.0' for -10 (f"{heel:+06.1f}"; -0 is +000.0);
+    FREE_LABEL for a state without a heel (None or NaN: a capsize under a heeling
+    moment, which still has its files)."""
+    if heel_deg is None or not math.isfinite(float(heel_deg)):
+        return FREE_LABEL
     return f"heel_{float(heel_deg) + 0.0:+06.1f}"
 
 
@@ -229,7 +292,8 @@ def _unique_labels(heels):
     labels = [heel_label(h) for h in heels]
     counts = Counter(labels)
     return [
-        f"heel_{float(h) + 0.0:+.6f}" if counts[lab] > 1 else lab for h, lab in zip(heels, labels)
+        f"heel_{float(h) + 0.0:+.6f}" if counts[lab] > 1 and lab != FREE_LABEL else lab
+        for h, lab in zip(heels, labels)
     ]
 
 

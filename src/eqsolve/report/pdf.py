@@ -35,6 +35,7 @@ from eqsolve.report.figures import (
     solved_problem,
     verdict_text,
 )
+from eqsolve.report.document import check_document
 from eqsolve.report.table import NO_HEELS, NOT_REACHED, SIDE_ROWS
 
 PAGE_IN = (8.27, 11.69)  # A4 portrait
@@ -239,6 +240,14 @@ SUMMARY_ROWS = [
 ]
 
 
+def _bad_state_text(state) -> str:
+    """'35 deg', or for a free heel that found no attitude its reason (a capsize)."""
+    heel = state.get("heel_deg")
+    if heel is None:
+        return f"free heel ({state.get('failure') or 'no attitude found'})"
+    return f"{heel:g} deg"
+
+
 def _summary_page(pages, document, comparison, page_no):
     pg = _Page(pages, "summary and criteria", page_no)
     summ = document.get("summary") or {}
@@ -305,7 +314,7 @@ def _summary_page(pages, document, comparison, page_no):
     bad = [s for s in document.get("states") or [] if not s.get("converged")]
     if bad:
         pg.heading("States that did not converge")
-        pg.wrapped(", ".join(f"{s.get('heel_deg'):g} deg" for s in bad)
+        pg.wrapped(", ".join(_bad_state_text(s) for s in bad)
                    + ": left out of every value above.", color=FAIL_COLOR)  # fmt: skip
     pg.save()
 
@@ -340,6 +349,7 @@ def report_pdf(document, command_line=None, comparison=None, problem=None) -> by
     comparison   : the rigid-bag {"states", "summary"} (default the document's own)
     problem      : the Problem as solved (default: read back by solved_problem)
     """
+    check_document(document)
     pages = report_pages(document, command_line, comparison, problem)
     buf = io.BytesIO()
     metadata = {

@@ -34,6 +34,20 @@ def rigid_document(problem, heels_deg, settings=None, progress=None) -> dict:
     return build_document(rigid, COMPARISON_METHOD, curve, merged)
 
 
+def rigid_free_document(problem, heeling_moment_Nm, settings=None) -> dict:
+    """The results document of the rigid-bag drainage floating attitude of `problem`
+    under the same heeling moment (the comparison of a `--heel free` run: its one state
+    may have no heel, a capsize, and the rigid bags may still float)."""
+    from eqsolve.methods.registry import solve_free
+
+    rigid = problem.with_rigid_bags()
+    moment = float(heeling_moment_Nm or 0.0)
+    curve = solve_free(rigid, COMPARISON_METHOD, {}, moment)
+    merged = {**dict(settings or {}), "rigid": True, "heeling_moment_Nm": moment}
+    merged.pop("bag_model", None)
+    return build_document(rigid, COMPARISON_METHOD, curve, merged)
+
+
 def comparison_entry(document) -> dict:
     """The "comparison" key of a results document made from the rigid-bag document:
     {"states", "summary"}, each as in a results document (the method is always
@@ -44,3 +58,8 @@ def comparison_entry(document) -> dict:
 def rigid_comparison(problem, heels_deg, settings=None, progress=None) -> dict:
     """The "comparison" entry of the results document (module doc)."""
     return comparison_entry(rigid_document(problem, heels_deg, settings, progress))
+
+
+def rigid_free_comparison(problem, heeling_moment_Nm, settings=None) -> dict:
+    """The "comparison" entry of a free-heel run (rigid_free_document)."""
+    return comparison_entry(rigid_free_document(problem, heeling_moment_Nm, settings))

@@ -39,8 +39,10 @@ import dataclasses
 import hashlib
 import json
 import logging
+import math
 import os
 import shutil
+import signal
 import tempfile
 import time
 import warnings
@@ -51,9 +53,11 @@ from typing import Callable, Optional
 
 import dask
 from dask.distributed import Client, LocalCluster, as_completed
+from distributed.deploy.spec import SpecCluster
 
-from eqsolve import __version__
+from eqsolve import __version__, interrupts, readers
 from eqsolve.errors import InputError
+from eqsolve.notes import note
 from eqsolve.methods.registry import solve_curve
 from eqsolve.model.checks import check_physics
 from eqsolve.model.loader import load_problem
@@ -265,7 +269,7 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
     written; the CaseResults in study order. Arguments and errors as run_study."""
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InputError(CMDLINE, "--jobs", f"must be a whole number >= 1, got {jobs!r}")
-    out = check_out_dir(out_dir)
+    out = check_out_dir(out_dir, (study.cases_dir,))
 
     cases_dir = case_root(study, out)
     planned = []  # (case, hash, stored result or None)
@@ -280,7 +284,14 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
             stack.enter_context(quiet_dask())
         # Reach the workers before writing anything: a scheduler that cannot be reached
         # is an error that leaves DIR as it was.
-        client = stack.enter_context(open_client(jobs, scheduler)) if todo else None
+        # no idle workers: never more processes than cases to solve, nor than the
+        # machine runs at once (the command line has said so in a note already)
+        cap, why = machine_workers()
+        if jobs > cap and scheduler is None:
+            note(f"jobs={jobs} is more than this machine runs at once ({why}): {cap} "
+                 f"worker{'s' * (cap != 1)}")
+        workers = min(jobs, len(todo), cap)
+        client = stack.enter_context(open_client(workers, scheduler)) if todo else None
         cases_dir.mkdir(parents=True, exist_ok=True)
         _remove_temporaries(cases_dir, [c.case_id for c in study.cases])
         tracker = _Progress(progress, len(study.cases))
@@ -326,9 +337,16 @@ def _task_error(err) -> str:
     return f"error on the worker: {name}: {err}"
 
 
-def check_out_dir(out_dir) -> Path:
+#: The files a study writes in DIR itself (the summaries and figures of every kind).
+STUDY_FILES = ("summary.csv", "summary.json", "overlay.png", "pressure_study.png",
+               "limiting_cg.png", "solves.csv")
+
+
+def check_out_dir(out_dir, cases_dirs=("cases",)) -> Path:
     """DIR may exist (a directory) or not yet (then its nearest existing parent must be a
     writable directory). Nothing is created here."""
+    if not str(out_dir).strip():
+        raise InputError(CMDLINE, "--out", f"must name a folder, got {str(out_dir)!r}")
     p = Path(out_dir).expanduser()
     if p.exists() and not p.is_dir():
         raise InputError(CMDLINE, "--out", f"{out_dir} exists and is not a directory")
@@ -339,6 +357,15 @@ def check_out_dir(out_dir) -> Path:
         raise InputError(CMDLINE, "--out", f"{a} is not a directory, cannot create {out_dir}")
     if not os.access(a, os.W_OK | os.X_OK):
         raise InputError(CMDLINE, "--out", f"{a} is not writable")
+    # what the studies write below DIR, checked before the first solve
+    for name in STUDY_FILES:
+        if (p / name).is_dir():
+            raise InputError(CMDLINE, "--out", f"cannot write the study below {out_dir}: "
+                             f"{name} is a folder")  # fmt: skip
+    for name in cases_dirs:
+        if name and os.path.lexists(p / name) and not (p / name).is_dir():
+            raise InputError(CMDLINE, "--out", f"cannot write the study below {out_dir}: "
+                             f"{name} is a file, not a folder")  # fmt: skip
     return p
 
 
@@ -368,7 +395,12 @@ def quiet_dask():
             warnings.filterwarnings("ignore", module=rf"{module}(\.|$)")
         try:
             yield
-        finally:
+        except BaseException:
+            # Interrupted or failed: the tasks and workers given up still report as they
+            # are collected (asyncio's "Task exception was never retrieved" of a nanny
+            # that did not start); their loggers stay silent
+            raise
+        else:
             for name, level in saved.items():
                 logging.getLogger(name).setLevel(level)
 
@@ -422,28 +454,44 @@ def open_client(jobs, scheduler):
         # changes the rounding of an nlp state at the 1e-14 level, so a worker would not
         # reproduce the serial command, and slowed the nlp stability check's
         # eigenvalue iterations tenfold (docs/studies.md).
-        with dask.config.set({"distributed.worker.profile.enabled": False,
-                              "distributed.nanny.pre-spawn-environ": {},
-                              "distributed.nanny.environ": {}}), driver_spawn_environ():
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=_SILENT,
-                                   preload=[QUIET_PRELOAD])  # fmt: skip
+        before = set(SpecCluster._instances)
+        try:
+            with dask.config.set({"distributed.worker.profile.enabled": False,
+                                  "distributed.nanny.pre-spawn-environ": {},
+                                  "distributed.nanny.environ": {}}), driver_spawn_environ(), \
+                    sigint_blocked():
+                cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=_SILENT,
+                                       preload=[QUIET_PRELOAD])  # fmt: skip
+        except BaseException:
+            # Ctrl-C while the cluster starts: the half-made cluster is closed here, or
+            # dask's own atexit hook would print its traceback on the way out
+            for half in set(SpecCluster._instances) - before:
+                _close_quietly(half, INTERRUPTED_CLOSE_S)
+            raise
         try:
             client = Client(cluster)
         except BaseException:
-            cluster.close()
+            _close_quietly(cluster, INTERRUPTED_CLOSE_S)
             raise
         try:
             yield client
-        finally:
+        except BaseException:
+            # interrupted, or an error: the workers are stopped without waiting for
+            # the cases they are solving
+            _close_quietly(client, INTERRUPTED_CLOSE_S)
+            _close_quietly(cluster, INTERRUPTED_CLOSE_S)
+            raise
+        else:
             # The client first (it holds no task then), then the workers and the
             # scheduler; all within quiet_dask, whose loggers see the shutdown.
             client.close()
             cluster.close()
     elif isinstance(scheduler, str):
+        check_scheduler_address(scheduler)
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-        except (OSError, TimeoutError, ValueError) as err:
+        except (OSError, TimeoutError, ValueError, TypeError) as err:
             raise InputError(CMDLINE, "--scheduler", f"cannot reach a dask scheduler at "
                              f"{scheduler}: {err}") from None  # fmt: skip
         try:
@@ -454,6 +502,104 @@ def open_client(jobs, scheduler):
         yield scheduler()
     else:
         yield scheduler
+
+
+#: Memory a worker process is counted with when --jobs is capped (a LocalCluster
+#: worker solving the bundled model by nlp peaks near 0.6 GB).
+MEMORY_PER_WORKER = 1 << 30
+#: Address schemes a study can reach without more configuration than the address.
+SCHEMES = ("tcp",)
+
+
+def machine_workers() -> tuple[int, str]:
+    """(how many worker processes this machine runs at once, why): the CPUs this
+    process may use, and the physical memory at MEMORY_PER_WORKER each."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cpus = os.cpu_count() or 1
+    why = f"{cpus} CPU{'s' * (cpus != 1)}"
+    cap = cpus
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, OSError, ValueError):
+        memory = None
+    if memory:
+        by_memory = max(1, int(memory // MEMORY_PER_WORKER))
+        if by_memory < cap:
+            cap = by_memory
+            why = (f"{memory / (1 << 30):.1f} GiB of memory at "
+                   f"{MEMORY_PER_WORKER / (1 << 30):g} GiB per worker")
+    return max(1, cap), why
+
+
+def check_scheduler_address(address) -> str:
+    """The address, or InputError(--scheduler) for a scheme that cannot be used as it
+    is: tcp:// or host:port (dask's default tcp); tls:// only with dask's TLS settings
+    (distributed.comm.tls.ca-file); ucx:// and others need what eqsolve does not set up."""
+    if not isinstance(address, str) or not address.strip():
+        raise InputError(CMDLINE, "--scheduler", f"must be an address such as "
+                         f"tcp://host:8786, got {address!r}")  # fmt: skip
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    scheme = scheme.lower()
+    if scheme == "tls" and dask.config.get("distributed.comm.tls.ca-file", None):
+        return address
+    if scheme not in SCHEMES:
+        why = ("needs a TLS configuration (dask's distributed.comm.tls settings)"
+               if scheme == "tls" else "is not supported")
+        raise InputError(CMDLINE, "--scheduler", f"the scheme {scheme}:// of {address!r} "
+                         f"{why}; give tcp://HOST:PORT")  # fmt: skip
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(CMDLINE, "--scheduler", f"must be tcp://HOST:PORT, got {address!r}")
+    return address
+
+
+INTERRUPTED_CLOSE_S = 2  # s to close the cluster of an interrupted study
+
+
+@contextmanager
+def sigint_blocked():
+    """SIGINT blocked in this thread within the block. A LocalCluster started here
+    makes its event-loop thread, and that thread the worker processes, with the mask it
+    was made with: the workers never see the Ctrl-C a terminal sends to the whole
+    process group (they would print a KeyboardInterrupt traceback each, or fail to
+    start); the driver gets it when the block ends, and stops them (_close_quietly)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _close_quietly(thing, timeout) -> None:
+    """Close a Client or cluster, a signal held back and any error dropped: what is
+    being closed is already given up. A cluster's worker processes are killed first:
+    their cases are abandoned (only the driver writes case folders, so none is left
+    half-written), and a worker busy in a solve would hold a graceful close for as long
+    as the solve takes."""
+    with interrupts.deferred():
+        for nanny in list((getattr(thing, "workers", None) or {}).values()):
+            try:
+                nanny.auto_restart = False  # a killed worker is not to be started again
+                pid = nanny.pid
+                if pid:
+                    os.kill(pid, signal.SIGKILL)
+            except (AttributeError, OSError, TypeError):
+                pass
+        try:
+            thing.close(timeout=timeout)
+        except BaseException:  # noqa: BLE001 - closing after a failure must not add one
+            pass
+        if hasattr(thing, "shutdown_on_close"):
+            # what is left of it (its scheduler, in this process) goes with the process;
+            # dask's atexit hook would otherwise wait 10 s more to close it again
+            thing.shutdown_on_close = False
 
 
 class _Progress:
@@ -546,19 +692,105 @@ def format_outcome(outcome: StudyOutcome, id_column="case_id") -> str:
 # --------------------------------------------------------------------------- case files
 
 
+MAX_INPUTS_BYTES = 1 << 20  # a case's inputs.json (a few kB)
+MAX_CURVE_BYTES = 64 << 20  # a case's curve.json (180 states with sensitivities: ~2 MB)
+_UNIT_SUFFIXES = ("_m", "_deg", "_rad", "_Nm", "_N", "_kg", "_m3", "_J", "_Pa")
+
+
+class Unreadable(Exception):
+    """A case folder whose files cannot be trusted: why, in a few words."""
+
+
 def _stored_result(case_dir: Path, case, inputs_sha256) -> Optional[CaseResult]:
-    """The stored result of a case when its inputs hash matches, else None."""
+    """The stored result of a case when its inputs hash matches, else None. A folder
+    that is there but cannot be read back (a truncated or foreign curve.json, a FIFO, a
+    directory in a file's place) is solved again, and a note says so: nothing read
+    back is trusted before it has been checked."""
     try:
-        inputs = json.loads((case_dir / INPUTS_FILE).read_text())
-        doc = json.loads((case_dir / "curve.json").read_text())
+        return _read_stored(case_dir, case, inputs_sha256)
+    except Unreadable as why:
+        note(f"case {case.case_id}: its stored results cannot be read back ({why}); "
+             "solving it again")
+        return None
+
+
+def _read_stored(case_dir: Path, case, inputs_sha256) -> Optional[CaseResult]:
+    try:
+        there = os.path.lexists(case_dir)
     except (OSError, ValueError):
+        there = False
+    if not there:
         return None
-    if not isinstance(inputs, dict) or inputs.get("inputs_sha256") != inputs_sha256:
-        return None
+    if not case_dir.is_dir():
+        raise Unreadable(f"{case_dir.name} is not a folder")
+    try:
+        inputs = readers.read_json(case_dir / INPUTS_FILE, INPUTS_FILE, MAX_INPUTS_BYTES)
+    except InputError as err:
+        raise Unreadable(f"{INPUTS_FILE}: {err.message}") from None
+    if not isinstance(inputs, dict):
+        raise Unreadable(f"{INPUTS_FILE} is not a JSON object")
+    if inputs.get("inputs_sha256") != inputs_sha256:
+        return None  # other inputs: solved again, as any changed case is
+    try:
+        raw = readers.read_regular(case_dir / "curve.json", "curve.json", MAX_CURVE_BYTES)
+        doc = readers.parse_json(raw, case_dir / "curve.json")
+    except InputError as err:
+        raise Unreadable(f"curve.json: {err.field}: {err.message}") from None
+    stored = inputs.get("curve_sha256")
+    if stored is not None and stored != hashlib.sha256(raw).hexdigest():
+        raise Unreadable("curve.json is not the file this case wrote")
+    _check_document(doc)
     status = inputs.get("status", STATUS_DONE)
+    if not isinstance(status, str) or not (status == STATUS_DONE or status.startswith("failed")):
+        raise Unreadable(f"{INPUTS_FILE}: status is not a status")
+    wall_s = inputs.get("wall_s")
+    if not _is_number(wall_s, none=True):
+        raise Unreadable(f"{INPUTS_FILE}: wall_s is not a number")
     status = STATUS_SKIPPED if status == STATUS_DONE else (
         f"{status} (stored result for the same inputs)")  # fmt: skip
-    return _result_from_document(case, inputs_sha256, status, doc, inputs.get("wall_s"))
+    return _result_from_document(case, inputs_sha256, status, doc, wall_s)
+
+
+def _is_number(v, none=False) -> bool:
+    if v is None:
+        return none
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def _check_document(doc) -> None:
+    """Unreadable unless doc has the shape the study reads of a results document."""
+    if not isinstance(doc, dict):
+        raise Unreadable(f"curve.json is {type(doc).__name__}, not a JSON object")
+    states = doc.get("states")
+    if not isinstance(states, list) or not all(isinstance(s, dict) for s in states):
+        raise Unreadable("curve.json: states is not a list of objects")
+    for i, s in enumerate(states):
+        for key in ("heel_deg", "gz_m", "righting_moment_Nm"):
+            if not _is_number(s.get(key), none=True):
+                raise Unreadable(f"curve.json: states[{i}].{key} is not a number")
+        if not isinstance(s.get("converged"), bool):
+            raise Unreadable(f"curve.json: states[{i}].converged is not true or false")
+        if s.get("openings") is not None and not isinstance(s["openings"], list):
+            raise Unreadable(f"curve.json: states[{i}].openings is not a list")
+    summary = doc.get("summary")
+    if not isinstance(summary, dict):
+        raise Unreadable("curve.json: summary is not an object")
+    _check_summary(summary, "summary")
+
+
+def _check_summary(value, where) -> None:
+    """Every quantity with a unit a number or null; tables and lists as such."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise Unreadable(f"curve.json: {where} has a key that is not a string")
+            if k.endswith(_UNIT_SUFFIXES) and not isinstance(v, (dict, list)) \
+                    and not _is_number(v, none=True):
+                raise Unreadable(f"curve.json: {where}.{k} is not a number")
+            _check_summary(v, f"{where}.{k}")
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_summary(v, f"{where}[{i}]")
 
 
 def _result_from_document(case, h, status, doc, wall_s) -> CaseResult:
@@ -586,6 +818,7 @@ def _finish_case(study, cases_dir, case, h, res) -> CaseResult:
         status = (f"failed: {len(bad)} of {len(states)} states did not converge "
                   f"(heel {heels} deg)")  # fmt: skip
     inputs = {"inputs_sha256": h, "status": status, "wall_s": res.get("wall_s"),
+              "curve_sha256": hashlib.sha256(res["files"]["curve.json"]).hexdigest(),
               "cpu_s": res.get("cpu_s"), "case_id": case.case_id,
               **study.inputs_record(case)}  # fmt: skip
     files = dict(res["files"])
@@ -612,15 +845,18 @@ def write_case_dir(cases_dir: Path, case_id: str, files: dict) -> Path:
                 os.fsync(f.fileno())
         os.chmod(tmp, 0o755)  # mkdtemp makes it private
         old = None
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f"{OLD_PREFIX}{case_id[:40]}-", dir=cases_dir))
-            os.replace(target, old / "case")
-        os.replace(tmp, target)
+        with interrupts.deferred():  # the two moves together, or an interrupt after them
+            if os.path.lexists(target):
+                old = Path(tempfile.mkdtemp(prefix=f"{OLD_PREFIX}{case_id[:40]}-",
+                                            dir=cases_dir))  # fmt: skip
+                os.replace(target, old / "case")
+            os.replace(tmp, target)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    interrupts.check()
     return target
 
 

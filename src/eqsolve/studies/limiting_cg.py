@@ -69,7 +69,8 @@ from eqsolve.errors import InputError
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.model.checks import check_physics
-from eqsolve.report.criteria import CriteriaSet, evaluate_detailed, load_criteria
+from eqsolve.report.criteria import (CriteriaSet, check_against_problem, evaluate_detailed,
+                                     load_criteria)
 from eqsolve.report.document import build_document, dumps, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.studies import grid
@@ -306,7 +307,11 @@ def run_limiting_cg(problem_path, criteria, out_dir, masses=None, heels=None,
     t0 = time.perf_counter()
     if not isinstance(criteria, CriteriaSet):
         criteria = load_criteria(criteria)
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InputError("argument", "jobs", f"must be a whole number >= 1, got {jobs!r}")
     study, totals, settings = limiting_cg_study(problem_path, masses, heels, method, settings)
+    # before DIR is made: a criterion naming an opening the problem lacks
+    check_against_problem(criteria, study.problem)
     out = grid.check_out_dir(out_dir)
     base = study.problem
     searches = {}

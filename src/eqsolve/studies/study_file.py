@@ -30,18 +30,19 @@ import hashlib
 import importlib.resources
 import itertools
 import json
+import math
 import os
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from eqsolve import __version__
+from eqsolve import __version__, readers
 from eqsolve.heels import parse_heels
 from eqsolve.model.loader import as_number as _number
 from eqsolve.model.loader import describe as _describe
 from eqsolve.model.loader import suggest as _suggest
 from eqsolve.errors import InputError
+from eqsolve.model import bounds as B
 
 DEFAULT_METHOD = "nlp"
 DEFAULT_HEELS = "0:5:90"
@@ -56,6 +57,11 @@ OVERLAY_KEYS = ("cases", "quantity")
 OVERLAY_QUANTITIES = {"gz_m": "GZ (m)", "righting_moment_Nm": "righting moment (N m)"}
 MAX_OVERLAY_DEFAULT = 20  # curves drawn when [overlay] cases is not given
 MAX_ID_LENGTH = 100  # longer ids are cut and get a hash of the whole (file-name limits)
+MAX_STUDY_BYTES = 1 << 20  # 1 MiB, as a problem file
+#: The most cases a study may have unless --max-cases raises it (docs/studies.md): at
+#: seconds to minutes a case, 10 000 is days of work on a laptop.
+MAX_CASES = 10_000
+CMDLINE = "command line"
 
 
 @dataclass(frozen=True)
@@ -149,25 +155,24 @@ class Study:
 # --------------------------------------------------------------------------- loading
 
 
-def load_study(path) -> Study:
-    """The validated study in the TOML file at `path` (docs/studies.md). InputError only."""
-    path = Path(path).expanduser().resolve()
-    try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise InputError(path, "file", f"cannot read the study file: {err.strerror or err}")
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise InputError(path, "<toml>", f"not UTF-8 text: {err}")
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(path, "<toml>", f"malformed TOML: {err}")
-    return study_from_dict(data, path)
+def load_study(path, max_cases=None) -> Study:
+    """The validated study in the TOML file at `path` (docs/studies.md). InputError only.
+
+    The file gets the problem file's guards (eqsolve.readers: a regular file, the size
+    cap, UTF-8, bounded nesting and integers); max_cases: the cap on the number of
+    cases (None: MAX_CASES; the command line's --max-cases), checked on the axes'
+    lengths before a single case is made."""
+    path = readers.resolved(path, "study file")
+    data, _ = readers.read_toml(path, "study file", MAX_STUDY_BYTES)
+    return study_from_dict(data, path, max_cases=max_cases)
 
 
-def study_from_dict(data: dict, source: Path) -> Study:
-    """The study of a parsed study file; `source` is the file (paths are relative to it)."""
+def study_from_dict(data: dict, source: Path, max_cases=None) -> Study:
+    """The study of a parsed study file; `source` is the file (paths are relative to it);
+    max_cases as load_study."""
     src = str(source)
+    if not isinstance(data, dict):
+        raise InputError(src, "<toml>", "must be the tables of a study file")
     _check_keys(src, "", data, TOP_KEYS)
     name = _string(src, "name", data.get("name", source.stem if isinstance(source, Path)
                                              else "study"))  # fmt: skip
@@ -175,8 +180,13 @@ def study_from_dict(data: dict, source: Path) -> Study:
 
     if "problem" in data:
         rel = _string(src, "problem", data["problem"])
-        problem_path = (Path(source).parent / rel).resolve()
-        if not problem_path.is_file():
+        try:
+            problem_path = (Path(source).parent / rel).resolve()
+            there = problem_path.exists()
+        except (OSError, RuntimeError, ValueError) as err:  # a loop, a NUL in the name
+            raise InputError(src, "problem", f"cannot read the problem file {rel!r}: "
+                             f"{getattr(err, 'strerror', None) or err}") from None
+        if not there:
             raise InputError(src, "problem", f"problem file {rel!r} not found (looked for "
                              f"{problem_path})")  # fmt: skip
     else:
@@ -188,8 +198,10 @@ def study_from_dict(data: dict, source: Path) -> Study:
     heel_spec, heels = parse_heel_value(src, "heel", data.get("heel", DEFAULT_HEELS))
 
     bag_names = [b.name for b in problem.bags]
-    grid_axes, grid = _grid(src, data.get("axes"), bag_names)
+    cap = check_max_cases(max_cases)
     listed = _listed_cases(src, data.get("case"), bag_names)
+    grid_axes, grid = _grid(src, data.get("axes"), bag_names, cap,
+                            1 if listed is None else len(listed))
     if listed is not None:
         clash = sorted({k for c in listed for k in c} & set(grid_axes) - {"case"})
         if clash:
@@ -219,6 +231,7 @@ def load_base_problem(problem_path: Optional[Path], source: str):
 
     problem_path None: the bundled model. The physics checks are left to each case.
     """
+    from eqsolve.geometry.hulls.mesh_file import MAX_MESH_FILE_BYTES
     from eqsolve.model.loader import load_problem
 
     if problem_path is None:
@@ -228,15 +241,16 @@ def load_base_problem(problem_path: Optional[Path], source: str):
                              "installation; name a problem file")  # fmt: skip
         with importlib.resources.as_file(ref) as real:
             problem = load_problem(real, check=False)
-            problem_bytes = Path(real).read_bytes()
+            problem_bytes = readers.read_regular(real, "problem file", B.MAX_PROBLEM_BYTES)
     else:
         problem = load_problem(problem_path, check=False)
-        problem_bytes = Path(problem_path).read_bytes()
+        problem_bytes = readers.read_regular(problem_path, "problem file",
+                                             B.MAX_PROBLEM_BYTES)  # fmt: skip
     extra = {}
     hull_file = getattr(problem.body.hull, "file", None)
     if hull_file is not None and problem.file is not None:
         rel = os.path.relpath(hull_file, Path(problem.file).parent)
-        extra[rel] = Path(hull_file).read_bytes()
+        extra[rel] = readers.read_regular(hull_file, "mesh file", MAX_MESH_FILE_BYTES)
     return problem, problem_bytes, extra
 
 
@@ -274,9 +288,22 @@ def parse_heel_value(source, field_name, value):
 # --------------------------------------------------------------------------- axes and cases
 
 
-def _grid(src, axes, bags):
-    """([axis names], [parameter dicts]) of the full grid; [{}] without [axes]."""
+def check_max_cases(max_cases, source=CMDLINE, field="--max-cases") -> int:
+    """The cap on the cases of one study: MAX_CASES, or max_cases (a whole number >= 1)."""
+    if max_cases is None:
+        return MAX_CASES
+    if isinstance(max_cases, bool) or not isinstance(max_cases, int) or max_cases < 1:
+        raise InputError(source, field, f"must be a whole number >= 1, got {max_cases!r}")
+    return max_cases
+
+
+def _grid(src, axes, bags, max_cases=MAX_CASES, n_listed=1):
+    """([axis names], [parameter dicts]) of the full grid; [{}] without [axes]. The
+    number of cases (n_listed [[case]] entries times the product of the axes' lengths)
+    is checked against max_cases before the grid is made."""
     if axes is None:
+        if n_listed > max_cases:
+            raise InputError(src, "case", _too_many(n_listed, max_cases))
         return [], [{}]
     if not isinstance(axes, dict):
         raise InputError(src, "axes", f"must be a table [axes], got {_describe(axes)}")
@@ -287,11 +314,13 @@ def _grid(src, axes, bags):
             continue
         raw = axes[key]
         fld = f"axes.{key}"
+        _check_axis_lengths(src, fld, raw, max_cases)
         if key == "pressure" and isinstance(raw, dict):
             if not raw:
                 raise InputError(src, fld, "an empty table: name at least one bag")
             for bag in [b for b in bags if b in raw] + [b for b in raw if b not in bags]:
                 _bag_name(src, f"{fld}.{bag}", bag, bags)
+                _check_axis_lengths(src, f"{fld}.{bag}", raw[bag], max_cases)
                 lists.append((f"pressure.{bag}",
                               _axis_values(src, f"{fld}.{bag}", raw[bag], _pressure_value)))
             continue
@@ -302,8 +331,22 @@ def _grid(src, axes, bags):
             parse = _AXIS_VALUE[key]
         lists.append((key, _axis_values(src, fld, raw, parse)))
     names = [n for n, _ in lists]
+    count = n_listed * math.prod(len(v) for _, v in lists)
+    if count > max_cases:
+        raise InputError(src, "axes", _too_many(count, max_cases))
     combos = [dict(zip(names, values)) for values in itertools.product(*(v for _, v in lists))]
     return names, combos
+
+
+def _too_many(count, cap) -> str:
+    return (f"the study has {count:,} cases, more than the limit of {cap:,} (--max-cases N "
+            "raises it)")
+
+
+def _check_axis_lengths(src, fld, raw, max_cases):
+    """An axis longer than the cap is refused before its values are read."""
+    if isinstance(raw, list) and len(raw) > max_cases:
+        raise InputError(src, fld, _too_many(len(raw), max_cases))
 
 
 def _axis_values(src, fld, raw, parse):
@@ -359,28 +402,37 @@ def _listed_cases(src, raw, bags):
     return out
 
 
+# An axis value is held to the bound of the problem-file field it replaces
+# (model.bounds, docs/robustness.md): cg_z = 1e300 is bad input, not a solver error.
+def _bounded(src, fld, x, bound, unit):
+    if not abs(x) <= bound:
+        raise InputError(src, fld, f"must be <= {bound:g} {unit} in size (the documented "
+                         f"bound of the problem file), got {x:g}")  # fmt: skip
+    return x
+
+
 def _pressure_value(src, fld, v):
     x = _number(src, fld, v)
     if not x > 0:
         raise InputError(src, fld, f"must be a gauge pressure > 0 Pa, got {x:g}")
-    return x
+    return _bounded(src, fld, x, B.MAX_PRESSURE, "Pa")
 
 
 def _mass_value(src, fld, v):
     x = _number(src, fld, v)
     if not x > 0:
         raise InputError(src, fld, f"must be a mass > 0 kg, got {x:g}")
-    return x
+    return _bounded(src, fld, x, B.MAX_MASS, "kg")
 
 
 def _cg_z_value(src, fld, v):
-    return _number(src, fld, v)
+    return _bounded(src, fld, _number(src, fld, v), B.MAX_COORDINATE, "m")
 
 
 def _cg_value(src, fld, v):
     if not isinstance(v, list) or len(v) != 3:
         raise InputError(src, fld, f"must be a point [x, y, z] in m, got {_describe(v)}")
-    return [_number(src, f"{fld}[{i}]", c) for i, c in enumerate(v)]
+    return [_cg_z_value(src, f"{fld}[{i}]", c) for i, c in enumerate(v)]
 
 
 def _rigid_value(src, fld, v):
@@ -587,4 +639,15 @@ def _string(src, fld, v, nonempty=True):
         raise InputError(src, fld, f"must be a string, got {_describe(v)}")
     if nonempty and not v.strip():
         raise InputError(src, fld, "must not be empty")
+    if fld != "description":
+        # names become case ids, summary columns and table rows: one line each
+        bad = next((c for c in v if ord(c) < 32 or ord(c) == 127), None)
+        if bad is not None:
+            raise InputError(src, fld, f"contains the control character {bad!r}")
+        if len(v) > B.MAX_NAME_CHARS and fld != "problem":
+            raise InputError(src, fld, f"is {len(v)} characters long, more than the limit "
+                             f"of {B.MAX_NAME_CHARS}")  # fmt: skip
+    elif len(v) > B.MAX_DESCRIPTION_CHARS:
+        raise InputError(src, fld, f"is {len(v)} characters long, more than the limit of "
+                         f"{B.MAX_DESCRIPTION_CHARS}")  # fmt: skip
     return v

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from eqsolve import interrupts
 from eqsolve.methods.nlp.model import EquilibriumNLP
+from eqsolve.methods.nlp.stop import StopOnInterrupt
 from eqsolve.physics.pose import trim_is_yaw
 
 IPOPT_TOL = 1e-10  # on the objective scaled to metres (Pi / W)
@@ -91,8 +93,13 @@ class NLPSolver:
     def __init__(self, system, ref_pose, contact=True, options=None, heeling=False):
         self.model = EquilibriumNLP(system, ref_pose, contact=contact, heeling=heeling)
         self.p = self.model.parameters()
-        self.cold = self.model.nlp.solver({**IPOPT_OPTIONS, **(options or {})})
-        self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {})})
+        # Ctrl-C inside a solve: IPOPT is told to stop (stop.py); kept, as it must
+        # outlive the solvers
+        self.stop = StopOnInterrupt(self.model.n_x, self.model.n_g, int(np.size(self.p)))
+        stop = {"iteration_callback": self.stop}
+        self.cold = self.model.nlp.solver({**IPOPT_OPTIONS, **(options or {}), **stop})
+        self.warm = self.model.nlp.solver({**IPOPT_OPTIONS, **WARM_OPTIONS, **(options or {}),
+                                           **stop})
         # Built by sensitivity.parameter_jacobians on first use, kept for later states.
         self.parameter_jacobians = None
 
@@ -130,6 +137,7 @@ class NLPSolver:
     def _run(self, heel, solver, p, bounds, args) -> Solution:
         lbx, ubx, lbg, ubg = bounds
         r = solver(p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
+        interrupts.check()  # a stop asked for by the interrupt is no failed state
         st = solver.stats()
         ok = bool(st["success"]) or st["return_status"] == "Solved_To_Acceptable_Level"
         x = np.asarray(r["x"]).ravel()
