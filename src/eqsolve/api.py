@@ -92,8 +92,7 @@ def _file_tables(problem: Problem) -> dict:
         "name": problem.name,
         "description": problem.description,
         "environment": _table(env, loader.ENVIRONMENT_KEYS),
-        "body": {**_table(body, [k for k in loader.BODY_KEYS if k != "hull"]),
-                 "hull": _table(hull, hull_keys, sources)},
+        "body": {**_body_mass_tables(body), "hull": _table(hull, hull_keys, sources)},
         "bag": [],
         "strap": [],
         "opening": [],
@@ -107,6 +106,15 @@ def _file_tables(problem: Problem) -> dict:
             item = _part(item, cls, f"{key}[{i}]")
             data[key].append(_table(item, _keys(item)))
     return {k: v for k, v in data.items() if v is not None}
+
+
+def _body_mass_tables(body) -> dict:
+    """[body]'s mass keys: its [[body.item]] rows while the body is their sum, else one
+    mass, center_of_gravity and inertia (a body changed after loading, e.g. by failed
+    bags' masses, is written as what it now is)."""
+    if body.items and body.is_item_sum:
+        return {"item": [_table(it, loader.ITEM_KEYS) for it in body.items]}
+    return _table(body, [k for k in loader.BODY_KEYS if k not in ("hull", "item")])
 
 
 def _keys(item) -> tuple:
@@ -167,16 +175,22 @@ class LoadCase:
     pressure  : None, a gauge pressure for every bag (Pa), or {bag name: Pa}
     failed    : names of failed bags
     rigid     : every bag rigid at its design shape
+    items     : None, or {weight item name: kg}, those items' masses (a fuel state)
     """
 
     pressure: object = None
     failed: tuple = ()
     rigid: bool = False
+    items: object = None
 
     def apply(self, problem: Problem, method: str, source: str = API,
               fields: Mapping[str, str] | None = None, max_elements=None) -> Problem:
         """The problem of this load case, physically checked; errors name `fields`."""
-        fields = {"pressure": "pressure", "failed": "failed", **(fields or {})}
+        fields = {"pressure": "pressure", "failed": "failed", "items": "items",
+                  **(fields or {})}  # fmt: skip
+        # items before failed: a failed bag's mass joins the body the items describe
+        if self.items:
+            problem = problem.with_items(self.items, source=source, field=fields["items"])
         # failed first: a pressure given for a failed bag is then refused (it holds no gas)
         if self.failed:
             problem = problem.with_failed(self.failed, source=source, field=fields["failed"])
@@ -191,11 +205,14 @@ class LoadCase:
     def settings(self, method: str) -> dict:
         """The load-case part of the stamped settings."""
         p = self.pressure
-        return {
+        out = {
             "rigid": bool(self.rigid or method == "drainage"),
             "pressure_override_Pa": dict(p) if isinstance(p, Mapping) else p,
             "failed_bags": list(self.failed),
         }
+        if self.items:
+            out["item_masses_kg"] = {k: float(v) for k, v in dict(self.items).items()}
+        return out
 
 
 @dataclass
@@ -261,6 +278,7 @@ def solve(
     settings: Optional[dict] = None,
     criteria=None,
     *,
+    items: Optional[Mapping[str, float]] = None,
     max_elements: Optional[int] = None,
     source: str = API,
     fields: Optional[Mapping[str, str]] = None,
@@ -279,6 +297,8 @@ def solve(
     settings       : further method settings by name (the registry's table)
     criteria       : a bundled criteria set's name, a criteria file, or a loaded
                      CriteriaSet; None is the default set (docs/criteria.md)
+    items          : {weight item name: kg}: those [[body.item]] masses for this run
+                     ({"fuel": 0.0}); the body is the new items' sum
     max_elements   : the cap on mesh triangles (None: the documented default)
     source, fields : how errors name the input (the command line passes its options)
     """
@@ -301,7 +321,10 @@ def solve(
         given["sensitivity"] = True
     criteria_set = criteria if isinstance(criteria, CriteriaSet) else load_criteria(
         DEFAULT_SET if criteria is None else criteria)  # fmt: skip
-    case = LoadCase(pressure, tuple(failed or ()), bool(rigid))
+    if items is not None and not isinstance(items, Mapping):
+        raise InputError(source, fields.get("items", "items"),
+                         f"must be a mapping {{item name: kg}}, got {type(items).__name__}")
+    case = LoadCase(pressure, tuple(failed or ()), bool(rigid), dict(items or {}) or None)
     solved = case.apply(problem, method, source, fields, max_elements)
     resolved = m.resolve(given, source)
     if heel_list == FREE:

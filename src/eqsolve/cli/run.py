@@ -104,6 +104,9 @@ def add_load_options(p) -> None:
     g.add_argument("--failed", metavar="NAME[,NAME...]",
                    help="those bags have failed (lost their gas); their mass stays on the "
                    "body at the bag's center")
+    g.add_argument("--item", metavar="NAME=KG[,NAME=KG...]",
+                   help="those weight items' masses for this run, kg (a fuel state, no "
+                   "crew); the problem's body must be [[body.item]] rows")
     g.add_argument("--max-elements", metavar="N",
                    help="raise the cap on the mesh triangles a problem may ask for "
                    "(docs/robustness.md)")
@@ -137,6 +140,28 @@ def read_pressure(args):
             raise InputError(CMDLINE, "--pressure", f"{name}: {what}, got {value!r}")
         pressures[name] = v
     return pressures
+
+
+def read_items(args):
+    """None or {item name: kg}; the names are checked against the problem when it is
+    loaded (Problem.with_items)."""
+    text = getattr(args, "item", None)
+    if text is None:
+        return None
+    what = "must be NAME=KG[,NAME=KG...], masses in kg >= 0"
+    masses = {}
+    for part in text.split(","):
+        name, sep, value = part.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(CMDLINE, "--item", f"{what}, got {text!r}")
+        if name in masses:
+            raise InputError(CMDLINE, "--item", f"item {name!r} given twice")
+        v = number(value.strip(), "--item", f"{name}: {what}")
+        if not v >= 0:
+            raise InputError(CMDLINE, "--item", f"{name}: {what}, got {value.strip()!r}")
+        masses[name] = v
+    return masses
 
 
 def read_failed(args) -> tuple:
@@ -265,6 +290,7 @@ class RunRequest:
     report: bool
     json: bool
     quiet: bool
+    items: object = None  # None or {weight item name: kg}
 
 
 def read_request(args) -> RunRequest:
@@ -279,7 +305,8 @@ def read_request(args) -> RunRequest:
     return RunRequest(args.problem, str(args.heel), heels, method, settings,
                       bool(args.rigid), pressure, failed, heeling_moment, criteria,
                       max_elements, out_dir, bool(args.export_meshes), args.compare,
-                      bool(args.report), bool(args.json), bool(args.quiet))  # fmt: skip
+                      bool(args.report), bool(args.json), bool(args.quiet),
+                      items=read_items(args))  # fmt: skip
 
 
 def read_max_elements(args):
@@ -302,7 +329,7 @@ def read_criteria(args):
 #: The options that stand for eqsolve.solve's arguments, so that its errors name them.
 FIELDS = {"heels": "--heel", "method": "--method", "pressure": "--pressure",
           "failed": "--failed", "heeling_moment": "--heeling-moment",
-          "sensitivity": "--sensitivity"}  # fmt: skip
+          "sensitivity": "--sensitivity", "items": "--item"}  # fmt: skip
 
 
 def execute(args) -> int:
@@ -314,7 +341,7 @@ def execute(args) -> int:
         curve = api.solve(problem, req.heels, req.method, rigid=req.rigid,
                           pressure=req.pressure, failed=req.failed,
                           heeling_moment=req.heeling_moment, criteria=req.criteria,
-                          max_elements=req.max_elements,
+                          items=req.items, max_elements=req.max_elements,
                           settings=req.method_settings,
                           progress=progress, source=CMDLINE, fields=FIELDS,
                           heel_spec=req.heel_spec)  # fmt: skip
@@ -386,6 +413,7 @@ def format_table(document, bags_text) -> str:
         f"eqsolve {document['eqsolve_version']}: {prob['name']} ({prob['file']}): "
         f"method {document['method']}, {bags_text}, {len(document['states'])} states"
     ]
+    lines += format_items(document)
     # pitch beside trim: near 90 deg a large trim is a small pitch (docs/reference.md)
     lines.append(f"{'heel_deg':>9} {'righting_moment_Nm':>19} {'gz_m':>10} {'trim_deg':>9} "
                  f"{'pitch_deg':>9} {'cg_height_m':>12} {'converged':>9}")  # fmt: skip
@@ -401,6 +429,18 @@ def format_table(document, bags_text) -> str:
         lines += format_load_case_summary(document["summary"])
     lines += format_criteria(document["summary"])
     return "\n".join(lines) + "\n"
+
+
+def format_items(document) -> list:
+    """The weight items as run (curve.json "items"): one line, none for a single mass."""
+    items = document.get("items")
+    if not items:
+        return []
+    parts = []
+    for it in items:
+        x, y, z = it["center_of_gravity_m"]
+        parts.append(f"{it['name']} {it['mass_kg']:.6g} kg at ({x:.4g}, {y:.4g}, {z:.4g}) m")
+    return [f"weight items: {'; '.join(parts)}; total mass {document['total_mass_kg']:.6g} kg"]
 
 
 def _has_load_case(document) -> bool:

@@ -33,14 +33,19 @@ from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model import bounds as B
 from eqsolve.model.bounds import check_elements
 from eqsolve.model.checks import check_physics
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
+from eqsolve.model.problem import (
+    Bag, Body, Environment, Hull, Opening, Problem, Strap, WeightItem, sum_items,
+)  # fmt: skip
 
 GAS_LAWS = ("isothermal", "adiabatic")
 MEMBRANES = ("svk", "tension-field")  # model.problem.Bag.membrane
 
 TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
-BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
+BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull", "item")
+ITEM_KEYS = ("name", "mass", "center_of_gravity", "inertia")  # a [[body.item]] row
+# The two forms of [body]'s mass: one mass, or the weight list that sums to it.
+_SINGLE_MASS_KEYS = ("mass", "center_of_gravity", "inertia")
 _BAG_COMMON = (
     "name", "kind", "center", "radius", "pressure", "mass", "rigid",
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
@@ -221,11 +226,47 @@ def _environment(t: "_Table") -> Environment:
 
 def _body(t: "_Table") -> Body:
     t.check_keys(BODY_KEYS)
+    if "item" in t.data:
+        return _body_of_items(t)
     mass = t.number("mass", gt=0.0, le=B.MAX_MASS)
     cog = t.vector("center_of_gravity")
     inertia = _inertia(t) if "inertia" in t.data else None
     hull = _hull(t.table("hull", required=True))
     return Body(mass=mass, center_of_gravity=cog, hull=hull, inertia=inertia)
+
+
+def _body_of_items(t: "_Table") -> Body:
+    """[body] given as [[body.item]] rows: the body is their sum (model.problem.sum_items)."""
+    both = [k for k in _SINGLE_MASS_KEYS if k in t.data]
+    if both:
+        raise t.error(
+            both[0],
+            "give either mass and center_of_gravity (and inertia) or [[body.item]] rows, "
+            "not both: the items' sum is the body's mass, CG and inertia",
+        )  # fmt: skip
+    rows = t.tables("item")
+    if not rows:
+        raise t.error("item", "must hold at least one [[body.item]] row (name, mass, "
+                      "center_of_gravity), or give mass and center_of_gravity instead")
+    items, seen = [], {}
+    for r in rows:
+        r.check_keys(ITEM_KEYS)
+        name = r.string("name")
+        if name in seen:
+            raise r.error("name", f"duplicate item name {name!r}: {t.field('item')}"
+                          f"[{seen[name]}] has it already")  # fmt: skip
+        seen[name] = len(items)
+        mass = r.number("mass", ge=0.0, le=B.MAX_MASS,
+                        why="an item's mass is >= 0 (0 for an empty tank)")  # fmt: skip
+        cog = r.vector("center_of_gravity")
+        inertia = _inertia(r) if "inertia" in r.data else None
+        items.append(WeightItem(name=name, mass=mass, center_of_gravity=cog, inertia=inertia))
+    if not sum(it.mass for it in items) > 0.0:
+        raise t.error("item", "the items' masses sum to 0 kg: the body needs a mass > 0")
+    mass, cog, inertia = sum_items(items)
+    hull = _hull(t.table("hull", required=True))
+    return Body(mass=mass, center_of_gravity=cog, hull=hull, inertia=inertia,
+                items=tuple(items))  # fmt: skip
 
 
 def _inertia(t: "_Table"):

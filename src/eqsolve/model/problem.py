@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
+import numpy as np
+
 from eqsolve.errors import InputError
 
 # Where the load-case overrides come from when they are bad: the command line's
@@ -53,11 +55,64 @@ class Hull:
 
 
 @dataclass(frozen=True)
+class WeightItem:
+    """One row of the aircraft's weight list ([[body.item]]): a mass at its own CG."""
+
+    name: str
+    mass: float  # kg, >= 0 (an empty tank, no crew)
+    center_of_gravity: Vec3  # body frame, m
+    inertia: Optional[tuple[Vec3, Vec3, Vec3]] = None  # kg m^2 about the item's own CG
+
+
+@dataclass(frozen=True)
 class Body:
+    """The rigid body. With weight items, mass, center_of_gravity and inertia are their
+    sum (sum_items): every method reads only these three, whichever form the file uses."""
+
     mass: float
     center_of_gravity: Vec3
     hull: Hull
     inertia: Optional[tuple[Vec3, Vec3, Vec3]] = None  # kg m^2 about the body CG
+    items: tuple[WeightItem, ...] = ()  # the weight list these sum, or () for one mass
+
+    @property
+    def is_item_sum(self) -> bool:
+        """The body is its items' sum (not changed since, e.g. by failed bags' masses)."""
+        if not self.items:
+            return False
+        mass, cg, inertia = sum_items(self.items)
+        return (mass, cg, inertia) == (self.mass, tuple(self.center_of_gravity), self.inertia)
+
+
+def sum_items(items) -> tuple:
+    """(mass, CG, inertia about that CG) of weight items: the parallel-axis theorem.
+
+    mass    : the sum of the items' masses, kg
+    CG      : the mass-weighted mean of their CGs, body frame, m (needs mass > 0)
+    inertia : sum of I_i + m_i (|d_i|^2 E - d_i d_i^T), d_i = c_i - CG, an item without
+              inertia counted as a point mass; None when no item gives an inertia, as a
+              body of one mass without inertia has none (relax then spreads the mass over
+              the hull skin: docs/file-format.md)
+    """
+    masses = np.array([float(it.mass) for it in items])
+    points = np.array([it.center_of_gravity for it in items], float).reshape(-1, 3)
+    mass = float(masses.sum())
+    if not mass > 0.0:
+        raise ValueError(f"the weight items' masses sum to {mass:g} kg: the body needs a "
+                         "mass > 0")  # fmt: skip
+    # math.fsum per coordinate: the CG of items that repeat one mass and point is that
+    # point to the last bit, and a lone item's CG is its own
+    cg = tuple(math.fsum(m * c for m, c in zip(masses, points[:, k])) / mass for k in range(3))
+    if not any(it.inertia is not None for it in items):
+        return mass, cg, None
+    total = np.zeros((3, 3))
+    for m, c, it in zip(masses, points, items):
+        d = c - np.array(cg)
+        total += m * (float(d @ d) * np.eye(3) - np.outer(d, d))
+        if it.inertia is not None:
+            total += np.array(it.inertia, float)
+    total = 0.5 * (total + total.T)
+    return mass, cg, tuple(tuple(float(v) for v in row) for row in total)
 
 
 @dataclass(frozen=True)
@@ -183,6 +238,41 @@ class Problem:
         )
         return dataclasses.replace(self, bags=bags)
 
+    def with_items(self, masses, *, source=COMMAND_LINE, field="--item") -> "Problem":
+        """Weight items' masses set for a run (the `--item` option: a fuel state, no crew).
+
+        masses : {item name: kg}; the items not named keep the file's masses. Each name
+                 must be an item of the body, each mass a finite number >= 0 (an empty
+                 tank), and the items together must keep a mass > 0. The body's mass, CG
+                 and inertia become the new items' sum. Else InputError(source, field, ...).
+        """
+        masses = dict(masses or {})
+        if not masses:
+            return self
+        items = self.body.items
+        known = [it.name for it in items]
+        for name, value in masses.items():
+            if name not in known:
+                listed = (", ".join(known) if known else
+                          "none: the body is one mass and center_of_gravity, not "
+                          "[[body.item]] rows")  # fmt: skip
+                raise InputError(source, field, f"no weight item named {name!r} "
+                                 f"(items: {listed})")  # fmt: skip
+            ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+            v = float(value) if ok else math.nan
+            if not (math.isfinite(v) and 0.0 <= v <= MAX_ITEM_MASS):
+                raise InputError(source, field, f"item {name!r}: the mass must be a finite "
+                                 f"number in [0, {MAX_ITEM_MASS:g}] kg, got {value!r}")
+        new = tuple(dataclasses.replace(it, mass=float(masses[it.name]))
+                    if it.name in masses else it for it in items)  # fmt: skip
+        if not sum(it.mass for it in new) > 0.0:
+            raise InputError(source, field, "the weight items' masses would sum to 0 kg: "
+                             "the body needs a mass > 0")  # fmt: skip
+        mass, cg, inertia = sum_items(new)
+        body = dataclasses.replace(self.body, mass=mass, center_of_gravity=cg,
+                                   inertia=inertia, items=new)  # fmt: skip
+        return dataclasses.replace(self, body=body)
+
     def with_failed(self, names, *, source=COMMAND_LINE, field="--failed") -> "Problem":
         """Those bags failed: removed with their straps, their masses moved into the body.
 
@@ -257,3 +347,5 @@ def _gauge_pressure(value, source, field, what) -> float:
 # The bound of a bag's design pressure in the file (eqsolve.model.bounds.MAX_PRESSURE,
 # docs/robustness.md), for the overrides too; bounds.py imports it from here.
 MAX_GAUGE_PRESSURE = 1.0e9  # Pa
+# The bound of a weight item's mass, in the file and in --item (bounds.MAX_MASS).
+MAX_ITEM_MASS = 1.0e9  # kg

@@ -246,24 +246,35 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         "multiple_floats": CS_751A_RESERVE_MULTIPLE_FLOATS,
         "note": RESERVE_BUOYANCY_NOTE,
     }
-    return jsonable(
-        {
-            "eqsolve_version": __version__,
-            "problem": {
-                "name": problem.name,
-                "file": problem_file_text(problem.file, problem_file_given),
-                "sha256": problem.sha256,
-            },
-            "method": method,
-            "settings": merged,
-            "environment": {
-                "water_density": env.water_density,
-                "gravity": env.gravity,
-                "atmospheric_pressure": env.atmospheric_pressure,
-            },
-            "total_mass_kg": problem.total_mass,
-            "weight_N": problem.weight,
-            "states": records,
-            "summary": summ,
-        }
-    )
+    document = {
+        "eqsolve_version": __version__,
+        "problem": {
+            "name": problem.name,
+            "file": problem_file_text(problem.file, problem_file_given),
+            "sha256": problem.sha256,
+        },
+        "method": method,
+        "settings": merged,
+        "environment": {
+            "water_density": env.water_density,
+            "gravity": env.gravity,
+            "atmospheric_pressure": env.atmospheric_pressure,
+        },
+        "total_mass_kg": problem.total_mass,
+        **weight_items(problem),
+        "weight_N": problem.weight,
+        "states": records,
+        "summary": summ,
+    }
+    return jsonable(document)
+
+
+def weight_items(problem) -> dict:
+    """{"items": [{"name", "mass_kg", "center_of_gravity_m"}]}: the body's weight items as
+    run (after --item), for a body given as [[body.item]] rows; {} for one mass."""
+    items = problem.body.items
+    if not items:
+        return {}
+    return {"items": [{"name": it.name, "mass_kg": float(it.mass),
+                       "center_of_gravity_m": [float(c) for c in it.center_of_gravity]}
+                      for it in items]}  # fmt: skip

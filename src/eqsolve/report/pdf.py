@@ -130,7 +130,7 @@ def _inputs_page(pages, document, command_line, problem, page_no):
             pg.row([line], [MARGIN_IN + 2.45], family="monospace", fontsize=8)
     other = {k: v for k, v in settings.items()
              if k not in ("bag_model", "heel_spec", "failed_bags", "pressure_override_Pa",
-                          "heeling_moment_Nm")}  # fmt: skip
+                          "heeling_moment_Nm", "item_masses_kg")}  # fmt: skip
     if other:
         pg.pair("solver settings", ", ".join(f"{k} = {v}" for k, v in other.items()))
 
@@ -145,6 +145,15 @@ def _inputs_page(pages, document, command_line, problem, page_no):
         pg.pair("rigid body CG (body frame)", f"x {cg[0]:.4f}, y {cg[1]:.4f}, z {cg[2]:.4f} m")
     else:
         pg.pair("rigid body mass, CG", "n/a (problem file not available)")
+    items = document.get("items") or []
+    if items:
+        changed = set((settings.get("item_masses_kg") or {}))
+        pg.pair("weight items", f"{len(items)}, summed into the rigid body"
+                + (f" (set for this run: {', '.join(sorted(changed))})" if changed else ""))
+        for it in items:
+            x, y, z = it["center_of_gravity_m"]
+            pg.pair(f"  {it['name']}", f"{_n(it['mass_kg'], '.3f')} kg at x {x:.4f}, "
+                                       f"y {y:.4f}, z {z:.4f} m")  # fmt: skip
     override = settings.get("pressure_override_Pa")
     pg.pair("pressure override", "none" if override is None else
             (f"{override:.1f} Pa, every bag" if isinstance(override, (int, float))

@@ -134,6 +134,8 @@ def _label(key, v) -> str:
         return f"criteria {v}"
     if key.startswith("pressure."):
         name, unit, scale = f"{key.split('.', 1)[1]} pressure", "kPa", 1e-3
+    elif key.startswith("item."):
+        name, unit, scale = key.split(".", 1)[1], "kg", 1.0
     else:
         name, unit, scale = _AXIS_LABELS.get(key, (key, "", 1.0))
     if isinstance(v, list):

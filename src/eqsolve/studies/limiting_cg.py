@@ -124,7 +124,8 @@ def problem_at(problem, total_mass_kg=None, cg_z_m=None):
     cg = list(body.center_of_gravity)
     if cg_z_m is not None:
         cg[2] = float(cg_z_m)
-    body = dataclasses.replace(body, mass=mass, center_of_gravity=tuple(cg))
+    # the body is set directly: a weight list no longer describes it
+    body = dataclasses.replace(body, mass=mass, center_of_gravity=tuple(cg), items=())
     return dataclasses.replace(problem, body=body)
 
 

@@ -12,6 +12,7 @@ the problem (apply_parameters) are:
     pressure          Pa gauge   every bag's design pressure (Problem.with_pressure)
     pressure.<bag>    Pa gauge   that bag's design pressure
     body_mass         kg         the rigid body's mass (the file's body.mass)
+    item.<name>       kg         that weight item's mass (Problem.with_items)
     cg                m          the rigid body's centre of gravity, body frame [x, y, z]
     cg_z              m          only its z
     rigid             bool       every bag rigid at its design shape (Problem.with_rigid_bags)
@@ -50,7 +51,7 @@ DEFAULT_PROBLEM = "ac313_1to5.toml"  # in the package data, eqsolve/problems/
 TOP_KEYS = ("name", "description", "problem", "method", "heel", "settings", "axes", "case",
             "overlay")  # fmt: skip
 # Axis order: the order of the summary columns and of the parts of a case id.
-AXES = ("case", "pressure", "body_mass", "cg", "cg_z", "rigid", "failed", "criteria")
+AXES = ("case", "pressure", "item", "body_mass", "cg", "cg_z", "rigid", "failed", "criteria")
 CASE_KEYS = ("name",) + AXES[1:]
 OVERLAY_KEYS = ("cases", "quantity")
 OVERLAY_QUANTITIES = {"gz_m": "GZ (m)", "righting_moment_Nm": "righting moment (N m)"}
@@ -188,8 +189,9 @@ def study_from_dict(data: dict, source: Path) -> Study:
     heel_spec, heels = parse_heel_value(src, "heel", data.get("heel", DEFAULT_HEELS))
 
     bag_names = [b.name for b in problem.bags]
-    grid_axes, grid = _grid(src, data.get("axes"), bag_names)
-    listed = _listed_cases(src, data.get("case"), bag_names)
+    item_names = [it.name for it in problem.body.items]
+    grid_axes, grid = _grid(src, data.get("axes"), bag_names, item_names)
+    listed = _listed_cases(src, data.get("case"), bag_names, item_names)
     if listed is not None:
         clash = sorted({k for c in listed for k in c} & set(grid_axes) - {"case"})
         if clash:
@@ -274,7 +276,7 @@ def parse_heel_value(source, field_name, value):
 # --------------------------------------------------------------------------- axes and cases
 
 
-def _grid(src, axes, bags):
+def _grid(src, axes, bags, items=()):
     """([axis names], [parameter dicts]) of the full grid; [{}] without [axes]."""
     if axes is None:
         return [], [{}]
@@ -294,6 +296,11 @@ def _grid(src, axes, bags):
                 _bag_name(src, f"{fld}.{bag}", bag, bags)
                 lists.append((f"pressure.{bag}",
                               _axis_values(src, f"{fld}.{bag}", raw[bag], _pressure_value)))
+            continue
+        if key == "item":
+            for name, values in _item_table(src, fld, raw, items):
+                lists.append((f"item.{name}", _axis_values(src, f"{fld}.{name}", values,
+                                                           _item_mass_value)))
             continue
         if key == "failed":
             def parse(s, f, v):
@@ -320,7 +327,7 @@ def _axis_values(src, fld, raw, parse):
     return values
 
 
-def _listed_cases(src, raw, bags):
+def _listed_cases(src, raw, bags, items=()):
     """The [[case]] entries as parameter dicts, or None without [[case]]."""
     if raw is None:
         return None
@@ -351,6 +358,9 @@ def _listed_cases(src, raw, bags):
                 for bag in [b for b in bags if b in v] + [b for b in v if b not in bags]:
                     _bag_name(src, f"{fld}.{bag}", bag, bags)
                     params[f"pressure.{bag}"] = _pressure_value(src, f"{fld}.{bag}", v[bag])
+            elif key == "item":
+                for name, value in _item_table(src, fld, v, items):
+                    params[f"item.{name}"] = _item_mass_value(src, f"{fld}.{name}", value)
             elif key == "failed":
                 params[key] = _failed_value(src, fld, v, bags)
             else:
@@ -371,6 +381,28 @@ def _mass_value(src, fld, v):
     if not x > 0:
         raise InputError(src, fld, f"must be a mass > 0 kg, got {x:g}")
     return x
+
+
+def _item_mass_value(src, fld, v):
+    x = _number(src, fld, v)
+    if not x >= 0:
+        raise InputError(src, fld, f"must be a weight item's mass >= 0 kg, got {x:g}")
+    return x
+
+
+def _item_table(src, fld, raw, items):
+    """[(item name, its value)] of an `item` table ({fuel = ...}), in the problem's
+    item order, every name an item of the problem's body."""
+    if not isinstance(raw, dict) or not raw:
+        raise InputError(src, fld, "must be a table of weight items, written item.NAME = "
+                         f"..., got {_describe(raw)}")  # fmt: skip
+    for name in raw:
+        if name not in items:
+            known = ", ".join(items) if items else ("none: its body is one mass, not "
+                                                    "[[body.item]] rows")  # fmt: skip
+            raise InputError(src, f"{fld}.{name}", f"no weight item named {name!r} in the "
+                             f"problem (its items: {known}){_suggest(name, items)}")
+    return [(n, raw[n]) for n in items if n in raw]
 
 
 def _cg_z_value(src, fld, v):
@@ -426,8 +458,8 @@ def ordered_axes(keys) -> list:
     for a in AXES:
         if a in keys:
             out.append(a)
-        if a == "pressure":
-            out += sorted(k for k in keys if k.startswith("pressure."))
+        if a in ("pressure", "item"):
+            out += sorted(k for k in keys if k.startswith(f"{a}."))
     return out
 
 
@@ -536,9 +568,11 @@ def _overlay(src, raw, cases):
 def apply_parameters(problem, params):
     """(the problem of one case, its results' settings) from the base problem.
 
-    The order is pressure, pressure.<bag>, rigid, body_mass, cg / cg_z, then failed, so a
-    failed bag's mass joins the body that the case describes. Raises ValueError (an
-    impossible combination); the caller checks the physics of the result.
+    The order is pressure, pressure.<bag>, rigid, item.<name>, body_mass, cg / cg_z, then
+    failed, so a failed bag's mass joins the body that the case describes. body_mass, cg
+    and cg_z set the body itself: its weight items then no longer describe it and are
+    dropped. Raises ValueError (an impossible combination); the caller checks the
+    physics of the result.
     """
     p = problem
     settings = {"rigid": bool(params.get("rigid", False)), "pressure_override_Pa": None,
@@ -554,6 +588,14 @@ def apply_parameters(problem, params):
         settings["pressure_override_Pa"] = {b.name: b.pressure for b in p.bags}
     if params.get("rigid"):
         p = p.with_rigid_bags()
+    item_masses = {k.split(".", 1)[1]: float(v) for k, v in params.items()
+                   if k.startswith("item.")}  # fmt: skip
+    if item_masses:
+        try:
+            p = p.with_items(item_masses)
+        except InputError as err:
+            raise ValueError(err.message) from None
+        settings["item_masses_kg"] = item_masses
     body = p.body
     if "body_mass" in params:
         body = dataclasses.replace(body, mass=float(params["body_mass"]))
@@ -563,7 +605,7 @@ def apply_parameters(problem, params):
         x, y, _ = body.center_of_gravity
         body = dataclasses.replace(body, center_of_gravity=(x, y, float(params["cg_z"])))
     if body is not p.body:
-        p = dataclasses.replace(p, body=body)
+        p = dataclasses.replace(p, body=dataclasses.replace(body, items=()))
     if params.get("failed"):
         p = p.with_failed(params["failed"])
     if "criteria" in params:
