@@ -75,6 +75,10 @@ class BagKind:
     signed_distance : (Bag, points (n, 3)) -> (n,) m to the exact design surface, < 0 inside
     estimate        : Bag -> float, the number of triangles its mesh would have,
                       computed without meshing (for the work caps)
+    generated       : True: its mesh is generated from the keys `center`, `radius` and
+                      `mesh_size`, which its table then has besides `keys`; False: the
+                      shape is given whole (a mesh file) and `read` returns the Bag's
+                      center, radius and mesh_size itself
     """
 
     name: str
@@ -83,3 +87,4 @@ class BagKind:
     mesh: Callable
     signed_distance: Callable
     estimate: Callable = lambda bag: 0.0
+    generated: bool = True

@@ -99,10 +99,12 @@ def check_elements(problem, max_elements=None) -> None:
             n = bag_kind(bag).estimate(bag)
         except ValueError as err:
             raise InputError(file, f"bag[{i}]", str(err))
-        parts.append((f"bag[{i}].mesh_size", n, f"bag {bag.name!r}"))
+        # a mesh bag's triangles are its file's: the file is what to change
+        key = "mesh_size" if bag_kind(bag).generated else "file"
+        parts.append((f"bag[{i}].{key}", n, f"bag {bag.name!r}"))
     for field, n, what in parts:
         if not n <= cap:
-            size = "its triangles" if field == "body.hull.file" else "this mesh_size"
+            size = "its triangles" if field.endswith(".file") else "this mesh_size"
             raise InputError(
                 file, field,
                 f"{what}: {size} gives about {_count(n)} triangles, more than the limit of "

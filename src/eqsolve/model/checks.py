@@ -12,7 +12,8 @@ message) for the first rule broken, in this order:
                         outward (enclosed volume > 0)
   body.hull             the generated hull is closed and outward (a geometry bug if not)
   bag[i].center         a bag at its design shape is clear of the hull ...
-  bag[j].center         ... and of every other bag (bag j the later of the two)
+  bag[j].center         ... and of every other bag (bag j the later of the two); for a
+                        mesh bag the field is bag[i].file (its file places it)
   strap[k].anchor       an anchor is on or outside the hull skin (ANCHOR_DEPTH_TOL)
   strap[k].attach       an attach point is on its bag's design surface (within the
                         bag's mesh_size)
@@ -31,6 +32,7 @@ import numpy as np
 
 from eqsolve.errors import InputError
 from eqsolve.geometry import ParameterError, bag_mesh, bag_signed_distance, hull_kind, hull_mesh
+from eqsolve.geometry.bags import bag_kind
 from eqsolve.model.bounds import check_elements
 
 # A bag or hull node may sit this far inside the other surface and still count
@@ -94,7 +96,8 @@ def check_physics(problem, max_elements=None) -> None:
         try:
             m = bag_mesh(bag)
         except ValueError as err:
-            raise InputError(file, f"bag[{i}]", f"bag {bag.name!r} mesh: {err}")
+            field = f"bag[{i}]" if bag_kind(bag).generated else f"bag[{i}].file"
+            raise InputError(file, field, f"bag {bag.name!r} mesh: {err}")
         bag_volumes.append(_check_closed(file, f"bag[{i}]", f"the mesh of bag {bag.name!r}", m))
         meshes.append(np.asarray(m.vertices, float))
 
@@ -104,7 +107,7 @@ def check_physics(problem, max_elements=None) -> None:
         deepest = max(float(d_bag.max(initial=0.0)), float(d_hull.max(initial=0.0)))
         if deepest > CONTACT_TOL:
             raise InputError(
-                file, f"bag[{i}].center",
+                file, _where_field(bag, i),
                 f"bag {bag.name!r} at its design shape intersects the hull "
                 f"({np.count_nonzero(d_bag > CONTACT_TOL)} of its {len(meshes[i])} nodes "
                 f"inside the hull, {np.count_nonzero(d_hull > CONTACT_TOL)} hull nodes inside "
@@ -119,7 +122,7 @@ def check_physics(problem, max_elements=None) -> None:
             )
             if deepest > CONTACT_TOL:
                 raise InputError(
-                    file, f"bag[{j}].center",
+                    file, _where_field(b, j),
                     f"bag {b.name!r} intersects bag {a.name!r} (bag[{i}]) at their design "
                     f"shapes, by {deepest * 1e3:.1f} mm: move them apart",
                 )  # fmt: skip
@@ -161,6 +164,11 @@ def check_physics(problem, max_elements=None) -> None:
             f"the system sinks: it needs {need:.4g} kg of buoyancy but hull and bags displace "
             f"at most {capacity:.4g} kg (short by {need - capacity:.4g} kg)",
         )  # fmt: skip
+
+
+def _where_field(bag, i) -> str:
+    """The key that places a bag: its center, or a mesh bag's file (its shape and place)."""
+    return f"bag[{i}].center" if bag_kind(bag).generated else f"bag[{i}].file"
 
 
 # --------------------------------------------------------------------------- the hull

@@ -51,8 +51,14 @@ _BAG_COMMON = (
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
     "gas", "heat_capacity_ratio", "bending_stiffness", "membrane", "tension_field_width",
 )  # fmt: skip
+# The keys a generated bag kind's shape is made from; a kind given whole (a mesh file)
+# has none of them (geometry.kinds.BagKind.generated).
+_BAG_SHAPE = ("center", "radius", "mesh_size")
 HULL_KEYS = {name: kind.keys for name, kind in HULL_KINDS.items()}
-BAG_KEYS = {name: _BAG_COMMON + kind.keys for name, kind in BAG_KINDS.items()}
+BAG_KEYS = {
+    name: tuple(k for k in _BAG_COMMON if kind.generated or k not in _BAG_SHAPE) + kind.keys
+    for name, kind in BAG_KINDS.items()
+}  # fmt: skip
 OPENING_KEYS = ("name", "position")
 STRAP_KEYS = (
     "bag", "anchor", "attach", "youngs_modulus", "width", "thickness", "length", "mass",
@@ -371,10 +377,14 @@ def _bag(t: "_Table") -> Bag:
             f"{name!r} cannot name a bag: bag names become mesh file names next to hull.ply, "
             "so no '/', '\\', control characters, '.', '..' or 'hull'",
         )
-    center = t.vector("center")
-    radius = t.length("radius")
+    generated = BAG_KINDS[kind].generated
+    if generated:
+        center = t.vector("center")
+        radius = t.length("radius")
     try:
-        shape = BAG_KINDS[kind].read(t)  # the kind's own keys (a cylinder's axis, length)
+        # the kind's own keys (a cylinder's axis, length; a mesh bag's file, which gives
+        # its center, radius and mesh_size too)
+        shape = BAG_KINDS[kind].read(t)
     except ParameterError as err:
         raise InputError(t.file, t.field(err.key) if err.key else t.path, str(err))
     pressure = t.number(
@@ -389,16 +399,17 @@ def _bag(t: "_Table") -> Bag:
     youngs = t.number("youngs_modulus", default=needed, gt=0.0, le=B.MAX_MODULUS)
     poisson = t.number("poisson_ratio", default=needed, gt=-1.0, lt=0.5)
     thickness = t.thickness("thickness", default=needed)
-    mesh_size = t.length("mesh_size")
-    t.mesh_not_coarser(mesh_size, radius, "the radius")
+    if generated:
+        mesh_size = t.length("mesh_size")
+        t.mesh_not_coarser(mesh_size, radius, "the radius")
+        shape = dict(center=center, radius=radius, mesh_size=mesh_size, **shape)
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
     gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0, le=B.MAX_HEAT_CAPACITY_RATIO)
     bending = t.number("bending_stiffness", default=None, ge=0.0, le=B.MAX_BENDING_STIFFNESS)
     membrane = t.string("membrane", default="svk", choices=MEMBRANES)
     width = t.number("tension_field_width", default=None, gt=0.0, le=1.0)
     return Bag(
-        name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
-        mesh_size=mesh_size, rigid=rigid,
+        name=name, kind=kind, pressure=pressure, mass=mass, rigid=rigid,
         youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
         gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending,
         membrane=membrane, tension_field_width=width, **shape,

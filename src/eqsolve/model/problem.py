@@ -118,7 +118,9 @@ def sum_items(items) -> tuple:
 @dataclass(frozen=True)
 class Bag:
     name: str
-    kind: str  # a key of eqsolve.geometry.BAG_KINDS: "cylinder" | "sphere"
+    kind: str  # a key of eqsolve.geometry.BAG_KINDS: "cylinder" | "sphere" | "mesh"
+    # A mesh bag's center, radius and mesh_size come from its file (geometry/bags/
+    # mesh_file.py: volume centroid, 2 V / A, mean edge length), not from keys.
     center: Vec3
     radius: float
     pressure: float  # Pa gauge at the design (stress-free) shape
@@ -126,6 +128,8 @@ class Bag:
     mesh_size: float
     axis: Optional[Vec3] = None  # cylinder only (unit vector)
     length: Optional[float] = None  # cylinder only, overall, flat ends
+    file: Optional[Path] = None  # mesh only: the design surface's file, absolute
+    scale: float = 1.0  # mesh only: the factor from the file's units to metres
     rigid: bool = False
     youngs_modulus: Optional[float] = None
     poisson_ratio: Optional[float] = None

@@ -86,7 +86,7 @@ class Study:
                     checked after its parameters are applied)
     problem_bytes : the problem file's bytes, shipped to the workers
     extra_files   : {path relative to the problem file: bytes}, files the problem file
-                    names (a mesh hull), shipped beside it
+                    names (a mesh hull, mesh bags), shipped beside it
     method        : a method of eqsolve.methods.registry
     settings      : the method's settings, resolved by the registry
     heels_deg     : ascending heels
@@ -235,10 +235,13 @@ def load_base_problem(problem_path: Optional[Path], source: str):
         problem = load_problem(problem_path, check=False)
         problem_bytes = Path(problem_path).read_bytes()
     extra = {}
-    hull_file = getattr(problem.body.hull, "file", None)
-    if hull_file is not None and problem.file is not None:
-        rel = os.path.relpath(hull_file, Path(problem.file).parent)
-        extra[rel] = Path(hull_file).read_bytes()
+    # a mesh hull's and mesh bags' files travel with the problem file to the workers
+    named = [getattr(problem.body.hull, "file", None)]
+    named += [getattr(b, "file", None) for b in problem.bags]
+    for path in named:
+        if path is not None and problem.file is not None:
+            rel = os.path.relpath(path, Path(problem.file).parent)
+            extra[rel] = Path(path).read_bytes()
     return problem, problem_bytes, extra
 
 

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from eqsolve.geometry.bags import cylinder, sphere
+from eqsolve.geometry.bags import cylinder, mesh_file, sphere
 from eqsolve.geometry.kinds import BagKind
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.geometry.primitives import positive
 
-BAG_KINDS: dict[str, BagKind] = {k.name: k for k in (cylinder.KIND, sphere.KIND)}
+BAG_KINDS: dict[str, BagKind] = {k.name: k for k in (cylinder.KIND, sphere.KIND, mesh_file.KIND)}
 
 
 def bag_kind(bag) -> BagKind:
@@ -32,7 +32,8 @@ def bag_mesh(bag) -> TriMesh:
     cylinder: flat ends, overall length bag.length along the unit bag.axis;
     sphere: bag.radius. Every vertex is on the exact design surface; the
     triangles are near-equilateral (staggered rings on the barrel, concentric
-    rings on the ends), as the membrane elements need. ValueError for
+    rings on the ends), as the membrane elements need. mesh: bag.file's own
+    triangles times bag.scale, as checked when it was read. ValueError for
     impossible parameters.
     """
     positive(f"bag {bag.name!r} mesh_size", bag.mesh_size)
