@@ -51,12 +51,15 @@ def triangle_quality(vertices, faces):
     return aspect, area, longest
 
 
-def surface_problem(vertices, faces, scale=1.0, units="m") -> str | None:
+def surface_problem(vertices, faces, scale=1.0, units="m", elements=True) -> str | None:
     """The first problem of a surface meant to be a closed, outward membrane, or None.
 
     vertices : (n, 3) float, faces : (m, 3) int (as read, before any repair)
     scale    : the factor to metres the coordinates in the message are multiplied by
     units    : their unit in the message
+    elements : its triangles are finite elements (a bag): also refuse degenerate and
+               needle triangles and a surface in several pieces. False (a hull: a
+               boundary only, often in several closed parts) checks the topology only
     Checks, in order: triangles at all; degenerate triangles; holes (edges of one
     triangle); non-manifold edges (of three or more); separate pieces; faces wound
     against their neighbours; inward normals; needle triangles (MAX_ASPECT_RATIO).
@@ -70,9 +73,9 @@ def surface_problem(vertices, faces, scale=1.0, units="m") -> str | None:
     centroid = v[f].mean(axis=1)
 
     bad = np.flatnonzero(~np.isfinite(aspect))
-    if len(bad):
-        return (f"{len(bad)} of its {m} triangles are degenerate (zero area: repeated or "
-                f"collinear vertices), the first at {_where(centroid[bad[0]])} {units}: "
+    if len(bad) and elements:
+        return (f"has degenerate triangles: {len(bad)} of its {m} have zero area (repeated "
+                f"or collinear vertices), the first at {_where(centroid[bad[0]])} {units}: "
                 "remove them (trimesh: mesh.update_faces(mesh.nondegenerate_faces()); "
                 "mesh.remove_unreferenced_vertices()) or remesh")  # fmt: skip
 
@@ -92,7 +95,8 @@ def surface_problem(vertices, faces, scale=1.0, units="m") -> str | None:
                 f"({len(open_edges)} edges that belong to one triangle only; "
                 f"{'the first ' if len(holes) > MAX_PLACES else ''}edges per hole: {sizes}) "
                 f"around {_places(where)} {units}: close them in the CAD export (a solid, "
-                "not a surface body), or with trimesh: mesh.fill_holes() for small ones")
+                "not a surface body), or with trimesh: mesh.fill_holes() for small ones "
+                "(trimesh's repairs need networkx)")
     many = np.flatnonzero(counts > 2)
     if len(many):
         where = [v[keys[k]].mean(axis=0) for k in many]
@@ -109,7 +113,7 @@ def surface_problem(vertices, faces, scale=1.0, units="m") -> str | None:
     agree = directed[a, 0] != directed[b, 0]
     n_parts, part = connected_components(
         coo_matrix((np.ones(len(fa)), (fa, fb)), shape=(m, m)), directed=False)
-    if n_parts > 1:
+    if n_parts > 1 and elements:
         sizes = np.bincount(part)
         where = [centroid[part == k].mean(axis=0) for k in np.argsort(-sizes)]
         listed = ", ".join(str(s) for s in sorted(sizes, reverse=True)[:MAX_PLACES])
@@ -117,27 +121,33 @@ def surface_problem(vertices, faces, scale=1.0, units="m") -> str | None:
                 f"{', ...' if n_parts > MAX_PLACES else ''} triangles) around "
                 f"{_places(where)} {units}: one bag per file")
     if not agree.all():
-        flip = _orientation(m, fa, fb, agree)
+        flip = _orientation(m, fa, fb, agree, part)
         if flip is None:
             return ("is not orientable (a Moebius-like surface): no winding of its faces "
                     "makes every neighbour agree on which side is outside; re-export it")
-        # the winding that encloses a positive volume is the outward one
+        # in each piece, the winding that encloses a positive volume is the outward one
         fixed = f.copy()
         fixed[flip] = fixed[flip][:, [0, 2, 1]]
-        flipped = flip if _volume(v, fixed) > 0 else ~flip
+        flipped = flip.copy()
+        for k in range(n_parts):
+            if not _volume(v, fixed[part == k]) > 0:
+                flipped[part == k] = ~flip[part == k]
         idx = np.flatnonzero(flipped)
         return (f"is not consistently oriented: {len(idx)} of its {m} triangles are wound "
                 f"against their neighbours (flipped faces, around "
                 f"{_places(centroid[idx])} {units}): re-export with consistent normals, or "
-                "with trimesh: trimesh.repair.fix_winding(mesh); "
-                "trimesh.repair.fix_inversion(mesh)")
-    vol = _volume(v, f)
-    if not vol > 0.0:
-        return (f"has inward normals (it encloses {vol:.4g} m^3, negative: every face is "
-                "wound clockwise seen from outside): reverse the winding (trimesh: "
-                "mesh.invert()) so that the normals face the water")
+                "with trimesh: trimesh.repair.fix_normals(mesh) (needs networkx)")
+    for k in range(n_parts):
+        vol = _volume(v, f[part == k])
+        if not vol > 0.0:
+            what = "it encloses" if n_parts == 1 else (
+                f"its part of {np.count_nonzero(part == k)} triangles around "
+                f"{_where(centroid[part == k].mean(axis=0))} {units} encloses")
+            return (f"has inward normals ({what} {vol:.4g} m^3, negative: every face is "
+                    "wound clockwise seen from outside): reverse the winding (trimesh: "
+                    "mesh.invert()) so that the normals face the water")
     over = np.flatnonzero(aspect > MAX_ASPECT_RATIO)
-    if len(over):
+    if len(over) and elements:
         k = int(np.argmax(aspect))
         return (f"has needle triangles: {len(over)} of its {m} triangles have an aspect "
                 f"ratio above {MAX_ASPECT_RATIO:g}, the worst {aspect[k]:.3g} at "
@@ -163,20 +173,23 @@ def _loops(edges, n_vertices) -> list:
     return sorted((np.array(x) for x in groups.values()), key=len, reverse=True)
 
 
-def _orientation(m, fa, fb, agree):
+def _orientation(m, fa, fb, agree, part):
     """(m,) bool: the faces to flip so that every neighbouring pair agrees, relative to
-    face 0 (the surface is one piece), or None when no such choice exists."""
+    the first face of each piece (`part`: the piece of each face), or None when no such
+    choice exists."""
     g = coo_matrix((np.ones(len(fa)), (fa, fb)), shape=(m, m)).tocsr()
     g = g + g.T
-    order, parent = breadth_first_order(g, 0, directed=False, return_predecessors=True)
     # flip[child] = flip[parent] xor (the pair disagrees)
     disagree = {}
     for x, y, ok in zip(fa.tolist(), fb.tolist(), agree.tolist()):
         disagree[(x, y)] = disagree[(y, x)] = not ok
     flip = np.zeros(m, bool)
-    for node in order[1:]:
-        p = parent[node]
-        flip[node] = flip[p] ^ disagree[(p, node)]
+    for root in np.unique(part, return_index=True)[1]:
+        order, parent = breadth_first_order(g, int(root), directed=False,
+                                            return_predecessors=True)  # fmt: skip
+        for node in order[1:]:
+            p = parent[node]
+            flip[node] = flip[p] ^ disagree[(p, node)]
     if np.any((flip[fa] ^ flip[fb]) != ~agree):
         return None
     return flip

@@ -93,8 +93,14 @@ def validate(hull) -> None:
 
 
 def check(hull) -> None:
-    """The user's mesh is closed, consistently wound and outward (trimesh's own tests)."""
+    """The user's mesh is closed, consistently wound and outward: what is wrong, where,
+    and the fix (geometry.surface_checks); trimesh's own tests as a second opinion."""
     mesh = _trimesh(hull.file)
+    from eqsolve.geometry.surface_checks import surface_problem
+
+    problem = surface_problem(mesh.vertices, mesh.faces, scale=hull.scale, elements=False)
+    if problem is not None:
+        raise ParameterError("file", f"mesh {hull.file} {problem}")
     if not mesh.is_watertight:
         edges = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1)
         raise ParameterError(
