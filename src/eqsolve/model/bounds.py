@@ -104,10 +104,11 @@ def check_elements(problem, max_elements=None) -> None:
         parts.append((f"bag[{i}].{key}", n, f"bag {bag.name!r}"))
     for field, n, what in parts:
         if not n <= cap:
-            size = "its triangles" if field.endswith(".file") else "this mesh_size"
+            # a mesh file's count is exact, a mesh_size's an estimate
+            size = "its file has" if field.endswith(".file") else "this mesh_size gives about"
             raise InputError(
                 file, field,
-                f"{what}: {size} gives about {_count(n)} triangles, more than the limit of "
+                f"{what}: {size} {_count(n)} triangles, more than the limit of "
                 f"{cap} {raise_hint}",
             )  # fmt: skip
     total = sum(n for _, n, _ in parts)
