@@ -293,3 +293,18 @@ def test_study_axis_unknown_item(files):
 def test_api_round_trip_keeps_the_items(items):
     back = api.validate_problem(items)
     assert back.body == items.body
+
+
+def test_items_after_failed_bags_keep_the_failed_masses(items):
+    """with_items on a problem with a failed bag: the bag's mass stays on the body, so
+    the order of the two load cases does not matter."""
+    a = items.with_items({"fuel": 20.0}).with_failed(["port"])
+    b = items.with_failed(["port"]).with_items({"fuel": 20.0})
+    assert b.body.mass == pytest.approx(a.body.mass, rel=1e-15)
+    assert np.allclose(b.body.center_of_gravity, a.body.center_of_gravity, atol=1e-15)
+    assert a.total_mass == pytest.approx(420.0 + 1.0, rel=1e-15)
+
+
+def test_check_line_counts_the_items(files, capsys):
+    assert eqsolve_main(["check", str(files / "items.toml")]) == 0
+    assert "2 weight items, total mass 561 kg" in capsys.readouterr().out

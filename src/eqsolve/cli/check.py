@@ -41,5 +41,7 @@ def summary_line(problem) -> str:
     parts = [f"hull {problem.body.hull.kind}", bag_text, _count(len(problem.straps), "strap")]
     if problem.openings:
         parts.append(_count(len(problem.openings), "opening"))
+    if problem.body.items:
+        parts.append(_count(len(problem.body.items), "weight item"))
     parts.append(f"total mass {problem.total_mass:.6g} kg (weight {problem.weight:.6g} N)")
     return f"{problem.file}: valid: {problem.name!r}: " + ", ".join(parts)

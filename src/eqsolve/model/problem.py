@@ -273,6 +273,12 @@ class Problem:
             raise InputError(source, field, "the weight items' masses would sum to 0 kg: "
                              "the body needs a mass > 0")  # fmt: skip
         mass, cg, inertia = sum_items(new)
+        # bags failed before keep their masses on the body, as with_failed put them
+        moment = [mass * c for c in cg]
+        for fb in self.failed:
+            mass += fb.point_mass
+            moment = [m + fb.point_mass * c for m, c in zip(moment, fb.bag.center)]
+        cg = tuple(m / mass for m in moment) if self.failed else cg
         body = dataclasses.replace(self.body, mass=mass, center_of_gravity=cg,
                                    inertia=inertia, items=new)  # fmt: skip
         return dataclasses.replace(self, body=body)
