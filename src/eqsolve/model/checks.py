@@ -103,7 +103,7 @@ def check_physics(problem, max_elements=None) -> None:
 
     for i, bag in enumerate(bags):
         d_bag = depth_in_hull(meshes[i])
-        d_hull = -bag_signed_distance(bag, hmesh.vertices)
+        d_hull = _depth_in_bag(bag, meshes[i], hmesh.vertices)
         deepest = max(float(d_bag.max(initial=0.0)), float(d_hull.max(initial=0.0)))
         if deepest > CONTACT_TOL:
             raise InputError(
@@ -117,8 +117,8 @@ def check_physics(problem, max_elements=None) -> None:
         for i in range(j):
             a = bags[i]
             deepest = max(
-                float((-bag_signed_distance(a, meshes[j])).max(initial=0.0)),
-                float((-bag_signed_distance(b, meshes[i])).max(initial=0.0)),
+                float(_depth_in_bag(a, meshes[i], meshes[j]).max(initial=0.0)),
+                float(_depth_in_bag(b, meshes[j], meshes[i]).max(initial=0.0)),
             )
             if deepest > CONTACT_TOL:
                 raise InputError(
@@ -164,6 +164,23 @@ def check_physics(problem, max_elements=None) -> None:
             f"the system sinks: it needs {need:.4g} kg of buoyancy but hull and bags displace "
             f"at most {capacity:.4g} kg (short by {need - capacity:.4g} kg)",
         )  # fmt: skip
+
+
+def _depth_in_bag(bag, bag_vertices, points) -> np.ndarray:
+    """(n,) m: how deep each point is inside the bag's design surface (<= 0 outside).
+
+    Only points near the bag's meshed box are measured: the design surface lies within
+    one mesh_size of its mesh (a mesh bag's is its mesh), so a point farther out is
+    outside, and a distance to a mesh bag's triangles is not spent on it.
+    """
+    points = np.asarray(points, float).reshape(-1, 3)
+    out = np.zeros(len(points))
+    margin = bag.mesh_size + CONTACT_TOL
+    lo, hi = bag_vertices.min(axis=0) - margin, bag_vertices.max(axis=0) + margin
+    near = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+    if len(near):
+        out[near] = -bag_signed_distance(bag, points[near])
+    return out
 
 
 def _where_field(bag, i) -> str:
