@@ -16,10 +16,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 # The aspect ratio of a triangle: sqrt(3)/4 * (longest edge)^2 / area, 1 for an
-# equilateral triangle, 2/sqrt(3) = 1.15 for a right isosceles one, growing without
-# bound for a needle. The generated bag meshes stay below 2. Above the limit the
-# element's stiffness matrix loses digits as the ratio squared and the membrane's
-# strains are poorly sampled; a remesher with near-equilateral triangles fixes it.
+# equilateral triangle, sqrt(3) = 1.73 for a right isosceles one, growing without bound
+# for a needle. The generated bag meshes stay at or below 3 (a cylinder's end caps; the
+# sphere below 1.3). Far above that a constant-strain element is stiff across its
+# short side and poorly conditioned, and it samples the membrane's strain along one
+# direction only; a remesher with near-equilateral triangles fixes it. 20 leaves CAD
+# exports that are merely uneven alone.
 MAX_ASPECT_RATIO = 20.0
 # A triangle whose area is below this fraction of its longest edge squared has no
 # plane of its own (collinear or repeated vertices).
