@@ -356,5 +356,13 @@ def test_missing_file(pair, tmp_path):
 
 
 def test_surface_checks_pass_the_generated_meshes():
-    for m in (sphere_mesh((0, 0, 0), 0.2, 0.03), sphere_mesh((1, 2, 3), 1.0, 0.3)):
+    """eqsolve's own bag meshes are good membranes by these rules, with room: their
+    worst aspect ratio is at most 3 (the limit is 20)."""
+    from eqsolve.geometry.primitives import cylinder_mesh
+    from eqsolve.geometry.surface_checks import triangle_quality
+
+    meshes = [sphere_mesh((0, 0, 0), 0.2, 0.03), sphere_mesh((1, 2, 3), 1.0, 0.3)]
+    meshes += [cylinder_mesh((0, 0, 0), (1, 0, 0), 0.125, 0.494, h) for h in (0.01, 0.04, 0.12)]
+    for m in meshes:
         assert surface_problem(m.vertices, m.faces) is None
+        assert triangle_quality(m.vertices, m.faces)[0].max() <= 3.0 + 1e-9
