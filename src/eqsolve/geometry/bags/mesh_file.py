@@ -52,7 +52,8 @@ def _design_of(path, scale) -> TriMesh:
     mesh, problem = _design(path, info.st_mtime_ns, info.st_size, float(scale))
     if problem is not None:
         raise ParameterError("file", f"mesh file {path} {problem}")
-    return mesh
+    # copies: the cached arrays must not change under a caller that edits its mesh
+    return TriMesh(mesh.vertices.copy(), mesh.faces.copy())
 
 
 def shape_of(mesh: TriMesh) -> dict:
