@@ -11,6 +11,7 @@ line naming bag[i].file, with where and the fix.
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -160,6 +161,32 @@ def test_study_ships_the_bag_files(pair):
     _, _, extra = load_base_problem(d / "mesh.toml", "study")
     assert sorted(extra) == ["port.stl", "starboard.stl"]
     assert extra["port.stl"] == (d / "port.stl").read_bytes()
+
+
+def test_a_worker_rebuilds_the_mesh_bags_from_the_task(pair, tmp_path):
+    """The bag files travel as bytes with the problem file: the case solves on a worker
+    that has neither (drainage, two heels)."""
+    import shutil
+
+    from eqsolve.studies import grid
+    from eqsolve.studies.study_file import load_study
+
+    _, _, d = pair
+    home = tmp_path / "copy"
+    home.mkdir()
+    for name in ("mesh.toml", "port.stl", "starboard.stl"):
+        shutil.copy(d / name, home / name)
+    (home / "study.toml").write_text('problem = "mesh.toml"\nmethod = "drainage"\n'
+                                     'heel = "0,20"\n[axes]\npressure = [15000.0]\n')
+    study = load_study(home / "study.toml")
+    task = grid._task(study, study.cases[0])
+    (home / "port.stl").unlink()
+    (home / "starboard.stl").unlink()
+    res = grid.solve_case(task)
+    assert res["ok"], res
+    doc = json.loads(res["files"]["curve.json"])
+    assert all(s["converged"] for s in doc["states"])
+    assert doc["settings"]["pressure_override_Pa"] == 15000.0
 
 
 # --------------------------------------------------------------------------- same curve
