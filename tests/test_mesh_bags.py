@@ -393,3 +393,35 @@ def test_surface_checks_pass_the_generated_meshes():
     for m in meshes:
         assert surface_problem(m.vertices, m.faces) is None
         assert triangle_quality(m.vertices, m.faces)[0].max() <= 3.0 + 1e-9
+
+
+@pytest.mark.parametrize("edit, words", [
+    ("hole", "is not closed: 1 hole (3 edges that belong to one triangle only"),
+    ("flip", "is not consistently oriented: 1 of its"),
+    ("invert", "has inward normals"),
+])  # fmt: skip
+def test_mesh_hull_file_problems_say_where(tmp_path, edit, words):
+    """A mesh hull's file gets the same diagnosis (not the element checks: a hull's
+    triangles are a boundary, not elements)."""
+    box = trimesh.creation.box(extents=(4.0, 1.0, 0.6))
+    box.apply_translation((2.0, 0.0, 0.0))
+    v, f = np.asarray(box.vertices), np.asarray(box.faces)
+    if edit == "hole":
+        f = f[1:]
+    elif edit == "flip":
+        f = f.copy()
+        f[0] = f[0][::-1]
+    else:
+        f = f[:, ::-1]
+    trimesh.Trimesh(v, f, process=False).export(tmp_path / "box.stl")
+    text = BARGE.read_text().replace(
+        'kind = "box"\ncenter = [2.0, 0.0, 0.0]\nsize = [4.0, 1.0, 0.6]\nmesh_size = 0.25',
+        'kind = "mesh"\nfile = "box.stl"')  # fmt: skip
+    (tmp_path / "hull.toml").write_text(text)
+    with pytest.raises(InputError) as e:
+        load_problem(tmp_path / "hull.toml")
+    assert e.value.field == "body.hull.file"
+    assert words in e.value.message, e.value.message
+    if edit != "invert":
+        where = "(" + ", ".join(f"{x:.4g}" for x in v[box.faces[0]].mean(axis=0)) + ")"
+        assert where in e.value.message, (where, e.value.message)
