@@ -425,3 +425,19 @@ def test_mesh_hull_file_problems_say_where(tmp_path, edit, words):
     if edit != "invert":
         where = "(" + ", ".join(f"{x:.4g}" for x in v[box.faces[0]].mean(axis=0)) + ")"
         assert where in e.value.message, (where, e.value.message)
+
+
+@pytest.mark.slow
+def test_bundled_model_with_its_bags_as_stl_gives_its_curve(tmp_path):
+    """The bundled model's four cylinder bags written out as STL files of their own
+    triangles and read back as mesh bags: the flexible curve 0:10:60 (nlp) within 1e-3
+    of max |M| (measured: 9e-8; about two minutes each)."""
+    problem = api.bundled_problem()
+    for b in problem.bags:
+        export(bag_mesh(b), tmp_path / f"{b.name}.stl")
+    text = (Path(api.__file__).parent / "problems" / api.BUNDLED_PROBLEM).read_text()
+    (tmp_path / "mesh.toml").write_text(mesh_text(text, {b.name: f"{b.name}.stl"
+                                                          for b in problem.bags}))
+    mesh = load_problem(tmp_path / "mesh.toml")
+    assert [b.kind for b in mesh.bags] == ["mesh"] * 4
+    _same_curve(api.solve(problem, "0:10:60", "nlp"), api.solve(mesh, "0:10:60", "nlp"))
