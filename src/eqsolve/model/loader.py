@@ -263,7 +263,7 @@ def _body_of_items(t: "_Table") -> Body:
                           f"[{seen[name]}] has it already")  # fmt: skip
         seen[name] = len(items)
         mass = r.number("mass", ge=0.0, le=B.MAX_MASS,
-                        why="an item's mass is >= 0 (0 for an empty tank)")  # fmt: skip
+                        why="0 is an empty tank or a seat without its crew")  # fmt: skip
         cog = r.vector("center_of_gravity")
         inertia = _inertia(r) if "inertia" in r.data else None
         items.append(WeightItem(name=name, mass=mass, center_of_gravity=cog, inertia=inertia))
