@@ -101,9 +101,9 @@ def surface_problem(vertices, faces, scale=1.0, units="m", elements=True) -> str
                 "(trimesh's repairs need networkx)")
     many = np.flatnonzero(counts > 2)
     if len(many):
-        where = [v[keys[k]].mean(axis=0) for k in many]
+        first = v[keys[many[0]]].mean(axis=0)
         return (f"is not a manifold surface: {len(many)} edges belong to three or more "
-                f"triangles (the first at {_where(where[0])} {units}): remove duplicate, "
+                f"triangles (the first at {_where(first)} {units}): remove duplicate, "
                 "internal or touching faces (trimesh: mesh.update_faces("
                 "mesh.unique_faces())) so that each edge joins exactly two triangles")
 
