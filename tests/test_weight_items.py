@@ -321,3 +321,14 @@ def test_report_inputs_page_lists_the_items(items):
     assert "2, summed into the rigid body (set for this run: fuel)" in text
     assert "10.000 kg at x 1.5000, y -0.0250, z 0.1750 m" in text
     assert "400.000 kg at x 2.2000, y 0.0100, z 0.0000 m" in text
+
+
+def test_a_weight_list_built_in_python(items):
+    """Body.from_items is the file's sum; solve() reads it back with its items."""
+    import dataclasses
+
+    body = type(items.body).from_items(items.body.items, items.body.hull)
+    assert body == items.body
+    problem = dataclasses.replace(items, body=body, file=None, sha256=None)
+    doc = api.solve(problem, "0", "drainage", items={"fuel": 0.0}).document
+    assert [it["mass_kg"] for it in doc["items"]] == [400.0, 0.0]

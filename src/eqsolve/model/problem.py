@@ -75,6 +75,13 @@ class Body:
     inertia: Optional[tuple[Vec3, Vec3, Vec3]] = None  # kg m^2 about the body CG
     items: tuple[WeightItem, ...] = ()  # the weight list these sum, or () for one mass
 
+    @classmethod
+    def from_items(cls, items, hull) -> "Body":
+        """The body that is the sum of weight items (a weight list built in Python)."""
+        items = tuple(items)
+        mass, cg, inertia = sum_items(items)
+        return cls(mass=mass, center_of_gravity=cg, hull=hull, inertia=inertia, items=items)
+
     @property
     def is_item_sum(self) -> bool:
         """The body is its items' sum (not changed since, e.g. by failed bags' masses)."""
