@@ -102,13 +102,16 @@ def check_elements(problem, max_elements=None) -> None:
             n = bag_kind(bag).estimate(bag)
         except ValueError as err:
             raise InputError(file, f"bag[{i}]", str(err))
-        parts.append((f"bag[{i}].mesh_size", n, f"bag {bag.name!r}"))
+        # a mesh bag's triangles are its file's: the file is what to change
+        key = "mesh_size" if bag_kind(bag).generated else "file"
+        parts.append((f"bag[{i}].{key}", n, f"bag {bag.name!r}"))
     for field, n, what in parts:
         if not n <= cap:
-            size = "its triangles" if field == "body.hull.file" else "this mesh_size"
+            # a mesh file's count is exact, a mesh_size's an estimate
+            size = "its file has" if field.endswith(".file") else "this mesh_size gives about"
             raise InputError(
                 file, field,
-                f"{what}: {size} gives about {_count(n)} triangles, more than the limit of "
+                f"{what}: {size} {_count(n)} triangles, more than the limit of "
                 f"{cap} {raise_hint}",
             )  # fmt: skip
     total = sum(n for _, n, _ in parts)

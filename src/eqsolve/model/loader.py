@@ -31,21 +31,32 @@ from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model import bounds as B
 from eqsolve.model.bounds import check_elements
 from eqsolve.model.checks import check_physics
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
+from eqsolve.model.problem import (
+    Bag, Body, Environment, Hull, Opening, Problem, Strap, WeightItem, sum_items,
+)  # fmt: skip
 
 GAS_LAWS = ("isothermal", "adiabatic")
 MEMBRANES = ("svk", "tension-field")  # model.problem.Bag.membrane
 
 TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
-BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
+BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull", "item")
+ITEM_KEYS = ("name", "mass", "center_of_gravity", "inertia")  # a [[body.item]] row
+# The two forms of [body]'s mass: one mass, or the weight list that sums to it.
+_SINGLE_MASS_KEYS = ("mass", "center_of_gravity", "inertia")
 _BAG_COMMON = (
     "name", "kind", "center", "radius", "pressure", "mass", "rigid",
     "youngs_modulus", "poisson_ratio", "thickness", "mesh_size",
     "gas", "heat_capacity_ratio", "bending_stiffness", "membrane", "tension_field_width",
 )  # fmt: skip
+# The keys a generated bag kind's shape is made from; a kind given whole (a mesh file)
+# has none of them (geometry.kinds.BagKind.generated).
+_BAG_SHAPE = ("center", "radius", "mesh_size")
 HULL_KEYS = {name: kind.keys for name, kind in HULL_KINDS.items()}
-BAG_KEYS = {name: _BAG_COMMON + kind.keys for name, kind in BAG_KINDS.items()}
+BAG_KEYS = {
+    name: tuple(k for k in _BAG_COMMON if kind.generated or k not in _BAG_SHAPE) + kind.keys
+    for name, kind in BAG_KINDS.items()
+}  # fmt: skip
 OPENING_KEYS = ("name", "position")
 STRAP_KEYS = (
     "bag", "anchor", "attach", "youngs_modulus", "width", "thickness", "length", "mass",
@@ -152,11 +163,47 @@ def _environment(t: "_Table") -> Environment:
 
 def _body(t: "_Table") -> Body:
     t.check_keys(BODY_KEYS)
+    if "item" in t.data:
+        return _body_of_items(t)
     mass = t.number("mass", gt=0.0, le=B.MAX_MASS)
     cog = t.vector("center_of_gravity")
     inertia = _inertia(t) if "inertia" in t.data else None
     hull = _hull(t.table("hull", required=True))
     return Body(mass=mass, center_of_gravity=cog, hull=hull, inertia=inertia)
+
+
+def _body_of_items(t: "_Table") -> Body:
+    """[body] given as [[body.item]] rows: the body is their sum (model.problem.sum_items)."""
+    both = [k for k in _SINGLE_MASS_KEYS if k in t.data]
+    if both:
+        raise t.error(
+            both[0],
+            "give either mass and center_of_gravity (and inertia) or [[body.item]] rows, "
+            "not both: the items' sum is the body's mass, CG and inertia",
+        )  # fmt: skip
+    rows = t.tables("item")
+    if not rows:
+        raise t.error("item", "must hold at least one [[body.item]] row (name, mass, "
+                      "center_of_gravity), or give mass and center_of_gravity instead")
+    items, seen = [], {}
+    for r in rows:
+        r.check_keys(ITEM_KEYS)
+        name = r.string("name")
+        if name in seen:
+            raise r.error("name", f"duplicate item name {name!r}: {t.field('item')}"
+                          f"[{seen[name]}] has it already")  # fmt: skip
+        seen[name] = len(items)
+        mass = r.number("mass", ge=0.0, le=B.MAX_MASS,
+                        why="0 is an empty tank or a seat without its crew")  # fmt: skip
+        cog = r.vector("center_of_gravity")
+        inertia = _inertia(r) if "inertia" in r.data else None
+        items.append(WeightItem(name=name, mass=mass, center_of_gravity=cog, inertia=inertia))
+    if not sum(it.mass for it in items) > 0.0:
+        raise t.error("item", "the items' masses sum to 0 kg: the body needs a mass > 0")
+    mass, cog, inertia = sum_items(items)
+    hull = _hull(t.table("hull", required=True))
+    return Body(mass=mass, center_of_gravity=cog, hull=hull, inertia=inertia,
+                items=tuple(items))  # fmt: skip
 
 
 def _inertia(t: "_Table"):
@@ -261,10 +308,14 @@ def _bag(t: "_Table") -> Bag:
             f"{name!r} cannot name a bag: bag names become mesh file names next to hull.ply, "
             "so no '/', '\\', control characters, '.', '..' or 'hull'",
         )
-    center = t.vector("center")
-    radius = t.length("radius")
+    generated = BAG_KINDS[kind].generated
+    if generated:
+        center = t.vector("center")
+        radius = t.length("radius")
     try:
-        shape = BAG_KINDS[kind].read(t)  # the kind's own keys (a cylinder's axis, length)
+        # the kind's own keys (a cylinder's axis, length; a mesh bag's file, which gives
+        # its center, radius and mesh_size too)
+        shape = BAG_KINDS[kind].read(t)
     except ParameterError as err:
         raise InputError(t.file, t.field(err.key) if err.key else t.path, str(err))
     pressure = t.number(
@@ -279,16 +330,17 @@ def _bag(t: "_Table") -> Bag:
     youngs = t.number("youngs_modulus", default=needed, gt=0.0, le=B.MAX_MODULUS)
     poisson = t.number("poisson_ratio", default=needed, gt=-1.0, lt=0.5)
     thickness = t.thickness("thickness", default=needed)
-    mesh_size = t.length("mesh_size")
-    t.mesh_not_coarser(mesh_size, radius, "the radius")
+    if generated:
+        mesh_size = t.length("mesh_size")
+        t.mesh_not_coarser(mesh_size, radius, "the radius")
+        shape = dict(center=center, radius=radius, mesh_size=mesh_size, **shape)
     gas = t.string("gas", default="isothermal", choices=GAS_LAWS)
     gamma = t.number("heat_capacity_ratio", default=1.4, gt=1.0, le=B.MAX_HEAT_CAPACITY_RATIO)
     bending = t.number("bending_stiffness", default=None, ge=0.0, le=B.MAX_BENDING_STIFFNESS)
     membrane = t.string("membrane", default="svk", choices=MEMBRANES)
     width = t.number("tension_field_width", default=None, gt=0.0, le=1.0)
     return Bag(
-        name=name, kind=kind, center=center, radius=radius, pressure=pressure, mass=mass,
-        mesh_size=mesh_size, rigid=rigid,
+        name=name, kind=kind, pressure=pressure, mass=mass, rigid=rigid,
         youngs_modulus=youngs, poisson_ratio=poisson, thickness=thickness,
         gas=gas, heat_capacity_ratio=gamma, bending_stiffness=bending,
         membrane=membrane, tension_field_width=width, **shape,

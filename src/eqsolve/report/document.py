@@ -263,6 +263,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
                 "atmospheric_pressure": env.atmospheric_pressure,
             },
             "total_mass_kg": problem.total_mass,
+            **weight_items(problem),
             "weight_N": problem.weight,
             "states": records,
             "summary": summ,
@@ -299,3 +300,13 @@ def check_document(document, field="document") -> dict:
             raise bad(f"its {key} is not an object")
     return document
 
+
+def weight_items(problem) -> dict:
+    """{"items": [{"name", "mass_kg", "center_of_gravity_m"}]}: the body's weight items as
+    run (after --item), for a body given as [[body.item]] rows; {} for one mass."""
+    items = problem.body.items
+    if not items:
+        return {}
+    return {"items": [{"name": it.name, "mass_kg": float(it.mass),
+                       "center_of_gravity_m": [float(c) for c in it.center_of_gravity]}
+                      for it in items]}  # fmt: skip

@@ -26,8 +26,8 @@ from eqsolve.geometry.grid_implicit import (
     GridImplicit,
     build_grid_implicit,
 )
-from eqsolve.geometry import mesh_defects
 from eqsolve.geometry.inside import mesh_depth_function
+from eqsolve.geometry.surface_checks import self_intersection, surface_problem
 from eqsolve.geometry.kinds import HullKind, ParameterError
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.geometry.primitives import positive
@@ -122,11 +122,34 @@ def validate(hull) -> None:
 
 
 def check(hull) -> None:
-    """The user's mesh is closed, manifold, consistently wound, outward and does not pass
-    through itself (geometry/mesh_defects.py: the first defect, where, and its repair)."""
-    found = mesh_defects.defects(_trimesh(hull.file))
-    if found:
-        raise ParameterError("file", f"mesh {hull.file} {found[0]}")
+    """The user's mesh is closed, consistently wound, outward and does not pass through
+    itself: what is wrong, where, and the fix (geometry.surface_checks); trimesh's own
+    tests as a second opinion."""
+    mesh = _trimesh(hull.file)
+    problem = surface_problem(mesh.vertices, mesh.faces, scale=hull.scale, elements=False)
+    if problem is None:
+        problem = self_intersection(mesh.vertices, mesh.faces, scale=hull.scale)
+    if problem is not None:
+        raise ParameterError("file", f"mesh {hull.file} {problem}")
+    if not mesh.is_watertight:
+        edges = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1)
+        raise ParameterError(
+            "file",
+            f"mesh {hull.file} is not closed: {len(edges)} edges belong to one triangle only "
+            "(the hull must be watertight to enclose a volume)",
+        )
+    if not mesh.is_winding_consistent:
+        raise ParameterError(
+            "file",
+            f"mesh {hull.file} is not consistently oriented: neighbouring triangles disagree "
+            "on which side is outside",
+        )
+    if not mesh.volume > 0.0:
+        raise ParameterError(
+            "file",
+            f"mesh {hull.file} has inward normals (enclosed volume {mesh.volume:.4g} m^3 "
+            "before scaling): flip its faces so that they face the water",
+        )
 
 
 def load_mesh_file(path, scale) -> TriMesh:
