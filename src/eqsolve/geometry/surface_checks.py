@@ -199,9 +199,11 @@ def _orientation(m, fa, fb, agree, part):
 
 def self_intersection(vertices, faces, scale=1.0) -> str | None:
     """Where detectable, a surface that passes through itself: just outside a face of a
-    sound closed surface the winding number is 0 and just inside 1; beside a place where
-    the surface crosses itself (or two shells overlap) it is 2 or -1. None when every
-    face passes; for a closed, consistently wound, outward surface only."""
+    sound closed surface the winding number is 0 and just inside 1; a face that lies
+    inside another part of the surface (two shells overlap, or the skin crosses itself)
+    sees 1 and 2 (or -1 and 0). A face is flagged only when both sides are off, so that
+    a point pushed across a tight crease of a sound surface is not. None when no face is
+    flagged; for a closed, consistently wound, outward surface only."""
     import igl
 
     V = np.ascontiguousarray(vertices, float)
@@ -211,10 +213,11 @@ def self_intersection(vertices, faces, scale=1.0) -> str | None:
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     length = np.linalg.norm(n, axis=1)
     n = n / np.where(length > 0, length, 1.0)[:, None]
-    eps = 1e-4 * float(np.max(np.ptp(V, axis=0)))
+    # a hundredth of each face's own size: off the face, but not across a neighbour
+    eps = (1e-2 * np.sqrt(0.5 * length))[:, None]
     w_out = igl.fast_winding_number(V, F, np.ascontiguousarray(c + eps * n))
     w_in = igl.fast_winding_number(V, F, np.ascontiguousarray(c - eps * n))
-    bad = (np.abs(w_out) > 0.5) | (np.abs(w_in - 1.0) > 0.5)
+    bad = (np.abs(w_out) > 0.5) & (np.abs(w_in - 1.0) > 0.5)
     if not bad.any():
         return None
     return (f"passes through itself: beside {int(bad.sum())} triangles the surface "
