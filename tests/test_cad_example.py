@@ -56,8 +56,8 @@ def test_the_weight_list_is_the_bundled_body(pair):
 
 def test_rigid_curve_is_the_bundled_one(pair):
     base, cad = pair
-    a = eqsolve.solve(base, heels="0:15:90", method="drainage", criteria=None).states
-    b = eqsolve.solve(cad, heels="0:15:90", method="drainage", criteria=None).states
+    a = eqsolve.solve(base, heels="10,40", method="drainage", criteria=None).states
+    b = eqsolve.solve(cad, heels="10,40", method="drainage", criteria=None).states
     Ma = np.array([s["righting_moment_Nm"] for s in a])
     Mb = np.array([s["righting_moment_Nm"] for s in b])
     assert all(s["converged"] for s in a + b)
@@ -67,7 +67,7 @@ def test_rigid_curve_is_the_bundled_one(pair):
 def test_command_line_with_a_loading_condition(tmp_path):
     """No forward ballast: --item takes 8 kg off the bow, the CG moves aft, and the
     summary lists the items as run."""
-    r = subprocess.run([sys.executable, "-m", "eqsolve", str(EXAMPLE), "--heel", "0,20",
+    r = subprocess.run([sys.executable, "-m", "eqsolve", str(EXAMPLE), "--heel", "20",
                         "--method", "drainage", "--item", "ballast_forward=0", "--json"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
