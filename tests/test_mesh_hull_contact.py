@@ -150,3 +150,19 @@ def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path, bund
         return sorted(x["name"] for x in s["bags"] if (x.get("contact_force_N") or 0) > 1.0)
 
     assert [touching(s) for s in a] == [touching(s) for s in b]
+
+
+def test_relax_contact_uses_the_same_sampled_implicit(plate_pair):
+    """relax's penalty contact reads phi and grad phi of a mesh hull from the GridImplicit
+    the nlp's contact rows use (one description of the hull for both methods)."""
+    from eqsolve.methods.relax.kernels import HullImplicit
+
+    _, _, pm = plate_pair
+    contact = HullImplicit(pm.body.hull)
+    g = hull_grid_implicit(pm.body.hull)
+    assert contact.grid is g
+    P = np.array([[0.0, 0.0, 0.49], [0.2, 0.1, 0.52], [3.0, 0.0, 0.0]])
+    phi, grad = contact(P)
+    ref_phi, ref_grad = g.evaluate(P, order=1)
+    assert np.array_equal(phi, ref_phi) and np.array_equal(grad, ref_grad)
+    assert phi[0] > 0 > phi[1]  # below the plate (outside), inside the box
