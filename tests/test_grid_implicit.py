@@ -174,3 +174,10 @@ def test_arrays_round_trip(sphere):
     back = GridImplicit.from_arrays(g.arrays())
     P = RNG.normal(size=(100, 3)) * 0.3
     assert np.array_equal(back.evaluate(P, 2)[2], g.evaluate(P, 2)[2])
+
+
+def test_non_finite_points_give_nan_not_an_index_error(sphere):
+    _, _, g = sphere
+    phi, grad, hess = g.evaluate(np.array([[np.nan, 0, 0], [0.3, 0, 0], [np.inf, 1, 1]]))
+    assert np.isnan(phi[[0, 2]]).all() and np.isfinite(phi[1])
+    assert np.isnan(grad[0]).all() and np.isnan(hess[2]).all()

@@ -166,3 +166,21 @@ def test_relax_contact_uses_the_same_sampled_implicit(plate_pair):
     ref_phi, ref_grad = g.evaluate(P, order=1)
     assert np.array_equal(phi, ref_phi) and np.array_equal(grad, ref_grad)
     assert phi[0] > 0 > phi[1]  # below the plate (outside), inside the box
+
+
+@pytest.mark.slow
+def test_relax_on_the_stl_hull_matches_the_box(plate_pair):
+    """relax at rest on the plate case: the same contact force and heave with the box as
+    a mesh hull (measured: 12592.8 against 12593.7 N, heave 0.67462 against 0.67438 m)."""
+    import eqsolve
+
+    box, _, pm = plate_pair
+    p = dataclasses.replace(pm, body=dataclasses.replace(pm.body, hull=load_problem(
+        plate_case.PLATE).body.hull))
+    p = plate_case.with_bag_mesh(p, 0.15)
+    a = eqsolve.solve(p, heels="0", method="relax", criteria=None).states[0]
+    b = eqsolve.solve(pm, heels="0", method="relax", criteria=None).states[0]
+    assert a["converged"] and b["converged"]
+    Fa, Fb = a["bags"][0]["contact_force_N"], b["bags"][0]["contact_force_N"]
+    assert Fb == pytest.approx(Fa, rel=1e-3)
+    assert b["cg_height_m"] == pytest.approx(a["cg_height_m"], abs=1e-3)

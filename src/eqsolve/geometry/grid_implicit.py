@@ -77,6 +77,9 @@ class GridImplicit:
         """phi (n,) m; with order >= 1 also grad (n, 3); with order 2 also the Hessian
         (n, 3, 3) 1/m, of the spline at points (n, 3) m."""
         p = np.asarray(points, float).reshape(-1, 3)
+        bad = ~np.isfinite(p).all(axis=1)
+        if bad.any():  # a diverged iterate: NaN out, as a closed-form phi would give
+            p = np.where(bad[:, None], self.origin, p)
         n = len(p)
         phi = np.empty(n)
         grad = np.empty((n, 3)) if order >= 1 else None
@@ -89,6 +92,11 @@ class GridImplicit:
                 grad[a:b] = out[1]
             if order >= 2:
                 hess[a:b] = out[2]
+        if bad.any():
+            phi[bad] = np.nan
+            for arr in (grad, hess):
+                if arr is not None:
+                    arr[bad] = np.nan
         if order == 0:
             return phi
         if order == 1:
