@@ -184,3 +184,17 @@ def test_relax_on_the_stl_hull_matches_the_box(plate_pair):
     Fa, Fb = a["bags"][0]["contact_force_N"], b["bags"][0]["contact_force_N"]
     assert Fb == pytest.approx(Fa, rel=1e-3)
     assert b["cg_height_m"] == pytest.approx(a["cg_height_m"], abs=1e-3)
+
+
+def test_the_cli_table_of_method_capabilities_is_the_registry():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
+    for name, m in registry.METHODS.items():
+        row = next(line for line in text.splitlines()
+                   if line.startswith(f"| {name} | ") and "hull kind" in line
+                   or line.startswith(f"| {name} | (every bag rigid"))
+        if m.contact_hull_kinds is None:
+            assert "no contact" in row
+        else:
+            assert "every hull kind" in row and set(m.contact_hull_kinds) == set(
+                registry.HULL_KINDS)
+        assert row.rstrip().endswith("yes |") == (m.solve_free is not None)
