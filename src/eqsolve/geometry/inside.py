@@ -50,10 +50,16 @@ def distance_to_triangles(triangles, point) -> float:
 def mesh_depth_function(mesh: TriMesh):
     """points (n, 3) -> (n,) m: the depth of each point inside the closed mesh (0 outside).
 
-    The winding number decides inside; the distance to the nearest triangle is the depth.
+    The exact signed distance to the triangles (libigl's AABB tree, the sign by the
+    generalised winding number: geometry.grid_implicit.signed_distance): a mesh of
+    10^4-10^5 triangles is queried in milliseconds, where the brute-force winding
+    number above costs each point a pass over every triangle.
     """
-    tri = np.asarray(mesh.triangles, float)
-    lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
+    from eqsolve.geometry.grid_implicit import signed_distance
+
+    V = np.asarray(mesh.vertices, float)
+    F = np.asarray(mesh.faces, np.int64)
+    lo, hi = V.min(axis=0), V.max(axis=0)
 
     def depth(points):
         points = np.asarray(points, float).reshape(-1, 3)
@@ -62,9 +68,8 @@ def mesh_depth_function(mesh: TriMesh):
         idx = np.flatnonzero(near)
         if len(idx) == 0:
             return out
-        inside = winding_number(tri, points[idx]) > 0.5
-        for k in idx[inside]:
-            out[k] = distance_to_triangles(tri, points[k])
+        d = signed_distance(V, F, points[idx], sign="winding")
+        out[idx] = np.maximum(-d, 0.0)
         return out
 
     return depth
