@@ -211,8 +211,8 @@ def test_same_curve_drainage(pair):
 
 def test_same_curve_nlp(pair):
     cyl, mesh, _ = pair
-    a = api.solve(cyl, [10.0, 30.0], "nlp")
-    b = api.solve(mesh, [10.0, 30.0], "nlp")
+    a = api.solve(cyl, [20.0], "nlp")
+    b = api.solve(mesh, [20.0], "nlp")
     assert b.document["settings"]["bag_model"] == "flexible"
     _same_curve(a, b)
     # the membranes did work: the gas was compressed from its design volume

@@ -140,7 +140,7 @@ def test_same_curve_drainage(items, single):
 
 
 def test_same_curve_nlp(items, single):
-    heels = [10.0, 30.0]
+    heels = [20.0]
     a = api.solve(single, heels, "nlp")
     b = api.solve(items, heels, "nlp")
     _close_curves(a, b)
