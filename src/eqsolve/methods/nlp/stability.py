@@ -7,37 +7,34 @@ active constraints: the heel row, the attitude rows, every bag's volume and gaug
 (equalities), and the contact rows, strap rows and bounds (the trim held at heel 90 deg)
 that are active, |lam| > slack (the rule sensitivity.py calls "strict").
 
-Two numbers, both from sparse factorisations of the KKT matrix:
+Everything comes from symmetric indefinite factorisations (ldl.py: MUMPS' LDL' with
+1x1 and 2x2 threshold pivots, the factorisation IPOPT itself uses) of the exact KKT
+matrix K(sigma) = [[H - sigma I, J_A'], [J_A, 0]]:
 
-- the inertia (`negative_curvatures`): by Sylvester's law and the Schur complement,
-  K_eps = [[H, J_A'], [J_A, -eps I]] has m + (the number of negative eigenvalues of
-  Z' H Z) negative eigenvalues, Z a basis of null(J_A), m the active rows, for eps
-  small; a symmetric sparse elimination (SuperLU, diagonal pivots only, a symmetric
-  minimum-degree ordering: K = L D L', eps keeps the pivots off zero) counts them; where
-  SuperLU had to leave the diagonal the count is unknown (null). The verdict does not depend on how the unknowns are scaled.
-- the eigenvalues nearest 0 (`reduced_eigenvalues`): the upper-left block of the
-  inverse of K(sigma) = [[H - sigma I, J_A'], [J_A, 0]] is Z (Z' (H - sigma I) Z)^-1 Z'
-  for an orthonormal Z, with eigenvalues 1 / (lambda_i - sigma) on the null space; one
-  SuperLU factorisation (that of K_eps, shifted, with iterative refinement) and Lanczos (scipy eigsh) on v -> [K(sigma)^-1 (v, 0)]_x give
-  the N_EIG eigenvalues nearest the shift. Where the inertia counts negative ones the
-  most negative values of that operator (which="SA") are the negative eigenvalues.
+- the inertia: by Sylvester's law and the Schur complement K(sigma) has m + (the number
+  of eigenvalues of Z' H Z below sigma) negative eigenvalues, Z a basis of null(J_A),
+  m the active rows (J_A of full rank). The pivots of a stable LDL' count them exactly
+  unless an eigenvalue lies within rounding of sigma. With sigma = SIGMA, just below 0,
+  K(sigma) is regular even where the reduced Hessian is singular;
+- the smallest eigenvalue and its eigenvector: the upper-left block of K(sigma)^-1 is
+  Z (Z' (H - sigma I) Z)^-1 Z' for an orthonormal Z, with eigenvalues 1 / (lambda -
+  sigma) on the null space. Where no eigenvalue is below sigma, the largest of them is
+  1 / (lambda_min - sigma), which a Lanczos iteration (lanczos_top: fixed start, full
+  reorthogonalisation, a fixed stopping rule) on v -> [K(sigma)^-1 (v, 0)]_x finds in a
+  few tens of solves with the one factorisation. Where the inertia counts eigenvalues
+  below SIGMA, the shift moves down (each new shift's inertia says whether it is below
+  them all) until it is below lambda_min, and the same iteration runs there.
 
-stable: no negative curvature and lambda_min > STABLE_TOL; min_curvature: lambda_min.
-Both null when the inertia cannot be trusted: it counts fewer negative pivots than
-active rows (impossible in exact arithmetic), or a negative curvature that the bounded
-search for negative eigenvalues (SA_MAXITER restarts) does not find. The pivots are
-taken without a stability test on a matrix whose Schur complement carries J_A' J_A /
-EPS, so a curvature below about 1e-6 of the largest entries can lose its sign; Lanczos
-resolves those (min_curvature), the inertia the large negative ones. On the bundled
-0:5:180 curve 3 of 37 states came out null this way (40, 100 and 105 deg), on
--180:5:180 14 of 73. The count is that fragile where the state has near-neutral
-directions (curvatures 4e-9 to 4e-7, pivots down to 1e-15): on bundled states at 15
-and 40 deg that read stable, of eps = 1e-12, 1e-11, ..., 1e-7 two count two negative
-pivots more than the rows (1e-12 and 1e-11 at 15 deg, 1e-12 and 1e-8 at 40 deg), the
-others none, and the Lanczos ends find no negative eigenvalue; the same equilibrium reached by 5 and 2.5 deg steps can read
-true on one curve and null on the other. A null is therefore the check's limit, not a
-property of the state.
-`reduced_hessian_dense` forms Z (QR of J_A') and the whole spectrum, for tests.
+stable: no eigenvalue below SIGMA and lambda_min > STABLE_TOL; min_curvature:
+lambda_min. A state whose reduced Hessian is singular (a direction neutral to IPOPT's
+tolerance) reads stable false, min_curvature its eigenvalue nearest 0. Both are null
+only for a state that is not checked (not converged, or heel free), and where the
+factorisation fails (it has not on any state tried: the bundled 0:5:90, 0:5:180 and
+-180:5:180). Every step is deterministic (sequential MUMPS with a fixed ordering,
+Lanczos from a fixed vector with a fixed stopping rule): the same state gives the
+same bits.
+
+soft_mode: what the eigenvector of lambda_min moves most (soft_mode()).
 
 A negative curvature that is the mesh's. The test barge upright reads stable false,
 min_curvature -4.7e-6: its straps hang slack by 3-9 mm (rows not active), so each bag
@@ -47,8 +44,8 @@ bag's hydrostatic term (-4.76e-6; membrane +3e-8, gravity +2e-11): a faceted sph
 spinning in the water, where a round one is neutral. It is no tolerance (the dense
 spectrum gives it, 4e4 times IPOPT's), and no threshold tells it from a real negative
 curvature without a scale for "the mesh's": with the bags meshed at 0.06 and 0.05 m it
-is +2.7e-12 and +1.7e-10. The verdict is left as the second-order test gives it; the
-pose of such a state takes no part in the mode (tests/test_capsize.py).
+is +2.7e-12 and +1.7e-10. The verdict is left as the second-order test gives it, and
+soft_mode names the bag and its rotation (tests/test_capsize.py).
 
 Units: the NLP's, f = potential / W (m) over its scaled unknowns (h in m, angles in
 rad, node displacements and bag-frame translations in DISPLACEMENT_SCALE = 0.01 m,
@@ -63,13 +60,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sps
-import scipy.sparse.linalg as spla
 
+from eqsolve.methods.nlp.ldl import factorise
+from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, rodrigues
 from eqsolve.methods.nlp.sensitivity import TINY, _ratio, _to_csc
+from eqsolve.physics.pose import rotation
 
-N_EIG = 3  # eigenvalues nearest the shift
-SIGMA = -1e-9  # the shift, NLP units (m per unit^2): below 0 so a neutral K is regular
-EPS = 1e-10  # the regularisation of K_eps for the inertia
+SIGMA = -1e-9  # the first shift, NLP units (m per unit^2): below 0 so a neutral K is regular
 #: stable when lambda_min > STABLE_TOL (NLP units): below it the direction is neutral to
 #: IPOPT's tolerance (1e-10 on f), such as a bag afloat on slack straps drifting fore
 #: and aft (1.8e-12 on the test barge upright); the softest stiff direction of the
@@ -77,6 +74,9 @@ EPS = 1e-10  # the regularisation of K_eps for the inertia
 #: it but negative is one the discrete potential has (module doc, "A negative
 #: curvature that is the mesh's").
 STABLE_TOL = 1e-10
+LANCZOS_STEPS = 120  # at most; the bundled states take 10-40
+LANCZOS_TOL = 1e-10  # stop when the top Ritz pair's residual is below this times theta
+SHIFT_TRIES = 60  # shifts tried below SIGMA for a state with negative curvature
 
 
 def active_system(solver, sol):
@@ -97,92 +97,115 @@ def active_system(solver, sol):
     bounded = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
     rb, _ = _ratio(x[bounded], lbx[bounded], ubx[bounded], lam_x[bounded])
     held = bounded[(lbx[bounded] == ubx[bounded]) | (rb > 1.0)]
+    # The elongation unknown of a slack strap (its row inactive) is held too: it is an
+    # auxiliary of the smooth strap law (model._strap_kernels), coupled to nothing but its
+    # own energy EA/(2 L0) e^2, so minimising over it leaves the physical potential
+    # unchanged and its curvature (EA STRAP_SCALE^2 / (L0 W), 4.3e-7 on the bundled
+    # model) is no direction of the body or a bag.
+    active = np.zeros(len(g), bool)
+    active[rows] = True
+    slack = [lay.e0 + k for lay in model.layout for k in range(lay.n_straps)
+             if not active[lay.strap_row0 + k]]
+    held = np.union1d(held, np.asarray(slack, int))
     JB = sps.csr_matrix((np.ones(len(held)), (np.arange(len(held)), held)),
                         shape=(len(held), len(x)))
     return H, sps.vstack([J[rows], JB]).tocsr()
 
 
-def _symmetric_lu(H, JA, shift, eps):
-    """SuperLU of [[H - shift I, J_A'], [J_A, -eps I]] by symmetric elimination (diagonal
-    pivots, one symmetric minimum-degree ordering): few fill-ins, as K = L D L'. The
-    partial pivoting of the exact KKT matrix (zero block) fills in ~30 times more on the
-    bundled model (8 s against 0.4 s)."""
-    n, m = H.shape[0], JA.shape[0]
-    K = sps.bmat([[H - shift * sps.identity(n), JA.T], [JA, -eps * sps.identity(m)]],
-                 format="csc")
-    return spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                     options={"SymmetricMode": True})
+def kkt_matrix(H, JA, sigma=0.0):
+    """[[H - sigma I, J_A'], [J_A, 0]] (csr)."""
+    n = H.shape[0]
+    return sps.bmat([[H - sigma * sps.identity(n), JA.T], [JA, None]], format="csr")
 
 
-def negative_curvatures(H, JA, eps=EPS):
-    """The number of negative eigenvalues of the reduced Hessian (the inertia of K_eps),
-    or None when the factorisation left the diagonal (then the count is not known)."""
-    lu = _symmetric_lu(H, JA, 0.0, eps)
-    # K = L D L' with U = D L': the signs of U's diagonal are the inertia (Sylvester).
-    if not np.array_equal(lu.perm_r, lu.perm_c):
-        return None
-    d = lu.U.diagonal()
-    if not np.all(np.isfinite(d)) or np.any(d == 0):
-        return None
-    return int(np.sum(d < 0)) - JA.shape[0]
+class ShiftedKKT:
+    """The factorisation of K(sigma) with its inertia: `below` eigenvalues of the
+    reduced Hessian lie below sigma, `null` pivots were null (sigma an eigenvalue to
+    rounding); solve_x(v) = [K(sigma)^-1 (v, 0)]_x."""
+
+    def __init__(self, H, JA, sigma):
+        self.n, self.m, self.sigma = H.shape[0], JA.shape[0], float(sigma)
+        self.K = kkt_matrix(H, JA, sigma)
+        self.lu = factorise(self.K)
+        self.below = self.lu.negative - self.m
+        self.null = self.lu.null
+        self._pad = np.zeros(self.m)
+
+    def solve_x(self, v):
+        return self.lu.solve(np.concatenate([v, self._pad]))[: self.n]
+
+    def free(self):
+        self.lu.free()
 
 
-REFINE = 3  # refinement steps of a K(sigma) solve on the K_eps factorisation
-SA_MAXITER = 30  # Lanczos restarts in the search for negative eigenvalues
-LM_MAXITER = 60  # Lanczos restarts in the search for the eigenvalues nearest sigma
+def negative_curvatures(H, JA, sigma=0.0) -> int:
+    """The number of eigenvalues of the reduced Hessian below sigma (default: negative
+    ones), from the inertia of K(sigma)."""
+    k = ShiftedKKT(H, JA, sigma)
+    k.free()
+    return k.below
 
 
-def reduced_eigenvalues(H, JA, k=N_EIG, sigma=SIGMA, which="LM") -> np.ndarray:
-    """Eigenvalues of the reduced Hessian Z' H Z, ascending: the k nearest sigma
-    ("LM"), or the k negative ones nearest 0 (which="SA", sigma below 0).
+def lanczos_top(op, v0, steps=LANCZOS_STEPS, tol=LANCZOS_TOL):
+    """(theta, unit vector): the largest eigenvalue of the symmetric operator op and its
+    Ritz vector, by Lanczos from v0 with full reorthogonalisation; it stops when the
+    Ritz pair's residual bound beta_k |s_k| is below tol * |theta| (or the space is
+    exhausted). Deterministic: no random restart, the same bits for the same input."""
+    q = np.asarray(v0, float) / np.linalg.norm(v0)
+    Q, alpha, beta = [q], [], []
+    prev = np.zeros_like(q)
+    theta, s = 0.0, np.ones(1)
+    for k in range(steps):
+        w = op(Q[-1])
+        a = float(Q[-1] @ w)
+        w = w - a * Q[-1] - (beta[-1] * prev if beta else 0.0)
+        B = np.array(Q)
+        for _ in range(2):  # twice is enough (Kahan's "twice is enough")
+            w = w - B.T @ (B @ w)
+        alpha.append(a)
+        b = float(np.linalg.norm(w))
+        T_vals, T_vecs = sla.eigh_tridiagonal(np.array(alpha), np.array(beta))
+        theta, s = T_vals[-1], T_vecs[:, -1]
+        if b * abs(s[-1]) <= tol * abs(theta) or b <= 1e-13 * max(np.abs(alpha)) \
+                or k == steps - 1:
+            break
+        prev = Q[-1]
+        beta.append(b)
+        Q.append(w / b)
+    v = np.array(Q).T @ s
+    return float(theta), v / np.linalg.norm(v)
 
-    K(sigma) (zero lower block) is solved by iterative refinement on the factorisation
-    with -EPS I there, whose error contracts by O(EPS) a step."""
-    n, m = H.shape[0], JA.shape[0]
-    K = sps.bmat([[H - sigma * sps.identity(n), JA.T], [JA, None]], format="csr")
-    lu = _symmetric_lu(H, JA, sigma, EPS)
-    pad = np.zeros(m)
 
-    def op(v):
-        b = np.concatenate([np.ravel(v), pad])
-        y = lu.solve(b)
-        for _ in range(REFINE):
-            y = y + lu.solve(b - K @ y)
-        return y[:n]
+def _start(n):
+    """The fixed start vector of every Lanczos run."""
+    return np.random.default_rng(0).standard_normal(n)
 
-    k = max(1, min(k, n - m - 1))
-    A = spla.LinearOperator((n, n), matvec=op, dtype=float)
-    # ARPACK's default start is a random vector: the digits of min_curvature, and the
-    # Lanczos iteration count, then depend on the process (a study worker against the
-    # serial run). A fixed start, mapped once into the operator's range (the tangent
-    # space of the active constraints), makes the search nearest sigma reproducible. The
-    # negative-end search below still varies in its last digits from call to call
-    # (measured: 1e-13 relative on the same matrices), most likely because ARPACK draws
-    # the vectors of its restarts from a random seed it keeps between calls
-    # (docs/theory.md, section 7).
-    v0 = op(np.random.default_rng(0).standard_normal(n))
-    if which != "SA":
-        # Bounded as the search below: on a tension-field state (wrinkled skin, a
-        # cluster of near-zero curvatures near sigma) the unbounded default ran for
-        # minutes. What converged are the eigenvalues nearest sigma; none is an error.
-        try:
-            mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9,
-                            v0=v0, maxiter=LM_MAXITER)
-        except spla.ArpackNoConvergence as e:
-            mu = np.asarray(e.eigenvalues, float)
-            if mu.size == 0:
-                raise
-        return np.sort(sigma + 1.0 / mu)
-    # Without an eigenvalue below sigma the smallest values of the operator are the
-    # cluster 1 / lambda of the stiff directions near 0+, on which Lanczos does not
-    # converge (minutes on the bundled model): bounded, and what converged is kept.
+
+def smallest_eigenpair(H, JA):
+    """(lambda_min, eigenvector (n,) in the unknowns, eigenvalues below SIGMA) of the
+    reduced Hessian (module doc)."""
+    k = ShiftedKKT(H, JA, SIGMA)
+    below = k.below
     try:
-        mu = spla.eigsh(A, k=k, which=which, return_eigenvectors=False, tol=1e-9,
-                        maxiter=SA_MAXITER, v0=v0)
-    except spla.ArpackNoConvergence as e:
-        mu = np.asarray(e.eigenvalues, float)
-    mu = mu[mu < 0]
-    return np.sort(sigma + 1.0 / mu)
+        for _ in range(SHIFT_TRIES):
+            if k.below <= 0 and k.null == 0:
+                break
+            if k.null:  # the shift is an eigenvalue to rounding: just below it
+                sigma = k.sigma - 1e-3 * max(abs(k.sigma), STABLE_TOL)
+            else:
+                # the eigenvalue nearest below the shift, from the negative end of the
+                # same operator; the next shift is as far again below it
+                theta, _ = lanczos_top(lambda v: -k.solve_x(v), k.solve_x(_start(k.n)))
+                lam = k.sigma - 1.0 / theta
+                sigma = lam - max(abs(lam), k.sigma - lam)
+            k.free()
+            k = ShiftedKKT(H, JA, sigma)
+        else:
+            raise RuntimeError("no shift below the smallest eigenvalue")
+        theta, v = lanczos_top(k.solve_x, k.solve_x(_start(k.n)))
+        return k.sigma + 1.0 / theta, v, below
+    finally:
+        k.free()
 
 
 def reduced_hessian_dense(H, JA) -> np.ndarray:
@@ -195,25 +218,82 @@ def reduced_hessian_dense(H, JA) -> np.ndarray:
     return np.linalg.eigvalsh(Z.T @ HZ)
 
 
+def _unit(a):
+    """a / |a|, its sign fixed so that its largest component is positive (an eigenvector
+    has no sign; the report should not flip with rounding)."""
+    a = np.asarray(a, float)
+    nrm = np.linalg.norm(a)
+    if nrm <= 0:
+        return [0.0, 0.0, 0.0]
+    a = a / nrm
+    if a[np.argmax(np.abs(a))] < 0:
+        a = -a
+    return [float(c) for c in a]
+
+
+def _gyration(d):
+    """(3, 3) mean of |d|^2 I - d d' over points d (n, 3) about their centroid: the
+    mean square displacement of the points under a rotation omega is omega' I omega."""
+    d = d - d.mean(axis=0)
+    return (np.sum(d * d) * np.eye(3) - d.T @ d) / len(d)
+
+
+def soft_mode(model, x, v) -> dict:
+    """What the eigenvector v (in the NLP's unknowns) moves most: the body or a flexible
+    bag, by a translation or a rotation, about which body-frame axis, and that motion's
+    share.
+
+    Each part's motion is measured in metres, as the mean square displacement of its
+    points (the body: the hull's vertices; a bag: its nodes), which splits exactly into
+    a translation, a rotation about the part's centroid and, for a bag, a change of
+    shape (its gauge rows make the three orthogonal). The share is the motion's part of
+    the sum over all parts; what it leaves is other motions and the bags' changes of
+    shape. The body's translation is h (along the world vertical), its rotation trim and
+    heel; a bag's translation is its frame's c, its rotation its w as an angular
+    velocity (the derivative of rodrigues(w) along v's w)."""
+    s = DISPLACEMENT_SCALE
+    h, trim, heel = x[:3]
+    R = rotation(heel, trim)  # body -> world
+    Ry = rotation(0.0, trim)
+    hull = np.asarray(model.system.hull.vertices, float)
+    w_body = v[1] * np.array([0.0, 1.0, 0.0]) + v[2] * (Ry.T @ np.array([1.0, 0.0, 0.0]))
+    cands = [(float(v[0] ** 2), "body", "translation", R.T @ np.array([0.0, 0.0, v[0]])),
+             (float(w_body @ _gyration(hull) @ w_body), "body", "rotation", w_body)]
+    total = cands[0][0] + cands[1][0]
+    names = [b.name for b in model.system.problem.bags]
+    for lay in model.layout:
+        q0 = lay.q0
+        t = s * v[q0 : q0 + 3]
+        w = np.asarray(x[q0 + 3 : q0 + 6], float)
+        dw = v[q0 + 3 : q0 + 6]
+        eps = 1e-6
+        dR = (rodrigues(w + eps * dw, np) - rodrigues(w - eps * dw, np)) / (2 * eps)
+        S = dR @ rodrigues(w, np).T
+        omega = np.array([S[2, 1] - S[1, 2], S[0, 2] - S[2, 0], S[1, 0] - S[0, 1]]) / 2
+        rot = float(omega @ _gyration(model.world_positions(x, lay)) @ omega)
+        shape = float(s * s * np.sum(v[lay.u0 : lay.u0 + 3 * lay.n_nodes] ** 2) / lay.n_nodes)
+        cands += [(float(t @ t), names[lay.bag], "translation", R.T @ t),
+                  (rot, names[lay.bag], "rotation", R.T @ omega)]
+        total += float(t @ t) + rot + shape
+    share, part, motion, axis = max(cands, key=lambda c: c[0])  # first of equals: body
+    return {"part": part, "motion": motion, "axis": _unit(axis),
+            "share": float(min(max(share / max(total, TINY), 0.0), 1.0))}
+
+
+def unchecked() -> dict:
+    """The verdict's fields of a state that is not checked."""
+    return {"stable": None, "min_curvature": None, "soft_mode": None}
+
+
 def state_stability(solver, sol) -> dict:
-    """{"stable", "min_curvature"} of a converged state at an imposed heel (module doc);
-    both None when the KKT matrix cannot be factorised (a degenerate state)."""
+    """{"stable", "min_curvature", "soft_mode"} of a converged state at an imposed heel
+    (module doc); all None only where the factorisation fails."""
     try:
         H, JA = active_system(solver, sol)
-        n_neg = negative_curvatures(H, JA)
-        if n_neg is None or n_neg < 0:  # fewer negative pivots than active rows: the
-            return {"stable": None, "min_curvature": None}  # pivots lost their sign
-        ev = list(reduced_eigenvalues(H, JA))
-        if n_neg > 0:
-            neg = list(reduced_eigenvalues(H, JA, k=min(n_neg, N_EIG), which="SA"))
-            if not neg and min(ev) > 0:
-                # the inertia counts a negative curvature that the eigenvalue search
-                # does not find: the two disagree, and the verdict is not known
-                return {"stable": None, "min_curvature": None}
-            ev += neg
-    except (RuntimeError, ValueError, spla.ArpackNoConvergence, np.linalg.LinAlgError):
-        return {"stable": None, "min_curvature": None}
-    lam = float(min(ev))
+        lam, v, below = smallest_eigenpair(H, JA)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return unchecked()
     if not np.isfinite(lam):
-        return {"stable": None, "min_curvature": None}
-    return {"stable": bool(n_neg == 0 and lam > STABLE_TOL), "min_curvature": lam}
+        return unchecked()
+    return {"stable": bool(below == 0 and lam > STABLE_TOL), "min_curvature": float(lam),
+            "soft_mode": soft_mode(solver.model, sol.x, v)}
