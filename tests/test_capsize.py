@@ -437,8 +437,16 @@ def test_the_barge_upright_is_a_bag_spinning_on_slack_straps():
     x = sol.x
     lbx, ubx, lbg, ubg = model.bounds(sol.heel)
     g = np.asarray(model.nlp.jac_g(x, m.solver.p)[0], float).ravel()
+    # The pair is degenerate: eigh may return any basis of its plane. Its basis with
+    # each vector's w_y on one bag only (the plane is the two spins exactly when that
+    # basis exists and nothing else moves in it).
+    P = Z @ V[:, :2]
+    A = np.array([[P[lay.q0 + 4, j] for j in range(2)] for lay in m.solver.model.layout])
+    assert np.linalg.svd(A, compute_uv=False).min() > 0.99
+    P = P @ np.linalg.inv(A)
+    P /= np.linalg.norm(P, axis=0)
     for j in range(2):
-        v = Z @ V[:, j]
+        v = P[:, j]
         assert np.sum(v[:6] ** 2) < 1e-12  # the pose (h, trim, heel, r) takes no part
         spin = [abs(v[lay.q0 + 4]) for lay in model.layout]  # w_y of each bag
         assert max(spin) > 0.99 and min(spin) < 1e-6
@@ -447,7 +455,7 @@ def test_the_barge_upright_is_a_bag_spinning_on_slack_straps():
         ratio, slack = _ratio(g[rows], lbg[rows], ubg[rows], sol.lam_g[rows])
         assert np.all(slack > 1e-3) and np.all(ratio < 1e-3)  # slack by > 1 mm: inactive
     # the curvature along the first pair's vector, by term: the bag's hydrostatics
-    v = Z @ V[:, 0]
+    v = P[:, 0]
     nlp, p = model.nlp, np.asarray(m.solver.p, float)
     lay = next(lay for lay in model.layout if abs(v[lay.q0 + 4]) > 0.99)
     name = m.problem.bags[lay.bag].name

@@ -12,8 +12,8 @@ solver's tolerance only, and once a stability verdict differed (true against nul
 earlier test's LocalCluster with dask's defaults had left one-thread BLAS/OpenMP caps in
 this process's environment, which the engine's workers inherited. The engine now starts
 its workers in the driver's environment (test_study_grid, the thread caps test), and
-after the rest of the suite in one process this test passes; the tolerances stay, since
-min_curvature's last digits vary from call to call (docs/theory.md section 7), so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
+after the rest of the suite in one process this test passes; the tolerances stay, for
+the solves' rounding within the whole suite, so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
 absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
 absolute; the sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4
 relative; the stability check's smallest curvature to 1e-9 relative.

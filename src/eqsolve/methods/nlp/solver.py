@@ -20,7 +20,7 @@ from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.ipopt import IPOPT_TOL, NLPSolver, Solution, solve_with_retries
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
-from eqsolve.methods.nlp.stability import state_stability
+from eqsolve.methods.nlp.stability import state_stability, unchecked
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.errors import InputError
 from eqsolve.methods.skeleton import (CAPSIZES, CONTACT_FRACTION, HEEL_LIMIT_FREE_DEG, Attempt,
@@ -249,8 +249,7 @@ def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
         sol.iterations = iterations
         outcome = state_outcome(solver, sol, wall, heeling_moment=M_h)[0]
         # not checked: the heel is an unknown here, not imposed
-        outcome.record.update({"stable": None, "min_curvature": None,
-                               "refinement": no_refinement(), "branches": []})
+        outcome.record.update({**unchecked(), "refinement": no_refinement(), "branches": []})
     if progress:
         progress(1, 1, outcome.record["heel_deg"])
     settings_out = {**stamped_settings(solver, build_s), "heeling_moment_Nm": M_h,

@@ -75,8 +75,42 @@ SIGMA = -1e-9  # the first shift, NLP units (m per unit^2): below 0 so a neutral
 #: curvature that is the mesh's").
 STABLE_TOL = 1e-10
 LANCZOS_STEPS = 120  # at most; the bundled states take 10-40
-LANCZOS_TOL = 1e-10  # stop when the top Ritz pair's residual is below this times theta
+LANCZOS_TOL = 1e-8  # stop when the top Ritz pair's residual is below this times theta
 SHIFT_TRIES = 60  # shifts tried below SIGMA for a state with negative curvature
+
+
+class _SparseCall:
+    """A CasADi Function evaluated straight into numpy buffers (Function.buffer), its
+    outputs as numpy arrays or scipy csc matrices of their fixed sparsity: converting a
+    DM's nonzeros through Python lists cost more than the Hessian's evaluation."""
+
+    def __init__(self, fn):
+        self.buf, self.trigger = fn.buffer()
+        self.out, self.shapes = [], []
+        for j in range(fn.n_out()):
+            sp = fn.sparsity_out(j)
+            self.out.append(np.zeros(sp.nnz()))
+            self.shapes.append((sp.shape, np.asarray(sp.row()), np.asarray(sp.colind()),
+                                sp.is_dense() and sp.shape[1] == 1))
+            self.buf.set_res(j, memoryview(self.out[-1]))
+
+    def __call__(self, *args):
+        keep = [np.ascontiguousarray(a, dtype=float).ravel() for a in args]
+        for i, a in enumerate(keep):
+            self.buf.set_arg(i, memoryview(a))
+        self.trigger()
+        res = []
+        for o, (shape, row, colind, vector) in zip(self.out, self.shapes):
+            res.append(o.copy() if vector else
+                       sps.csc_matrix((o.copy(), row, colind), shape=shape))
+        return res
+
+
+def _sparse_call(nlp, name):
+    cache = nlp.__dict__.setdefault("_stability_calls", {})
+    if name not in cache:
+        cache[name] = _SparseCall(getattr(nlp, name))
+    return cache[name]
 
 
 def active_system(solver, sol):
@@ -86,11 +120,10 @@ def active_system(solver, sol):
     p = np.asarray(solver.p, float)
     x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
     lbx, ubx, lbg, ubg = model.bounds(sol.heel)
-    H = _to_csc(nlp.hess_lag(x, p, 1.0, lam_g))
-    H = (H + H.T - sps.diags(H.diagonal())).tocsc()
-    g, J = nlp.jac_g(x, p)
-    g = np.asarray(g, float).ravel()
-    J = _to_csc(J).tocsr()
+    (H,) = _sparse_call(nlp, "hess_lag")(x, p, [1.0], lam_g)
+    H = (H + sps.triu(H, 1).T).tocsc()  # hess_lag gives the upper triangle
+    g, J = _sparse_call(nlp, "jac_g")(x, p)
+    J = J.tocsr()
     eq = lbg == ubg
     ratio, _ = _ratio(g, lbg, ubg, lam_g)
     rows = np.flatnonzero(eq | (ratio > 1.0))
@@ -285,15 +318,23 @@ def unchecked() -> dict:
     return {"stable": None, "min_curvature": None, "soft_mode": None}
 
 
+def verdict(H, JA):
+    """(stable, lambda_min, its eigenvector) of the reduced Hessian of H on null(J_A)
+    (module doc): stable when no eigenvalue is below SIGMA and lambda_min > STABLE_TOL,
+    so a singular reduced Hessian reads false."""
+    lam, v, below = smallest_eigenpair(H, JA)
+    return bool(below == 0 and lam > STABLE_TOL), float(lam), v
+
+
 def state_stability(solver, sol) -> dict:
     """{"stable", "min_curvature", "soft_mode"} of a converged state at an imposed heel
     (module doc); all None only where the factorisation fails."""
     try:
         H, JA = active_system(solver, sol)
-        lam, v, below = smallest_eigenpair(H, JA)
+        stable, lam, v = verdict(H, JA)
     except (RuntimeError, ValueError, np.linalg.LinAlgError):
         return unchecked()
     if not np.isfinite(lam):
         return unchecked()
-    return {"stable": bool(below == 0 and lam > STABLE_TOL), "min_curvature": float(lam),
+    return {"stable": stable, "min_curvature": lam,
             "soft_mode": soft_mode(solver.model, sol.x, v)}
