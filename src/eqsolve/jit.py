@@ -14,11 +14,20 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 import casadi as ca
 
 CFLAGS = ["-O2", "-shared", "-fPIC", "-fno-math-errno"]
+
+_COMPILE_S = [0.0]  # seconds this process spent in the C compiler (compile_seconds)
+
+
+def compile_seconds() -> float:
+    """Seconds this process has spent compiling kernels so far; a run's share is the
+    difference across it (the curve's timing_s.compile)."""
+    return _COMPILE_S[0]
 
 
 def cache_dir() -> Path:
@@ -54,6 +63,7 @@ def compile_kernels(functions: dict) -> tuple[dict, bool]:
     key = hashlib.sha256((source + " ".join(CFLAGS) + ca.__version__).encode()).hexdigest()[:20]
     lib = cache_dir() / f"kernels_{key}.so"
     if not lib.exists():
+        t0 = time.perf_counter()
         try:
             lib.parent.mkdir(parents=True, exist_ok=True)
             with tempfile.TemporaryDirectory() as tmp:
@@ -67,4 +77,6 @@ def compile_kernels(functions: dict) -> tuple[dict, bool]:
                 os.replace(tmp_lib, lib)  # atomic: a parallel run sees all or nothing
         except (OSError, subprocess.SubprocessError):
             return dict(functions), False
+        finally:
+            _COMPILE_S[0] += time.perf_counter() - t0
     return {name: ca.external(name, str(lib)) for name in functions}, True

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -306,6 +307,7 @@ FIELDS = {"heels": "--heel", "method": "--method", "pressure": "--pressure",
 
 
 def execute(args) -> int:
+    t_start = time.perf_counter()
     req = read_request(args)
     problem = load(req.problem_file, req.max_elements)
     progress = Progress(enabled=not req.quiet)
@@ -337,10 +339,13 @@ def execute(args) -> int:
             raise InputError(CMDLINE, "--out", f"cannot write the results below "
                              f"{req.out_dir}: {err.strerror or err}")  # fmt: skip
 
+    closing = closing_line(document, time.perf_counter() - t_start)
     if req.json:
         out(dumps(document))
+        if not req.quiet:  # stdout is the document alone
+            sys.stderr.write(f"eqsolve: {closing}\n")
     else:
-        out(format_table(document, describe_bags(curve.problem, req.method)))
+        out(format_table(document, describe_bags(curve.problem, req.method)) + closing + "\n")
 
     failed = [s["heel_deg"] for s in document["states"] if not s.get("converged")]
     if failed:
@@ -377,6 +382,17 @@ def _f(v, fmt, none="-"):
     if "e" not in text and float(text) == 0.0:
         text = text.replace("-", " ")  # -0.00000 is noise around zero
     return text
+
+
+def closing_line(document, total_s) -> str:
+    """The run in one line: states converged, solver iterations (re-solves included)
+    and the command's wall time."""
+    states = document["states"]
+    n_conv = sum(1 for s in states if s.get("converged"))
+    iters = sum(int(s.get("iterations") or 0) for s in states)
+    what = "IPOPT iterations" if document["method"] == "nlp" else "iterations"
+    return (f"{n_conv} of {len(states)} states converged, {iters} {what}, "
+            f"{total_s:.1f} s in all")
 
 
 def format_table(document, bags_text) -> str:

@@ -37,8 +37,11 @@ class CurveOutcome:
                         the CLI adds rigid, pressure_override_Pa, method options)
     gm0_waterplane_m  : GM0 = Z_B + I_T / V - Z_G from the upright (0 deg)
                         equilibrium's waterplane, or None when 0 deg was not solved
+    timing_s          : {"build", "compile", "states", "total"} (s) of the run, set by
+                        methods.registry (docs/reference.md)
     """
 
     states: list
     settings: dict = field(default_factory=dict)
     gm0_waterplane_m: Optional[float] = None
+    timing_s: Optional[dict] = None

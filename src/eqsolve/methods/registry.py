@@ -22,10 +22,12 @@ module with a `solve_curve` and one `Method` row below.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from eqsolve.errors import InputError
+from eqsolve.jit import compile_seconds
 from eqsolve.methods import drainage
 from eqsolve.methods.nlp import solver as nlp_solver
 from eqsolve.methods.records import CurveOutcome, StateOutcome
@@ -241,6 +243,22 @@ def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
     return outcome
 
 
+def timed(outcome: CurveOutcome, t0: float, compile0: float) -> CurveOutcome:
+    """The run's timing_s (docs/reference.md): build (the method's set-up before the
+    states: the system, the NLP and its kernels, as the method stamps it in build_s),
+    compile (of which: compiling kernels to C, 0 with a warm cache), states (the rest:
+    the upright start, every state and its check) and total, measured from t0; and each
+    state's own timing_s where its method gave none (all of its wall time the solve)."""
+    total = time.perf_counter() - t0
+    build = float((outcome.settings or {}).get("build_s") or 0.0)
+    for state in outcome.states:
+        state.record.setdefault("timing_s", {"solve": float(state.record.get("wall_s") or 0.0),
+                                             "refine": 0.0, "check": 0.0})
+    outcome.timing_s = {"build": build, "compile": compile_seconds() - compile0,
+                        "states": max(total - build, 0.0), "total": total}
+    return outcome
+
+
 def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
     """Every state not converged: the rigid start the continuation needs does not exist."""
     reason = f"no equilibrium: {err}"
@@ -252,11 +270,12 @@ def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
     resolved = m.resolve(settings)
+    t0, c0 = time.perf_counter(), compile_seconds()
     try:
         outcome = m.solve_curve(problem, list(heels_deg), resolved, progress)
     except NoEquilibrium as err:
         outcome = no_equilibrium(problem, list(heels_deg), err)
-    return accepted(problem, outcome)
+    return timed(accepted(problem, outcome), t0, c0)
 
 
 def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
@@ -269,8 +288,9 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
         raise InputError("settings", "heel", f"method {m.name} has no free heel "
                          f"(methods with one: {with_free})")  # fmt: skip
     resolved = m.resolve(settings)
+    t0, c0 = time.perf_counter(), compile_seconds()
     try:
         outcome = m.solve_free(problem, resolved, heeling_moment_Nm, progress)
     except NoEquilibrium as err:
         outcome = no_equilibrium(problem, [None], err, heel_free=True)
-    return accepted(problem, outcome)
+    return timed(accepted(problem, outcome), t0, c0)

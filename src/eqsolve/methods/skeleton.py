@@ -269,6 +269,8 @@ class ContinuationMethod:
 
     # ---- adaptive continuation (module doc)
     adaptive = False
+    #: seconds the last converged_outcome spent checking its state (timing_s.check)
+    check_s = 0.0
 
     def measure(self, attempt: Attempt, heel_deg: float) -> Measure:
         """M, W and the bags in contact of a converged attempt (adaptive methods)."""
@@ -383,6 +385,7 @@ class ContinuationMethod:
             side = i >= start
             t0 = time.perf_counter()
             attempt = self.solve_state(np.radians(heel_deg), starts.get(side, upright))
+            t_solve = time.perf_counter() - t0
             extra = None
             if self.adaptive and attempt.converged:
                 if side in hist:
@@ -394,6 +397,7 @@ class ContinuationMethod:
                     refinement, branches = no_refinement(), []
                 extra = {"refinement": refinement, "branches": branches}
             wall = time.perf_counter() - t0
+            self.check_s = 0.0
             if attempt.converged:
                 outcomes[i], gm = self.converged_outcome(attempt, heel_deg, wall)
                 if extra is not None:
@@ -402,6 +406,12 @@ class ContinuationMethod:
                     gm0 = gm
             else:
                 outcomes[i] = self.failed_outcome(attempt, heel_deg, wall)
+            # solve: the direct step (its retries included); refine: the adaptive
+            # continuation's re-solves through intermediate heels; check: the method's
+            # verification of the state (nlp: the second-order check, check_s)
+            refine = wall - t_solve if self.adaptive else 0.0
+            outcomes[i].record["timing_s"] = {"solve": wall - refine, "refine": refine,
+                                              "check": float(self.check_s)}
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt

@@ -183,7 +183,9 @@ class NLP(ContinuationMethod):
 
     def converged_outcome(self, attempt, heel_deg, wall_s):
         outcome, gm = state_outcome(self.solver, attempt.result, wall_s, heel_deg)
+        t0 = time.perf_counter()
         outcome.record.update(state_stability(self.solver, attempt.result))
+        self.check_s = time.perf_counter() - t0
         if self.sensitivity:
             outcome.record["sensitivity"] = state_sensitivities(self.solver, attempt.result)
         return outcome, gm
