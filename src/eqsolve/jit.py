@@ -2,8 +2,9 @@
 
 The element Hessian kernels run on thousands of elements every IPOPT iteration; in
 CasADi's SX virtual machine they cost ~8 ns an instruction, compiled C about a sixth
-of that. The library is keyed by the hash of the generated source, so a second run
-(and every later state) pays nothing. Without a C compiler, or with EQSOLVE_NO_JIT=1,
+of that. Each kernel's library is keyed by the hash of its generated source, so a
+second run (and every later state, and every problem whose kernels are the same) pays
+nothing. Without a C compiler, or with EQSOLVE_NO_JIT=1,
 the kernels run interpreted: same numbers, slower.
 """
 
@@ -46,37 +47,62 @@ def compiler():
 def compile_kernels(functions: dict) -> tuple[dict, bool]:
     """{name: casadi.Function} -> ({name: compiled or original Function}, compiled?).
 
-    Names must be valid C identifiers and unique.
+    Names must be valid C identifiers and unique. Each function is its own library,
+    keyed by the hash of its generated source: a kernel that holds no number of the
+    problem (methods/nlp/model.py) is compiled once per install and found again by every
+    later problem that uses it, whatever else that problem needs. The missing ones are
+    compiled side by side, as many at a time as there are cores.
     """
     cc = compiler()
     if cc is None or not functions:
         return dict(functions), False
-    gen = ca.CodeGenerator("eqsolve_kernels.c", {"with_header": False})
-    renamed = {}
+    libs, todo = {}, []
     for name, f in functions.items():
         # Renamed copies (the C symbol is the name); MX functions (conditionals) as MX.
         args = f.sx_in() if f.is_a("SXFunction") else f.mx_in()
         g = ca.Function(name, args, f.call(args), f.name_in(), f.name_out())
+        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         gen.add(g)
-        renamed[name] = g
-    source = gen.dump()
-    key = hashlib.sha256((source + " ".join(CFLAGS) + ca.__version__).encode()).hexdigest()[:20]
-    lib = cache_dir() / f"kernels_{key}.so"
-    if not lib.exists():
+        source = gen.dump()
+        key = hashlib.sha256((source + " ".join(CFLAGS) + ca.__version__).encode()).hexdigest()[:20]
+        lib = cache_dir() / f"kernel_{key}.so"
+        libs[name] = lib
+        if not lib.exists():
+            todo.append((source, lib))
+    if todo:
         t0 = time.perf_counter()
         try:
-            lib.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory() as tmp:
-                c_file = Path(tmp) / "k.c"
-                c_file.write_text(source)
-                out = Path(tmp) / "k.so"
-                subprocess.run([cc, *CFLAGS, str(c_file), "-o", str(out), "-lm"], check=True,
-                               capture_output=True, timeout=600)
-                tmp_lib = lib.with_suffix(f".{os.getpid()}.tmp")
-                shutil.copyfile(out, tmp_lib)
-                os.replace(tmp_lib, lib)  # atomic: a parallel run sees all or nothing
+            _compile_all(cc, todo)
         except (OSError, subprocess.SubprocessError):
             return dict(functions), False
         finally:
             _COMPILE_S[0] += time.perf_counter() - t0
-    return {name: ca.external(name, str(lib)) for name in functions}, True
+    return {name: ca.external(name, str(lib)) for name, lib in libs.items()}, True
+
+
+def _compile_all(cc, todo):
+    """Compile (source, library path) pairs, os.cpu_count() at a time; each library is
+    written under a temporary name and moved into place (atomic: a parallel run sees all
+    or nothing)."""
+    cache_dir().mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs = []
+        for i, (source, lib) in enumerate(todo):
+            c_file = Path(tmp) / f"k{i}.c"
+            c_file.write_text(source)
+            jobs.append((c_file, Path(tmp) / f"k{i}.so", lib))
+        width = max(1, os.cpu_count() or 1)
+        for start in range(0, len(jobs), width):
+            batch = jobs[start : start + width]
+            procs = [subprocess.Popen([cc, *CFLAGS, str(c), "-o", str(o), "-lm"],
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                     for c, o, _ in batch]
+            for p in procs:
+                p.communicate(timeout=600)
+            for p in procs:
+                if p.returncode != 0:
+                    raise subprocess.CalledProcessError(p.returncode, cc)
+            for _, o, lib in batch:
+                tmp_lib = lib.with_suffix(f".{os.getpid()}.tmp")
+                shutil.copyfile(o, tmp_lib)
+                os.replace(tmp_lib, lib)

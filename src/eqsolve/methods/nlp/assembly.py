@@ -10,6 +10,7 @@ handed to IPOPT as `hess_lag`.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from dataclasses import dataclass
 from typing import Optional
@@ -55,6 +56,10 @@ class ElementGroup:
     chain    : None, or (place, outer): casadi.Functions with kernel(x, p) =
              outer(place(x, p), p), place (x, p) -> y (n_y, 1) with n_y < n_loc. The
              element Hessian is then taken by the chain rule (chain_rule_hessian).
+    scale    : a constant factor on every element's value and derivatives, applied
+             outside the kernel (the objective's 1 / W): the compiled kernels then hold
+             no number of the problem, so one compiled kernel serves every problem
+             (jit.py's cache).
     """
 
     name: str
@@ -66,6 +71,7 @@ class ElementGroup:
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
     chain: Optional[tuple] = None
+    scale: float = 1.0
 
     def hessian_map(self, fn: ca.Function) -> ca.Function:
         """fn mapped over the elements, on THREADS threads for a `parallel` group."""
@@ -105,7 +111,10 @@ class ElementGroup:
         assembled functions below); else through the SX kernel (differentiable)."""
         kernel = getattr(self, "_value_kernel", None) if compiled else None
         f = (kernel or self.kernel).map(self.n_elements)
-        return f(self.local_inputs(x), self.local_params(p))
+        return self._scaled(f(self.local_inputs(x), self.local_params(p)))
+
+    def _scaled(self, v):
+        return v if self.scale == 1.0 else v * self.scale
 
     def gradient_kernel(self) -> ca.Function:
         """(x, p) -> (the element's value (1, 1), its gradient (n_loc, 1)): one kernel,
@@ -123,7 +132,7 @@ class ElementGroup:
         element-major)."""
         gk = self.gradient_kernel().map(self.n_elements)
         v, gr = gk(self.local_inputs(x), self.local_params(p))
-        return v, ca.reshape(gr, -1, 1)
+        return self._scaled(v), self._scaled(ca.reshape(gr, -1, 1))
 
     def hessian_kernel(self) -> tuple[ca.Function, np.ndarray, np.ndarray]:
         """(x, p, w) -> w * upper-triangular entries of the element Hessian, with the
@@ -293,7 +302,10 @@ class AssembledNLP:
                 if grp.zero_when is not None:
                     fn = _gated(fn, grp.zero_when)
                 key = fn.serialize()
-                name = unique.setdefault(key, (f"k{len(unique)}_{kind}", fn))[0]
+                # named by content, not by order: the same kernel has the same C source
+                # (and cached library) in every problem
+                digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+                name = unique.setdefault(key, (f"k{digest}_{kind}", fn))[0]
                 owner.append((grp, kind, name))
         compiled, ok = compile_kernels({name: fn for name, fn in unique.values()})
         for grp, kind, name in owner:
@@ -367,6 +379,7 @@ class AssembledNLP:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
+            w = grp._scaled(w)
             ent = grp.hessian_map(hk)(grp.local_inputs(self.x), grp.local_params(self.p), w)
             chunks.append(ca.reshape(ent, -1, 1))  # element-major, as rows_all
         for t, out in zip(self.dense_terms, self._dense_out):

@@ -87,20 +87,23 @@ def _place(q, Y, C0, R=None):
     return C0 + DISPLACEMENT_SCALE * q[0:3] + ca.mtimes(R, Y - C0)
 
 
-# The composed SX kernels of the NLP's terms, energies divided by the weight W; each
-# builds once per EquilibriumNLP (EquilibriumNLP._kernel) and serves every bag.
+# The composed SX kernels of the NLP's terms; each builds once per EquilibriumNLP
+# (EquilibriumNLP._kernel) and serves every bag. They hold no number of the problem:
+# every one is an input (element parameters, NLP parameters), and the energies are in J,
+# the objective's 1 / W the groups' scale (assembly.ElementGroup), so that the compiled
+# kernels of one problem serve every other (jit.py).
 
 
-def _rigid_gravity_kernel(W):
+def _rigid_gravity_kernel():
     """Rigid point mass: x = [h; r], p = [X (3), G (3), m (kg), g]."""
     x = ca.SX.sym("x", 4)
     p = ca.SX.sym("p", 8)
     return ca.Function(
-        "rigid_gravity", [x, p], [p[6] * p[7] * (ca.dot(x[1:4], p[0:3] - p[3:6]) + x[0]) / W]
+        "rigid_gravity", [x, p], [p[6] * p[7] * (ca.dot(x[1:4], p[0:3] - p[3:6]) + x[0])]
     )
 
 
-def _attitude_kernel(W):
+def _attitude_kernel():
     """Attitude: x = [trim, heel], p = e (3): -e . r(trim, heel), the nonlinear part of
     the row r_k - r_k(trim, heel) = 0."""
     x = ca.SX.sym("x", 2)
@@ -109,7 +112,7 @@ def _attitude_kernel(W):
     return ca.Function("attitude", [x, p], [-ca.dot(p, R[2, :].T)])
 
 
-def _bag_hydro_kernels(W):
+def _bag_hydro_kernels():
     """Flexible triangle, hydrostatics: x = [u (9), q (6)], p = [X_ref (9), C0 (3), rho g].
 
     (kernel, dry, chain): dry is its lowest vertex height (a triangle with none below
@@ -125,47 +128,47 @@ def _bag_hydro_kernels(W):
                              p[9:12], Rq) for j in range(3)])
     y = ca.SX.sym("y", 9)
     place = ca.Function("bag_place", [x, p], [Xw])
-    outer = ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12]) / W])
+    outer = ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12])])
     kernel = ca.Function("bag_hydro", [x, p], [outer(Xw, p)])
     dry = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
     return kernel, dry, (place, outer)
 
 
-def _node_gravity_kernel(W):
+def _node_gravity_kernel():
     """Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]."""
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 7)
     z = _place(x[3:9], p[0:3] + DISPLACEMENT_SCALE * x[0:3], p[3:6])[2]
-    return ca.Function("node_gravity", [x, p], [p[6] * z / W])
+    return ca.Function("node_gravity", [x, p], [p[6] * z])
 
 
-def _membrane_kernel(W):
+def _membrane_kernel():
     """Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]."""
     svk = svk_triangle_kernel()
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 21)
-    return ca.Function("membrane", [x, p], [svk(p[0:9] + DISPLACEMENT_SCALE * x, p[9:21]) / W])
+    return ca.Function("membrane", [x, p], [svk(p[0:9] + DISPLACEMENT_SCALE * x, p[9:21])])
 
 
-def _membrane_tf_kernel(W):
+def _membrane_tf_kernel():
     """Tension-field membrane (Bag.membrane): x = u (9),
     p = [X_ref (9), X_design (9), E, nu, t, eps]."""
     tf = tension_field_kernel()
     x = ca.SX.sym("x", 9)
     p = ca.SX.sym("p", 22)
-    return ca.Function("membrane_tf", [x, p], [tf(p[0:9] + DISPLACEMENT_SCALE * x, p[9:22]) / W])
+    return ca.Function("membrane_tf", [x, p], [tf(p[0:9] + DISPLACEMENT_SCALE * x, p[9:22])])
 
 
-def _bending_kernel(W):
+def _bending_kernel():
     """Bending hinge: x = u (12), p = [X_ref (12), k_b, theta0, l0, A0]."""
     bend = hinge_bending_kernel()
     x12 = ca.SX.sym("x", 12)
     p = ca.SX.sym("p", 16)
     return ca.Function("bending", [x12, p],
-                       [bend(p[0:12] + DISPLACEMENT_SCALE * x12, p[12:16]) / W])
+                       [bend(p[0:12] + DISPLACEMENT_SCALE * x12, p[12:16])])
 
 
-def _volume_kernel(W):
+def _volume_kernel():
     """Volume, constraint part: x = u (9), p = [X_ref (9), 1/V0]."""
     vol = enclosed_volume_triangle_kernel()
     x = ca.SX.sym("x", 9)
@@ -174,7 +177,7 @@ def _volume_kernel(W):
                        [-vol(p[0:9] + DISPLACEMENT_SCALE * x, ca.SX(0, 1)) * p[9]])
 
 
-def _strap_kernels(W):
+def _strap_kernels():
     """Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e
     (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
     (x = [pose; u (3); q (6); e / STRAP_SCALE],
@@ -185,7 +188,7 @@ def _strap_kernels(W):
     x = ca.SX.sym("x", 1)
     p = ca.SX.sym("p", 2)
     e = STRAP_SCALE * x[0]
-    energy = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e / W])
+    energy = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e])
     x = ca.SX.sym("x", 13)
     p = ca.SX.sym("p", 13)
     d = (_place(x[6:12], p[6:9] + DISPLACEMENT_SCALE * x[3:6], p[9:12])
@@ -345,9 +348,9 @@ class EquilibriumNLP:
             self._refs[lay.bag] = (Xr, Xr.mean(axis=0))
 
     def _kernel(self, build):
-        """build(W): the kernel(s) of a term, built on first use by this NLP."""
+        """build(): the kernel(s) of a term, built on first use by this NLP."""
         if build not in self._kernels:
-            self._kernels[build] = build(self.W)
+            self._kernels[build] = build()
         return self._kernels[build]
 
     def _linear(self, rows, cols, values):
@@ -398,7 +401,7 @@ class EquilibriumNLP:
         hr = np.array([0, 3, 4, 5])
         self.groups.append(ElementGroup("rigid_gravity", self._kernel(_rigid_gravity_kernel),
                                         np.tile(hr, (len(pts), 1)), par,
-                                        p_map=np.asarray(pmap, int)))
+                                        p_map=np.asarray(pmap, int), scale=1 / self.W))
 
     def _attitude(self):
         """Rows 1-3: r - r(trim, heel) = 0, their nonlinear part."""
@@ -422,12 +425,13 @@ class EquilibriumNLP:
         self.groups.append(ElementGroup(
             f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
             np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)), np.full((b.nf, 1), self.rho_g)]),
-            zero_when=dry, parallel=True, chain=chain))
+            zero_when=dry, parallel=True, chain=chain, scale=1 / self.W))
 
     def _bag_gravity(self, b: "_BagTerms"):
         self.groups.append(ElementGroup(
             f"{b.name}_gravity", self._kernel(_node_gravity_kernel), np.hstack([b.unode, b.qn]),
-            np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]])))
+            np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]]),
+            scale=1 / self.W))
 
     def _bag_gauge(self, b: "_BagTerms"):
         """Gauge rows (linear): the shape Y carries no net translation or infinitesimal
@@ -452,7 +456,7 @@ class EquilibriumNLP:
             kernel, mat = _membrane_tf_kernel, mat + [bag.membrane_width]
         self.groups.append(ElementGroup(
             f"{b.name}_membrane", self._kernel(kernel), b.utri,
-            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))])))
+            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))]), scale=1 / self.W))
 
     def _bag_bending(self, b: "_BagTerms"):
         D = b.bag.plate_bending_stiffness
@@ -464,7 +468,7 @@ class EquilibriumNLP:
         self.groups.append(ElementGroup(
             f"{b.name}_bending", self._kernel(_bending_kernel), b.unode[hinges].reshape(-1, 12),
             np.hstack([b.Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
-                       theta0[:, None], l0[:, None], A0[:, None]])))
+                       theta0[:, None], l0[:, None], A0[:, None]]), scale=1 / self.W))
 
     def _bag_volume(self, b: "_BagTerms"):
         """The row v - Vol(Y)/V0 = 0: its volume part here, v linear."""
@@ -485,7 +489,7 @@ class EquilibriumNLP:
         par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
                         for st, L0 in zip(straps, bs.strap_rest)])
         self.groups.append(ElementGroup(f"{b.name}_straps", energy,
-                                        e_idx[:, None], par))
+                                        e_idx[:, None], par, scale=1 / self.W))
         par = np.array([[*st.anchor, *self.G, *b.Xr[j], *b.C0, L0]
                         for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
         idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
@@ -495,14 +499,14 @@ class EquilibriumNLP:
 
     def _bag_contact(self, b: "_BagTerms"):
         """phi_hull(body-frame position of each node) >= 0; x = [pose; u; q],
-        p = [X_ref; C0]."""
+        p = [X_ref; C0; G]."""
         if self.phi is None:
             return
-        x, p = ca.SX.sym("x", 12), ca.SX.sym("p", 6)
+        x, p = ca.SX.sym("x", 12), ca.SX.sym("p", 9)
         pose = x[0:3]
         R = rotation(pose[2], pose[1], ca)
         Xw = _place(x[6:12], p[0:3] + DISPLACEMENT_SCALE * x[3:6], p[3:6])
-        body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + ca.DM(self.G)
+        body = ca.mtimes(R.T, Xw - ca.vertcat(0, 0, pose[0])) + p[6:9]
         y = ca.SX.sym("y", 3)
         chain = (ca.Function("contact_place", [x, p], [body]),
                  ca.Function("contact_phi", [y, p], [self.phi(y)]))
@@ -510,7 +514,8 @@ class EquilibriumNLP:
         Xr = b.Xr
         idx = np.hstack([np.tile(np.arange(3), (len(Xr), 1)), b.unode, b.qn])
         self.groups.append(ElementGroup(
-            f"{b.name}_contact", kern, idx, np.hstack([Xr, np.tile(b.C0, (len(Xr), 1))]),
+            f"{b.name}_contact", kern, idx,
+            np.hstack([Xr, np.tile(b.C0, (len(Xr), 1)), np.tile(self.G, (len(Xr), 1))]),
             rows=b.lay.contact_row0 + np.arange(len(Xr)), parallel=True, chain=chain))
 
     def _bag_gas(self, b: "_BagTerms"):
@@ -518,12 +523,12 @@ class EquilibriumNLP:
         gas = gas_kernel(bag.gas)
         V0 = b.bs.design_volume
         xs, ps = ca.SX.sym("x", 1), ca.SX.sym("p", 4)
-        kern = ca.Function("gas", [xs, ps], [gas(V0 * xs, ps) / self.W])
+        kern = ca.Function("gas", [xs, ps], [gas(ps[1] * xs, ps)])  # ps[1] = V0
         self.groups.append(ElementGroup(
             f"{b.name}_gas", kern, np.array([[lay.v]]),
             np.array([[bag.pressure, V0, self.system.problem.environment.atmospheric_pressure,
                        bag.heat_capacity_ratio]]),
-            p_map=np.array([[lay.bag, -1, -1, -1]])))
+            p_map=np.array([[lay.bag, -1, -1, -1]]), scale=1 / self.W))
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
