@@ -56,10 +56,9 @@ class ElementGroup:
     chain    : None, or (place, outer): casadi.Functions with kernel(x, p) =
              outer(place(x, p), p), place (x, p) -> y (n_y, 1) with n_y < n_loc. The
              element Hessian is then taken by the chain rule (chain_rule_hessian).
-    scale    : a constant factor on every element's value and derivatives, applied
-             outside the kernel (the objective's 1 / W): the compiled kernels then hold
-             no number of the problem, so one compiled kernel serves every problem
-             (jit.py's cache).
+    divisor  : a constant every element's value and derivatives are divided by, outside
+             the kernel (the objective's W): the compiled kernels then hold no number of
+             the problem, so one compiled kernel serves every problem (jit.py's cache).
     """
 
     name: str
@@ -71,7 +70,7 @@ class ElementGroup:
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
     chain: Optional[tuple] = None
-    scale: float = 1.0
+    divisor: float = 1.0
 
     def hessian_map(self, fn: ca.Function) -> ca.Function:
         """fn mapped over the elements, on THREADS threads for a `parallel` group."""
@@ -114,7 +113,7 @@ class ElementGroup:
         return self._scaled(f(self.local_inputs(x), self.local_params(p)))
 
     def _scaled(self, v):
-        return v if self.scale == 1.0 else v * self.scale
+        return v if self.divisor == 1.0 else v / self.divisor
 
     def gradient_kernel(self) -> ca.Function:
         """(x, p) -> (the element's value (1, 1), its gradient (n_loc, 1)): one kernel,

@@ -90,7 +90,7 @@ def _place(q, Y, C0, R=None):
 # The composed SX kernels of the NLP's terms; each builds once per EquilibriumNLP
 # (EquilibriumNLP._kernel) and serves every bag. They hold no number of the problem:
 # every one is an input (element parameters, NLP parameters), and the energies are in J,
-# the objective's 1 / W the groups' scale (assembly.ElementGroup), so that the compiled
+# the objective's W the groups' divisor (assembly.ElementGroup), so that the compiled
 # kernels of one problem serve every other (jit.py).
 
 
@@ -401,7 +401,7 @@ class EquilibriumNLP:
         hr = np.array([0, 3, 4, 5])
         self.groups.append(ElementGroup("rigid_gravity", self._kernel(_rigid_gravity_kernel),
                                         np.tile(hr, (len(pts), 1)), par,
-                                        p_map=np.asarray(pmap, int), scale=1 / self.W))
+                                        p_map=np.asarray(pmap, int), divisor=self.W))
 
     def _attitude(self):
         """Rows 1-3: r - r(trim, heel) = 0, their nonlinear part."""
@@ -425,13 +425,13 @@ class EquilibriumNLP:
         self.groups.append(ElementGroup(
             f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
             np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)), np.full((b.nf, 1), self.rho_g)]),
-            zero_when=dry, parallel=True, chain=chain, scale=1 / self.W))
+            zero_when=dry, parallel=True, chain=chain, divisor=self.W))
 
     def _bag_gravity(self, b: "_BagTerms"):
         self.groups.append(ElementGroup(
             f"{b.name}_gravity", self._kernel(_node_gravity_kernel), np.hstack([b.unode, b.qn]),
             np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]]),
-            scale=1 / self.W))
+            divisor=self.W))
 
     def _bag_gauge(self, b: "_BagTerms"):
         """Gauge rows (linear): the shape Y carries no net translation or infinitesimal
@@ -456,7 +456,7 @@ class EquilibriumNLP:
             kernel, mat = _membrane_tf_kernel, mat + [bag.membrane_width]
         self.groups.append(ElementGroup(
             f"{b.name}_membrane", self._kernel(kernel), b.utri,
-            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))]), scale=1 / self.W))
+            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))]), divisor=self.W))
 
     def _bag_bending(self, b: "_BagTerms"):
         D = b.bag.plate_bending_stiffness
@@ -468,7 +468,7 @@ class EquilibriumNLP:
         self.groups.append(ElementGroup(
             f"{b.name}_bending", self._kernel(_bending_kernel), b.unode[hinges].reshape(-1, 12),
             np.hstack([b.Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
-                       theta0[:, None], l0[:, None], A0[:, None]]), scale=1 / self.W))
+                       theta0[:, None], l0[:, None], A0[:, None]]), divisor=self.W))
 
     def _bag_volume(self, b: "_BagTerms"):
         """The row v - Vol(Y)/V0 = 0: its volume part here, v linear."""
@@ -489,7 +489,7 @@ class EquilibriumNLP:
         par = np.array([[axial_stiffness(st.youngs_modulus, st.width, st.thickness), L0]
                         for st, L0 in zip(straps, bs.strap_rest)])
         self.groups.append(ElementGroup(f"{b.name}_straps", energy,
-                                        e_idx[:, None], par, scale=1 / self.W))
+                                        e_idx[:, None], par, divisor=self.W))
         par = np.array([[*st.anchor, *self.G, *b.Xr[j], *b.C0, L0]
                         for st, j, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)])
         idx = np.hstack([np.tile(np.arange(3), (len(straps), 1)),
@@ -528,7 +528,7 @@ class EquilibriumNLP:
             f"{b.name}_gas", kern, np.array([[lay.v]]),
             np.array([[bag.pressure, V0, self.system.problem.environment.atmospheric_pressure,
                        bag.heat_capacity_ratio]]),
-            p_map=np.array([[lay.bag, -1, -1, -1]]), scale=1 / self.W))
+            p_map=np.array([[lay.bag, -1, -1, -1]]), divisor=self.W))
 
     def reference_positions(self, lay: Layout) -> np.ndarray:
         """(n, 3) world positions X_ref of a flexible bag's nodes (u = 0), m."""
