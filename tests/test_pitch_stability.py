@@ -184,7 +184,8 @@ def test_nlp_records_carry_stable_and_min_curvature():
                             {"sensitivity": False})
     r = curve.states[0].record
     assert r["stable"] is True and r["min_curvature"] > 0
-    assert list(r)[-5:] == ["stable", "min_curvature", "soft_mode", "refinement", "branches"]
+    assert list(r)[-6:] == ["stable", "min_curvature", "soft_mode", "refinement", "branches",
+                            "timing_s"]
     assert set(r["refinement"]) == {"reason", "intermediate_heels_deg", "iterations",
                                     "converged"}
     assert r["branches"] == []
