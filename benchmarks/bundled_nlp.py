@@ -69,6 +69,11 @@ def main(argv=None):
                            "refined_heels_deg": [r["heel_deg"] for r, f in zip(rows, refined)
                                                  if f.get("reason")],
                            "n_unknowns": curve.settings["n_unknowns"],
+                           "check_s": sum(s.record["timing_s"]["check"] for s in curve.states
+                                          if s.record.get("converged")),
+                           "compile_s": curve.timing_s["compile"] if curve.timing_s else None,
+                           "null_verdicts": sum(s.record.get("stable") is None
+                                                for s in curve.states),
                            "mean_s_per_state_after_first": float(np.mean(after)),
                            "max_s_per_state_after_first": float(np.max(after)),
                            "states": rows}
@@ -84,6 +89,11 @@ def main(argv=None):
         print(f"  {r['heel_deg']:5.1f} deg  {r['wall_s']:7.2f} s  {r['iterations']:4d} it  "
               f"M {r['M_Nm']}")
 
+    path = ROOT / "benchmarks" / "bundled_nlp.json"
+    if "--skip-scaling" in args and path.exists():  # keep the last scaling rows
+        old = json.loads(path.read_text()).get("mesh_scaling")
+        if old is not None:
+            out["mesh_scaling"] = old
     if "--skip-scaling" not in args:
         scal = []
         for size in (0.06, 0.05, 0.04):
@@ -104,7 +114,7 @@ def main(argv=None):
         out["mesh_scaling"] = {"rows": scal, "fitted_exponent": slope}
         print(f"time per iteration ~ n_unknowns^{slope:.2f}")
 
-    (ROOT / "benchmarks" / "bundled_nlp.json").write_text(json.dumps(out, indent=2))
+    path.write_text(json.dumps(out, indent=2))
 
 
 if __name__ == "__main__":
