@@ -13,6 +13,7 @@ import io
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -323,7 +324,11 @@ def test_readme_example_prints_what_the_readme_says(capsys):
     expected = section.split("```")[3].strip("\n")
     assert command[:1] == ["eqsolve"]
     assert eqsolve_main(command[1:]) == 0
-    assert capsys.readouterr().out.strip("\n").splitlines() == expected.splitlines()
+    got = capsys.readouterr().out.strip("\n").splitlines()
+    # the closing line's wall time is the machine's; the rest is the same to the digit
+    time_of = re.compile(r"[0-9.]+ s in all$")
+    assert [time_of.sub("T s in all", g) for g in got] == [
+        time_of.sub("T s in all", e) for e in expected.splitlines()]
 
 
 def test_negative_heel_start_as_separate_argument(monkeypatch):
