@@ -13,8 +13,8 @@ earlier test's LocalCluster with dask's defaults had left one-thread BLAS/OpenMP
 this process's environment, which the engine's workers inherited. The engine now starts
 its workers in the driver's environment (test_study_grid, the thread caps test), and
 after the rest of the suite in one process this test passes; the tolerances stay, for
-the solves' rounding within the whole suite, so the numbers are compared to 1e-6 relative, a hundred times that tolerance (1e-10
-absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
+the solves' rounding within the whole suite, so the numbers are compared to 1e-6
+relative, a hundred times that tolerance (1e-10 absolute for the values that are zero); the residuals, zero to rounding, to 1e-6
 absolute; the sensitivities' KKT diagnostics, ratios of numbers near zero, to 1e-4
 relative; the stability check's smallest curvature to 1e-9 relative.
 
