@@ -114,7 +114,7 @@ SUMMARY_KEYS = {
 CRITERIA_KEYS = {"area_0_30", "area_0_40", "area_30_40", "gz_at_30_or_more",
                  "angle_of_max_gz", "gm0", "note"}  # fmt: skip
 TOP_KEYS = {"eqsolve_version", "problem", "method", "settings", "environment",
-            "total_mass_kg", "weight_N", "states", "summary"}  # fmt: skip
+            "total_mass_kg", "weight_N", "timing_s", "states", "summary"}  # fmt: skip
 
 
 @pytest.fixture

@@ -215,7 +215,7 @@ def coarse_barge(tmp_path_factory):
 
 
 def _without_wall(record):
-    return {k: v for k, v in record.items() if k != "wall_s"}
+    return {k: v for k, v in record.items() if k not in ("wall_s", "timing_s")}
 
 
 def test_relax_flexible_state_cli_equals_library(tmp_path, coarse_barge, capsys):

@@ -225,8 +225,8 @@ def test_rigid_comparison_is_the_drainage_document_of_the_rigid_problem(barge):
     assert set(entry) == {"states", "summary"}
     assert all(b["failed"] is False for s in entry["states"] for b in s["bags"])
     by_hand = drainage_document(barge.with_rigid_bags(), heels)
-    assert entry["states"] == [{**s, "wall_s": t["wall_s"]} for s, t in
-                               zip(by_hand["states"], entry["states"])]  # fmt: skip
+    assert entry["states"] == [{**s, "wall_s": t["wall_s"], "timing_s": t["timing_s"]}
+                               for s, t in zip(by_hand["states"], entry["states"])]  # fmt: skip
     assert entry["summary"] == by_hand["summary"]
     assert [s["heel_deg"] for s in entry["states"]] == heels
     # the document with its comparison stays strict JSON and the figure overlays it

@@ -64,7 +64,8 @@ failed = [[], ["port"]]
 def strip_walls(obj):
     """obj without its wall and CPU times (the fields a rerun may change)."""
     if isinstance(obj, dict):
-        return {k: strip_walls(v) for k, v in obj.items() if k not in ("wall_s", "cpu_s")}
+        return {k: strip_walls(v) for k, v in obj.items()
+                if k not in ("wall_s", "cpu_s", "timing_s")}
     if isinstance(obj, list):
         return [strip_walls(v) for v in obj]
     return obj
@@ -772,4 +773,4 @@ def test_two_processes_compiling_the_same_kernel(tmp_path):
         assert compiled is True
         assert value == pytest.approx(expect, rel=1e-14)
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert len(files) == 1 and files[0].startswith("kernels_") and files[0].endswith(".so")
+    assert len(files) == 1 and files[0].startswith("kernel_") and files[0].endswith(".so")
