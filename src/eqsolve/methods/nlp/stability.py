@@ -63,7 +63,7 @@ import scipy.sparse as sps
 
 from eqsolve.methods.nlp.ldl import factorise
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, rodrigues
-from eqsolve.methods.nlp.sensitivity import TINY, _ratio, _to_csc
+from eqsolve.methods.nlp.sensitivity import TINY, _ratio
 from eqsolve.physics.pose import rotation
 
 SIGMA = -1e-9  # the first shift, NLP units (m per unit^2): below 0 so a neutral K is regular
