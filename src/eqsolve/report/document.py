@@ -263,7 +263,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
             },
             "total_mass_kg": problem.total_mass,
             "weight_N": problem.weight,
-            **({"timing_s": curve.timing_s} if curve.timing_s is not None else {}),
+            "timing_s": curve.timing_s,  # null for a curve not run by methods.registry
             "states": records,
             "summary": summ,
         }
