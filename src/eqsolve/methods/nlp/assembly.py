@@ -10,6 +10,7 @@ handed to IPOPT as `hess_lag`.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from dataclasses import dataclass
 from typing import Optional
@@ -55,6 +56,9 @@ class ElementGroup:
     chain    : None, or (place, outer): casadi.Functions with kernel(x, p) =
              outer(place(x, p), p), place (x, p) -> y (n_y, 1) with n_y < n_loc. The
              element Hessian is then taken by the chain rule (chain_rule_hessian).
+    divisor  : a constant every element's value and derivatives are divided by, outside
+             the kernel (the objective's W): the compiled kernels then hold no number of
+             the problem, so one compiled kernel serves every problem (jit.py's cache).
     """
 
     name: str
@@ -66,6 +70,7 @@ class ElementGroup:
     zero_when: Optional[ca.Function] = None
     parallel: bool = False
     chain: Optional[tuple] = None
+    divisor: float = 1.0
 
     def hessian_map(self, fn: ca.Function) -> ca.Function:
         """fn mapped over the elements, on THREADS threads for a `parallel` group."""
@@ -105,7 +110,10 @@ class ElementGroup:
         assembled functions below); else through the SX kernel (differentiable)."""
         kernel = getattr(self, "_value_kernel", None) if compiled else None
         f = (kernel or self.kernel).map(self.n_elements)
-        return f(self.local_inputs(x), self.local_params(p))
+        return self._scaled(f(self.local_inputs(x), self.local_params(p)))
+
+    def _scaled(self, v):
+        return v if self.divisor == 1.0 else v / self.divisor
 
     def gradient_kernel(self) -> ca.Function:
         """(x, p) -> (the element's value (1, 1), its gradient (n_loc, 1)): one kernel,
@@ -123,7 +131,7 @@ class ElementGroup:
         element-major)."""
         gk = self.gradient_kernel().map(self.n_elements)
         v, gr = gk(self.local_inputs(x), self.local_params(p))
-        return v, ca.reshape(gr, -1, 1)
+        return self._scaled(v), self._scaled(ca.reshape(gr, -1, 1))
 
     #: A group that compiles its own kernels (compile_own) instead of through
     #: AssembledNLP._compile_kernels: one whose element is not one SX kernel
@@ -307,7 +315,10 @@ class AssembledNLP:
                 if grp.zero_when is not None:
                     fn = _gated(fn, grp.zero_when)
                 key = fn.serialize()
-                name = unique.setdefault(key, (f"k{len(unique)}_{kind}", fn))[0]
+                # named by content, not by order: the same kernel has the same C source
+                # (and cached library) in every problem
+                digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+                name = unique.setdefault(key, (f"k{digest}_{kind}", fn))[0]
                 owner.append((grp, kind, name))
         compiled, ok = compile_kernels({name: fn for name, fn in unique.values()})
         for grp, kind, name in owner:
@@ -377,6 +388,7 @@ class AssembledNLP:
                 w = ca.repmat(lam_f, 1, grp.n_elements)
             else:
                 w = lam_g[grp.rows.tolist()].T
+            w = grp._scaled(w)
             ent, a, b = grp.hessian_entries(self.x, self.p, w)
             gi, gj = grp.index[:, a], grp.index[:, b]  # (n_e, n_ut)
             rows_all.append(np.minimum(gi, gj).ravel())
