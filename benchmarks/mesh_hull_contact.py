@@ -132,10 +132,12 @@ def build_100k():
     base = load_problem(BUNDLED)
     hm = hull_mesh(dataclasses.replace(base.body.hull, mesh_size=0.0165))
     h = 0.5 * float(np.median(trimesh.Trimesh(hm.vertices, hm.faces).edges_unique_length))
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     g = build_grid_implicit(hm.vertices, hm.faces, h)
     return {"triangles": int(len(hm.faces)), "spacing_m": h, "stored_nodes": g.stored_nodes,
-            "build_s": time.perf_counter() - t}
+            "build_s": time.perf_counter() - t, "build_cpu_s": time.process_time() - c,
+            # the wall time depends on what else the machine runs
+            "load_average_1min": os.getloadavg()[0]}
 
 
 def main(argv=None):
@@ -156,11 +158,13 @@ def main(argv=None):
         sp = stl_problem(base, stl)
         tm = mesh_file.load_mesh_file(stl, 1.0)
         h = mesh_file.contact_resolution(sp.body.hull)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         implicit = build_grid_implicit(tm.vertices, tm.faces, h)
         out["implicit"] = {"triangles": int(len(tm.faces)), "spacing_m": h,
                            "band_m": implicit.band, "stored_nodes": implicit.stored_nodes,
-                           "build_s": time.perf_counter() - t}
+                           "build_s": time.perf_counter() - t,
+                           "build_cpu_s": time.process_time() - c,
+                           "load_average_1min": os.getloadavg()[0]}
         out["accuracy"] = accuracy(base, trimesh.Trimesh(tm.vertices, tm.faces), implicit)
         print(json.dumps(out, indent=1), flush=True)
         spi, its = seconds_per_iteration({"parametric": base, "stl": sp})

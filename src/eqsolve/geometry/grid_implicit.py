@@ -31,6 +31,8 @@ the measured figures and the default h).
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +45,8 @@ BAND_SPACINGS = 4.0
 Q_SAT = 32.0 / 45.0
 #: Evaluated in chunks of this many points (bounded memory for (n, 4, 4, 4) gathers).
 _CHUNK = 20_000
+#: Distance queries per thread below which one thread does them all.
+_PARALLEL_BATCH = 50_000
 
 
 def saturate(d, D):
@@ -206,9 +210,19 @@ def signed_distance(vertices, faces, points, sign: str = "pseudonormal") -> np.n
         return np.zeros(0)
     kind = (igl.SIGNED_DISTANCE_TYPE_PSEUDONORMAL if sign == "pseudonormal"
             else igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
-    out = igl.signed_distance(P, np.ascontiguousarray(vertices, float),
-                              np.ascontiguousarray(faces, np.int64), sign_type=kind)
-    return np.asarray(out[0], float)
+    V = np.ascontiguousarray(vertices, float)
+    F = np.ascontiguousarray(faces, np.int64)
+
+    def query(chunk):
+        return np.asarray(igl.signed_distance(chunk, V, F, sign_type=kind)[0], float)
+
+    # libigl's query is serial and releases the GIL: large batches go to one thread a
+    # core (each builds its own tree, a small cost against the queries).
+    n = min(os.cpu_count() or 1, 4, len(P) // _PARALLEL_BATCH)
+    if n <= 1:
+        return query(P)
+    with ThreadPoolExecutor(n) as pool:
+        return np.concatenate(list(pool.map(query, np.array_split(P, n))))
 
 
 def _band_bricks(tri, origin, h, nb, reach):
