@@ -140,11 +140,34 @@ def build_100k():
             "load_average_1min": os.getloadavg()[0]}
 
 
+def build_only(path):
+    """The two build figures measured again, written into the results file at `path`."""
+    out = json.loads(Path(path).read_text()) if path else {}
+    out["implicit_100k"] = build_100k()
+    base = load_problem(BUNDLED)
+    hm = hull_mesh(dataclasses.replace(base.body.hull, mesh_size=0.025))
+    h = 0.5 * float(np.median(trimesh.Trimesh(hm.vertices, hm.faces).edges_unique_length))
+    t, c = time.perf_counter(), time.process_time()
+    g = build_grid_implicit(hm.vertices, hm.faces, h)
+    out.setdefault("implicit", {}).update(
+        {"triangles": int(len(hm.faces)), "spacing_m": h, "stored_nodes": g.stored_nodes,
+         "build_s": time.perf_counter() - t, "build_cpu_s": time.process_time() - c,
+         "load_average_1min": os.getloadavg()[0]})
+    print(json.dumps({k: out[k] for k in ("implicit", "implicit_100k")}, indent=1))
+    if path:
+        Path(path).write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--heel", default="0:10:60")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--build-only", action="store_true",
+                    help="measure the implicit's build again and update --out's file")
     args = ap.parse_args(argv)
+    if args.build_only:
+        return build_only(args.out)
     out = {"command": "python benchmarks/mesh_hull_contact.py --heel " + args.heel}
     base = load_problem(BUNDLED)
     base = dataclasses.replace(base, body=dataclasses.replace(
