@@ -3,7 +3,8 @@
 Every function takes ``triangles : (m, 3, 3) float, m``: world coordinates of the
 faces of one or several closed, outward-oriented surfaces concatenated (vertices
 counter-clockwise seen from outside). The still water plane is z = 0, water
-below. Nothing here does I/O or keeps state.
+below. Nothing here does I/O or keeps state. The functions that take `wave` (a
+physics.wave.Wave) integrate beneath that wave's surface instead (physics.wave).
 
 Method (docs/theory-hydrostatics.md): the surface is clipped exactly at z = 0
 (`clip_below`), and every quantity is a closed-surface integral over the wet
@@ -17,6 +18,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+from eqsolve.physics import wave as _wave
 
 # --- tolerances (the only ones in this module) -------------------------------
 #
@@ -62,6 +65,12 @@ class Submerged(NamedTuple):
 
 
 # --- small helpers -----------------------------------------------------------
+
+
+def _waved(wave) -> bool:
+    """A wave of nonzero height: the integrals beneath it (physics.wave); height 0 is
+    calm water and takes the calm-water path, bit for bit."""
+    return wave is not None and not wave.calm
 
 
 def _as_triangles(triangles) -> np.ndarray:
@@ -223,7 +232,7 @@ def _enclosed_moments(tri: np.ndarray):
     return vol, first, r0
 
 
-def submerged_properties(triangles) -> Submerged:
+def submerged_properties(triangles, wave=None) -> Submerged:
     """Submerged volume, centre of buoyancy, potential and waterplane properties.
 
     triangles : (m, 3, 3) float, m, world coordinates of closed outward surface(s).
@@ -244,6 +253,8 @@ def submerged_properties(triangles) -> Submerged:
     is NaN-filled and i_xx = i_yy = i_xy = 0.
     """
     tri = _as_triangles(triangles)
+    if _waved(wave):
+        return _wave.submerged_properties(tri, wave)
     wet, _ = _clip(tri)
     scale = _extent(tri)
     if len(wet) == 0:
@@ -294,16 +305,18 @@ def hydrostatic_potential(triangles, rho: float, g: float) -> float:
     return rho * g * submerged_properties(triangles).potential_per_rho_g
 
 
-def wet_surface_area(triangles) -> float:
+def wet_surface_area(triangles, wave=None) -> float:
     """Area of the part of the surface with z <= 0, m^2.
 
     triangles : (m, 3, 3) float, m. Faces lying exactly in z = 0 count as wet.
     """
+    if _waved(wave):
+        return _wave.wet_surface_area(_as_triangles(triangles), wave)
     wet, _ = _clip(_as_triangles(triangles))
     return float(np.linalg.norm(_area_vectors(wet), axis=1).sum())
 
 
-def submerged_volume_per_surface(triangles, face_counts) -> np.ndarray:
+def submerged_volume_per_surface(triangles, face_counts, wave=None) -> np.ndarray:
     """Submerged volume of each of several concatenated closed surfaces, m^3.
 
     triangles   : (m, 3, 3) float, m, the surfaces' faces one after the other.
@@ -314,13 +327,15 @@ def submerged_volume_per_surface(triangles, face_counts) -> np.ndarray:
     counts = np.asarray(face_counts, dtype=np.intp).reshape(-1)
     if np.any(counts < 0) or counts.sum() != len(tri):
         raise ValueError(f"face_counts must be >= 0 and sum to {len(tri)}, got sum {counts.sum()}")
+    if _waved(wave):
+        return _wave.submerged_volume_per_surface(tri, wave, counts)
     surface = np.repeat(np.arange(len(counts)), counts)
     wet, src = _clip(tri)
     dv = _area_vectors(wet)[:, 2] * _mean1(wet[:, :, 2])
     return np.bincount(surface[src], weights=dv, minlength=len(counts)).astype(float)
 
 
-def pressure_loads_per_triangle(triangles, rho: float, g: float) -> np.ndarray:
+def pressure_loads_per_triangle(triangles, rho: float, g: float, wave=None) -> np.ndarray:
     """Exact resultant of the hydrostatic pressure on each face, N.
 
     triangles : (m, 3, 3) float, m; rho kg/m^3; g m/s^2.
@@ -329,6 +344,8 @@ def pressure_loads_per_triangle(triangles, rho: float, g: float) -> np.ndarray:
     wet pieces (zero for dry faces). The load points into the surface.
     """
     tri = _as_triangles(triangles)
+    if _waved(wave):
+        return _wave.pressure_loads_per_triangle(tri, wave, rho, g)
     wet, src = _clip(tri)
     f = rho * g * _mean1(wet[:, :, 2])[:, None] * _area_vectors(wet)
     out = np.zeros((len(tri), 3))
@@ -336,7 +353,7 @@ def pressure_loads_per_triangle(triangles, rho: float, g: float) -> np.ndarray:
     return out
 
 
-def hydrostatic_force_and_moment(triangles, rho: float, g: float, about):
+def hydrostatic_force_and_moment(triangles, rho: float, g: float, about, wave=None):
     """Resultant force (3,) N and moment (3,) N m of the hydrostatic pressure.
 
     triangles : (m, 3, 3) float, m; rho kg/m^3; g m/s^2; about : (3,) m, the
@@ -348,6 +365,8 @@ def hydrostatic_force_and_moment(triangles, rho: float, g: float, about):
     body F = (0, 0, rho g V_sub) and M = (r_B - about) x F (Archimedes).
     """
     tri = _as_triangles(triangles)
+    if _waved(wave):
+        return _wave.force_and_moment(tri, wave, rho, g, about)
     wet, _ = _clip(tri)
     about = np.asarray(about, dtype=float).reshape(3)
     if len(wet) == 0:
