@@ -31,7 +31,12 @@ __all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve", "solve
 
 
 def righting_moment(rf: RigidFloat, st: RigidState) -> float:
-    """M = W (Y_G - Y_B), N m: buoyancy and weight form a couple."""
+    """M = W (Y_G - Y_B), N m: buoyancy and weight form a couple. Beneath a wave the
+    water's force has a horizontal part too, whose lever counts: M = dPi*/dheel = minus
+    the moment of water and gravity about the world x axis through the CG point,
+    W Y_G - M_water,x."""
+    if st.moment is not None:
+        return rf.weight * st.cg_world[1] - float(st.moment[0])
     return rf.weight * (st.cg_world[1] - st.sub.centroid[1])
 
 
@@ -46,10 +51,13 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
         "vertical_force_N": float(rf.rho_g * st.sub.volume - W),
         "trim_moment_Nm": trim_residual(rf, st),
     }
+    extra = {}
+    if st.force is not None:
+        extra["wave_horizontal_force_N"] = [float(st.force[0]), float(st.force[1])]
     if heeling_moment is not None:
         residuals["heel_moment_Nm"] = float(M - heeling_moment)
     per_surface = hs.submerged_volume_per_surface(
-        rf.world_triangles(st.heel, st.trim, st.h), rf.face_counts
+        rf.world_triangles(st.heel, st.trim, st.h), rf.face_counts, rf.wave
     )
     bags = [rigid_bag_record(bag, bs, per_surface[i + 1])
             for i, (bag, bs) in enumerate(zip(system.problem.bags, system.bags))]
@@ -66,6 +74,7 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
         residuals=residuals,
         bags=bags,
         heel_free=heeling_moment is not None,
+        extra=extra,
     )
 
 
@@ -73,6 +82,9 @@ def trim_residual(rf: RigidFloat, st: RigidState) -> float:
     """Moment of buoyancy and weight about the heeled transverse axis (the axis trim turns
     about, as physics.residuals.final_geometry reports for nlp and relax): the world pitch
     couple of two vertical forces, which has no other component."""
+    if st.moment is not None:
+        T = st.moment + np.cross(st.cg_world - [0.0, 0.0, st.h], [0.0, 0.0, -rf.weight])
+        return trim_axis_moment(st.heel, T)
     F = rf.rho_g * st.sub.volume
     couple_y = rf.weight * st.cg_world[0] - F * st.sub.centroid[0]  # about any vertical line
     return trim_axis_moment(st.heel, np.array([0.0, couple_y, 0.0]))

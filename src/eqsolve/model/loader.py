@@ -38,7 +38,8 @@ from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem
 GAS_LAWS = ("isothermal", "adiabatic")
 MEMBRANES = ("svk", "tension-field")  # model.problem.Bag.membrane
 
-TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening")
+TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening", "wave")
+WAVE_KEYS = ("height", "length", "heading_deg", "crest_m", "profile")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
 BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull")
 _BAG_COMMON = (
@@ -130,6 +131,9 @@ def problem_from_data(data, file, *, sha256=None, check: bool = True,
         sha256=sha256,
         openings=openings,
     )
+    wave_table = top.table("wave", required=False)
+    if wave_table is not None:
+        problem = _wave(wave_table, problem)
     check_elements(problem, max_elements)
     if check:
         check_physics(problem, max_elements=max_elements)
@@ -217,6 +221,17 @@ def _environment(t: "_Table") -> Environment:
             ge=B.ATMOSPHERIC_PRESSURE[0], le=B.ATMOSPHERIC_PRESSURE[1],
         ),  # fmt: skip
     )
+
+
+def _wave(t: "_Table", problem: Problem) -> Problem:
+    """[wave]: height and length required; the checks are make_wave's (model.problem)."""
+    t.check_keys(WAVE_KEYS)
+    values = {key: t._get(key, None) for key in WAVE_KEYS}
+    fields = {key: t.field(key) for key in WAVE_KEYS}
+    for key in ("height", "length"):
+        if values[key] is None:
+            raise t.error(key, "required key is missing")
+    return problem.with_wave(**values, source=t.file, fields=fields)
 
 
 def _body(t: "_Table") -> Body:

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Optional
 
 from eqsolve.errors import InputError
+from eqsolve.physics.wave import BREAKING_STEEPNESS, PROFILES, Wave
 
 # Where the load-case overrides come from when they are bad: the command line's
 # options (the Python API reports its arguments under the same names).
@@ -152,6 +153,7 @@ class Problem:
     sha256: Optional[str] = None  # of the problem file's bytes
     openings: tuple[Opening, ...] = ()
     failed: tuple[FailedBag, ...] = ()  # in file order; their masses are in body.mass
+    wave: Optional[Wave] = None  # None: calm water
 
     @property
     def total_mass(self) -> float:
@@ -228,6 +230,33 @@ class Problem:
         listed = ", ".join(known) if known else "none"
         raise InputError(source, field, f"no bag named {name!r} (bags: {listed})")
 
+    def with_wave(self, height=None, length=None, heading_deg=None, crest_m=None,
+                  profile=None, *, source=COMMAND_LINE, fields=None) -> "Problem":
+        """This problem in a regular wave (the `--wave` options, the API's `wave=`).
+
+        Each argument not None overrides the problem's wave (its file's [wave]); a
+        wave needs a height and a length from one or the other. heading_deg defaults
+        to 0 (head sea, travelling aft along +x), crest_m to 0, profile to "sine".
+        fields: the name of each argument where an error is reported (default the
+        command line's options). Bad values: InputError(source, field, message)
+        (make_wave)."""
+        names = {"height": "--wave", "length": "--wave", "heading_deg": "--wave-heading",
+                 "crest_m": "--wave-crest", "profile": "profile"}
+        names.update(fields or {})
+        old = self.wave
+        given = {"height": height, "length": length, "heading_deg": heading_deg,
+                 "crest_m": crest_m, "profile": profile}
+        values = {}
+        for key, value in given.items():
+            if value is None and old is not None:
+                value = getattr(old, key)
+            values[key] = value
+        if values["height"] is None or values["length"] is None:
+            raise InputError(source, names["height"],
+                             "a wave needs its height and its length (HEIGHT,LENGTH)")
+        wave = make_wave(source, names, **values)
+        return dataclasses.replace(self, wave=wave)
+
     def with_rigid_bags(self) -> "Problem":
         """Every bag rigid at its design shape (the `--rigid` switch)."""
         bags = tuple(dataclasses.replace(b, rigid=True) for b in self.bags)
@@ -257,3 +286,37 @@ def _gauge_pressure(value, source, field, what) -> float:
 # The bound of a bag's design pressure in the file (eqsolve.model.bounds.MAX_PRESSURE,
 # docs/robustness.md), for the overrides too; bounds.py imports it from here.
 MAX_GAUGE_PRESSURE = 1.0e9  # Pa
+
+
+def make_wave(source, fields, height, length, heading_deg=None, crest_m=None,
+              profile=None) -> Wave:
+    """The Wave of these values, checked: height > 0, length > 0, height / length <=
+    1/7 (the steepest regular wave; beyond it the wave breaks), every number finite,
+    profile one of PROFILES; else InputError(source, fields[key], message)."""
+    heading_deg = 0.0 if heading_deg is None else heading_deg
+    crest_m = 0.0 if crest_m is None else crest_m
+    profile = "sine" if profile is None else profile
+
+    def number(key, value):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise InputError(source, fields[key], f"{key} must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise InputError(source, fields[key], f"{key} must be finite, got {value!r}")
+        return value
+
+    H, L = number("height", height), number("length", length)
+    if not H > 0:
+        raise InputError(source, fields["height"], f"wave height must be > 0 m, got {H:g}")
+    if not L > 0:
+        raise InputError(source, fields["length"], f"wave length must be > 0 m, got {L:g}")
+    if H / L > BREAKING_STEEPNESS:
+        raise InputError(
+            source, fields["height"],
+            f"wave steepness height/length = {H / L:.4g} is beyond breaking (1/7 = "
+            f"{BREAKING_STEEPNESS:.4g}): no regular wave is that steep")
+    beta, crest = number("heading_deg", heading_deg), number("crest_m", crest_m)
+    if not isinstance(profile, str) or profile not in PROFILES:
+        raise InputError(source, fields["profile"],
+                         f"profile must be one of {', '.join(PROFILES)}, got {profile!r}")
+    return Wave(H, L, beta, crest, profile)

@@ -39,6 +39,10 @@ class RigidState:
     sub: object  # hydrostatics.Submerged of the whole system
     cg_world: np.ndarray  # (3,)
     evaluations: int
+    # In a wave: the water's force (3,) N on the system and its moment (3,) N m about
+    # the CG point (0, 0, h) the pose turns about; None in calm water.
+    force: object = None
+    moment: object = None
 
 
 class RigidFloat:
@@ -58,6 +62,10 @@ class RigidFloat:
         self.evaluations = 0
         pts = self.tri_body.reshape(-1, 3)
         self.length = float(np.ptp(pts, axis=0).max())
+        wave = p.wave
+        self.wave = None if wave is None or wave.calm else wave
+        # the surface's extreme heights: the body is fully wet or dry beyond them
+        self.levels = (0.0, 0.0) if self.wave is None else (wave.trough_level, wave.crest_level)
 
     def world_triangles(self, heel, trim, h):
         R = rotation(heel, trim)
@@ -65,7 +73,20 @@ class RigidFloat:
 
     def submerged(self, heel, trim, h):
         self.evaluations += 1
-        return hs.submerged_properties(self.world_triangles(heel, trim, h))
+        return hs.submerged_properties(self.world_triangles(heel, trim, h), self.wave)
+
+    def loads(self, heel, trim, h):
+        """(force (3,) N, moment (3,) N m about (0, 0, h)) of the water on the system."""
+        return hs.hydrostatic_force_and_moment(self.world_triangles(heel, trim, h), 1.0,
+                                               self.rho_g, [0.0, 0.0, h], self.wave)
+
+    def total_moment(self, heel, trim, h):
+        """The moment (3,) N m of the water and of gravity about (0, 0, h); with the
+        water's force and moment."""
+        F, Mw = self.loads(heel, trim, h)
+        cg = self.cg_world(heel, trim, h)
+        Mg = np.cross(cg - np.array([0.0, 0.0, h]), [0.0, 0.0, -self.weight])
+        return Mw + Mg, F, Mw
 
     def cg_world(self, heel, trim, h):
         return body_to_world(self.cg_body[None, :], heel, trim, h, self.G)[0]
@@ -74,7 +95,7 @@ class RigidFloat:
         """h at which rho g V_sub = W, for a fixed attitude; and its Submerged."""
         R = rotation(heel, trim)
         z = ((self.tri_body.reshape(-1, 3) - self.G) @ R.T)[:, 2]
-        lo, hi = -z.max(), -z.min()  # fully wet at lo, fully dry at hi
+        lo, hi = self.levels[0] - z.max(), self.levels[1] - z.min()  # fully wet, dry
         h = float(np.clip(h0, lo, hi))
         for _ in range(60):
             sub = self.submerged(heel, trim, h)
@@ -94,8 +115,16 @@ class RigidFloat:
         return h, sub
 
     def trim_residual(self, heel, trim, h0):
+        """A lever (m) that is zero at the trim equilibrium: X_B - X_G in calm water;
+        beneath a wave, whose pressure has a horizontal resultant with its own lever, the
+        moment of water and gravity about the axis trim turns about (Rx(heel) y through
+        the CG point), over -W (the same sign as X_B - X_G in calm water)."""
         h, sub = self.heave(heel, trim, h0)
-        return sub.centroid[0] - self.cg_world(heel, trim, h)[0], h, sub
+        if self.wave is None:
+            return sub.centroid[0] - self.cg_world(heel, trim, h)[0], h, sub
+        T = self.total_moment(heel, trim, h)[0]
+        axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])
+        return -float(axis @ T) / self.weight, h, sub
 
     def equilibrium(self, heel, trim0, h0) -> RigidState:
         """Free-trim equilibrium at `heel` (rad), searched outwards from trim0. At +-90
@@ -103,8 +132,7 @@ class RigidFloat:
         start = self.evaluations
         if trim_is_yaw(heel):
             h, sub = self.heave(heel, 0.0, h0)
-            return RigidState(heel, 0.0, h, sub, self.cg_world(heel, 0.0, h),
-                              self.evaluations - start)
+            return self._state(heel, 0.0, h, sub, start)
         last_h = [h0]
 
         def f(t):
@@ -141,4 +169,10 @@ class RigidFloat:
             except ValueError:  # the ends re-evaluated within round-off of zero
                 trim = bracket[0] if abs(f(bracket[0])) < abs(f(bracket[1])) else bracket[1]
         h, sub = self.heave(heel, trim, last_h[0])
-        return RigidState(heel, trim, h, sub, self.cg_world(heel, trim, h), self.evaluations - start)
+        return self._state(heel, trim, h, sub, start)
+
+    def _state(self, heel, trim, h, sub, start) -> RigidState:
+        st = RigidState(heel, trim, h, sub, self.cg_world(heel, trim, h), self.evaluations - start)
+        if self.wave is not None:
+            st.force, st.moment = self.loads(heel, trim, h)
+        return st

@@ -195,8 +195,11 @@ def opening_freeboards(problem, record) -> list:
         return [{"name": o.name, "freeboard_m": None} for o in problem.openings]
     heel, trim, h = float(pose[0]), float(pose[1]), float(pose[2])
     points = np.array([o.position for o in problem.openings], float).reshape(-1, 3)
-    z = body_to_world(points, math.radians(heel), math.radians(trim), h,
-                      problem.body.center_of_gravity)[:, 2]  # fmt: skip
+    X = body_to_world(points, math.radians(heel), math.radians(trim), h,
+                      problem.body.center_of_gravity)  # fmt: skip
+    z = X[:, 2]
+    if problem.wave is not None:  # above the local surface, not the still water
+        z = z - problem.wave.elevation(X[:, 0], X[:, 1])
     return [{"name": o.name, "freeboard_m": float(v)} for o, v in zip(problem.openings, z)]
 
 
@@ -260,6 +263,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
                 "water_density": env.water_density,
                 "gravity": env.gravity,
                 "atmospheric_pressure": env.atmospheric_pressure,
+                "wave": None if problem.wave is None else problem.wave.as_record(),
             },
             "total_mass_kg": problem.total_mass,
             "weight_N": problem.weight,
