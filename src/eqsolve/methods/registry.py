@@ -128,6 +128,9 @@ class Method:
     #: solve_free(problem, settings, heeling_moment_Nm, progress, system) -> CurveOutcome:
     #: the floating attitude (heel free), or None when the method has none.
     solve_free: Callable | None = None
+    #: whether it solves beneath a regular wave (Problem.wave); one that does not
+    #: refuses a problem with one (check_wave) rather than solve it in calm water.
+    waves: bool = True
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -212,6 +215,8 @@ METHODS: dict[str, Method] = {
                         "penalty contact stiffness, N/m (default: 0.1 E t of the stiffest "
                         "bag)"),
             ),
+            # Its per-element centroid pressure and explicit dynamics have no wave yet.
+            waves=False,
         ),
         Method(
             "drainage",
@@ -229,6 +234,16 @@ def method(name: str, source: str = "settings") -> Method:
     except KeyError:
         raise InputError(source, "method", f"unknown method {name!r} "
                          f"(one of {', '.join(METHODS)})") from None  # fmt: skip
+
+
+def check_wave(problem, method_name, source="settings", field="method") -> None:
+    """InputError when the problem is in a wave and the method cannot solve there: the
+    wave is never dropped silently."""
+    m = method(method_name, source)
+    if getattr(problem, "wave", None) is not None and not m.waves:
+        able = ", ".join(n for n, x in METHODS.items() if x.waves)
+        raise InputError(source, field, f"method {m.name} cannot solve in a wave "
+                         f"(methods that can: {able})")
 
 
 def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
@@ -269,6 +284,7 @@ def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
 
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
+    check_wave(problem, method_name)
     resolved = m.resolve(settings)
     t0, c0 = time.perf_counter(), compile_seconds()
     try:
@@ -287,6 +303,7 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
         with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
         raise InputError("settings", "heel", f"method {m.name} has no free heel "
                          f"(methods with one: {with_free})")  # fmt: skip
+    check_wave(problem, method_name)
     resolved = m.resolve(settings)
     t0, c0 = time.perf_counter(), compile_seconds()
     try:

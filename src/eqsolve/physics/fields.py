@@ -48,6 +48,7 @@ from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.strap import axial_stiffness, strap_tension
 from eqsolve.energy.tension_field import TAUT, _kinematics, tension_field_kernel, wrinkle_state
 from eqsolve.physics import hydrostatics as hs
+from eqsolve.physics.wave import triangle_integrals
 from eqsolve.physics.pose import body_to_world
 
 #: Names of the parts besides the bags (their VTK file names); a bag whose file name
@@ -75,7 +76,7 @@ class Part:
     point_data: dict = field(default_factory=dict)
 
 
-def water_pressure(triangles, rho: float, g: float):
+def water_pressure(triangles, rho: float, g: float, wave=None):
     """(mean water pressure Pa (m,), wet fraction (m,)) of each face at its world position.
 
     triangles : (m, 3, 3) m. The mean is over the whole face, its dry part counting 0,
@@ -85,6 +86,10 @@ def water_pressure(triangles, rho: float, g: float):
     tri = np.asarray(triangles, float).reshape(-1, 3, 3)
     a = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     a2 = np.einsum("ij,ij->i", a, a)
+    if wave is not None and not wave.calm:  # beneath a wave (physics.wave)
+        _, q = triangle_integrals(tri, wave)
+        ok = a2 > 0
+        return np.where(ok, rho * g * q["D"], 0.0) + 0.0, np.where(ok, np.clip(q["W"], 0, 1), 0.0)
     load = hs.pressure_loads_per_triangle(tri, rho, g)  # parallel to -a
     safe = np.where(a2 > 0, a2, 1.0)
     p = np.where(a2 > 0, -np.einsum("ij,ij->i", load, a) / safe, 0.0) + 0.0  # no -0.0
@@ -191,7 +196,7 @@ def state_parts(system, outcome, rigid: bool = False) -> list:
     parts = []
 
     hull = meshes[HULL]
-    p, wet = water_pressure(hull.triangles, rho, g)
+    p, wet = water_pressure(hull.triangles, rho, g, prob.wave)
     parts.append((HULL, Part(np.asarray(hull.vertices, float), "triangle",
                              np.asarray(hull.faces, int),
                              {"water_pressure_Pa": p, "wet_fraction": wet})))  # fmt: skip
@@ -204,7 +209,7 @@ def state_parts(system, outcome, rigid: bool = False) -> list:
         if faces.shape != bs.mesh.faces.shape or np.any(faces != bs.mesh.faces):
             raise ValueError(f"bag {bag.name!r}: the state's mesh is not the problem's mesh")
         world[bag.name] = X
-        p, wet = water_pressure(mesh.triangles, rho, g)
+        p, wet = water_pressure(mesh.triangles, rho, g, prob.wave)
         nf = len(faces)
         if rigid or bag.rigid:
             strain, stress = np.zeros((nf, 2)), np.zeros((nf, 2))

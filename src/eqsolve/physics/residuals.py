@@ -17,6 +17,7 @@ class FinalGeometry:
     per_surface: np.ndarray  # (1 + n_bags,) submerged volume, hull first, m^3
     cg: np.ndarray  # (3,) world CG of the whole system, m
     residuals: dict  # net vertical force (N) and trim moment (N m)
+    water_force: object = None  # (3,) N, the water's resultant on the system
 
     @property
     def gm_waterplane(self) -> float:
@@ -42,6 +43,7 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) ->
 
     hull_w, bag_w : the world-frame hull mesh and the list of world bag meshes
     heel, trim (rad), h (m): the body's pose
+    Beneath the problem's wave (if any) every integral is taken under its surface.
     The residuals are the net vertical force of water pressure and gravity on the whole
     system and their moment about the heeled transverse axis through (0, 0, h):
     straps, contact and gas are internal and cancel. With a heeling moment (N m, the
@@ -52,17 +54,19 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) ->
     W = system.total_mass * env.gravity
     tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
     counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
-    sub = hs.submerged_properties(tri)
-    per_surface = hs.submerged_volume_per_surface(tri, counts)
+    wave = system.problem.wave
+    sub = hs.submerged_properties(tri, wave)
+    per_surface = hs.submerged_volume_per_surface(tri, counts, wave)
     moment = system.body_mass * body_to_world(system.body_cg[None, :], heel, trim, h, system.G)[0]
     for mw, bs in zip(bag_w, system.bags):
         moment = moment + bs.node_mass @ mw.vertices
     cg = moment / system.total_mass
     c = np.array([0.0, 0.0, h])
-    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c)
+    F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c,
+                                            wave=wave)
     Mg = np.cross(cg - c, [0.0, 0.0, -W])
     residuals = {"vertical_force_N": float(F[2] - W),
                  "trim_moment_Nm": trim_axis_moment(heel, Mw + Mg)}
     if heeling_moment is not None:
         residuals["heel_moment_Nm"] = float(-(Mw + Mg)[0] - heeling_moment)
-    return FinalGeometry(sub, per_surface, cg, residuals)
+    return FinalGeometry(sub, per_surface, cg, residuals, F)

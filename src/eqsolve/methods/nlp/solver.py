@@ -33,6 +33,15 @@ from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system, enclosed_volume
 
+def wave_fields(problem, fg) -> dict:
+    """{"wave_horizontal_force_N": [x, y]} of a state beneath a wave (the water's
+    horizontal resultant, world, which the held body's restraint balances); {} in calm
+    water."""
+    if problem.wave is None:
+        return {}
+    return {"wave_horizontal_force_N": [float(fg.water_force[0]), float(fg.water_force[1])]}
+
+
 def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None,
                   heeling_moment=None):
     """(StateOutcome, waterplane GM (m)) of a converged state; heel_deg: the heel asked
@@ -96,6 +105,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         bags=bags,
         heel_free=heeling_moment is not None,
         solver_status=sol.status,
+        extra=wave_fields(prob, fg),
     )
     return StateOutcome(record.as_record(), meshes, contact_forces=contact), fg.gm_waterplane
 
