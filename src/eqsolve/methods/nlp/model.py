@@ -47,6 +47,7 @@ from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness
 from eqsolve.energy.tension_field import tension_field_kernel
+from eqsolve.energy.wave import N_WAVE_PARAMS, crest_level, wave_triangle_kernel
 from eqsolve.geometry import hull_implicit
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.nlp.assembly import AssembledNLP, DenseTerm, ElementGroup
@@ -131,6 +132,44 @@ def _bag_hydro_kernels():
     outer = ca.Function("bag_hydro_world", [y, p], [hyd(y, p[12])])
     kernel = ca.Function("bag_hydro", [x, p], [outer(Xw, p)])
     dry = ca.Function("bag_hydro_dry", [x, p], [ca.mmin(Xw[2::3])])
+    return kernel, dry, (place, outer)
+
+
+def _bag_wave_kernels(profile):
+    """Flexible triangle beneath a wave: as _bag_hydro_kernels, x = [u (9), q (6)],
+    p = [X_ref (9), C0 (3), rho g, the wave's 5 numbers (energy.wave)]; dry: its lowest
+    vertex height above the crest."""
+    wav = wave_triangle_kernel(profile)
+    s = DISPLACEMENT_SCALE
+    x = ca.SX.sym("x", 15)
+    p = ca.SX.sym("p", 12 + N_WAVE_PARAMS)
+    Rq = rodrigues(x[12:15])
+    Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
+                             p[9:12], Rq) for j in range(3)])
+    y = ca.SX.sym("y", 9)
+    place = ca.Function("bag_place", [x, p], [Xw])
+    outer = ca.Function("bag_wave_world", [y, p], [wav(y, p[12:])])
+    kernel = ca.Function("bag_wave", [x, p], [outer(Xw, p)])
+    dry = ca.Function("bag_wave_dry", [x, p], [ca.mmin(Xw[2::3]) - crest_level(p[13:], profile)])
+    return kernel, dry, (place, outer)
+
+
+def _rigid_wave_kernels(profile):
+    """Body-fixed triangle beneath a wave: x = [h, trim, heel], p = [Y (9, body frame
+    minus G), rho g, the wave's 5 numbers]. Beneath a wave the potential depends on the
+    horizontal world positions too, hence on the whole rotation, not only on its third
+    row r (energy.rigid_hydrostatics' reduction): the pose angles are its unknowns."""
+    wav = wave_triangle_kernel(profile)
+    x = ca.SX.sym("x", 3)
+    p = ca.SX.sym("p", 9 + N_WAVE_PARAMS)
+    R = rotation(x[2], x[1], ca)
+    Xw = ca.vertcat(*[ca.mtimes(R, p[3 * j : 3 * j + 3]) + ca.vertcat(0, 0, x[0])
+                      for j in range(3)])
+    y = ca.SX.sym("y", 9)
+    place = ca.Function("rigid_place", [x, p], [Xw])
+    outer = ca.Function("rigid_wave_world", [y, p], [wav(y, p[9:])])
+    kernel = ca.Function("rigid_wave", [x, p], [outer(Xw, p)])
+    dry = ca.Function("rigid_wave_dry", [x, p], [ca.mmin(Xw[2::3]) - crest_level(p[10:], profile)])
     return kernel, dry, (place, outer)
 
 
@@ -289,6 +328,11 @@ class EquilibriumNLP:
         self.rho_g = env.water_density * env.gravity
         self.W = system.total_mass * env.gravity
         self.G = np.asarray(system.G, float)
+        wave = prob.wave
+        # Beneath a wave the hydrostatic terms are energy.wave's; height 0 is calm water.
+        self.wave = None if wave is None or wave.calm else wave
+        self.wave_params = (None if self.wave is None
+                            else np.r_[self.rho_g, self.wave.parameters()])
         self.ref_pose = tuple(float(v) for v in ref_pose)
         # solver.contact_gradients: one mapped gradient Function per node count.
         self.contact_gradient_maps = {}
@@ -347,11 +391,12 @@ class EquilibriumNLP:
             Xr = body_to_world(system.bags[lay.bag].mesh.vertices, heel, trim, h, self.G)
             self._refs[lay.bag] = (Xr, Xr.mean(axis=0))
 
-    def _kernel(self, build):
-        """build(): the kernel(s) of a term, built on first use by this NLP."""
-        if build not in self._kernels:
-            self._kernels[build] = build()
-        return self._kernels[build]
+    def _kernel(self, build, *args):
+        """build(*args): the kernel(s) of a term, built on first use by this NLP."""
+        key = (build, args)
+        if key not in self._kernels:
+            self._kernels[key] = build(*args)
+        return self._kernels[key]
 
     def _linear(self, rows, cols, values):
         lin_r, lin_c, lin_v = self.lin
@@ -366,6 +411,15 @@ class EquilibriumNLP:
         system, prob = self.system, self.system.problem
         rigid_tri = [system.hull.triangles]
         rigid_tri += [system.bags[i].mesh.triangles for i, b in enumerate(prob.bags) if b.rigid]
+        if self.wave is not None:
+            tri = np.concatenate(rigid_tri) - self.G
+            kernel, dry, chain = self._kernel(_rigid_wave_kernels, self.wave.profile)
+            self.rigid_hydro = None
+            self.groups.append(ElementGroup(
+                "rigid_wave", kernel, np.tile([0, 1, 2], (len(tri), 1)),
+                np.hstack([tri.reshape(-1, 9), np.tile(self.wave_params, (len(tri), 1))]),
+                zero_when=dry, parallel=True, chain=chain, divisor=self.W))
+            return
         self.rigid_hydro = RigidHydrostatics(np.concatenate(rigid_tri), self.G, self.rho_g)
         W = self.W
 
@@ -421,6 +475,14 @@ class EquilibriumNLP:
     # ---- a flexible bag's terms (BAG_TERMS) ---------------------------------
 
     def _bag_hydrostatics(self, b: "_BagTerms"):
+        if self.wave is not None:
+            kernel, dry, chain = self._kernel(_bag_wave_kernels, self.wave.profile)
+            self.groups.append(ElementGroup(
+                f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
+                np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)),
+                           np.tile(self.wave_params, (b.nf, 1))]),
+                zero_when=dry, parallel=True, chain=chain, divisor=self.W))
+            return
         kernel, dry, chain = self._kernel(_bag_hydro_kernels)
         self.groups.append(ElementGroup(
             f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
