@@ -11,5 +11,7 @@ __version__ = "0.1.0"
 
 from eqsolve.errors import InputError  # noqa: E402
 from eqsolve.api import Curve, bundled_problem, load_problem, solve  # noqa: E402
+from eqsolve.physics.wave import Wave  # noqa: E402
 
-__all__ = ["Curve", "InputError", "__version__", "bundled_problem", "load_problem", "solve"]
+__all__ = ["Curve", "InputError", "Wave", "__version__", "bundled_problem", "load_problem",
+           "solve"]

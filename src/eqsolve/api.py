@@ -29,8 +29,9 @@ from eqsolve.heels import FREE, parse_heels
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
-from eqsolve.model.checks import check_physics
+from eqsolve.model.checks import check_physics, check_wave_fits
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Problem, Strap
+from eqsolve.physics.wave import Wave
 from eqsolve.report import files
 from eqsolve.report.criteria import DEFAULT_SET, CriteriaSet, evaluate, load_criteria
 from eqsolve.report.document import build_document
@@ -97,6 +98,7 @@ def _file_tables(problem: Problem) -> dict:
         "bag": [],
         "strap": [],
         "opening": [],
+        "wave": None if problem.wave is None else _table(problem.wave, loader.WAVE_KEYS),
     }  # fmt: skip
     for key, cls in (("bag", Bag), ("strap", Strap), ("opening", Opening)):
         items = getattr(problem, f"{key}s")
@@ -167,11 +169,15 @@ class LoadCase:
     pressure  : None, a gauge pressure for every bag (Pa), or {bag name: Pa}
     failed    : names of failed bags
     rigid     : every bag rigid at its design shape
+    wave      : None (the problem's own wave, if any), or the regular wave's values
+                overriding it: a mapping with any of height, length, heading_deg,
+                crest_m, profile (wave_overrides)
     """
 
     pressure: object = None
     failed: tuple = ()
     rigid: bool = False
+    wave: object = None
 
     def apply(self, problem: Problem, method: str, source: str = API,
               fields: Mapping[str, str] | None = None, max_elements=None) -> Problem:
@@ -185,7 +191,16 @@ class LoadCase:
                                             field=fields["pressure"])
         if self.rigid:
             problem = problem.with_rigid_bags()
+        if self.wave is not None:
+            wf = {"height": fields.get("wave", "wave"), "length": fields.get("wave", "wave"),
+                  "heading_deg": fields.get("wave_heading", "wave"),
+                  "crest_m": fields.get("wave_crest", "wave"),
+                  "profile": fields.get("wave", "wave")}
+            problem = problem.with_wave(**wave_overrides(self.wave, source, wf["height"]),
+                                        source=source, fields=wf)
         check_physics(problem, max_elements=max_elements)
+        if problem.wave is not None:
+            check_wave_fits(problem, source, fields.get("wave", "wave"))
         return problem
 
     def settings(self, method: str) -> dict:
@@ -196,6 +211,26 @@ class LoadCase:
             "pressure_override_Pa": dict(p) if isinstance(p, Mapping) else p,
             "failed_bags": list(self.failed),
         }
+
+
+WAVE_KEYS = ("height", "length", "heading_deg", "crest_m", "profile")
+
+
+def wave_overrides(wave, source=API, field="wave") -> dict:
+    """The `wave=` argument as keyword overrides of Problem.with_wave: a Wave, a mapping
+    with any of WAVE_KEYS, or a (height, length) pair (m)."""
+    if isinstance(wave, Wave):
+        return {k: getattr(wave, k) for k in WAVE_KEYS}
+    if isinstance(wave, Mapping):
+        unknown = [k for k in wave if k not in WAVE_KEYS]
+        if unknown:
+            raise InputError(source, field, f"unknown wave key {unknown[0]!r} (keys: "
+                             f"{', '.join(WAVE_KEYS)})")
+        return dict(wave)
+    if isinstance(wave, (tuple, list)) and len(wave) == 2:
+        return {"height": wave[0], "length": wave[1]}
+    raise InputError(source, field, "must be a Wave, a mapping of its values or a "
+                     f"(height, length) pair, got {wave!r}")
 
 
 @dataclass
@@ -265,6 +300,7 @@ def solve(
     source: str = API,
     fields: Optional[Mapping[str, str]] = None,
     heel_spec: Optional[str] = None,
+    wave=None,
 ) -> Curve:
     """Solve the stability curve of `problem` and return it as a Curve.
 
@@ -280,6 +316,10 @@ def solve(
     criteria       : a bundled criteria set's name, a criteria file, or a loaded
                      CriteriaSet; None is the default set (docs/criteria.md)
     max_elements   : the cap on mesh triangles (None: the documented default)
+    wave           : None (the problem's own [wave], if any: calm water without one),
+                     or a regular wave overriding it: a Wave, a mapping with any of
+                     height, length (m), heading_deg, crest_m (m), profile, or a
+                     (height, length) pair (docs/waves.md)
     source, fields : how errors name the input (the command line passes its options)
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
@@ -301,8 +341,11 @@ def solve(
         given["sensitivity"] = True
     criteria_set = criteria if isinstance(criteria, CriteriaSet) else load_criteria(
         DEFAULT_SET if criteria is None else criteria)  # fmt: skip
-    case = LoadCase(pressure, tuple(failed or ()), bool(rigid))
+    case = LoadCase(pressure, tuple(failed or ()), bool(rigid),
+                    None if wave is None else wave_overrides(wave, source,
+                                                             fields.get("wave", "wave")))
     solved = case.apply(problem, method, source, fields, max_elements)
+    registry.check_wave(solved, method, source, fields["method"])
     resolved = m.resolve(given, source)
     if heel_list == FREE:
         solve_free = getattr(m, "solve_free", None)

@@ -66,6 +66,7 @@ def add_arguments(p) -> None:
     add_heel_options(p)
     add_method_options(p)
     add_load_options(p)
+    add_wave_options(p)
     add_output_options(p)
     p.add_argument("--version", action="version", version=f"eqsolve {__version__}")
 
@@ -111,6 +112,37 @@ def add_load_options(p) -> None:
     g.add_argument("--criteria", metavar="FILE.toml|NAME",
                    help="the stability criteria to evaluate: a criteria file or a bundled "
                    "set (imo-2008-is-2.2, the default; rotorcraft-example)")
+
+
+def add_wave_options(p) -> None:
+    g = p.add_argument_group("wave", "A regular wave held still (docs/waves.md); each "
+                             "option overrides the problem file's [wave].")
+    g.add_argument("--wave", metavar="HEIGHT,LENGTH",
+                   help="wave height (crest to trough) and length, m")
+    g.add_argument("--wave-heading", metavar="DEG",
+                   help="travel direction from the body's +x toward +y, deg (default 0: "
+                        "head sea, travelling aft; 90: beam sea from port)")
+    g.add_argument("--wave-crest", metavar="M",
+                   help="a crest's position along the travel direction from the CG, m "
+                        "(default 0: crest at the CG)")
+
+
+def read_wave(args, with_crest=True):
+    """The wave options as Problem.with_wave's overrides, or None when none was given."""
+    out = {}
+    if args.wave is not None:
+        parts = str(args.wave).split(",")
+        what = "must be HEIGHT,LENGTH in m, two numbers (e.g. 0.2,3.0)"
+        if len(parts) != 2:
+            raise InputError(CMDLINE, "--wave", f"{what}, got {args.wave!r}")
+        out["height"] = number(parts[0].strip(), "--wave", what)
+        out["length"] = number(parts[1].strip(), "--wave", what)
+    if args.wave_heading is not None:
+        out["heading_deg"] = number(args.wave_heading, "--wave-heading", "must be a number "
+                                    "of degrees")
+    if with_crest and getattr(args, "wave_crest", None) is not None:
+        out["crest_m"] = number(args.wave_crest, "--wave-crest", "must be a number of m")
+    return out or None
 
 
 def read_pressure(args):
@@ -257,6 +289,7 @@ class RunRequest:
     rigid: bool
     pressure: object  # None, Pa for every bag, or {bag name: Pa}
     failed: tuple
+    wave: object  # None, or Problem.with_wave's overrides (read_wave)
     heeling_moment: float | None
     criteria: object
     max_elements: int | None
@@ -273,12 +306,13 @@ def read_request(args) -> RunRequest:
     heeling_moment = read_heeling_moment(args, heels)
     pressure = read_pressure(args)
     failed = read_failed(args)
+    wave = read_wave(args)
     criteria = read_criteria(args)
     max_elements = read_max_elements(args)
     out_dir = read_out_dir(args)
     method, settings = read_method(args)
     return RunRequest(args.problem, str(args.heel), heels, method, settings,
-                      bool(args.rigid), pressure, failed, heeling_moment, criteria,
+                      bool(args.rigid), pressure, failed, wave, heeling_moment, criteria,
                       max_elements, out_dir, bool(args.export_meshes), args.compare,
                       bool(args.report), bool(args.json), bool(args.quiet))  # fmt: skip
 
@@ -303,7 +337,8 @@ def read_criteria(args):
 #: The options that stand for eqsolve.solve's arguments, so that its errors name them.
 FIELDS = {"heels": "--heel", "method": "--method", "pressure": "--pressure",
           "failed": "--failed", "heeling_moment": "--heeling-moment",
-          "sensitivity": "--sensitivity"}  # fmt: skip
+          "sensitivity": "--sensitivity", "wave": "--wave", "wave_heading": "--wave-heading",
+          "wave_crest": "--wave-crest"}  # fmt: skip
 
 
 def execute(args) -> int:
@@ -314,7 +349,7 @@ def execute(args) -> int:
     try:
         # the Python API's own path: the same load case, settings and stamped document
         curve = api.solve(problem, req.heels, req.method, rigid=req.rigid,
-                          pressure=req.pressure, failed=req.failed,
+                          pressure=req.pressure, failed=req.failed, wave=req.wave,
                           heeling_moment=req.heeling_moment, criteria=req.criteria,
                           max_elements=req.max_elements,
                           settings=req.method_settings,

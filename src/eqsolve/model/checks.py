@@ -187,3 +187,30 @@ def _check_closed(file, field, what, mesh) -> float:
     if not volume > 0.0:
         raise InputError(file, field, f"{what} has inward normals (volume {volume:.4g} m^3)")
     return volume
+
+
+def check_wave_fits(problem, source, field) -> None:
+    """InputError when the problem's wave is higher than the whole floating system (hull
+    and bags, their overall vertical extent in the body frame): at one crest position its
+    crest would overtop the system (swamped) and at another its trough would leave the
+    system above the water; a static curve beneath it means nothing (docs/waves.md)."""
+    wave = problem.wave
+    if wave is None:
+        return
+    z = np.asarray(hull_mesh(problem.body.hull).vertices, float)[:, 2]
+    lo, hi = float(z.min()), float(z.max())
+    for b in problem.bags:
+        r = b.radius
+        if b.kind == "cylinder":
+            ax = np.asarray(b.axis, float)
+            half = 0.5 * b.length * abs(ax[2]) / np.linalg.norm(ax) + r * np.sqrt(
+                max(0.0, 1.0 - (ax[2] / np.linalg.norm(ax)) ** 2))
+        else:
+            half = r
+        lo, hi = min(lo, b.center[2] - half), max(hi, b.center[2] + half)
+    extent = hi - lo
+    if wave.height > extent:
+        raise InputError(source, field,
+                         f"wave height {wave.height:g} m exceeds the floating system's "
+                         f"overall height {extent:.4g} m (hull and bags): its crest would "
+                         "swamp the system and its trough leave it out of the water")
