@@ -6,6 +6,8 @@
     eqsolve study limiting-cg [PROBLEM.toml] [--criteria C] [--masses LIST] ... --out DIR
     eqsolve study grid STUDY.toml --out DIR [--jobs N | --scheduler ADDRESS] [--quiet]
     eqsolve study failures [PROBLEM.toml] [--heel SPEC] [--pairs] --out DIR [--jobs N ...]
+    eqsolve study wave [PROBLEM.toml] --wave H,L [--wave-heading DEG] [--crests N]
+                       [--heel SPEC] --out DIR [--criteria C] [--jobs N ...]
 
 A study is one sub-parser below `study` and one `execute_*` here; the algorithm and its
 files are in eqsolve.studies, every curve solved by the engine of
@@ -32,9 +34,9 @@ from eqsolve.cli.common import (
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
-from eqsolve.studies import failures, grid, limiting_cg, pressure
+from eqsolve.studies import failures, grid, limiting_cg, pressure, wave
 
-SUMMARY = "studies of many curves: pressure, limiting-cg, grid, failures"
+SUMMARY = "studies of many curves: pressure, limiting-cg, grid, failures, wave"
 FAILURES_HEELS = "-90:5:90"
 DESCRIPTION = "Studies of many stability curves. `eqsolve study STUDY --help` for each."
 DEFAULT_PRESSURES = "5e3,10e3,20e3,30e3,50e3"
@@ -82,12 +84,39 @@ def add_arguments(p) -> None:
     sp.add_argument("--pairs", action="store_true", help="also every pair of failed bags")
     add_engine_arguments(sp)
     sp.set_defaults(execute=execute_failures)
+    sp = studies.add_parser(
+        "wave", help="the curve at N crest positions of a regular wave, and the envelope",
+        description="The curve in calm water and at N crest positions over one length "
+        "of a regular wave (the wave held still), the envelope (per heel the least GZ "
+        "over the crest positions and where), the criteria on the envelope and on the "
+        "calm curve, and DIR/envelope.png (docs/waves.md).",
+    )  # fmt: skip
+    add_problem_argument(sp)
+    sp.add_argument("--wave", metavar="HEIGHT,LENGTH",
+                    help="wave height (crest to trough) and length, m (default: the "
+                    "problem file's [wave])")
+    sp.add_argument("--wave-heading", metavar="DEG",
+                    help="travel direction from the body's +x toward +y, deg (default 0)")
+    sp.add_argument("--profile", choices=("sine", "trochoid"), default=None,
+                    help="wave profile (default: the file's, else sine)")
+    sp.add_argument("--crests", default=str(wave.DEFAULT_CRESTS), metavar="N",
+                    help=f"crest positions over one wave length (default "
+                    f"{wave.DEFAULT_CRESTS})")
+    sp.add_argument("--heel", default=DEFAULT_HEELS, metavar="SPEC",
+                    help=f"heels of every case (default {DEFAULT_HEELS})")
+    sp.add_argument("--method", choices=tuple(registry.METHODS), default="nlp",
+                    help="default nlp")
+    sp.add_argument("--criteria", default=None, metavar="FILE.toml|NAME",
+                    help=f"criteria judged on the envelope and the calm curve (default "
+                    f"{DEFAULT_SET})")
+    add_engine_arguments(sp)
+    sp.set_defaults(execute=execute_wave)
 
 
 def execute(args) -> int:
     """`eqsolve study` without a study."""
     raise InputError(CMDLINE, "study", "which study? expected one of pressure, limiting-cg, "
-                     "grid, failures, got nothing")
+                     "grid, failures, wave, got nothing")
 
 
 # --------------------------------------------------------------------------- pressure
@@ -305,6 +334,28 @@ def execute_failures(args) -> int:
                                          scheduler=args.scheduler,
                                          progress=CaseProgress(enabled=not args.quiet))
     out(grid.format_outcome(outcome, id_column="case"))
+    return _study_exit(outcome)
+
+
+def execute_wave(args) -> int:
+    from eqsolve.cli.run import read_wave
+
+    jobs = read_jobs(args)
+    given = read_wave(args, with_crest=False) or {}
+    pair = (given["height"], given["length"]) if "height" in given else None
+    try:
+        crests = int(args.crests)
+    except ValueError:
+        raise InputError(CMDLINE, "--crests", f"must be a whole number from 1 to "
+                         f"{wave.MAX_CRESTS}, got {args.crests!r}") from None
+    criteria = load_criteria(args.criteria) if args.criteria is not None else None
+    outcome = wave.run_wave_study(args.problem, pair, given.get("heading_deg"), crests,
+                                  args.heel, args.method, args.out, criteria=criteria,
+                                  jobs=jobs, scheduler=args.scheduler,
+                                  progress=CaseProgress(enabled=not args.quiet),
+                                  profile=args.profile)
+    out(grid.format_outcome(outcome, id_column="case") + wave.wave_exit_note(outcome.summary)
+        + "\n")
     return _study_exit(outcome)
 
 

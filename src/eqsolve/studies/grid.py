@@ -55,7 +55,7 @@ from dask.distributed import Client, LocalCluster, as_completed
 from eqsolve import __version__
 from eqsolve.errors import InputError
 from eqsolve.methods.registry import solve_curve
-from eqsolve.model.checks import check_physics
+from eqsolve.model.checks import check_physics, check_wave_fits
 from eqsolve.model.loader import load_problem
 from eqsolve.report.document import build_document, dumps
 from eqsolve.report.files import write_results
@@ -191,6 +191,7 @@ def solve_case(task: dict) -> dict:
         base = _worker_problem(task)
         problem, settings = apply_parameters(base, task["parameters"])
         check_physics(problem)
+        check_wave_fits(problem, "study case", "wave")
     except (InputError, ValueError) as err:
         return {"ok": False, "error": f"bad parameters: {err}"}
     try:

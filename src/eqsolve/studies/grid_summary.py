@@ -132,6 +132,10 @@ def _label(key, v) -> str:
         return "rigid bags" if v else "flexible bags"
     if key == "criteria":
         return f"criteria {v}"
+    if key == "wave":
+        from eqsolve.studies.study_file import wave_text
+
+        return wave_text(v)
     if key.startswith("pressure."):
         name, unit, scale = f"{key.split('.', 1)[1]} pressure", "kPa", 1e-3
     else:

@@ -42,6 +42,8 @@ from eqsolve.model.loader import as_number as _number
 from eqsolve.model.loader import describe as _describe
 from eqsolve.model.loader import suggest as _suggest
 from eqsolve.errors import InputError
+from eqsolve.model.loader import WAVE_KEYS
+from eqsolve.model.problem import make_wave
 
 DEFAULT_METHOD = "nlp"
 DEFAULT_HEELS = "0:5:90"
@@ -50,7 +52,7 @@ DEFAULT_PROBLEM = "ac313_1to5.toml"  # in the package data, eqsolve/problems/
 TOP_KEYS = ("name", "description", "problem", "method", "heel", "settings", "axes", "case",
             "overlay")  # fmt: skip
 # Axis order: the order of the summary columns and of the parts of a case id.
-AXES = ("case", "pressure", "body_mass", "cg", "cg_z", "rigid", "failed", "criteria")
+AXES = ("case", "pressure", "body_mass", "cg", "cg_z", "rigid", "failed", "wave", "criteria")
 CASE_KEYS = ("name",) + AXES[1:]
 OVERLAY_KEYS = ("cases", "quantity")
 OVERLAY_QUANTITIES = {"gz_m": "GZ (m)", "righting_moment_Nm": "righting moment (N m)"}
@@ -404,9 +406,26 @@ def _failed_value(src, fld, v, bags):
     return [b for b in bags if b in names]  # file order: the same set, the same case
 
 
+def _wave_value(src, fld, v):
+    """A regular wave as a table of the problem file's [wave] keys (height and length
+    required), checked by make_wave; or "calm" (None): calm water, even when the problem
+    file has a [wave]."""
+    if v == "calm":
+        return None
+    if not isinstance(v, dict):
+        raise InputError(src, fld, f"must be a table of the [wave] keys or \"calm\", got "
+                         f"{_describe(v)}")
+    _check_keys(src, fld, v, WAVE_KEYS)
+    for key in ("height", "length"):
+        if key not in v:
+            raise InputError(src, f"{fld}.{key}", "required key is missing")
+    w = make_wave(src, {k: f"{fld}.{k}" for k in WAVE_KEYS}, **v)
+    return {k: getattr(w, k) for k in WAVE_KEYS}
+
+
 _AXIS_VALUE = {"pressure": _pressure_value, "body_mass": _mass_value, "cg": _cg_value,
                "cg_z": _cg_z_value, "rigid": _rigid_value, "failed": _failed_value,
-               "criteria": _criteria_value}  # fmt: skip
+               "wave": _wave_value, "criteria": _criteria_value}  # fmt: skip
 
 
 def _bag_name(src, fld, name, bags):
@@ -449,6 +468,8 @@ def value_text(key, v) -> str:
     """A parameter value as it appears in a case id and in the summary.csv column."""
     if key == "failed":
         return "+".join(v)
+    if key == "wave":
+        return wave_text(v)
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -456,6 +477,16 @@ def value_text(key, v) -> str:
     if isinstance(v, list):
         return ",".join(_num(float(c)) for c in v)
     return str(v)
+
+
+def wave_text(v) -> str:
+    """'calm', or 'H0.2xL3@90deg+0.75m' (height, length, heading, crest; the profile
+    when not sine)."""
+    if v is None:
+        return "calm"
+    text = (f"H{_num(v['height'])}xL{_num(v['length'])}@{_num(v['heading_deg'])}deg"
+            f"+{_num(v['crest_m'])}m")
+    return text if v.get("profile", "sine") == "sine" else f"{text}-{v['profile']}"
 
 
 def case_id(params) -> str:
@@ -537,7 +568,8 @@ def apply_parameters(problem, params):
     """(the problem of one case, its results' settings) from the base problem.
 
     The order is pressure, pressure.<bag>, rigid, body_mass, cg / cg_z, then failed, so a
-    failed bag's mass joins the body that the case describes. Raises ValueError (an
+    failed bag's mass joins the body that the case describes; then the wave (None: calm
+    water, whatever the problem file says). Raises ValueError (an
     impossible combination); the caller checks the physics of the result.
     """
     p = problem
@@ -566,6 +598,10 @@ def apply_parameters(problem, params):
         p = dataclasses.replace(p, body=body)
     if params.get("failed"):
         p = p.with_failed(params["failed"])
+    if "wave" in params:
+        w = params["wave"]
+        p = dataclasses.replace(p, wave=None) if w is None else p.with_wave(
+            **w, source="study case", fields={k: f"wave.{k}" for k in WAVE_KEYS})
     if "criteria" in params:
         settings["criteria"] = params["criteria"]
     return p, settings
