@@ -415,7 +415,8 @@ def test_document_layout(problem):
     assert doc["settings"]["pressure_override_Pa"] is None
     assert doc["settings"]["sensitivity"] is True
     assert doc["environment"] == {"water_density": 1000.0, "gravity": 9.80665,
-                                  "atmospheric_pressure": 101325.0}  # fmt: skip
+                                  "atmospheric_pressure": 101325.0,
+                                  "wave": None}  # fmt: skip
     assert doc["total_mass_kg"] == pytest.approx(302.0)
     assert doc["weight_N"] == pytest.approx(302.0 * 9.80665)
     heels = [s["heel_deg"] for s in doc["states"]]
