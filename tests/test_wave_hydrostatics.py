@@ -96,9 +96,10 @@ def test_a_wall_sided_box_head_sea_sine(crest):
     calm = np.sin(np.radians(HEELS)) * (TM / 2 + B**2 / (12 * TM) - KG
                                         + B**2 / (24 * TM) * np.tan(np.radians(HEELS))**2)
     assert np.all(gz[1:] > calm[1:])  # sum of T^2 grows: the wave adds <zeta^2>/(2 T0 cos^2)
+    W = RHO * G_ACC * L * B * TM
     for s in curve.states:
         assert s.record["trim_deg"] == pytest.approx(0.0, abs=1e-9)
-        assert np.allclose(s.record["wave_horizontal_force_N"], 0.0, atol=1e-9 * curve.states[0].record["righting_moment_Nm"] + 1e-8)
+        assert np.allclose(s.record["wave_horizontal_force_N"], 0.0, atol=1e-12 * W)
 
 
 @pytest.mark.parametrize("crest", [0.0, L / 2])
@@ -145,6 +146,18 @@ def test_b_long_beam_sea_is_the_calm_curve_at_the_relative_heel():
         fx, fy = s.record["wave_horizontal_force_N"]
         assert fy == pytest.approx(-W * np.tan(alpha), rel=1e-5)
         assert abs(fx) < 1e-9 * W
+
+
+def test_b_free_heel_follows_the_slope():
+    """With the heel free and no heeling moment the box in the long beam sea floats at
+    the heel where GZ_calm(phi - alpha) = 0, phi = alpha: it lies on the slope."""
+    lam = 1000.0
+    wave = Wave(lam / 10, lam, 90.0, lam / 4, "sine")
+    prob, system = box_problem(wave)
+    out = drainage.solve_free(prob, {}, 0.0, system=system)
+    rec = out.states[0].record
+    assert rec["converged"] and rec["heel_free"]
+    assert rec["heel_deg"] == pytest.approx(np.degrees(np.arctan(np.pi / 10)), abs=1e-3)
 
 
 def test_c_zero_height_is_calm_bit_for_bit():
