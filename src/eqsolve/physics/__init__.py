@@ -3,6 +3,7 @@
 pose.py          the rigid body's pose (world from body frame), numpy and CasADi alike
 system.py        the discretised system: meshes, lumped masses, strap nodes
 hydrostatics.py  exact hydrostatics of closed triangulated surfaces (numpy)
+wave.py          a regular wave held still, and the hydrostatics beneath it
 residuals.py     the independent checks of a solved state from its final geometry alone,
                  its waterplane GM and trim residual
 rigid.py         the rigid system's equilibrium at a heel (free heave and trim): the

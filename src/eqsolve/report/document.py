@@ -8,7 +8,8 @@ What this module adds to the solvers' state records:
   (null), a zero tension per strap, and its design volume and design pressure.
 - openings: every state lists each opening's freeboard, the world z (m) of its body
   point under the state's pose X = Rx(heel) Ry(trim) (x - G) + (0, 0, h), G the rigid
-  body's centre of gravity, heel, trim and h (cg_height_m) the state's own; null in a
+  body's centre of gravity, heel, trim and h (cg_height_m) the state's own, less the
+  wave's elevation there in a wave (its height above the local surface); null in a
   state that did not converge. The summary lists each opening's immersion heels
   (eqsolve.report.stability, "immersion_heels").
 - summary: the single- and two-sided stability summary (eqsolve.report.stability),
