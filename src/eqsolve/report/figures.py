@@ -212,7 +212,7 @@ def _pressures_text(bags, override):
 
 def load_condition(document, problem=None) -> list:
     """Text parts of the load condition: method and bags, mass, CG, pressures, failed bags,
-    heeling moment. The CG is the rigid body's as solved (failed bags' masses in it),
+    heeling moment, the wave. The CG is the rigid body's as solved (failed bags' masses in it),
     from `problem` when given; without it the line leaves the CG out."""
     settings = document.get("settings") or {}
     states = document.get("states") or []
@@ -233,6 +233,10 @@ def load_condition(document, problem=None) -> list:
     mh = settings.get("heeling_moment_Nm")
     if mh:
         parts.append(f"heeling moment {mh:.4g} N m")
+    w = (document.get("environment") or {}).get("wave")
+    if w:  # a curve in a wave must say so where it is read
+        parts.append(f"{w['profile']} wave H {w['height_m']:g} m, length {w['length_m']:g} m, "
+                     f"heading {w['heading_deg']:g} deg, crest at {w['crest_m']:g} m")
     return parts
 
 
