@@ -199,7 +199,7 @@ def triangle_integrals(tri, wave):
     live = np.flatnonzero(tri[:, :, 2].min(axis=1) < wave.crest_level)
     if len(live) == 0:
         return S, q
-    t, xs, mpart, flat = _parts(tri[live], wave)
+    t, xs, mpart, _ = _parts(tri[live], wave)
     Pl, Pm, Ph = t[:, 0], t[:, 1], t[:, 2]
     xl, xm, xh = xs[:, 0], xs[:, 1], xs[:, 2]
     # Roots of D along the three edges (fractions along lo->hi, lo->mid, mid->hi), only
@@ -270,7 +270,6 @@ def _chord(acc, A, B, zeta, weight):
     P0 = l2 - l1
     P1 = (l2**2 - l1**2) / 2.0
     P2 = (l2**3 - l1**3) / 3.0
-    P3 = (l2**4 - l1**4) / 4.0
     I0 = Da * P0 + delta * P1
     I1 = Da * P1 + delta * P2
     J = 0.5 * (Da * Da * P0 + 2 * Da * delta * P1 + delta * delta * P2)
@@ -286,7 +285,6 @@ def _chord(acc, A, B, zeta, weight):
     acc["Wxx"] += w * (ax * ax * P0 + 2 * ax * ex * P1 + ex * ex * P2)
     acc["Wyy"] += w * (ay * ay * P0 + 2 * ay * ey * P1 + ey * ey * P2)
     acc["Wxy"] += w * (ax * ay * P0 + (ax * ey + ay * ex) * P1 + ex * ey * P2)
-    del P3
 
 
 # --- sums over closed surfaces ------------------------------------------------------
