@@ -180,8 +180,10 @@ class LoadCase:
     wave: object = None
 
     def apply(self, problem: Problem, method: str, source: str = API,
-              fields: Mapping[str, str] | None = None, max_elements=None) -> Problem:
-        """The problem of this load case, physically checked; errors name `fields`."""
+              fields: Mapping[str, str] | None = None, max_elements=None,
+              heels_deg=(0.0,)) -> Problem:
+        """The problem of this load case, physically checked (a wave at heels_deg, deg);
+        errors name `fields`."""
         fields = {"pressure": "pressure", "failed": "failed", **(fields or {})}
         # failed first: a pressure given for a failed bag is then refused (it holds no gas)
         if self.failed:
@@ -200,7 +202,7 @@ class LoadCase:
                                         source=source, fields=wf)
         check_physics(problem, max_elements=max_elements)
         if problem.wave is not None:
-            check_wave_fits(problem, source, fields.get("wave", "wave"))
+            check_wave_fits(problem, source, fields.get("wave", "wave"), heels_deg)
         return problem
 
     def settings(self, method: str) -> dict:
@@ -344,7 +346,8 @@ def solve(
     case = LoadCase(pressure, tuple(failed or ()), bool(rigid),
                     None if wave is None else wave_overrides(wave, source,
                                                              fields.get("wave", "wave")))
-    solved = case.apply(problem, method, source, fields, max_elements)
+    solved = case.apply(problem, method, source, fields, max_elements,
+                        (0.0,) if heel_list == FREE else tuple(heel_list))
     registry.check_wave(solved, method, source, fields["method"])
     resolved = m.resolve(given, source)
     if heel_list == FREE:

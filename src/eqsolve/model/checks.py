@@ -189,28 +189,35 @@ def _check_closed(file, field, what, mesh) -> float:
     return volume
 
 
-def check_wave_fits(problem, source, field) -> None:
-    """InputError when the problem's wave is higher than the whole floating system (hull
-    and bags, their overall vertical extent in the body frame): at one crest position its
-    crest would overtop the system (swamped) and at another its trough would leave the
-    system above the water; a static curve beneath it means nothing (docs/waves.md)."""
+def check_wave_fits(problem, source, field, heels_deg=(0.0,)) -> None:
+    """InputError when the problem's wave is higher than the whole floating system at one
+    of the heels asked (hull and bags, their vertical extent with the body heeled about
+    its CG, trim 0): at one crest position its crest would overtop the system (swamped)
+    and at another its trough would leave the system above the water; a static curve
+    beneath it means nothing (docs/waves.md)."""
     wave = problem.wave
     if wave is None:
         return
-    z = np.asarray(hull_mesh(problem.body.hull).vertices, float)[:, 2]
-    lo, hi = float(z.min()), float(z.max())
-    for b in problem.bags:
-        r = b.radius
-        if b.kind == "cylinder":
-            ax = np.asarray(b.axis, float)
-            half = 0.5 * b.length * abs(ax[2]) / np.linalg.norm(ax) + r * np.sqrt(
-                max(0.0, 1.0 - (ax[2] / np.linalg.norm(ax)) ** 2))
-        else:
-            half = r
-        lo, hi = min(lo, b.center[2] - half), max(hi, b.center[2] + half)
-    extent = hi - lo
-    if wave.height > extent:
-        raise InputError(source, field,
-                         f"wave height {wave.height:g} m exceeds the floating system's "
-                         f"overall height {extent:.4g} m (hull and bags): its crest would "
-                         "swamp the system and its trough leave it out of the water")
+    from eqsolve.physics.pose import rotation
+
+    hull = np.asarray(hull_mesh(problem.body.hull).vertices, float)
+    for heel in heels_deg:
+        R = rotation(np.radians(float(heel)), 0.0)
+        z = hull @ R[2]
+        lo, hi = float(z.min()), float(z.max())
+        for b in problem.bags:
+            cz = float(np.asarray(b.center, float) @ R[2])
+            if b.kind == "cylinder":
+                ax = np.asarray(b.axis, float)
+                az = float(R[2] @ ax / np.linalg.norm(ax))
+                half = 0.5 * b.length * abs(az) + b.radius * np.sqrt(max(0.0, 1.0 - az * az))
+            else:
+                half = b.radius
+            lo, hi = min(lo, cz - half), max(hi, cz + half)
+        extent = hi - lo
+        if wave.height > extent:
+            raise InputError(source, field,
+                             f"wave height {wave.height:g} m exceeds the floating system's "
+                             f"overall height {extent:.4g} m (hull and bags) at heel "
+                             f"{float(heel):g} deg: its crest would swamp the system and "
+                             "its trough leave it out of the water")

@@ -191,7 +191,7 @@ def solve_case(task: dict) -> dict:
         base = _worker_problem(task)
         problem, settings = apply_parameters(base, task["parameters"])
         check_physics(problem)
-        check_wave_fits(problem, "study case", "wave")
+        check_wave_fits(problem, "study case", "wave", task["heels_deg"])
     except (InputError, ValueError) as err:
         return {"ok": False, "error": f"bad parameters: {err}"}
     try:

@@ -83,8 +83,10 @@ def wave_study(problem_path=None, wave=None, heading_deg=None, crests=DEFAULT_CR
     fields = {"height": "--wave", "length": "--wave", "heading_deg": "--wave-heading",
               "crest_m": "--wave-crest", "profile": "--profile"}
     w = make_wave(CMDLINE, fields, H, L, beta, 0.0, prof)
+    spec, heel_list = parse_heel_value(CMDLINE, "--heel", DEFAULT_HEELS if heels is None
+                                       else heels)  # fmt: skip
     check_wave_fits(problem.with_wave(w.height, w.length, w.heading_deg, 0.0, w.profile),
-                    CMDLINE, "--wave")
+                    CMDLINE, "--wave", heel_list)
     try:
         method, resolved = resolve_method(CMDLINE, method, settings or {})
     except InputError as err:
@@ -94,8 +96,6 @@ def wave_study(problem_path=None, wave=None, heading_deg=None, crests=DEFAULT_CR
 
     if not registry.METHODS[method].waves:
         registry.check_wave(problem.with_wave(w.height, w.length), method, CMDLINE, "--method")
-    spec, heel_list = parse_heel_value(CMDLINE, "--heel", DEFAULT_HEELS if heels is None
-                                       else heels)  # fmt: skip
     params = [{"wave": None}]
     ids = [CALM]
     for j in range(crests):
