@@ -33,9 +33,10 @@ from eqsolve.heels import FREE, parse_heels
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
-from eqsolve.model.checks import check_physics
+from eqsolve.model.checks import check_physics, check_wave_fits
 from eqsolve.model.problem import (MAX_GAUGE_PRESSURE, Bag, Body, Environment, FailedBag, Hull,
                                    Opening, Problem, Strap)
+from eqsolve.physics.wave import Wave
 from eqsolve.report import files
 from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, check_against_problem,
                                      evaluate, load_criteria)
@@ -108,6 +109,7 @@ def _file_tables(problem: Problem) -> dict:
         "bag": [],
         "strap": [],
         "opening": [],
+        "wave": None if problem.wave is None else _table(problem.wave, loader.WAVE_KEYS),
     }  # fmt: skip
     for key, cls in (("bag", Bag), ("strap", Strap), ("opening", Opening)):
         items = getattr(problem, f"{key}s")
@@ -188,16 +190,22 @@ class LoadCase:
     failed    : names of failed bags
     rigid     : every bag rigid at its design shape
     items     : None, or {weight item name: kg}, those items' masses (a fuel state)
+    wave      : None (the problem's own wave, if any), or the regular wave's values
+                overriding it: a mapping with any of height, length, heading_deg,
+                crest_m, profile (wave_overrides)
     """
 
     pressure: object = None
     failed: tuple = ()
     rigid: bool = False
     items: object = None
+    wave: object = None
 
     def apply(self, problem: Problem, method: str, source: str = API,
-              fields: Mapping[str, str] | None = None, max_elements=None) -> Problem:
-        """The problem of this load case, physically checked; errors name `fields`."""
+              fields: Mapping[str, str] | None = None, max_elements=None,
+              heels_deg=(0.0,)) -> Problem:
+        """The problem of this load case, physically checked (a wave at heels_deg, deg);
+        errors name `fields`."""
         fields = {"pressure": "pressure", "failed": "failed", "items": "items",
                   **(fields or {})}  # fmt: skip
         # items before failed: a failed bag's mass joins the body the items describe
@@ -211,7 +219,16 @@ class LoadCase:
                                             field=fields["pressure"])
         if self.rigid:
             problem = problem.with_rigid_bags()
+        if self.wave is not None:
+            wf = {"height": fields.get("wave", "wave"), "length": fields.get("wave", "wave"),
+                  "heading_deg": fields.get("wave_heading", "wave"),
+                  "crest_m": fields.get("wave_crest", "wave"),
+                  "profile": fields.get("wave", "wave")}
+            problem = problem.with_wave(**wave_overrides(self.wave, source, wf["height"]),
+                                        source=source, fields=wf)
         check_physics(problem, max_elements=max_elements)
+        if problem.wave is not None:
+            check_wave_fits(problem, source, fields.get("wave", "wave"), heels_deg)
         return problem
 
     def settings(self, method: str) -> dict:
@@ -225,6 +242,26 @@ class LoadCase:
         if self.items:
             out["item_masses_kg"] = {k: float(v) for k, v in dict(self.items).items()}
         return out
+
+
+WAVE_KEYS = ("height", "length", "heading_deg", "crest_m", "profile")
+
+
+def wave_overrides(wave, source=API, field="wave") -> dict:
+    """The `wave=` argument as keyword overrides of Problem.with_wave: a Wave, a mapping
+    with any of WAVE_KEYS, or a (height, length) pair (m)."""
+    if isinstance(wave, Wave):
+        return {k: getattr(wave, k) for k in WAVE_KEYS}
+    if isinstance(wave, Mapping):
+        unknown = [k for k in wave if k not in WAVE_KEYS]
+        if unknown:
+            raise InputError(source, field, f"unknown wave key {unknown[0]!r} (keys: "
+                             f"{', '.join(WAVE_KEYS)})")
+        return dict(wave)
+    if isinstance(wave, (tuple, list)) and len(wave) == 2:
+        return {"height": wave[0], "length": wave[1]}
+    raise InputError(source, field, "must be a Wave, a mapping of its values or a "
+                     f"(height, length) pair, got {wave!r}")
 
 
 @dataclass
@@ -309,6 +346,7 @@ def solve(
     source: str = API,
     fields: Optional[Mapping[str, str]] = None,
     heel_spec: Optional[str] = None,
+    wave=None,
 ) -> Curve:
     """Solve the stability curve of `problem` and return it as a Curve.
 
@@ -326,6 +364,10 @@ def solve(
     items          : {weight item name: kg}: those [[body.item]] masses for this run
                      ({"fuel": 0.0}); the body is the new items' sum
     max_elements   : the cap on mesh triangles (None: the documented default)
+    wave           : None (the problem's own [wave], if any: calm water without one),
+                     or a regular wave overriding it: a Wave, a mapping with any of
+                     height, length (m), heading_deg, crest_m (m), profile, or a
+                     (height, length) pair (docs/waves.md)
     source, fields : how errors name the input (the command line passes its options)
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
@@ -339,12 +381,12 @@ def solve(
     with _api_names(source):
         return _solve(problem, heels, method, rigid, pressure, failed, heeling_moment,
                       sensitivity, progress, settings, criteria, max_elements, source, fields,
-                      heel_spec, items)
+                      heel_spec, items, wave)
 
 
 def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sensitivity,
            progress, settings, criteria, max_elements, source, fields, heel_spec,
-           items=None) -> Curve:
+           items=None, wave=None) -> Curve:
     problem = validate_problem(problem, max_elements)
     if method not in registry.METHODS:
         raise InputError(source, fields["method"], f"unknown method {method!r} "
@@ -365,8 +407,12 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
     if items is not None and not isinstance(items, Mapping):
         raise InputError(source, fields.get("items", "items"),
                          f"must be a mapping {{item name: kg}}, got {type(items).__name__}")
-    case = LoadCase(pressure, tuple(failed or ()), bool(rigid), dict(items or {}) or None)
-    solved = case.apply(problem, method, source, fields, max_elements)
+    case = LoadCase(pressure, tuple(failed or ()), bool(rigid), dict(items or {}) or None,
+                    None if wave is None else wave_overrides(wave, source,
+                                                             fields.get("wave", "wave")))
+    solved = case.apply(problem, method, source, fields, max_elements,
+                        (0.0,) if heel_list == FREE else tuple(heel_list))
+    registry.check_wave(solved, method, source, fields["method"])
     check_against_problem(criteria_set, solved)  # before the solve, not after it
     resolved = m.resolve(given, source)
     if heel_list == FREE:

@@ -134,6 +134,9 @@ class Method:
     #: kind is an InputError (check_supported), never a run without contact. None:
     #: the method makes every bag rigid, so no contact is needed.
     contact_hull_kinds: tuple[str, ...] | None = ()
+    #: whether it solves beneath a regular wave (Problem.wave); one that does not
+    #: refuses a problem with one (check_wave) rather than solve it in calm water.
+    waves: bool = True
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -220,6 +223,8 @@ METHODS: dict[str, Method] = {
                         "bag)"),
             ),
             contact_hull_kinds=tuple(HULL_KINDS),
+            # Its per-element centroid pressure and explicit dynamics have no wave yet.
+            waves=False,
         ),
         Method(
             "drainage",
@@ -252,6 +257,16 @@ def check_supported(problem, m: Method, source: str = "settings") -> None:
         raise InputError(source, "method", f"method {m.name} cannot resolve the contact of "
                          f"flexible bags against a {kind} hull (methods that can: "
                          f"{', '.join(able)}; or make the bags rigid)")
+
+
+def check_wave(problem, method_name, source="settings", field="method") -> None:
+    """InputError when the problem is in a wave and the method cannot solve there: the
+    wave is never dropped silently."""
+    m = method(method_name, source)
+    if getattr(problem, "wave", None) is not None and not m.waves:
+        able = ", ".join(n for n, x in METHODS.items() if x.waves)
+        raise InputError(source, field, f"method {m.name} cannot solve in a wave "
+                         f"(methods that can: {able})")
 
 
 def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
@@ -292,6 +307,7 @@ def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
 
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
+    check_wave(problem, method_name)
     resolved = m.resolve(settings)
     check_supported(problem, m)
     t0, c0 = time.perf_counter(), compile_seconds()
@@ -324,6 +340,7 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
         with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
         raise InputError("settings", "heel", f"method {m.name} has no free heel "
                          f"(methods with one: {with_free})")  # fmt: skip
+    check_wave(problem, method_name)
     resolved = m.resolve(settings)
     check_supported(problem, m)
     t0, c0 = time.perf_counter(), compile_seconds()

@@ -8,7 +8,8 @@ What this module adds to the solvers' state records:
   (null), a zero tension per strap, and its design volume and design pressure.
 - openings: every state lists each opening's freeboard, the world z (m) of its body
   point under the state's pose X = Rx(heel) Ry(trim) (x - G) + (0, 0, h), G the rigid
-  body's centre of gravity, heel, trim and h (cg_height_m) the state's own; null in a
+  body's centre of gravity, heel, trim and h (cg_height_m) the state's own, less the
+  wave's elevation there in a wave (its height above the local surface); null in a
   state that did not converge. The summary lists each opening's immersion heels
   (eqsolve.report.stability, "immersion_heels").
 - summary: the single- and two-sided stability summary (eqsolve.report.stability),
@@ -196,8 +197,11 @@ def opening_freeboards(problem, record) -> list:
         return [{"name": o.name, "freeboard_m": None} for o in problem.openings]
     heel, trim, h = float(pose[0]), float(pose[1]), float(pose[2])
     points = np.array([o.position for o in problem.openings], float).reshape(-1, 3)
-    z = body_to_world(points, math.radians(heel), math.radians(trim), h,
-                      problem.body.center_of_gravity)[:, 2]  # fmt: skip
+    X = body_to_world(points, math.radians(heel), math.radians(trim), h,
+                      problem.body.center_of_gravity)  # fmt: skip
+    z = X[:, 2]
+    if problem.wave is not None:  # above the local surface, not the still water
+        z = z - problem.wave.elevation(X[:, 0], X[:, 1])
     return [{"name": o.name, "freeboard_m": float(v)} for o, v in zip(problem.openings, z)]
 
 
@@ -261,6 +265,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
                 "water_density": env.water_density,
                 "gravity": env.gravity,
                 "atmospheric_pressure": env.atmospheric_pressure,
+                "wave": None if problem.wave is None else problem.wave.as_record(),
             },
             "total_mass_kg": problem.total_mass,
             **weight_items(problem),
