@@ -652,7 +652,9 @@ def test_end_to_end_drainage(tmp_path, box_file, capsys):
     assert set(doc["problem"]) == {"name", "file", "sha256"}
     assert doc["problem"]["file"] == str(box_file.resolve())
     assert {"rigid", "pressure_override_Pa"} <= set(doc["settings"])
-    assert set(doc["environment"]) == {"water_density", "gravity", "atmospheric_pressure"}
+    assert set(doc["environment"]) == {"water_density", "gravity", "atmospheric_pressure",
+                                       "wave"}
+    assert doc["environment"]["wave"] is None  # calm water
     assert doc["total_mass_kg"] == pytest.approx(302.0)
     assert [s["heel_deg"] for s in doc["states"]] == [0.0, 10.0, 20.0, 30.0, 40.0]
     for s in doc["states"]:
