@@ -70,6 +70,17 @@ def barge():
     return load_problem(DATA / "barge_two_spheres.toml")
 
 
+@pytest.fixture(scope="module")
+def engine():
+    """One cluster of the engine's own workers for the searches below: starting one per
+    search (jobs=1) cost more than the drainage solves it ran. What a cluster of its own
+    does (a rerun starts none, two workers give one's rows) is tested on the engine."""
+    from eqsolve.studies import grid
+
+    with grid.quiet_dask(), grid.open_client(2, None) as client:
+        yield client
+
+
 def _verdicts(problem, z, criteria, method="drainage", settings=None, heels=HEELS):
     p = problem_at(problem, cg_z_m=z)
     curve = solve_curve(p, heels, method, settings or {})
@@ -77,8 +88,9 @@ def _verdicts(problem, z, criteria, method="drainage", settings=None, heels=HEEL
     return {r.criterion.name: r.passed for r in evaluate_detailed(criteria, doc)}, doc
 
 
-def test_bracket_two_mm_above_fails_two_mm_below_passes(barge):
-    rows = limiting_cg(BARGE_FILE, REACHABLE, heels=HEELS, method="drainage")
+def test_bracket_two_mm_above_fails_two_mm_below_passes(barge, engine):
+    rows = limiting_cg(BARGE_FILE, REACHABLE, heels=HEELS, method="drainage",
+                       scheduler=engine)
     assert len(rows) == 1
     row = rows[0]
     assert list(row)[: len(COLUMNS)] == COLUMNS
@@ -94,7 +106,7 @@ def test_bracket_two_mm_above_fails_two_mm_below_passes(barge):
     assert failed and "+".join(failed) == row["binding_criterion"]
 
 
-def test_gm0_limit_in_closed_form(barge):
+def test_gm0_limit_in_closed_form(barge, engine):
     """GM0 by the central difference over +-5 deg falls by share * sin(5 deg) / (5 deg) per
     metre of CG rise, so the limit of GM0 >= 0.2 m is known before any search."""
     z0 = barge.body.center_of_gravity[2]
@@ -103,7 +115,8 @@ def test_gm0_limit_in_closed_form(barge):
     chord = math.sin(math.radians(5.0)) / math.radians(5.0)
     z_exact = z0 + (doc0["summary"]["gm0_m"] - 0.2) / (share * chord)
 
-    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage",
+                      scheduler=engine)[0]
     assert row["binding_criterion"] == "gm0"
     assert row["limiting_cg_z_m"] == pytest.approx(z_exact, abs=2e-5)
     assert row["bracket_low_m"] <= z_exact <= row["bracket_high_m"]
@@ -120,9 +133,10 @@ def test_gm0_limit_in_closed_form(barge):
         doc0["summary"]["gm0_waterplane_m"] - share * dz, abs=1e-9)
 
 
-def test_one_row_per_mass_and_files(barge, tmp_path):
+def test_one_row_per_mass_and_files(barge, tmp_path, engine):
     masses = [500.0, 620.0]
-    rows = limiting_cg(BARGE_FILE, REACHABLE, masses=masses, heels=HEELS, method="drainage")
+    rows = limiting_cg(BARGE_FILE, REACHABLE, masses=masses, heels=HEELS, method="drainage",
+                       scheduler=engine)
     assert [r["total_mass_kg"] for r in rows] == masses
     bags = barge.total_mass - barge.body.mass
     for r in rows:
@@ -143,7 +157,7 @@ def test_one_row_per_mass_and_files(barge, tmp_path):
     assert (tmp_path / "limiting_cg.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_a_criterion_no_cg_meets(barge):
+def test_a_criterion_no_cg_meets(barge, engine):
     """Reserve buoyancy does not depend on the CG: failing, no height passes."""
     crit = parse_criteria(GM0_ONLY_TEXT + """
 [[criterion]]
@@ -152,7 +166,7 @@ kind = "reserve_buoyancy"
 comparison = ">="
 limit = 0.6
 """, "r.toml")  # fmt: skip
-    row = limiting_cg(BARGE_FILE, crit, heels=HEELS, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, crit, heels=HEELS, method="drainage", scheduler=engine)[0]
     assert row["limiting_cg_z_m"] is None and row["bracket_low_m"] is None
     assert row["binding_criterion"] == "reserve_buoyancy"
 
@@ -204,7 +218,7 @@ def test_limiting_cg_nlp_flexible_bracket(barge):
 
 
 @pytest.mark.parametrize("factor", [0.5, 3.0])
-def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
+def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor, engine):
     """A derivative off by a factor (0.5: every step overshoots twice the distance, so
     Newton alone cycles; 3: it creeps) still ends in a re-solved pass/fail bracket."""
     from eqsolve.studies import limiting_cg as mod
@@ -214,7 +228,8 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
     # GM0 needs only the heels about the upright; the many rounds a wrong step takes
     # each solve a curve
     heels = [-5.0, 0.0, 5.0, 10.0]
-    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=heels, method="drainage")[0]
+    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=heels, method="drainage",
+                      scheduler=engine)[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY, heels=heels)
     above, _ = _verdicts(barge, row["bracket_high_m"], GM0_ONLY, heels=heels)
@@ -222,7 +237,7 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor):
     assert row["solves"] > 3
 
 
-def test_an_undecided_criterion_is_not_a_pass(barge):
+def test_an_undecided_criterion_is_not_a_pass(barge, engine):
     """A range of positive stability beyond the heels asked and above what they cover
     cannot be shown: no CG height passes, and the row says why."""
     crit = parse_criteria(GM0_ONLY_TEXT + """
@@ -233,7 +248,7 @@ comparison = ">="
 limit = 60.0
 """, "r.toml")  # fmt: skip
     row = limiting_cg(BARGE_FILE, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
-                      method="drainage")[0]  # fmt: skip
+                      method="drainage", scheduler=engine)[0]  # fmt: skip
     assert row["limiting_cg_z_m"] is None
     assert row["binding_criterion"] == "range (null)"
 
