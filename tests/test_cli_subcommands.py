@@ -62,12 +62,16 @@ def test_help_at_every_level(argv, listed, capsys):
 
 def test_help_through_the_console_entry():
     """`python -m eqsolve --help`, `study --help` and `design --help` as a user types them."""
-    for argv, word in ((["--help"], "example"), (["study", "--help"], "pressure"),
-                       (["design", "--help"], "--require")):  # fmt: skip
-        r = subprocess.run([sys.executable, "-m", "eqsolve", *argv], capture_output=True,
-                           text=True, timeout=120)  # fmt: skip
-        assert r.returncode == 0, r.stderr
-        assert word in r.stdout and r.stderr == ""
+    cases = ((["--help"], "example"), (["study", "--help"], "pressure"),
+             (["design", "--help"], "--require"))  # fmt: skip
+    # side by side: each process spends its time importing, on a core of its own
+    procs = [(subprocess.Popen([sys.executable, "-m", "eqsolve", *argv],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
+              word) for argv, word in cases]  # fmt: skip
+    for p, word in procs:
+        out, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+        assert word in out and err == ""
 
 
 def test_every_registry_flag_is_an_option_of_run():
