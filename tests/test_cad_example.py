@@ -64,14 +64,17 @@ def test_rigid_curve_is_the_bundled_one(pair):
     assert np.abs(Mb - Ma).max() < 1e-6 * np.abs(Ma).max()
 
 
-def test_command_line_with_a_loading_condition(tmp_path):
+def test_command_line_with_a_loading_condition(tmp_path, capsys):
     """No forward ballast: --item takes 8 kg off the bow, the CG moves aft, and the
     summary lists the items as run."""
-    r = subprocess.run([sys.executable, "-m", "eqsolve", str(EXAMPLE), "--heel", "20",
-                        "--method", "drainage", "--item", "ballast_forward=0", "--json"],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
+    from eqsolve.cli import main
+
+    # in this process: the console entry itself is run as a process in test_cli_subcommands
+    rc = main([str(EXAMPLE), "--heel", "20", "--method", "drainage", "--item",
+               "ballast_forward=0", "--json"])  # fmt: skip
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    doc = json.loads(captured.out)
     items = {it["name"]: it["mass_kg"] for it in doc["items"]}
     assert items["ballast_forward"] == 0.0 and items["structure"] > 80
     assert doc["total_mass_kg"] == pytest.approx(106.618 - 8.0, abs=1e-3)
