@@ -160,19 +160,7 @@ def read_pressure(args):
         if not v > 0:
             raise InputError(CMDLINE, "--pressure", f"{what}, got {text!r}")
         return v
-    pressures = {}
-    for item in text.split(","):
-        name, sep, value = item.partition("=")
-        name = name.strip()
-        if not sep or not name:
-            raise InputError(CMDLINE, "--pressure", f"{what}, got {text!r}")
-        if name in pressures:
-            raise InputError(CMDLINE, "--pressure", f"bag {name!r} given twice")
-        v = number(value.strip(), "--pressure", f"{name}: {what}")
-        if not v > 0:
-            raise InputError(CMDLINE, "--pressure", f"{name}: {what}, got {value!r}")
-        pressures[name] = v
-    return pressures
+    return _named_numbers(text, "--pressure", "bag", what, lambda v: v > 0, repr)
 
 
 def read_items(args):
@@ -182,19 +170,26 @@ def read_items(args):
     if text is None:
         return None
     what = "must be NAME=KG[,NAME=KG...], masses in kg >= 0"
-    masses = {}
+    return _named_numbers(text, "--item", "item", what, lambda v: v >= 0,
+                          lambda value: repr(value.strip()))
+
+
+def _named_numbers(text, option, noun, what, valid, shown) -> dict:
+    """{name: number} of `NAME=VALUE[,NAME=VALUE...]` typed for `option`: each name once,
+    each value a number that `valid` accepts (else one error naming the option)."""
+    out = {}
     for part in text.split(","):
         name, sep, value = part.partition("=")
         name = name.strip()
         if not sep or not name:
-            raise InputError(CMDLINE, "--item", f"{what}, got {text!r}")
-        if name in masses:
-            raise InputError(CMDLINE, "--item", f"item {name!r} given twice")
-        v = number(value.strip(), "--item", f"{name}: {what}")
-        if not v >= 0:
-            raise InputError(CMDLINE, "--item", f"{name}: {what}, got {value.strip()!r}")
-        masses[name] = v
-    return masses
+            raise InputError(CMDLINE, option, f"{what}, got {text!r}")
+        if name in out:
+            raise InputError(CMDLINE, option, f"{noun} {name!r} given twice")
+        v = number(value.strip(), option, f"{name}: {what}")
+        if not valid(v):
+            raise InputError(CMDLINE, option, f"{name}: {what}, got {shown(value)}")
+        out[name] = v
+    return out
 
 
 def read_failed(args) -> tuple:
