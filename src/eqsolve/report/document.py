@@ -280,6 +280,32 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
 _STATE_NUMBERS = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m")
 
 
+def is_number_or_null(v) -> bool:
+    """None, or a finite int or float that is not a bool."""
+    if v is None:
+        return True
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def states_shape_problem(document, numbers=_STATE_NUMBERS) -> str | None:
+    """What keeps `document` from having the shape of a results document's states (an
+    object whose states are objects with these keys numbers or null and `converged` a
+    bool), or None: the one test that the report's functions and a study's resume
+    share, each wording its own error around it."""
+    if not isinstance(document, dict):
+        return f"got {type(document).__name__}, not an object"
+    states = document.get("states")
+    if not isinstance(states, list) or not all(isinstance(x, dict) for x in states):
+        return "its states are not a list of objects"
+    for i, st in enumerate(states):
+        for key in numbers:
+            if not is_number_or_null(st.get(key)):
+                return f"states[{i}].{key} is not a number or null"
+        if not isinstance(st.get("converged", False), bool):
+            return f"states[{i}].converged is not true or false"
+    return None
+
+
 def check_document(document, field="document") -> dict:
     """`document` if it has the shape of a results document (the states and summary the
     figures and the report read), else InputError("argument", field, ...): a function
@@ -288,19 +314,9 @@ def check_document(document, field="document") -> dict:
         return InputError("argument", field, f"must be a results document "
                           f"(Curve.to_dict(), curve.json): {what}")  # fmt: skip
 
-    if not isinstance(document, dict):
-        raise bad(f"got {type(document).__name__}")
-    states = document.get("states")
-    if not isinstance(states, list) or not all(isinstance(x, dict) for x in states):
-        raise bad("its states are not a list of objects")
-    for i, st in enumerate(states):
-        for key in _STATE_NUMBERS:
-            v = st.get(key)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
-                                  or not math.isfinite(v)):
-                raise bad(f"states[{i}].{key} is not a number or null")
-        if not isinstance(st.get("converged", False), bool):
-            raise bad(f"states[{i}].converged is not true or false")
+    problem = states_shape_problem(document)
+    if problem is not None:
+        raise bad(problem)
     for key in ("summary", "problem", "settings"):
         if not isinstance(document.get(key), dict):
             raise bad(f"its {key} is not an object")

@@ -61,7 +61,12 @@ from eqsolve.notes import note
 from eqsolve.methods.registry import solve_curve
 from eqsolve.model.checks import check_physics, check_wave_fits
 from eqsolve.model.loader import load_problem
-from eqsolve.report.document import build_document, dumps
+from eqsolve.report.document import (
+    build_document,
+    dumps,
+    is_number_or_null,
+    states_shape_problem,
+)
 from eqsolve.report.files import write_results
 from eqsolve.studies.grid_summary import (  # noqa: F401  (re-exported for the failure study)
     CMDLINE,
@@ -753,24 +758,17 @@ def _read_stored(case_dir: Path, case, inputs_sha256) -> Optional[CaseResult]:
 
 
 def _is_number(v, none=False) -> bool:
-    if v is None:
-        return none
-    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+    return (none or v is not None) and is_number_or_null(v)
 
 
 def _check_document(doc) -> None:
     """Unreadable unless doc has the shape the study reads of a results document."""
-    if not isinstance(doc, dict):
-        raise Unreadable(f"curve.json is {type(doc).__name__}, not a JSON object")
-    states = doc.get("states")
-    if not isinstance(states, list) or not all(isinstance(s, dict) for s in states):
-        raise Unreadable("curve.json: states is not a list of objects")
-    for i, s in enumerate(states):
-        for key in ("heel_deg", "gz_m", "righting_moment_Nm"):
-            if not _is_number(s.get(key), none=True):
-                raise Unreadable(f"curve.json: states[{i}].{key} is not a number")
-        if not isinstance(s.get("converged"), bool):
-            raise Unreadable(f"curve.json: states[{i}].converged is not true or false")
+    problem = states_shape_problem(doc, ("heel_deg", "gz_m", "righting_moment_Nm"))
+    if problem is None and not all(isinstance(s.get("converged"), bool) for s in doc["states"]):
+        problem = "a state's converged is missing"
+    if problem is not None:
+        raise Unreadable(f"curve.json: {problem}")
+    for i, s in enumerate(doc["states"]):
         if s.get("openings") is not None and not isinstance(s["openings"], list):
             raise Unreadable(f"curve.json: states[{i}].openings is not a list")
     summary = doc.get("summary")
