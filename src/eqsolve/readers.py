@@ -213,16 +213,22 @@ def _check_ints(path, data, parts=()) -> None:
 # --------------------------------------------------------------------------- TOML
 
 
-def parse_toml(raw: bytes, path) -> dict:
-    """The tables of a TOML file's bytes (module doc); InputError naming `path`."""
+def _text(raw: bytes, path, field, depth, too_deep) -> str:
+    """The UTF-8 text of a file's bytes, its nesting (`depth` of the text) checked before
+    any parser goes deep; InputError(path, field, ...) otherwise."""
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise InputError(path, "<toml>", f"not UTF-8 text: {_one_line(err)}")
-    depth = toml_depth(text)
-    if depth > MAX_NESTING:
-        raise InputError(path, "<toml>", "malformed TOML: arrays or tables nested more than "
-                         f"{MAX_NESTING} deep")  # fmt: skip
+        raise InputError(path, field, f"not UTF-8 text: {_one_line(err)}")
+    if depth(text) > MAX_NESTING:
+        raise InputError(path, field, too_deep)
+    return text
+
+
+def parse_toml(raw: bytes, path) -> dict:
+    """The tables of a TOML file's bytes (module doc); InputError naming `path`."""
+    text = _text(raw, path, "<toml>", toml_depth,
+                 f"malformed TOML: arrays or tables nested more than {MAX_NESTING} deep")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -266,14 +272,8 @@ def _json_float(text):
 
 def parse_json(raw: bytes, path):
     """The value of a JSON file's bytes (module doc); InputError(path, "<json>", ...)."""
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise InputError(path, "<json>", f"not UTF-8 text: {_one_line(err)}")
-    depth = json_depth(text)
-    if depth > MAX_NESTING:
-        raise InputError(path, "<json>", f"arrays or objects nested more than {MAX_NESTING} "
-                         "deep")  # fmt: skip
+    text = _text(raw, path, "<json>", json_depth,
+                 f"arrays or objects nested more than {MAX_NESTING} deep")
     try:
         return json.loads(text, parse_int=_json_int, parse_constant=_json_constant,
                           parse_float=_json_float)  # fmt: skip
