@@ -45,7 +45,7 @@ from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
-from eqsolve.energy.strap import axial_stiffness
+from eqsolve.energy.strap import axial_stiffness, strap_elongation_kernel, strap_length
 from eqsolve.energy.tension_field import tension_field_kernel
 from eqsolve.energy.wave import N_WAVE_PARAMS, crest_level, wave_triangle_kernel
 from eqsolve.geometry import hull_grid_implicit, hull_implicit
@@ -218,8 +218,8 @@ def _volume_kernel():
 
 
 def _strap_kernels():
-    """Strap, as a smooth pair: energy EA/(2 L0) e^2 of its elongation unknown e
-    (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
+    """Strap, as a smooth pair (energy.strap): energy EA/(2 L0) e^2 of its elongation
+    unknown e (x = [e / STRAP_SCALE], p = [EA, L0]) and the row L(pose, X) - L0 - e <= 0
     (x = [pose; u (3); q (6); e / STRAP_SCALE],
      p = [anchor (3, body), G (3), X_ref (3), C0 (3), L0]).
     Minimising over e gives e = max(L - L0, 0): the tension-only law of energy.strap
@@ -227,14 +227,13 @@ def _strap_kernels():
     steps that flip between slack and taut."""
     x = ca.SX.sym("x", 1)
     p = ca.SX.sym("p", 2)
-    e = STRAP_SCALE * x[0]
-    energy = ca.Function("strap_energy", [x, p], [p[0] / (2 * p[1]) * e * e])
+    energy = ca.Function("strap_energy", [x, p],
+                         [strap_elongation_kernel()(STRAP_SCALE * x[0], p)])
     x = ca.SX.sym("x", 13)
     p = ca.SX.sym("p", 13)
-    d = (_place(x[6:12], p[6:9] + DISPLACEMENT_SCALE * x[3:6], p[9:12])
-         - _world(x[0:3], p[0:3], p[3:6]))
-    row = ca.Function("strap_row", [x, p],
-                      [ca.sqrt(ca.dot(d, d)) - p[12] - STRAP_SCALE * x[12]])
+    node = _place(x[6:12], p[6:9] + DISPLACEMENT_SCALE * x[3:6], p[9:12])
+    length = strap_length(_world(x[0:3], p[0:3], p[3:6]), node)
+    row = ca.Function("strap_row", [x, p], [length - p[12] - STRAP_SCALE * x[12]])
     return energy, row
 
 

@@ -125,36 +125,74 @@ class BagFaceForces:
         return self.evaluate()
 
 
-class HingeForces:
+class KernelForces:
+    """Minus the gradient of an energy kernel (energy.common's (x, p) -> J) over k
+    elements, evaluated in one compiled call on numpy buffers: the forces of a term
+    whose energy nlp sums.
+
+    params : (k, n_p) per element. Fill `x` ((k, n_x), the input buffer) and call
+    `evaluate()` -> (k, n_x) -dE/dx, N for node coordinates in m; `__call__(x)` does both.
+    """
+
+    def __init__(self, kernel: ca.Function, params, jit: bool = True):
+        n_x, n_p = kernel.size1_in(0), kernel.size1_in(1)
+        params = np.asarray(params, float).reshape(-1, n_p)
+        k = len(params)
+        x = ca.SX.sym("x", n_x)
+        p = ca.SX.sym("p", n_p)
+        fn = ca.Function(f"relax_{kernel.name()}", [x, p],
+                         [-ca.gradient(kernel(x, p), x)])
+        self._fn, self.jit = _compiled_map(fn, k, jit)
+        # casadi reads column-major (n, k) blocks: a C-ordered (k, n) array is exactly that.
+        self.x = np.zeros((k, n_x))
+        self._p = np.ascontiguousarray(params)
+        self._f = np.zeros((k, n_x))
+        self._buf, self._eval = self._fn.buffer()
+        self._buf.set_arg(0, memoryview(self.x))
+        self._buf.set_arg(1, memoryview(self._p))
+        self._buf.set_res(0, memoryview(self._f))
+
+    def evaluate(self) -> np.ndarray:
+        self._eval()
+        return self._f
+
+    def __call__(self, x) -> np.ndarray:
+        self.x[...] = np.asarray(x, float).reshape(self.x.shape)
+        return self.evaluate()
+
+
+class NodeElementForces:
+    """Nodal forces (n, 3), N, of an energy kernel whose x stacks the positions of a few
+    nodes per element (a triangle's 3, a hinge's 4): KernelForces summed onto the nodes.
+
+    elements : (k, j) int node indices; params : (k, n_p); n nodes. Call with the
+    current vertices X (n, 3), m.
+    """
+
+    def __init__(self, kernel: ca.Function, elements, params, n, jit: bool = True):
+        elements = np.asarray(elements, int)
+        k, j = elements.shape
+        self._forces = KernelForces(kernel, params, jit)
+        self.jit = self._forces.jit
+        self._elements = elements
+        self._S = sps.csr_matrix((np.ones(j * k), (elements.ravel(), np.arange(j * k))),
+                                 shape=(n, j * k))
+
+    def __call__(self, X) -> np.ndarray:
+        np.take(np.asarray(X, float), self._elements, axis=0,
+                out=self._forces.x.reshape(len(self._elements), -1, 3))
+        return self._S @ self._forces.evaluate().reshape(-1, 3)
+
+
+def HingeForces(hinges, params, n, jit: bool = True) -> NodeElementForces:
     """Nodal forces (n, 3), N, of the discrete-hinge bending energy (energy.bending).
 
     hinges : (k, 4) int rows [x0, x1, x2, x3] (energy.bending.interior_hinges);
     params : (k, 4) [k_b J, theta0 rad, l0 m, A0 m^2] per hinge; n nodes.
     Call with the current vertices X (n, 3), m. The same kernel nlp sums.
     """
-
-    def __init__(self, hinges, params, n, jit: bool = True):
-        hinges = np.asarray(hinges, int).reshape(-1, 4)
-        k = len(hinges)
-        x = ca.SX.sym("x", 12)
-        p = ca.SX.sym("p", 4)
-        fn = ca.Function("relax_hinge", [x, p], [-ca.gradient(hinge_bending_kernel()(x, p), x)])
-        self._fn, self.jit = _compiled_map(fn, k, jit)
-        self._x = np.zeros((k, 12))
-        self._p = np.ascontiguousarray(np.asarray(params, float).reshape(k, 4))
-        self._f = np.zeros((k, 12))
-        self._buf, self._eval = self._fn.buffer()
-        self._buf.set_arg(0, memoryview(self._x))
-        self._buf.set_arg(1, memoryview(self._p))
-        self._buf.set_res(0, memoryview(self._f))
-        self._hinges = hinges
-        self._S = sps.csr_matrix((np.ones(4 * k), (hinges.ravel(), np.arange(4 * k))),
-                                 shape=(n, 4 * k))
-
-    def __call__(self, X) -> np.ndarray:
-        np.take(np.asarray(X, float), self._hinges, axis=0, out=self._x.reshape(-1, 4, 3))
-        self._eval()
-        return self._S @ self._f.reshape(-1, 3)
+    return NodeElementForces(hinge_bending_kernel(), np.asarray(hinges, int).reshape(-1, 4),
+                             params, n, jit)
 
 
 class HullImplicit:

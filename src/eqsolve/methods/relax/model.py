@@ -21,8 +21,8 @@ Forces, all in N (world frame unless said):
 - bending: the discrete hinges of energy.bending with k_b = D / 2, D the bag's plate
   bending stiffness (Bag.plate_bending_stiffness), as nlp; none when D = 0;
 - gravity: physical masses only (mass scaling changes inertia, never loads);
-- straps: tension T = EA max(L - L0, 0) / L0 from the body anchor to the attach
-  node (energy.strap.strap_tension), the reaction on the body at the anchor;
+- straps: minus the gradient of energy.strap's kernel (tension T = EA max(L - L0, 0)
+  / L0 from the body anchor to the attach node), the anchor's share on the body;
 - contact: a penalty between flexible-bag nodes and the hull implicit phi (body
   frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
   grad phi / |grad phi| on the node, the reaction on the body at the node.
@@ -41,9 +41,10 @@ import scipy.sparse as sps
 
 from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
 from eqsolve.energy.gas import gauge_pressure
-from eqsolve.energy.strap import axial_stiffness
+from eqsolve.energy.strap import axial_stiffness, strap_kernel
 from eqsolve.geometry import hull_phi_numpy
-from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.methods.relax.kernels import (BagFaceForces, HingeForces, HullImplicit,
+                                           KernelForces)
 from eqsolve.physics.pose import rotation
 from eqsolve.physics.system import System
 
@@ -239,7 +240,7 @@ class RelaxModel:
                         if self.n_nodes and len(self.hinges) else None)
 
     def _straps(self):
-        """Tension-only straps from body anchors to attach nodes."""
+        """Tension-only straps from body anchors to attach nodes (energy.strap)."""
         straps = self.system.problem.straps
         rows = [(off + n, k, L0, j) for j, _, bs, off in self._flex_bags()
                 for k, n, L0 in zip(bs.strap_index, bs.strap_nodes, bs.strap_rest)]
@@ -250,6 +251,8 @@ class RelaxModel:
         self.s_L0 = np.asarray([r[2] for r in rows], float)  # as meshed (System.strap_rest)
         self.s_bag = np.asarray([r[3] for r in rows], int)
         self.s_index = np.asarray([r[1] for r in rows], int)
+        self.straps = (KernelForces(strap_kernel(), np.column_stack([self.s_EA, self.s_L0]),
+                                    jit=self.jit) if rows else None)
 
     def _gas(self):
         """Each flexible bag's gas (fixed amount); grouped by gas law, for one vectorised
@@ -423,17 +426,16 @@ class RelaxModel:
                 f_ext = self.S3 @ (-self.rho_g * np.maximum(-zc, 0.0)[:, None] * nA)
                 f_ext[:, 2] -= self.node_mass * self.g
                 M_external = M_external + _cross(X - c, f_ext).sum(axis=0)
-            # Straps: tension only, reaction on the body at the anchor.
+            # Straps: -grad of energy.strap's kernel; the anchor's share acts on the body.
             T = np.zeros(len(self.s_node))
-            if len(self.s_node):
+            if self.straps is not None:
                 Aw = (self.s_anchor - self.G) @ R.T + c
-                d = X[self.s_node] - Aw
-                L = np.linalg.norm(d, axis=1)
-                T = self.s_EA * np.maximum(L - self.s_L0, 0.0) / self.s_L0
-                fs = (T / np.where(L > 0, L, 1.0))[:, None] * d  # pulls node to anchor
-                np.add.at(f, self.s_node, -fs)
-                F = F + fs.sum(axis=0)
-                M = M + _cross(Aw - c, fs).sum(axis=0)
+                fs = self.straps(np.hstack([Aw, X[self.s_node]]))
+                f_anchor = fs[:, 0:3]
+                np.add.at(f, self.s_node, fs[:, 3:6])
+                F = F + f_anchor.sum(axis=0)
+                M = M + _cross(Aw - c, f_anchor).sum(axis=0)
+                T = np.linalg.norm(fs[:, 3:6], axis=1)
             # Contact: penalty on the candidates inside the hull implicit.
             fc_nodes, fc_idx = np.zeros((0, 3)), np.zeros(0, int)
             if self.contact is not None:
