@@ -15,8 +15,8 @@ Forces, all in N (world frame unless said):
   its centroid depth, p_e = rho g max(-z_centroid, 0), along the inward normal,
   f_e = -p_e n_e A_e, one third to each vertex (the paper's assumption, section
   2.3; nlp integrates the linear pressure exactly);
-- gas, per flexible bag: gauge pressure p_g(V) of the current enclosed volume
-  (energy.gas.gauge_pressure, fixed gas amount), +p_g n_e A_e on each face;
+- gas, per flexible bag: gauge pressure p_g(V) = -dPi/dV of energy.gas's potential at
+  the current enclosed volume (fixed gas amount), +p_g n_e A_e on each face;
 - membrane: St Venant-Kirchhoff (energy.membrane, via relax_kernels.BagFaceForces);
 - bending: the discrete hinges of energy.bending with k_b = D / 2, D the bag's plate
   bending stiffness (Bag.plate_bending_stiffness), as nlp; none when D = 0;
@@ -40,7 +40,8 @@ import numpy as np
 import scipy.sparse as sps
 
 from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
-from eqsolve.energy.gas import gauge_pressure
+from eqsolve.energy.common import with_derivatives
+from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.strap import axial_stiffness, strap_kernel
 from eqsolve.geometry import hull_phi_numpy
 from eqsolve.methods.relax.kernels import (BagFaceForces, HingeForces, HullImplicit,
@@ -255,17 +256,22 @@ class RelaxModel:
                                     jit=self.jit) if rows else None)
 
     def _gas(self):
-        """Each flexible bag's gas (fixed amount); grouped by gas law, for one vectorised
-        gauge_pressure call per law."""
+        """Each flexible bag's gas (fixed amount), grouped by gas law: the gauge pressure
+        is minus the derivative of energy.gas's potential, one compiled call per law."""
         prob, system = self.system.problem, self.system
         self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
                      prob.bags[i].heat_capacity_ratio) for i in self.flex]
         self._gas_groups = []
         for law in sorted({g[2] for g in self.gas}):
             idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
-            arr = np.array([self.gas[j] for j in idx], dtype=object)
-            self._gas_groups.append((law, idx, arr[:, 0].astype(float), arr[:, 1].astype(float),
-                                     arr[:, 3].astype(float)))
+            par = np.array([[self.gas[j][0], self.gas[j][1], self.p_atm, self.gas[j][3]]
+                            for j in idx])
+            self._gas_groups.append((idx, KernelForces(gas_kernel(law), par, jit=self.jit)))
+        # d(gauge)/dV at the design volume, Pa/m^3 (the Hessian of the potential)
+        self.gas_stiffness = np.zeros(len(self.gas))
+        for j, (p0, V0, law, gamma) in enumerate(self.gas):
+            hess = with_derivatives(gas_kernel(law))(V0, [p0, V0, self.p_atm, gamma])[2]
+            self.gas_stiffness[j] = float(hess)
 
     def _contact(self, contact_stiffness):
         """Penalty contact of the flexible nodes with the hull implicit."""
@@ -343,9 +349,7 @@ class RelaxModel:
             np.add.at(S, self.hinges.ravel(), (w[:, None] * g * g.sum(axis=1, keepdims=True))
                       .ravel())
         S += self.k_contact + self.rho_g * self.node_area
-        for j, (p0, V0, law, gamma) in enumerate(self.gas):
-            p_abs = p0 + self.p_atm
-            dpdV = (gamma if law == "adiabatic" else 1.0) * p_abs / V0
+        for j, dpdV in enumerate(self.gas_stiffness):
             sel = self.node_bag == j
             S[sel] += dpdV * self.node_area[sel] * self.node_area[sel].sum()
         return S
@@ -414,8 +418,8 @@ class RelaxModel:
             f, nA, vol = self.membrane.evaluate()
             V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
             pg = np.empty(self.n_flex)
-            for law, idx, p0, V0, gamma in self._gas_groups:
-                pg[idx] = gauge_pressure(V[idx], p0, V0, self.p_atm, law, gamma)
+            for idx, gas in self._gas_groups:
+                pg[idx] = gas(V[idx])[:, 0]
             f += self.S3 @ (pg[self.face_bag][:, None] * nA)
             f[:, 2] -= self.node_mass * self.g
             if self.bending is not None:
