@@ -37,9 +37,9 @@ def test_relax_kernels_follow_eqsolve_no_jit(monkeypatch):
     """The same forces compiled and interpreted; EQSOLVE_NO_JIT=1 gives the latter."""
     m = sphere_mesh((0.0, 0.0, 0.0), 0.5, 0.15)
     X = m.vertices * 1.01 + np.array([0.0, 0.0, -0.2])
-    compiled = BagFaceForces(m.faces, m.vertices, 1e8, 0.3, 1e-3, 1e4)
+    compiled = BagFaceForces(m.faces, len(m.vertices), 1e4)
     monkeypatch.setenv("EQSOLVE_NO_JIT", "1")
-    interpreted = BagFaceForces(m.faces, m.vertices, 1e8, 0.3, 1e-3, 1e4)
+    interpreted = BagFaceForces(m.faces, len(m.vertices), 1e4)
     assert interpreted.jit is False
     for a, b in zip(compiled(X), interpreted(X)):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(a).max())

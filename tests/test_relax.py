@@ -25,7 +25,9 @@ from eqsolve.heels import parse_heels
 from eqsolve.model.problem import Body, Environment, Hull, Problem
 from eqsolve.physics.pose import rotation
 from eqsolve.model.loader import load_problem
-from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.energy.terms import BAG_TERMS
+from eqsolve.methods.relax.kernels import (BagFaceForces, HingeForces, HullImplicit,
+                                           NodeElementForces)
 from eqsolve.methods.relax.model import RIGID_PRESSURE_SUBDIVISION, midpoint_subdivision
 from eqsolve.physics.system import build_system
 
@@ -65,20 +67,27 @@ def barge():
     return load_problem(BARGE)
 
 
+def membrane_term(bag, bs):
+    """The elements of the bag's registered membrane term (energy.terms)."""
+    return BAG_TERMS["membrane"].elements(bag, bs, None)
+
+
 # ---------------------------------------------------------------- the kernels
 
 
-def test_membrane_part_of_face_kernel_equals_svk_forces(barge):
-    """The compiled per-face kernel carries exactly energy.membrane's SVK forces."""
+def test_membrane_forces_equal_svk_forces_and_face_kernel_areas_and_volume(barge):
+    """relax's membrane forces (the registered term's compiled gradient) are exactly
+    energy.membrane's SVK forces; the face kernel's area vectors and volume shares are
+    the triangles'."""
     system = build_system(barge)
     bag, bs = barge.bags[0], system.bags[0]
     X0 = bs.mesh.vertices
     X = X0 + 2e-3 * np.random.default_rng(1).standard_normal(X0.shape)
-    k = BagFaceForces(bs.mesh.faces, X0, bag.youngs_modulus, bag.poisson_ratio,
-                      bag.thickness, rho_g=0.0)
-    f, nA, vol = k(X)
+    el = membrane_term(bag, bs)
+    f = NodeElementForces(el.kernel, el.nodes, el.params, len(X0))(X)
     ref = svk_forces(X, bs.mesh.faces, X0, bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
     np.testing.assert_allclose(f, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+    _, nA, vol = BagFaceForces(bs.mesh.faces, len(X0), rho_g=0.0)(X)
     tri = X[bs.mesh.faces]
     np.testing.assert_allclose(nA, 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]),
                                atol=1e-15)
@@ -89,12 +98,10 @@ def test_membrane_part_of_face_kernel_equals_svk_forces(barge):
 def test_water_part_of_face_kernel_is_uniform_centroid_pressure(barge):
     """Each vertex gets -rho g max(-z_c, 0) n A / 3: the paper's uniform pressure."""
     system = build_system(barge)
-    bag, bs = barge.bags[0], system.bags[0]
+    bs = system.bags[0]
     X = bs.mesh.vertices - np.array([0.0, 0.0, 0.05])  # partly under water
     rho_g = 1025.0 * 9.80665
-    args = (bs.mesh.faces, bs.mesh.vertices, bag.youngs_modulus, bag.poisson_ratio,
-            bag.thickness)
-    f_w = BagFaceForces(*args, rho_g=rho_g)(X)[0] - BagFaceForces(*args, rho_g=0.0)(X)[0]
+    f_w = BagFaceForces(bs.mesh.faces, len(X), rho_g=rho_g)(X)[0]
     tri = X[bs.mesh.faces]
     nA = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     p = rho_g * np.maximum(-tri[:, :, 2].mean(axis=1), 0)

@@ -40,13 +40,11 @@ import numpy as np
 import scipy.sparse as sps
 from scipy.spatial.transform import Rotation
 
-from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
-from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness, strap_elongation_kernel, strap_length
-from eqsolve.energy.tension_field import tension_field_kernel
+from eqsolve.energy.terms import bag_elements
 from eqsolve.energy.wave import N_WAVE_PARAMS, crest_level, wave_triangle_kernel
 from eqsolve.geometry import hull_grid_implicit, hull_implicit
 from eqsolve.geometry.mesh import TriMesh
@@ -174,38 +172,23 @@ def _rigid_wave_kernels(profile):
     return kernel, dry, (place, outer)
 
 
-def _node_gravity_kernel():
-    """Flexible node, gravity: x = [u (3), q (6)], p = [X_ref (3), C0 (3), m g]."""
-    x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 7)
-    z = _place(x[3:9], p[0:3] + DISPLACEMENT_SCALE * x[0:3], p[3:6])[2]
-    return ca.Function("node_gravity", [x, p], [p[6] * z])
-
-
-def _membrane_kernel():
-    """Membrane: x = u (9), p = [X_ref (9), X_design (9), E, nu, t]."""
-    svk = svk_triangle_kernel()
-    x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 21)
-    return ca.Function("membrane", [x, p], [svk(p[0:9] + DISPLACEMENT_SCALE * x, p[9:21])])
-
-
-def _membrane_tf_kernel():
-    """Tension-field membrane (Bag.membrane): x = u (9),
-    p = [X_ref (9), X_design (9), E, nu, t, eps]."""
-    tf = tension_field_kernel()
-    x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 22)
-    return ca.Function("membrane_tf", [x, p], [tf(p[0:9] + DISPLACEMENT_SCALE * x, p[9:22])])
-
-
-def _bending_kernel():
-    """Bending hinge: x = u (12), p = [X_ref (12), k_b, theta0, l0, A0]."""
-    bend = hinge_bending_kernel()
-    x12 = ca.SX.sym("x", 12)
-    p = ca.SX.sym("p", 16)
-    return ca.Function("bending", [x12, p],
-                       [bend(p[0:12] + DISPLACEMENT_SCALE * x12, p[12:16])])
+def _bag_term_kernel(kernel: ca.Function, j: int, rigid_invariant: bool) -> ca.Function:
+    """A registered bag term (energy.terms) on the NLP's unknowns, its element of j nodes:
+    rigid-invariant, on the bag's shape: x = u (3 j), p = [X_ref (3 j), the term's p];
+    else on the world positions: x = [u (3 j), q (6)], p = [X_ref (3 j), C0 (3), the
+    term's p]."""
+    s, n = DISPLACEMENT_SCALE, 3 * j
+    n_p = kernel.size1_in(1)
+    if rigid_invariant:
+        x = ca.SX.sym("x", n)
+        p = ca.SX.sym("p", n + n_p)
+        return ca.Function(kernel.name(), [x, p], [kernel(p[0:n] + s * x, p[n:])])
+    x = ca.SX.sym("x", n + 6)
+    p = ca.SX.sym("p", n + 3 + n_p)
+    Rq = rodrigues(x[n + 3 : n + 6])
+    Xw = ca.vertcat(*[_place(x[n:], p[3 * a : 3 * a + 3] + s * x[3 * a : 3 * a + 3],
+                             p[n : n + 3], Rq) for a in range(j)])
+    return ca.Function(kernel.name(), [x, p], [kernel(Xw, p[n + 3 :])])
 
 
 def _volume_kernel():
@@ -311,11 +294,11 @@ class _BagTerms:
 class EquilibriumNLP:
     """The NLP of one system (built once; solved at every heel)."""
 
-    #: The builders of a flexible bag's terms, in the order their groups are assembled;
-    #: a new energy term is one energy/ module and one builder here (with its kernel
-    #: function, the _..._kernel(s) above).
-    BAG_TERMS = ("_bag_hydrostatics", "_bag_gravity", "_bag_gauge", "_bag_membrane",
-                 "_bag_bending", "_bag_volume", "_bag_straps", "_bag_contact", "_bag_gas")
+    #: The builders of a flexible bag's terms, in the order their groups are assembled.
+    #: A term of the bag's nodes alone is a row of energy.terms (_bag_energy_terms);
+    #: one that couples them to the pose or the volume is a builder here.
+    BAG_TERMS = ("_bag_hydrostatics", "_bag_energy_terms", "_bag_gauge", "_bag_volume",
+                 "_bag_straps", "_bag_contact", "_bag_gas")
 
     def __init__(self, system: System, ref_pose, contact: bool = True, heeling: bool = False):
         """ref_pose: (h, trim, heel) of the reference placement X_ref of the bags;
@@ -496,11 +479,20 @@ class EquilibriumNLP:
             np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)), np.full((b.nf, 1), self.rho_g)]),
             zero_when=dry, parallel=True, chain=chain, divisor=self.W))
 
-    def _bag_gravity(self, b: "_BagTerms"):
-        self.groups.append(ElementGroup(
-            f"{b.name}_gravity", self._kernel(_node_gravity_kernel), np.hstack([b.unode, b.qn]),
-            np.hstack([b.Xr, np.tile(b.C0, (b.n, 1)), (b.bs.node_mass * self.g)[:, None]]),
-            divisor=self.W))
+    def _bag_energy_terms(self, b: "_BagTerms"):
+        """The registered terms of the bag's nodes (energy.terms: membrane, bending,
+        gravity, ...), one group each."""
+        env = self.system.problem.environment
+        for term, el in bag_elements(b.bag, b.bs, env):
+            k, j = el.nodes.shape
+            kernel = self._kernel(_bag_term_kernel, el.kernel, j, term.rigid_invariant)
+            idx = b.unode[el.nodes].reshape(k, 3 * j)
+            par = [b.Xr[el.nodes].reshape(k, 3 * j)]
+            if not term.rigid_invariant:
+                idx = np.hstack([idx, np.tile(b.qn[0], (k, 1))])
+                par.append(np.tile(b.C0, (k, 1)))
+            self.groups.append(ElementGroup(f"{b.name}_{term.name}", kernel, idx,
+                                            np.hstack(par + [el.params]), divisor=self.W))
 
     def _bag_gauge(self, b: "_BagTerms"):
         """Gauge rows (linear): the shape Y carries no net translation or infinitesimal
@@ -514,30 +506,6 @@ class EquilibriumNLP:
             # (d x u)_a = d_b1 u_b2 - d_b2 u_b1
             self._linear([r0 + 3 + a] * (2 * n), list(unode[:, b2]) + list(unode[:, b1]),
                          list(d[:, b1] / n) + list(-d[:, b2] / n))
-
-    def _bag_membrane(self, b: "_BagTerms"):
-        """SVK triangles, or the tension-field energy (no compressive stress) when the bag
-        asks for it (Bag.membrane)."""
-        bag = b.bag
-        mat = [bag.youngs_modulus, bag.poisson_ratio, bag.thickness]
-        kernel = _membrane_kernel
-        if bag.membrane == "tension-field":
-            kernel, mat = _membrane_tf_kernel, mat + [bag.membrane_width]
-        self.groups.append(ElementGroup(
-            f"{b.name}_membrane", self._kernel(kernel), b.utri,
-            np.hstack([b.Xrt, b.X0t, np.tile(mat, (b.nf, 1))]), divisor=self.W))
-
-    def _bag_bending(self, b: "_BagTerms"):
-        D = b.bag.plate_bending_stiffness
-        if D <= 0:
-            return
-        hinges = interior_hinges(b.faces)
-        theta0, l0, A0 = hinge_rest_parameters(b.X0, hinges)
-        # k_b = D / 2: the discrete-shells weight (energy.bending) for plate stiffness D
-        self.groups.append(ElementGroup(
-            f"{b.name}_bending", self._kernel(_bending_kernel), b.unode[hinges].reshape(-1, 12),
-            np.hstack([b.Xr[hinges].reshape(-1, 12), np.full((len(hinges), 1), D / 2),
-                       theta0[:, None], l0[:, None], A0[:, None]]), divisor=self.W))
 
     def _bag_volume(self, b: "_BagTerms"):
         """The row v - Vol(Y)/V0 = 0: its volume part here, v linear."""

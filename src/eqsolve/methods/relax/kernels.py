@@ -1,20 +1,24 @@
 """relax: the two CasADi evaluations of a time step, fast enough for 1e4-1e5 steps.
 
-Both reuse the shared definitions and only change how they are called:
+The energy terms are energy/'s kernels, the ones nlp sums; here only how they are
+called changes:
 
-BagFaceForces   per face of every flexible bag: the nodal St Venant-Kirchhoff
-                forces, -grad of eqsolve.energy.membrane.svk_triangle_kernel (the
-                law nlp uses), plus the uniform water pressure, the area vector
-                and the volume share, in one compiled call.
+KernelForces    minus the gradient of an energy kernel over its elements (straps,
+                gas); NodeElementForces sums it onto the nodes (the terms of
+                energy.terms: membrane, bending, gravity), HingeForces is that of
+                the bending hinges.
+BagFaceForces   per face of every flexible bag: the uniform water pressure of the
+                centroid depth (relax's own rule), the area vector and the volume
+                share, in one compiled call.
 HullImplicit    phi and grad phi of eqsolve.geometry.hull_implicit (or of a mesh
                 hull's hull_grid_implicit) at body-frame
                 points (penalty contact).
 
 Why not call energy.membrane.svk_forces every step: measured on the bundled
 model (3,056 faces), svk_forces takes 16 ms, of which 12 ms is the conversion of
-the numpy inputs to casadi.DM and back. Here the mapped function is compiled to C
+the numpy inputs to casadi.DM and back. Here the mapped functions are compiled to C
 by eqsolve.jit (once; the library is cached) and evaluated on preallocated numpy
-buffers (Function.buffer): about 0.3 ms. Without a C compiler, or with
+buffers (Function.buffer): about 0.3 ms for the membrane. Without a C compiler, or with
 EQSOLVE_NO_JIT=1, the same mapped Function runs interpreted (about 5 ms) and `jit`
 is False.
 The tests check the membrane part against svk_forces to round-off.
@@ -27,30 +31,25 @@ import numpy as np
 import scipy.sparse as sps
 
 from eqsolve.energy.bending import hinge_bending_kernel
-from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.geometry import hull_grid_implicit, hull_implicit
 from eqsolve.jit import compile_kernels
 
 def _face_function():
-    """SX Function of one flexible-bag face, (x (9,) m, p (13,)) -> (f (9,) N, nA (3,) m^2,
+    """SX Function of one flexible-bag face, (x (9,) m, p (1,)) -> (f (9,) N, nA (3,) m^2,
     v (1,) m^3).
 
-    p = [X0 (9) reference vertices m; E Pa; nu; t m; rho g N/m^3].
-    f: the membrane forces on its three vertices, -dW/dx of
-    energy.membrane.svk_triangle_kernel, plus the uniform water pressure of the
-    centroid depth, -rho g max(-z_c, 0) n A / 3 on each vertex;
-    nA = (x2 - x1) x (x3 - x1) / 2 (outward area vector; the gas pressure is applied
-    with it once the bag volumes are known); v = centroid . nA / 3, the face's share
-    of the enclosed volume.
+    p = [rho g N/m^3]. f: the uniform water pressure of the centroid depth,
+    -rho g max(-z_c, 0) n A / 3 on each vertex; nA = (x2 - x1) x (x3 - x1) / 2 (outward
+    area vector; the gas pressure is applied with it once the bag volumes are known);
+    v = centroid . nA / 3, the face's share of the enclosed volume.
     """
     x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 13)
-    f_mem = -ca.gradient(svk_triangle_kernel()(x, p[0:12]), x)
+    p = ca.SX.sym("p", 1)
     x1, x2, x3 = x[0:3], x[3:6], x[6:9]
     nA = ca.cross(x2 - x1, x3 - x1) / 2
     cen = (x1 + x2 + x3) / 3
-    p_w = p[12] * ca.fmax(-cen[2], 0)
-    f = f_mem + ca.repmat(-p_w * nA / 3, 3, 1)
+    p_w = p[0] * ca.fmax(-cen[2], 0)
+    f = ca.repmat(-p_w * nA / 3, 3, 1)
     return ca.Function("relax_bag_face", [x, p], [f, nA, ca.dot(cen, nA) / 3])
 
 
@@ -74,29 +73,24 @@ def _compiled_map(fn: ca.Function, n: int, jit: bool):
 
 
 class BagFaceForces:
-    """Per-step forces of every flexible-bag face, evaluated in one compiled call.
+    """Per-step water forces, area vectors and volume shares of every flexible-bag face,
+    evaluated in one compiled call.
 
-    faces : (m, 3) int into the node array; X0 : (n, 3) reference (design) vertices, m,
-    in any frame (the membrane energy is invariant under rigid motion); E (Pa), nu (-),
-    t (m): scalars or (m,) per face; rho_g (N/m^3): the water's specific weight (0 for
-    the membrane alone).
+    faces : (m, 3) int into the node array of n nodes; rho_g (N/m^3): the water's
+    specific weight.
 
     Use: fill `triangles` ((m, 3, 3), the input buffer) with X[faces] and call
-    `evaluate()` -> (nodal forces (n, 3) N of membrane and water, area vectors (m, 3)
-    m^2, volume shares (m,) m^3); `__call__(X)` does both.
+    `evaluate()` -> (nodal water forces (n, 3) N, area vectors (m, 3) m^2, volume shares
+    (m,) m^3); `__call__(X)` does both.
     """
 
-    def __init__(self, faces, X0, E, nu, t, rho_g: float = 0.0, jit: bool = True):
+    def __init__(self, faces, n, rho_g: float, jit: bool = True):
         faces = np.asarray(faces, int)
-        m, n = len(faces), len(X0)
+        m = len(faces)
         self._fn, self.jit = _compiled_map(_face_function(), m, jit)
         # casadi reads column-major (k, m) blocks: a C-ordered (m, k) array is exactly that.
         self._x = np.zeros((m, 9))
-        self._p = np.ascontiguousarray(np.hstack([
-            np.asarray(X0, float)[faces].reshape(m, 9),
-            np.column_stack([np.broadcast_to(np.asarray(v, float), (m,))
-                             for v in (E, nu, t, rho_g)]),
-        ]))
+        self._p = np.full((m, 1), float(rho_g))
         self._f = np.zeros((m, 9))
         self._nA = np.zeros((m, 3))
         self._v = np.zeros(m)

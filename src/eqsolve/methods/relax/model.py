@@ -17,10 +17,10 @@ Forces, all in N (world frame unless said):
   2.3; nlp integrates the linear pressure exactly);
 - gas, per flexible bag: gauge pressure p_g(V) = -dPi/dV of energy.gas's potential at
   the current enclosed volume (fixed gas amount), +p_g n_e A_e on each face;
-- membrane: St Venant-Kirchhoff (energy.membrane, via relax_kernels.BagFaceForces);
-- bending: the discrete hinges of energy.bending with k_b = D / 2, D the bag's plate
-  bending stiffness (Bag.plate_bending_stiffness), as nlp; none when D = 0;
-- gravity: physical masses only (mass scaling changes inertia, never loads);
+- the terms of the bags' nodes (energy.terms, the rows nlp sums too): minus the
+  gradient of the membrane (its law, energy.membrane_laws), the bending hinges
+  (k_b = D / 2, none when the plate bending stiffness D is 0) and the gravity of the
+  physical masses (mass scaling changes inertia, never loads);
 - straps: minus the gradient of energy.strap's kernel (tension T = EA max(L - L0, 0)
   / L0 from the body anchor to the attach node), the anchor's share on the body;
 - contact: a penalty between flexible-bag nodes and the hull implicit phi (body
@@ -39,13 +39,13 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
-from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
 from eqsolve.energy.common import with_derivatives
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.strap import axial_stiffness, strap_kernel
+from eqsolve.energy.terms import bag_elements
 from eqsolve.geometry import hull_phi_numpy
-from eqsolve.methods.relax.kernels import (BagFaceForces, HingeForces, HullImplicit,
-                                           KernelForces)
+from eqsolve.methods.relax.kernels import (BagFaceForces, HullImplicit, KernelForces,
+                                           NodeElementForces)
 from eqsolve.physics.pose import rotation
 from eqsolve.physics.system import System
 
@@ -135,7 +135,7 @@ class RelaxModel:
         # One builder per term of the flexible bags; a new energy term is one energy/
         # module and one builder here.
         self._membrane_and_water()
-        self._bending()
+        self._node_terms()
         self._straps()
         self._gas()
         self._contact(contact_stiffness)
@@ -211,7 +211,8 @@ class RelaxModel:
             self.node_area = self.S3 @ self.face_area0  # lumped design area, m^2
 
     def _membrane_and_water(self):
-        """St Venant-Kirchhoff membrane and the uniform water pressure per face, in one
+        """The bags' materials per face (stiffness bounds, contact stiffness) and the
+        uniform water pressure per face, with the area vectors and volume shares, in one
         compiled call (kernels.BagFaceForces)."""
         bags = self._flex_bags()
         per_face = lambda value: _cat([np.full(len(bs.mesh.faces), value(bag))  # noqa: E731
@@ -219,26 +220,41 @@ class RelaxModel:
         self.face_E = per_face(lambda bag: bag.youngs_modulus)
         self.face_nu = per_face(lambda bag: bag.poisson_ratio)
         self.face_t = per_face(lambda bag: bag.thickness)
-        self.membrane = (BagFaceForces(self.faces, self.X0, self.face_E, self.face_nu,
-                                       self.face_t, self.rho_g, jit=self.jit)
-                         if self.n_nodes else None)
+        self.face_water = (BagFaceForces(self.faces, self.n_nodes, self.rho_g, jit=self.jit)
+                           if self.n_nodes else None)
 
-    def _bending(self):
-        """Discrete hinges, k_b = D / 2 as in nlp (energy.bending); none where D = 0."""
-        hinges, hinge_par, hinge_bag = [], [], []
+    def _node_terms(self):
+        """The registered terms of the bags' nodes (energy.terms: membrane, bending,
+        gravity, ...): minus their gradient, one compiled call per term and kernel over
+        every flexible bag. Keeps each term's elements (`term_elements`: nodes, numbers,
+        bag) and the bending hinges (for the stiffness bound)."""
+        env = self.system.problem.environment
+        groups = {}
         for j, bag, bs, off in self._flex_bags():
-            D = bag.plate_bending_stiffness
-            if D > 0:
-                hg = interior_hinges(bs.mesh.faces)
-                theta0, l0, A0 = hinge_rest_parameters(bs.mesh.vertices, hg)
-                hinges.append(hg + off)
-                hinge_par.append(np.column_stack([np.full(len(hg), D / 2), theta0, l0, A0]))
-                hinge_bag.append(np.full(len(hg), j))
-        self.hinges = _cat(hinges, (0, 4)).astype(int)
-        self.hinge_par = _cat(hinge_par, (0, 4))
-        self.hinge_bag = _cat(hinge_bag, (0,)).astype(int)
-        self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=self.jit)
-                        if self.n_nodes and len(self.hinges) else None)
+            for term, el in bag_elements(bag, bs, env):
+                nodes, par, owner = groups.setdefault((term.name, el.kernel), ([], [], []))
+                nodes.append(el.nodes + off)
+                par.append(el.params)
+                owner.append(np.full(len(el.nodes), j))
+        self.term_elements = {key: (np.concatenate(n), np.concatenate(p), np.concatenate(o))
+                              for key, (n, p, o) in groups.items()}
+        self.node_terms = {key: NodeElementForces(key[1], n, p, self.n_nodes, jit=self.jit)
+                           for key, (n, p, _) in self.term_elements.items()}
+        # the membrane's forces (its .jit: whether compiled, in the run's settings)
+        self.membrane = next((f for (name, _), f in self.node_terms.items()
+                              if name == "membrane"), None)
+        bend = [v for (name, _), v in self.term_elements.items() if name == "bending"]
+        self.hinges = _cat([n for n, _, _ in bend], (0, 4)).astype(int)
+        self.hinge_par = _cat([p for _, p, _ in bend], (0, 4))
+        self.hinge_bag = _cat([o for _, _, o in bend], (0,)).astype(int)
+
+    def _term_forces(self, X, names=None) -> np.ndarray:
+        """(n, 3) N: minus the gradient of the registered node terms (those in names)."""
+        f = np.zeros((self.n_nodes, 3))
+        for (name, _), forces in self.node_terms.items():
+            if names is None or name in names:
+                f += forces(X)
+        return f
 
     def _straps(self):
         """Tension-only straps from body anchors to attach nodes (energy.strap)."""
@@ -412,23 +428,17 @@ class RelaxModel:
         info = {}
         M_external = M.copy()  # water and gravity on the whole system (detail only)
         if self.n_nodes:
-            # Membrane and water per face in one compiled call, then the gas pressure of
-            # the volumes just computed, then gravity.
-            np.take(X, self.faces, axis=0, out=self.membrane.triangles)
-            f, nA, vol = self.membrane.evaluate()
+            # Water, area vectors and volumes per face in one compiled call, the gas
+            # pressure of the volumes just computed, then the node terms.
+            np.take(X, self.faces, axis=0, out=self.face_water.triangles)
+            f_water, nA, vol = self.face_water.evaluate()
             V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
             pg = np.empty(self.n_flex)
             for idx, gas in self._gas_groups:
                 pg[idx] = gas(V[idx])[:, 0]
-            f += self.S3 @ (pg[self.face_bag][:, None] * nA)
-            f[:, 2] -= self.node_mass * self.g
-            if self.bending is not None:
-                f += self.bending(X)
+            f = f_water + self.S3 @ (pg[self.face_bag][:, None] * nA) + self._term_forces(X)
             if detail:
-                tri = self.membrane.triangles
-                zc = (tri[:, 0, 2] + tri[:, 1, 2] + tri[:, 2, 2]) / 3.0
-                f_ext = self.S3 @ (-self.rho_g * np.maximum(-zc, 0.0)[:, None] * nA)
-                f_ext[:, 2] -= self.node_mass * self.g
+                f_ext = f_water + self._term_forces(X, ("gravity",))
                 M_external = M_external + _cross(X - c, f_ext).sum(axis=0)
             # Straps: -grad of energy.strap's kernel; the anchor's share acts on the body.
             T = np.zeros(len(self.s_node))
