@@ -122,24 +122,32 @@ def tension_field_triangle_kernel() -> ca.Function:
 
 
 @functools.lru_cache(maxsize=None)
-def _energy_grad_map(n_faces: int, relaxed: bool) -> ca.Function:
-    k = tension_field_triangle_kernel() if relaxed else svk_triangle_kernel()
+def _energy_grad_map(kernel: ca.Function, n_faces: int) -> ca.Function:
     x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", 12)
-    W = k(x, p)
-    f = ca.Function(k.name() + "_energy_grad", [x, p], [W, ca.gradient(W, x)])
+    p = ca.SX.sym("p", kernel.size1_in(1))
+    W = kernel(x, p)
+    f = ca.Function(kernel.name() + "_energy_grad", [x, p], [W, ca.gradient(W, x)])
     return f.map(n_faces)
 
 
-def _stack(X, faces, X0, E, nu, t):
+def mesh_energy_and_forces(kernel: ca.Function, X, faces, X0, numbers):
+    """(summed energy J, nodal forces (n, 3) N = -dW/dX) of a triangle kernel of this
+    module's layout (x current (9), p = [X0 (9); numbers]) over a mesh.
+
+    X, X0 : (n, 3) current and reference vertices, m; faces : (m, 3) int; numbers: the
+    kernel's numbers after X0 (e.g. E Pa, nu, t m), each a scalar or (m,) per face.
+    """
     X = np.asarray(X, float)
-    X0 = np.asarray(X0, float)
     faces = np.asarray(faces, int)
     m = len(faces)
     xs = X[faces].reshape(m, 9).T
-    mat = np.array([np.broadcast_to(np.asarray(v, float), (m,)) for v in (E, nu, t)])
-    ps = np.vstack([X0[faces].reshape(m, 9).T, mat])
-    return xs, ps
+    mat = np.array([np.broadcast_to(np.asarray(v, float), (m,)) for v in numbers])
+    ps = np.vstack([np.asarray(X0, float)[faces].reshape(m, 9).T, mat])
+    W, g = _energy_grad_map(kernel, m)(xs, ps)
+    g = np.asarray(g).T.reshape(-1, 3)  # (3 m, 3), row 3e + a: vertex a of face e
+    forces = np.zeros((len(X), 3))
+    np.add.at(forces, faces.ravel(), -g)
+    return float(np.sum(np.asarray(W))), forces
 
 
 def svk_energy_and_forces(X, faces, X0, E, nu, t, relaxed: bool = False):
@@ -148,13 +156,8 @@ def svk_energy_and_forces(X, faces, X0, E, nu, t, relaxed: bool = False):
     X, X0 : (n, 3) current and reference vertices, m; faces : (m, 3) int;
     E (Pa), nu, t (m): scalars or (m,) per face. relaxed: tension-field energy.
     """
-    faces = np.asarray(faces, int)
-    xs, ps = _stack(X, faces, X0, E, nu, t)
-    W, g = _energy_grad_map(len(faces), bool(relaxed))(xs, ps)
-    g = np.asarray(g).T.reshape(-1, 3)  # (3 m, 3), row 3e + a: vertex a of face e
-    forces = np.zeros((len(X), 3))
-    np.add.at(forces, faces.ravel(), -g)
-    return float(np.sum(np.asarray(W))), forces
+    k = tension_field_triangle_kernel() if relaxed else svk_triangle_kernel()
+    return mesh_energy_and_forces(k, X, faces, X0, (E, nu, t))
 
 
 def svk_forces(X, faces, X0, E, nu, t, relaxed: bool = False):

@@ -49,11 +49,10 @@ tension_field_kernel()   x (9, 1) [x1; x2; x3] current, m;
                          p (13, 1) [X1; X2; X3 reference m; E Pa; nu -; t m; eps -]
                          -> energy, J
 
-numpy (vectorised, the same formulas with an analytic gradient, for the relax
-solver and for checks): `tension_field_energy_and_forces(X, faces, X0, E, nu, t,
-eps)` -> (J, (n, 3) N), `principal_strains(X, faces, X0, eps=0)` -> (e1, e2) per
-face, `wrinkle_state(X, faces, X0, nu)` -> per face 0 taut, 1 wrinkled, 2 slack
-(the exact, unsmoothed classification).
+Over a mesh: `tension_field_energy_and_forces(X, faces, X0, E, nu, t, eps)` -> (J,
+(n, 3) N), the kernel mapped over the faces; numpy: `principal_strains(X, faces, X0,
+eps=0)` -> (e1, e2) per face, `wrinkle_state(X, faces, X0, nu)` -> per face 0 taut,
+1 wrinkled, 2 slack (the exact, unsmoothed classification).
 """
 
 from __future__ import annotations
@@ -64,7 +63,7 @@ import casadi as ca
 import numpy as np
 
 from eqsolve.energy.common import make_kernel
-from eqsolve.energy.membrane import reference_frame
+from eqsolve.energy.membrane import mesh_energy_and_forces, reference_frame
 
 TAUT, WRINKLED, SLACK = 0, 1, 2
 
@@ -174,33 +173,6 @@ def tension_field_energy_and_forces(X, faces, X0, E, nu, t, eps):
     """(total relaxed energy J, nodal forces (n, 3) N = -dW/dX) of a triangle mesh.
 
     X, X0: (n, 3) current and reference vertices, m; faces (m, 3) int; E (Pa), nu,
-    t (m), eps (strain): scalars or (m,) per face. The same function as the kernel.
+    t (m), eps (strain): scalars or (m,) per face. The kernel mapped over the faces.
     """
-    faces = np.asarray(faces, int)
-    F, Eg, Dinv, A0 = _kinematics(X, faces, X0)
-    nf = len(faces)
-    E, nu, t, eps = (np.broadcast_to(np.asarray(v, float), (nf,)) for v in (E, nu, t, eps))
-    m = (Eg[:, 0, 0] + Eg[:, 1, 1]) / 2
-    a, b = (Eg[:, 0, 0] - Eg[:, 1, 1]) / 2, Eg[:, 0, 1]
-    rho = np.sqrt(a * a + b * b + eps**2)
-    z1 = m + rho
-    z2 = (1 + nu) * m - (1 - nu) * rho
-    s1, s2 = softplus(z1, eps, np), softplus(z2, eps, np)
-    k2 = E / (2 * (1 - nu * nu))
-    w = E / 2 * s1**2 + k2 * s2**2
-    dz1 = E * s1 * sigmoid(z1, eps)
-    dz2 = 2 * k2 * s2 * sigmoid(z2, eps)
-    dm = dz1 + (1 + nu) * dz2
-    drho = dz1 - (1 - nu) * dz2
-    # S = dw/dE (symmetric): dm/dE = I/2, drho/dE = [[a, b], [b, -a]] / (2 rho)
-    S = np.empty((nf, 2, 2))
-    c = drho / (2 * rho)
-    S[:, 0, 0] = dm / 2 + c * a
-    S[:, 1, 1] = dm / 2 - c * a
-    S[:, 0, 1] = S[:, 1, 0] = c * b
-    # dW/dDs = A0 t F S Dinv^T: columns are the gradients at vertices 2 and 3
-    G = (A0 * t)[:, None, None] * (F @ S @ np.swapaxes(Dinv, 1, 2))
-    grad = np.stack([-(G[:, :, 0] + G[:, :, 1]), G[:, :, 0], G[:, :, 1]], axis=1)  # (m, 3, 3)
-    forces = np.zeros((len(X), 3))
-    np.add.at(forces, faces.ravel(), -grad.reshape(-1, 3))
-    return float(np.sum(A0 * t * w)), forces
+    return mesh_energy_and_forces(tension_field_kernel(), X, faces, X0, (E, nu, t, eps))

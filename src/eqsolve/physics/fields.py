@@ -15,17 +15,17 @@ discretised problem, with the laws the energy uses:
   E = (F^T F - I) / 2 of each triangle, from the design (stress-free) triangle to the
   world one; the energy (energy.membrane) is a function of this E.
 - membrane stress: the second Piola-Kirchhoff stress S is read off the gradient of the
-  bag's own membrane energy kernel (SVK, or the tension-field energy when the bag asks
-  for it), so it is the stress law the solver minimised, whatever it is: for a
+  bag's own membrane law's kernel (energy.membrane_laws: SVK, or the tension-field
+  energy when the bag asks for it), so it is the stress law the solver minimised, whatever it is: for a
   triangle dW/d[x2 - x1, x3 - x1] = A0 t F S D0^-T (energy.membrane), hence
   S = C^-1 F^T (dW/dDs) D0^T / (A0 t). The Cauchy stress F S F^T / J (J = a / A0, the
   area stretch) has the principal values of L^T S L / J, C = L L^T. It is in Pa for
   the design thickness t (the model does not follow the thickness), i.e. the stress
   resultant in N/m is the value times t.
-- `wrinkled`: 1 where a principal stress of the elastic law is below zero. For an SVK
-  bag that is the minimum exported principal stress < 0; the tension-field energy
-  carries no compression, and marks the faces it relaxes (wrinkled or slack,
-  energy.tension_field.wrinkle_state).
+- `wrinkled`: 1 where a principal stress of the elastic law is below zero: the minimum
+  exported principal stress < 0, unless the law's row says otherwise. The
+  tension-field energy carries no compression, and marks the faces it relaxes
+  (wrinkled or slack, energy.tension_field.wrinkle_state).
 - displacement: world node position minus the design shape carried by the body's pose
   (zero for a rigid bag, to rounding).
 - contact force: the hull's force on each node as the method gives it
@@ -44,9 +44,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from eqsolve.energy.membrane import svk_triangle_kernel
+from eqsolve.energy.membrane_laws import membrane_law
 from eqsolve.energy.strap import axial_stiffness, strap_tension
-from eqsolve.energy.tension_field import TAUT, _kinematics, tension_field_kernel, wrinkle_state
+from eqsolve.energy.tension_field import _kinematics
 from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.wave import triangle_integrals
 from eqsolve.physics.pose import body_to_world
@@ -103,13 +103,13 @@ def water_pressure(triangles, rho: float, g: float, wave=None):
 
 
 @functools.lru_cache(maxsize=None)
-def _membrane_gradient(law: str, n_faces: int) -> ca.Function:
-    """The gradient (9, 1) in the current vertices of the bag's membrane kernel, mapped
-    over n_faces triangles: inputs (x (9, m), p (12 or 13, m))."""
-    k = svk_triangle_kernel() if law == "svk" else tension_field_kernel()
+def _membrane_gradient(kernel: ca.Function, n_faces: int) -> ca.Function:
+    """The gradient (9, 1) in the current vertices of a membrane law's kernel, mapped
+    over n_faces triangles: inputs (x (9, m), p (9 + the law's numbers, m))."""
     x = ca.SX.sym("x", 9)
-    p = ca.SX.sym("p", k.size1_in(1))
-    return ca.Function(f"{k.name()}_grad", [x, p], [ca.gradient(k(x, p), x)]).map(n_faces)
+    p = ca.SX.sym("p", kernel.size1_in(1))
+    return ca.Function(f"{kernel.name()}_grad", [x, p],
+                       [ca.gradient(kernel(x, p), x)]).map(n_faces)
 
 
 def second_piola_kirchhoff(bag, X, X0, faces):
@@ -123,13 +123,12 @@ def second_piola_kirchhoff(bag, X, X0, faces):
     faces = np.asarray(faces, int)
     m = len(faces)
     F, Eg, Dinv, A0 = _kinematics(X, faces, X0)
-    mat = [bag.youngs_modulus, bag.poisson_ratio, bag.thickness]
-    if bag.membrane != "svk":
-        mat.append(bag.membrane_width)
+    law = membrane_law(bag.membrane)
+    mat = law.parameters(bag)
     par = np.vstack([np.asarray(X0, float)[faces].reshape(m, 9).T,
                      np.tile(np.asarray(mat, float)[:, None], (1, m))])  # fmt: skip
     xs = np.asarray(X, float)[faces].reshape(m, 9).T
-    g = np.asarray(_membrane_gradient(bag.membrane, m)(xs, par)).T  # (m, 9)
+    g = np.asarray(_membrane_gradient(law.kernel(), m)(xs, par)).T  # (m, 9)
     dW = np.stack([g[:, 3:6], g[:, 6:9]], axis=2)  # dW/dDs, (m, 3, 2)
     Ft = np.swapaxes(F, 1, 2)
     D0T = np.swapaxes(np.linalg.inv(Dinv), 1, 2)
@@ -147,10 +146,9 @@ def membrane_fields(bag, X, X0, faces):
     J = np.sqrt(np.linalg.det(C))  # the area stretch a / A0
     cauchy = np.linalg.eigvalsh(np.swapaxes(L, 1, 2) @ S @ L / J[:, None, None])[:, ::-1]
     strain = np.linalg.eigvalsh(Eg)[:, ::-1]
-    if bag.membrane == "svk":
-        wrinkled = cauchy[:, 1] < 0.0
-    else:
-        wrinkled = wrinkle_state(X, faces, X0, bag.poisson_ratio) != TAUT
+    law = membrane_law(bag.membrane)
+    wrinkled = (cauchy[:, 1] < 0.0 if law.wrinkled is None
+                else law.wrinkled(bag, X, faces, X0, cauchy))
     return strain, cauchy, wrinkled.astype(np.uint8)
 
 

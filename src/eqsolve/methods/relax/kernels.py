@@ -140,6 +140,7 @@ class KernelForces:
         # casadi reads column-major (n, k) blocks: a C-ordered (k, n) array is exactly that.
         self.x = np.zeros((k, n_x))
         self._p = np.ascontiguousarray(params)
+        self.params = self._p  # (k, n_p), read only
         self._f = np.zeros((k, n_x))
         self._buf, self._eval = self._fn.buffer()
         self._buf.set_arg(0, memoryview(self.x))

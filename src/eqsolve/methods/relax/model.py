@@ -370,6 +370,27 @@ class RelaxModel:
             S[sel] += dpdV * self.node_area[sel] * self.node_area[sel].sum()
         return S
 
+    # ---------------------------------------------------------------- energy
+
+    def potential(self, heel, q, X, V) -> float:
+        """J: the total potential but the water's, of the kernels the forces are minus the
+        gradient of: the rigid masses' gravity, the bags' node terms (energy.terms), their
+        gas at volumes V (n_flex,) m^3 and the straps, at pose q, world nodes X (n, 3)."""
+        R = rotation(heel, q[1])
+        total = self.rig_mass * self.g * (float(R[2] @ (self.rig_cg - self.G)) + q[0])
+        for (_, kernel), (nodes, par, _) in self.term_elements.items():
+            x = X[nodes].reshape(len(nodes), -1)
+            total += float(np.asarray(kernel.map(len(nodes))(x.T, par.T)).sum())
+        for idx, gas in self._gas_groups:
+            law = self.gas[idx[0]][2]
+            total += float(np.asarray(gas_kernel(law).map(len(idx))(V[idx][None, :], gas.params.T)).sum())
+        if self.straps is not None:
+            Aw = (self.s_anchor - self.G) @ R.T + np.array([0.0, 0.0, q[0]])
+            x = np.hstack([Aw, X[self.s_node]])
+            par = np.column_stack([self.s_EA, self.s_L0])
+            total += float(np.asarray(strap_kernel().map(len(x))(x.T, par.T)).sum())
+        return total
+
     # ---------------------------------------------------------------- poses
 
     def world_nodes(self, heel, q, Y) -> np.ndarray:

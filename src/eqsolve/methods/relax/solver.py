@@ -35,9 +35,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from eqsolve.energy.bending import hinge_bending_kernel
-from eqsolve.energy.gas import gas_kernel
-from eqsolve.energy.membrane import svk_energy
 from eqsolve.errors import InputError
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.methods.relax.dynamics import (REST_MOMENT_RTOL, REST_MOMENT_RULE, REST_PERIODS,
@@ -382,7 +379,6 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
     (default: `heel`, rad, in degrees)."""
     system = model.system
     prob = system.problem
-    env = prob.environment
     h, trim = float(run.q[0]), float(run.q[1])
     W = model.weight
     bag_world = [None] * len(prob.bags)
@@ -395,7 +391,9 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
     sub, per_surface, cg = fg.sub, fg.per_surface, fg.cg
 
     fr = model.evaluate(heel, run.q, run.X, detail=True)
-    potential = W * cg[2] + model.rho_g * sub.potential_per_rho_g
+    # The same energy terms as nlp, through the kernels of the forces; the water's exact.
+    potential = (model.rho_g * sub.potential_per_rho_g
+                 + model.potential(heel, run.q, run.X, fr.detail["volume"]))
     bags = []
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
         if bag.rigid:
@@ -413,20 +411,6 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
                     "contact_force_vector_N": [float(v) for v in cf],
                     "strap_tension_N": [float(v) for v in T]})
         bags.append(rec)
-        # The same energy terms as nlp: membrane, gas, straps.
-        potential += svk_energy(bag_w[i].vertices, bs.mesh.faces, bs.mesh.vertices,
-                                bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
-        potential += float(gas_kernel(bag.gas)(V, [bag.pressure, bs.design_volume,
-                                                   env.atmospheric_pressure,
-                                                   bag.heat_capacity_ratio]))
-        stretch = np.maximum(T * model.s_L0[sel] / model.s_EA[sel], 0.0)
-        potential += float(np.sum(model.s_EA[sel] / (2 * model.s_L0[sel]) * stretch**2))
-        hsel = model.hinge_bag == j
-        if hsel.any():
-            hg = model.hinges[hsel] - model.node_offsets[j]
-            kern = hinge_bending_kernel().map(int(hsel.sum()))
-            potential += float(np.sum(np.asarray(kern(
-                bag_w[i].vertices[hg].reshape(-1, 12).T, model.hinge_par[hsel].T))))
     record = StateRecord(
         heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
         righting_moment_Nm=fr.heel_moment,
