@@ -41,6 +41,7 @@ import scipy.sparse as sps
 from scipy.spatial.transform import Rotation
 
 from eqsolve.energy.gas import gas_kernel
+from eqsolve.energy.gravity import gravity_node_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel, hydrostatic_triangle_kernel
 from eqsolve.energy.rigid_hydrostatics import RigidHydrostatics
 from eqsolve.energy.strap import axial_stiffness, strap_elongation_kernel, strap_length
@@ -95,12 +96,13 @@ def _place(q, Y, C0, R=None):
 
 
 def _rigid_gravity_kernel():
-    """Rigid point mass: x = [h; r], p = [X (3), G (3), m (kg), g]."""
+    """Rigid point mass (energy.gravity): x = [h; r], p = [X (3), G (3), m (kg), g]; its
+    world height is r . (X - G) + h."""
     x = ca.SX.sym("x", 4)
     p = ca.SX.sym("p", 8)
-    return ca.Function(
-        "rigid_gravity", [x, p], [p[6] * p[7] * (ca.dot(x[1:4], p[0:3] - p[3:6]) + x[0])]
-    )
+    Z = ca.dot(x[1:4], p[0:3] - p[3:6]) + x[0]
+    return ca.Function("rigid_gravity", [x, p],
+                       [gravity_node_kernel()(ca.vertcat(0, 0, Z), p[6] * p[7])])
 
 
 def _attitude_kernel():
