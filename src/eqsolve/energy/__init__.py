@@ -1,5 +1,8 @@
 """Per-element energy kernels, one module per physical term (docs/theory-energy.md).
 
-hydrostatic, gas, membrane, strap, gravity, bending (optional); the calling
-convention (x, p) -> scalar and `with_derivatives` are in `common`.
+hydrostatic, rigid_hydrostatics, wave (the water); gas (with its laws, GAS_LAWS);
+membrane and tension_field (the membrane laws' kernels, registered in membrane_laws);
+bending (optional); strap; gravity. terms registers the terms of a bag's nodes that
+nlp sums and relax differentiates (membrane, bending, gravity). The calling convention
+(x, p) -> scalar and `with_derivatives` are in `common`.
 """
