@@ -275,10 +275,6 @@ class _BagTerms:
         return len(self.faces)
 
     @property
-    def X0t(self):
-        return self.X0[self.faces].reshape(-1, 9)
-
-    @property
     def Xrt(self):
         return self.Xr[self.faces].reshape(-1, 9)
 
