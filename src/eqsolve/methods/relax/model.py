@@ -23,8 +23,8 @@ Forces, all in N (world frame unless said):
   physical masses (mass scaling changes inertia, never loads);
 - straps: minus the gradient of energy.strap's kernel (tension T = EA max(L - L0, 0)
   / L0 from the body anchor to the attach node), the anchor's share on the body;
-- contact: a penalty between flexible-bag nodes and the hull implicit phi (body
-  frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
+- contact: energy.contact's penalty between flexible-bag nodes and the hull implicit
+  phi (body frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
   grad phi / |grad phi| on the node, the reaction on the body at the node.
 
 Damping (element pressure -c v, c in Pa s/m = N s/m^3) is applied by the
@@ -40,6 +40,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from eqsolve.energy.common import with_derivatives
+from eqsolve.energy.contact import penalty_forces
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.strap import axial_stiffness, strap_kernel
 from eqsolve.energy.terms import bag_elements
@@ -432,6 +433,18 @@ class RelaxModel:
         self._cand_Y = Y.copy()
         return self._cand
 
+    def _contact_forces(self, X, R, c):
+        """(node indices (k,), world forces (k, 3) N) of the hull on the nodes inside it."""
+        none = (np.zeros(0, int), np.zeros((0, 3)))
+        if self.contact is None:
+            return none
+        Y = (X - c) @ R + self.G
+        cand = self._contact_candidates(Y)
+        if not len(cand):
+            return none
+        inside, f_body = penalty_forces(*self.contact(Y[cand]), self.k_contact)
+        return cand[inside], f_body @ R.T
+
     def evaluate(self, heel, q, X, detail: bool = False) -> Forces:
         """Static forces at heel (rad), body pose q = (h, trim) (m, rad), nodes X (n, 3) world."""
         h, trim = float(q[0]), float(q[1])
@@ -471,23 +484,12 @@ class RelaxModel:
                 F = F + f_anchor.sum(axis=0)
                 M = M + _cross(Aw - c, f_anchor).sum(axis=0)
                 T = np.linalg.norm(fs[:, 3:6], axis=1)
-            # Contact: penalty on the candidates inside the hull implicit.
-            fc_nodes, fc_idx = np.zeros((0, 3)), np.zeros(0, int)
-            if self.contact is not None:
-                Y = (X - c) @ R + self.G
-                cand = self._contact_candidates(Y)
-                if len(cand):
-                    phi, grad = self.contact(Y[cand])
-                    inside = phi < 0
-                    if inside.any():
-                        idx = cand[inside]
-                        gn = np.linalg.norm(grad[inside], axis=1)
-                        depth = -phi[inside] / gn
-                        fc_nodes = (self.k_contact * depth / gn)[:, None] * (grad[inside] @ R.T)
-                        fc_idx = idx
-                        f[idx] += fc_nodes
-                        F = F - fc_nodes.sum(axis=0)
-                        M = M - _cross(X[idx] - c, fc_nodes).sum(axis=0)
+            # Contact: energy.contact's penalty on the candidates inside the hull.
+            fc_idx, fc_nodes = self._contact_forces(X, R, c)
+            if len(fc_idx):
+                f[fc_idx] += fc_nodes
+                F = F - fc_nodes.sum(axis=0)
+                M = M - _cross(X[fc_idx] - c, fc_nodes).sum(axis=0)
             if detail:
                 fc_bag = np.zeros((self.n_flex, 3))
                 if len(fc_idx):
