@@ -12,9 +12,9 @@ rigid_invariant: the energy is unchanged by a rigid motion of the element's node
 (membrane, bending), so nlp may evaluate it on the bag's shape without the bag frame's
 rotation (methods.nlp.model), which keeps the rotation out of its Hessian.
 
-Rows: membrane (its law from energy.membrane_laws), bending (energy.bending, none
-where the bag's plate bending stiffness is 0), gravity (energy.gravity, the lumped
-node masses). The terms with more than a bag's nodes in them (water: the methods
+Rows: gravity (energy.gravity, the lumped node masses), membrane (its law from
+energy.membrane_laws), bending (energy.bending, none where the bag's plate bending
+stiffness is 0). The terms with more than a bag's nodes in them (water: the methods
 integrate the pressure differently; gas, through the volume; straps and contact,
 through the body's pose) are built by each method from the kernels of their modules.
 """
@@ -98,6 +98,7 @@ def _gravity(bag, bs, env) -> BagElements:
                        (bs.node_mass * env.gravity)[:, None])
 
 
+# In this order nlp sums the groups (the order of its floating-point sums).
+register_bag_term(BagTerm("gravity", _gravity, rigid_invariant=False))
 register_bag_term(BagTerm("membrane", _membrane, rigid_invariant=True))
 register_bag_term(BagTerm("bending", _bending, rigid_invariant=True))
-register_bag_term(BagTerm("gravity", _gravity, rigid_invariant=False))

@@ -373,10 +373,11 @@ class RelaxModel:
 
     # ---------------------------------------------------------------- energy
 
-    def potential(self, heel, q, X, V) -> float:
+    def potential(self, heel, q, X, V=None) -> float:
         """J: the total potential but the water's, of the kernels the forces are minus the
         gradient of: the rigid masses' gravity, the bags' node terms (energy.terms), their
-        gas at volumes V (n_flex,) m^3 and the straps, at pose q, world nodes X (n, 3)."""
+        gas at volumes V (n_flex,) m^3 (None without flexible bags) and the straps, at
+        pose q, world nodes X (n, 3)."""
         R = rotation(heel, q[1])
         total = self.rig_mass * self.g * (float(R[2] @ (self.rig_cg - self.G)) + q[0])
         for (_, kernel), (nodes, par, _) in self.term_elements.items():

@@ -393,7 +393,7 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
     fr = model.evaluate(heel, run.q, run.X, detail=True)
     # The same energy terms as nlp, through the kernels of the forces; the water's exact.
     potential = (model.rho_g * sub.potential_per_rho_g
-                 + model.potential(heel, run.q, run.X, fr.detail["volume"]))
+                 + model.potential(heel, run.q, run.X, fr.detail.get("volume")))
     bags = []
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
         if bag.rigid:
