@@ -120,7 +120,8 @@ def _edge_spring_kernel():
     x, p = ca.SX.sym("x", 9), ca.SX.sym("p", 10)
     W = 0
     for a, b in ((0, 1), (1, 2), (2, 0)):
-        e, E0 = x[3 * b : 3 * b + 3] - x[3 * a : 3 * a + 3], p[3 * b : 3 * b + 3] - p[3 * a : 3 * a + 3]
+        e = x[3 * b : 3 * b + 3] - x[3 * a : 3 * a + 3]
+        E0 = p[3 * b : 3 * b + 3] - p[3 * a : 3 * a + 3]
         W = W + p[9] / 2 * (ca.norm_2(e) - ca.norm_2(E0)) ** 2
     return make_kernel("toy_edge_springs", x, p, W)
 

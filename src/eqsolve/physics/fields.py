@@ -16,8 +16,9 @@ discretised problem, with the laws the energy uses:
   world one; the energy (energy.membrane) is a function of this E.
 - membrane stress: the second Piola-Kirchhoff stress S is read off the gradient of the
   bag's own membrane law's kernel (energy.membrane_laws: SVK, or the tension-field
-  energy when the bag asks for it), so it is the stress law the solver minimised, whatever it is: for a
-  triangle dW/d[x2 - x1, x3 - x1] = A0 t F S D0^-T (energy.membrane), hence
+  energy when the bag asks for it), so it is the stress law the solver minimised,
+  whatever it is: for a triangle dW/d[x2 - x1, x3 - x1] = A0 t F S D0^-T
+  (energy.membrane), hence
   S = C^-1 F^T (dW/dDs) D0^T / (A0 t). The Cauchy stress F S F^T / J (J = a / A0, the
   area stretch) has the principal values of L^T S L / J, C = L L^T. It is in Pa for
   the design thickness t (the model does not follow the thickness), i.e. the stress

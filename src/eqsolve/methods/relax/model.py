@@ -133,8 +133,8 @@ class RelaxModel:
         self.n_flex = len(self.flex)
         self._rigid_body()
         self._flexible_nodes()
-        # One builder per term of the flexible bags; a new energy term is one energy/
-        # module and one builder here.
+        # A term of the bags' nodes alone is a row of energy.terms (_node_terms); one that
+        # couples them to the body or to the volume is a builder here.
         self._membrane_and_water()
         self._node_terms()
         self._straps()
@@ -283,7 +283,7 @@ class RelaxModel:
             idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
             par = np.array([[self.gas[j][0], self.gas[j][1], self.p_atm, self.gas[j][3]]
                             for j in idx])
-            self._gas_groups.append((idx, KernelForces(gas_kernel(law), par, jit=self.jit)))
+            self._gas_groups.append((law, idx, KernelForces(gas_kernel(law), par, jit=self.jit)))
         # d(gauge)/dV at the design volume, Pa/m^3 (the Hessian of the potential)
         self.gas_stiffness = np.zeros(len(self.gas))
         for j, (p0, V0, law, gamma) in enumerate(self.gas):
@@ -383,9 +383,9 @@ class RelaxModel:
         for (_, kernel), (nodes, par, _) in self.term_elements.items():
             x = X[nodes].reshape(len(nodes), -1)
             total += float(np.asarray(kernel.map(len(nodes))(x.T, par.T)).sum())
-        for idx, gas in self._gas_groups:
-            law = self.gas[idx[0]][2]
-            total += float(np.asarray(gas_kernel(law).map(len(idx))(V[idx][None, :], gas.params.T)).sum())
+        for law, idx, gas in self._gas_groups:
+            energy = gas_kernel(law).map(len(idx))(V[idx][None, :], gas.params.T)
+            total += float(np.asarray(energy).sum())
         if self.straps is not None:
             Aw = (self.s_anchor - self.G) @ R.T + np.array([0.0, 0.0, q[0]])
             x = np.hstack([Aw, X[self.s_node]])
@@ -469,7 +469,7 @@ class RelaxModel:
             f_water, nA, vol = self.face_water.evaluate()
             V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
             pg = np.empty(self.n_flex)
-            for idx, gas in self._gas_groups:
+            for _, idx, gas in self._gas_groups:
                 pg[idx] = gas(V[idx])[:, 0]
             f = f_water + self.S3 @ (pg[self.face_bag][:, None] * nA) + self._term_forces(X)
             if detail:
