@@ -15,16 +15,16 @@ Forces, all in N (world frame unless said):
   its centroid depth, p_e = rho g max(-z_centroid, 0), along the inward normal,
   f_e = -p_e n_e A_e, one third to each vertex (the paper's assumption, section
   2.3; nlp integrates the linear pressure exactly);
-- gas, per flexible bag: gauge pressure p_g(V) of the current enclosed volume
-  (energy.gas.gauge_pressure, fixed gas amount), +p_g n_e A_e on each face;
-- membrane: St Venant-Kirchhoff (energy.membrane, via relax_kernels.BagFaceForces);
-- bending: the discrete hinges of energy.bending with k_b = D / 2, D the bag's plate
-  bending stiffness (Bag.plate_bending_stiffness), as nlp; none when D = 0;
-- gravity: physical masses only (mass scaling changes inertia, never loads);
-- straps: tension T = EA max(L - L0, 0) / L0 from the body anchor to the attach
-  node (energy.strap.strap_tension), the reaction on the body at the anchor;
-- contact: a penalty between flexible-bag nodes and the hull implicit phi (body
-  frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
+- gas, per flexible bag: gauge pressure p_g(V) = -dPi/dV of energy.gas's potential at
+  the current enclosed volume (fixed gas amount), +p_g n_e A_e on each face;
+- the terms of the bags' nodes (energy.terms, the rows nlp sums too): minus the
+  gradient of the membrane (its law, energy.membrane_laws), the bending hinges
+  (k_b = D / 2, none when the plate bending stiffness D is 0) and the gravity of the
+  physical masses (mass scaling changes inertia, never loads);
+- straps: minus the gradient of energy.strap's kernel (tension T = EA max(L - L0, 0)
+  / L0 from the body anchor to the attach node), the anchor's share on the body;
+- contact: energy.contact's penalty between flexible-bag nodes and the hull implicit
+  phi (body frame): depth d = -phi / |grad phi| (> 0 inside), force k_c d along
   grad phi / |grad phi| on the node, the reaction on the body at the node.
 
 Damping (element pressure -c v, c in Pa s/m = N s/m^3) is applied by the
@@ -39,11 +39,14 @@ from typing import Optional
 import numpy as np
 import scipy.sparse as sps
 
-from eqsolve.energy.bending import hinge_rest_parameters, interior_hinges
-from eqsolve.energy.gas import gauge_pressure
-from eqsolve.energy.strap import axial_stiffness
+from eqsolve.energy.common import with_derivatives
+from eqsolve.energy.contact import penalty_forces
+from eqsolve.energy.gas import gas_kernel
+from eqsolve.energy.strap import axial_stiffness, strap_kernel
+from eqsolve.energy.terms import bag_elements
 from eqsolve.geometry import hull_phi_numpy
-from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
+from eqsolve.methods.relax.kernels import (BagFaceForces, HullImplicit, KernelForces,
+                                           NodeElementForces)
 from eqsolve.physics.pose import rotation
 from eqsolve.physics.system import System
 
@@ -130,10 +133,10 @@ class RelaxModel:
         self.n_flex = len(self.flex)
         self._rigid_body()
         self._flexible_nodes()
-        # One builder per term of the flexible bags; a new energy term is one energy/
-        # module and one builder here.
+        # A term of the bags' nodes alone is a row of energy.terms (_node_terms); one that
+        # couples them to the body or to the volume is a builder here.
         self._membrane_and_water()
-        self._bending()
+        self._node_terms()
         self._straps()
         self._gas()
         self._contact(contact_stiffness)
@@ -209,7 +212,8 @@ class RelaxModel:
             self.node_area = self.S3 @ self.face_area0  # lumped design area, m^2
 
     def _membrane_and_water(self):
-        """St Venant-Kirchhoff membrane and the uniform water pressure per face, in one
+        """The bags' materials per face (stiffness bounds, contact stiffness) and the
+        uniform water pressure per face, with the area vectors and volume shares, in one
         compiled call (kernels.BagFaceForces)."""
         bags = self._flex_bags()
         per_face = lambda value: _cat([np.full(len(bs.mesh.faces), value(bag))  # noqa: E731
@@ -217,29 +221,44 @@ class RelaxModel:
         self.face_E = per_face(lambda bag: bag.youngs_modulus)
         self.face_nu = per_face(lambda bag: bag.poisson_ratio)
         self.face_t = per_face(lambda bag: bag.thickness)
-        self.membrane = (BagFaceForces(self.faces, self.X0, self.face_E, self.face_nu,
-                                       self.face_t, self.rho_g, jit=self.jit)
-                         if self.n_nodes else None)
+        self.face_water = (BagFaceForces(self.faces, self.n_nodes, self.rho_g, jit=self.jit)
+                           if self.n_nodes else None)
 
-    def _bending(self):
-        """Discrete hinges, k_b = D / 2 as in nlp (energy.bending); none where D = 0."""
-        hinges, hinge_par, hinge_bag = [], [], []
+    def _node_terms(self):
+        """The registered terms of the bags' nodes (energy.terms: membrane, bending,
+        gravity, ...): minus their gradient, one compiled call per term and kernel over
+        every flexible bag. Keeps each term's elements (`term_elements`: nodes, numbers,
+        bag) and the bending hinges (for the stiffness bound)."""
+        env = self.system.problem.environment
+        groups = {}
         for j, bag, bs, off in self._flex_bags():
-            D = bag.plate_bending_stiffness
-            if D > 0:
-                hg = interior_hinges(bs.mesh.faces)
-                theta0, l0, A0 = hinge_rest_parameters(bs.mesh.vertices, hg)
-                hinges.append(hg + off)
-                hinge_par.append(np.column_stack([np.full(len(hg), D / 2), theta0, l0, A0]))
-                hinge_bag.append(np.full(len(hg), j))
-        self.hinges = _cat(hinges, (0, 4)).astype(int)
-        self.hinge_par = _cat(hinge_par, (0, 4))
-        self.hinge_bag = _cat(hinge_bag, (0,)).astype(int)
-        self.bending = (HingeForces(self.hinges, self.hinge_par, self.n_nodes, jit=self.jit)
-                        if self.n_nodes and len(self.hinges) else None)
+            for term, el in bag_elements(bag, bs, env):
+                nodes, par, owner = groups.setdefault((term.name, el.kernel), ([], [], []))
+                nodes.append(el.nodes + off)
+                par.append(el.params)
+                owner.append(np.full(len(el.nodes), j))
+        self.term_elements = {key: (np.concatenate(n), np.concatenate(p), np.concatenate(o))
+                              for key, (n, p, o) in groups.items()}
+        self.node_terms = {key: NodeElementForces(key[1], n, p, self.n_nodes, jit=self.jit)
+                           for key, (n, p, _) in self.term_elements.items()}
+        # the membrane's forces (its .jit: whether compiled, in the run's settings)
+        self.membrane = next((f for (name, _), f in self.node_terms.items()
+                              if name == "membrane"), None)
+        bend = [v for (name, _), v in self.term_elements.items() if name == "bending"]
+        self.hinges = _cat([n for n, _, _ in bend], (0, 4)).astype(int)
+        self.hinge_par = _cat([p for _, p, _ in bend], (0, 4))
+        self.hinge_bag = _cat([o for _, _, o in bend], (0,)).astype(int)
+
+    def _term_forces(self, X, names=None) -> np.ndarray:
+        """(n, 3) N: minus the gradient of the registered node terms (those in names)."""
+        f = np.zeros((self.n_nodes, 3))
+        for (name, _), forces in self.node_terms.items():
+            if names is None or name in names:
+                f += forces(X)
+        return f
 
     def _straps(self):
-        """Tension-only straps from body anchors to attach nodes."""
+        """Tension-only straps from body anchors to attach nodes (energy.strap)."""
         straps = self.system.problem.straps
         rows = [(off + n, k, L0, j) for j, _, bs, off in self._flex_bags()
                 for k, n, L0 in zip(bs.strap_index, bs.strap_nodes, bs.strap_rest)]
@@ -250,19 +269,26 @@ class RelaxModel:
         self.s_L0 = np.asarray([r[2] for r in rows], float)  # as meshed (System.strap_rest)
         self.s_bag = np.asarray([r[3] for r in rows], int)
         self.s_index = np.asarray([r[1] for r in rows], int)
+        self.straps = (KernelForces(strap_kernel(), np.column_stack([self.s_EA, self.s_L0]),
+                                    jit=self.jit) if rows else None)
 
     def _gas(self):
-        """Each flexible bag's gas (fixed amount); grouped by gas law, for one vectorised
-        gauge_pressure call per law."""
+        """Each flexible bag's gas (fixed amount), grouped by gas law: the gauge pressure
+        is minus the derivative of energy.gas's potential, one compiled call per law."""
         prob, system = self.system.problem, self.system
         self.gas = [(prob.bags[i].pressure, system.bags[i].design_volume, prob.bags[i].gas,
                      prob.bags[i].heat_capacity_ratio) for i in self.flex]
         self._gas_groups = []
         for law in sorted({g[2] for g in self.gas}):
             idx = np.array([j for j, g in enumerate(self.gas) if g[2] == law], int)
-            arr = np.array([self.gas[j] for j in idx], dtype=object)
-            self._gas_groups.append((law, idx, arr[:, 0].astype(float), arr[:, 1].astype(float),
-                                     arr[:, 3].astype(float)))
+            par = np.array([[self.gas[j][0], self.gas[j][1], self.p_atm, self.gas[j][3]]
+                            for j in idx])
+            self._gas_groups.append((law, idx, KernelForces(gas_kernel(law), par, jit=self.jit)))
+        # d(gauge)/dV at the design volume, Pa/m^3 (the Hessian of the potential)
+        self.gas_stiffness = np.zeros(len(self.gas))
+        for j, (p0, V0, law, gamma) in enumerate(self.gas):
+            hess = with_derivatives(gas_kernel(law))(V0, [p0, V0, self.p_atm, gamma])[2]
+            self.gas_stiffness[j] = float(hess)
 
     def _contact(self, contact_stiffness):
         """Penalty contact of the flexible nodes with the hull implicit."""
@@ -340,12 +366,32 @@ class RelaxModel:
             np.add.at(S, self.hinges.ravel(), (w[:, None] * g * g.sum(axis=1, keepdims=True))
                       .ravel())
         S += self.k_contact + self.rho_g * self.node_area
-        for j, (p0, V0, law, gamma) in enumerate(self.gas):
-            p_abs = p0 + self.p_atm
-            dpdV = (gamma if law == "adiabatic" else 1.0) * p_abs / V0
+        for j, dpdV in enumerate(self.gas_stiffness):
             sel = self.node_bag == j
             S[sel] += dpdV * self.node_area[sel] * self.node_area[sel].sum()
         return S
+
+    # ---------------------------------------------------------------- energy
+
+    def potential(self, heel, q, X, V=None) -> float:
+        """J: the total potential but the water's, of the kernels the forces are minus the
+        gradient of: the rigid masses' gravity, the bags' node terms (energy.terms), their
+        gas at volumes V (n_flex,) m^3 (None without flexible bags) and the straps, at
+        pose q, world nodes X (n, 3)."""
+        R = rotation(heel, q[1])
+        total = self.rig_mass * self.g * (float(R[2] @ (self.rig_cg - self.G)) + q[0])
+        for (_, kernel), (nodes, par, _) in self.term_elements.items():
+            x = X[nodes].reshape(len(nodes), -1)
+            total += float(np.asarray(kernel.map(len(nodes))(x.T, par.T)).sum())
+        for law, idx, gas in self._gas_groups:
+            energy = gas_kernel(law).map(len(idx))(V[idx][None, :], gas.params.T)
+            total += float(np.asarray(energy).sum())
+        if self.straps is not None:
+            Aw = (self.s_anchor - self.G) @ R.T + np.array([0.0, 0.0, q[0]])
+            x = np.hstack([Aw, X[self.s_node]])
+            par = np.column_stack([self.s_EA, self.s_L0])
+            total += float(np.asarray(strap_kernel().map(len(x))(x.T, par.T)).sum())
+        return total
 
     # ---------------------------------------------------------------- poses
 
@@ -388,6 +434,18 @@ class RelaxModel:
         self._cand_Y = Y.copy()
         return self._cand
 
+    def _contact_forces(self, X, R, c):
+        """(node indices (k,), world forces (k, 3) N) of the hull on the nodes inside it."""
+        none = (np.zeros(0, int), np.zeros((0, 3)))
+        if self.contact is None:
+            return none
+        Y = (X - c) @ R + self.G
+        cand = self._contact_candidates(Y)
+        if not len(cand):
+            return none
+        inside, f_body = penalty_forces(*self.contact(Y[cand]), self.k_contact)
+        return cand[inside], f_body @ R.T
+
     def evaluate(self, heel, q, X, detail: bool = False) -> Forces:
         """Static forces at heel (rad), body pose q = (h, trim) (m, rad), nodes X (n, 3) world."""
         h, trim = float(q[0]), float(q[1])
@@ -405,52 +463,34 @@ class RelaxModel:
         info = {}
         M_external = M.copy()  # water and gravity on the whole system (detail only)
         if self.n_nodes:
-            # Membrane and water per face in one compiled call, then the gas pressure of
-            # the volumes just computed, then gravity.
-            np.take(X, self.faces, axis=0, out=self.membrane.triangles)
-            f, nA, vol = self.membrane.evaluate()
+            # Water, area vectors and volumes per face in one compiled call, the gas
+            # pressure of the volumes just computed, then the node terms.
+            np.take(X, self.faces, axis=0, out=self.face_water.triangles)
+            f_water, nA, vol = self.face_water.evaluate()
             V = np.bincount(self.face_bag, weights=vol, minlength=self.n_flex)
             pg = np.empty(self.n_flex)
-            for law, idx, p0, V0, gamma in self._gas_groups:
-                pg[idx] = gauge_pressure(V[idx], p0, V0, self.p_atm, law, gamma)
-            f += self.S3 @ (pg[self.face_bag][:, None] * nA)
-            f[:, 2] -= self.node_mass * self.g
-            if self.bending is not None:
-                f += self.bending(X)
+            for _, idx, gas in self._gas_groups:
+                pg[idx] = gas(V[idx])[:, 0]
+            f = f_water + self.S3 @ (pg[self.face_bag][:, None] * nA) + self._term_forces(X)
             if detail:
-                tri = self.membrane.triangles
-                zc = (tri[:, 0, 2] + tri[:, 1, 2] + tri[:, 2, 2]) / 3.0
-                f_ext = self.S3 @ (-self.rho_g * np.maximum(-zc, 0.0)[:, None] * nA)
-                f_ext[:, 2] -= self.node_mass * self.g
+                f_ext = f_water + self._term_forces(X, ("gravity",))
                 M_external = M_external + _cross(X - c, f_ext).sum(axis=0)
-            # Straps: tension only, reaction on the body at the anchor.
+            # Straps: -grad of energy.strap's kernel; the anchor's share acts on the body.
             T = np.zeros(len(self.s_node))
-            if len(self.s_node):
+            if self.straps is not None:
                 Aw = (self.s_anchor - self.G) @ R.T + c
-                d = X[self.s_node] - Aw
-                L = np.linalg.norm(d, axis=1)
-                T = self.s_EA * np.maximum(L - self.s_L0, 0.0) / self.s_L0
-                fs = (T / np.where(L > 0, L, 1.0))[:, None] * d  # pulls node to anchor
-                np.add.at(f, self.s_node, -fs)
-                F = F + fs.sum(axis=0)
-                M = M + _cross(Aw - c, fs).sum(axis=0)
-            # Contact: penalty on the candidates inside the hull implicit.
-            fc_nodes, fc_idx = np.zeros((0, 3)), np.zeros(0, int)
-            if self.contact is not None:
-                Y = (X - c) @ R + self.G
-                cand = self._contact_candidates(Y)
-                if len(cand):
-                    phi, grad = self.contact(Y[cand])
-                    inside = phi < 0
-                    if inside.any():
-                        idx = cand[inside]
-                        gn = np.linalg.norm(grad[inside], axis=1)
-                        depth = -phi[inside] / gn
-                        fc_nodes = (self.k_contact * depth / gn)[:, None] * (grad[inside] @ R.T)
-                        fc_idx = idx
-                        f[idx] += fc_nodes
-                        F = F - fc_nodes.sum(axis=0)
-                        M = M - _cross(X[idx] - c, fc_nodes).sum(axis=0)
+                fs = self.straps(np.hstack([Aw, X[self.s_node]]))
+                f_anchor = fs[:, 0:3]
+                np.add.at(f, self.s_node, fs[:, 3:6])
+                F = F + f_anchor.sum(axis=0)
+                M = M + _cross(Aw - c, f_anchor).sum(axis=0)
+                T = np.linalg.norm(fs[:, 3:6], axis=1)
+            # Contact: energy.contact's penalty on the candidates inside the hull.
+            fc_idx, fc_nodes = self._contact_forces(X, R, c)
+            if len(fc_idx):
+                f[fc_idx] += fc_nodes
+                F = F - fc_nodes.sum(axis=0)
+                M = M - _cross(X[fc_idx] - c, fc_nodes).sum(axis=0)
             if detail:
                 fc_bag = np.zeros((self.n_flex, 3))
                 if len(fc_idx):
