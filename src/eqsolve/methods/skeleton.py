@@ -19,7 +19,15 @@ is rigid_bag_record; a state not reached is failed_record.
 
 Adaptive continuation (a method that sets `adaptive = True` and implements measure and
 branch_record; nlp does). After each converged state b, reached from the last accepted
-state a on its side, the step is checked:
+state a on its side, the step is checked. Where the method gives the slope dM/dheel of
+both states (Measure.slope; nlp does, heel_slope.py), the step is in doubt when M(b)
+departs from the trapezoid M(a) + (M'(a) + M'(b)) (heel_b - heel_a) / 2 by more than
+ADAPT_M_FRACTION of the largest |M| accepted so far plus ADAPT_FLOOR_GZ_M times W, or,
+where the bags in contact differ between a and b, by more than ADAPT_CONTACT_M_FRACTION
+of it plus the same floor: a step that lands on another equilibrium moves M off the
+line its two ends' slopes draw, while a bag that lifts off or comes to rest on the hull
+along the branch followed only bends that line (each end's slope holds its own bags in
+contact). Without slopes (a method that does not give them):
 
 - the set of bags in contact with the hull (a contact force above CONTACT_FRACTION of
   the weight W) differs between a and b; or
@@ -68,6 +76,9 @@ HEEL_LIMIT_FREE_DEG = 89.0
 ADAPT_M_FRACTION = 0.1
 ADAPT_FLOOR_GZ_M = 1e-3  # m of GZ
 ADAPT_MIN_STEP_DEG = 1.25  # no sub-step shorter than this
+#: with slopes, a step across a change of the bags in contact is refined when M departs
+#: from the trapezoid by more than this fraction of max|M| (plus the floor)
+ADAPT_CONTACT_M_FRACTION = 0.05
 #: a bag is in contact with the hull when its contact force exceeds this fraction of W
 CONTACT_FRACTION = 1e-2  # (1e-3 flickered with bags resting at a few N on the hull)
 #: two converged states at one heel are different equilibria when their M differ by more
@@ -84,7 +95,8 @@ def no_refinement() -> dict:
 
 def adaptive_settings() -> dict:
     """The adaptive continuation's tolerances, as a run stamps them into its settings."""
-    return {"m_fraction": ADAPT_M_FRACTION, "floor_gz_m": ADAPT_FLOOR_GZ_M,
+    return {"m_fraction": ADAPT_M_FRACTION, "contact_m_fraction": ADAPT_CONTACT_M_FRACTION,
+            "floor_gz_m": ADAPT_FLOOR_GZ_M,
             "min_step_deg": ADAPT_MIN_STEP_DEG, "contact_fraction": CONTACT_FRACTION,
             "branch_m_fraction": BRANCH_M_FRACTION, "branch_floor_gz_m": BRANCH_FLOOR_GZ_M}
 
@@ -98,6 +110,7 @@ class Measure:
     weight_N: float
     contact: frozenset  # names of the bags in contact with the hull
     attempt: Any = None
+    slope: Optional[float] = None  # dM/dheel, N m per deg, where the method gives it
 
 
 def pitch_deg(heel_deg, trim_rad) -> float:
@@ -290,6 +303,15 @@ class ContinuationMethod:
     def _jump(self, hist, b: Measure, scale):
         """Why the step from hist[-1] to b is refined, or None (module doc)."""
         a = hist[-1]
+        floor = ADAPT_FLOOR_GZ_M * b.weight_N
+        if a.slope is not None and b.slope is not None:
+            pred = a.moment_Nm + (a.slope + b.slope) * (b.heel_deg - a.heel_deg) / 2
+            miss = abs(b.moment_Nm - pred)
+            if miss > ADAPT_M_FRACTION * scale + floor:
+                return "righting moment"
+            if b.contact != a.contact and miss > ADAPT_CONTACT_M_FRACTION * scale + floor:
+                return "bags in contact"
+            return None
         if b.contact != a.contact:
             return "bags in contact"
         if len(hist) < 2 or abs(a.heel_deg - hist[-2].heel_deg) < 1e-12:
@@ -297,7 +319,7 @@ class ContinuationMethod:
         p = hist[-2]
         pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
             a.heel_deg - p.heel_deg)
-        tol = ADAPT_M_FRACTION * scale + ADAPT_FLOOR_GZ_M * b.weight_N
+        tol = ADAPT_M_FRACTION * scale + floor
         return "righting moment" if abs(b.moment_Nm - pred) > tol else None
 
     @staticmethod

@@ -17,6 +17,7 @@ import numpy as np
 from eqsolve.energy.gas import gauge_pressure
 from eqsolve.energy.strap import axial_stiffness, strap_tension
 from eqsolve.geometry.mesh import TriMesh
+from eqsolve.methods.nlp.heel_slope import heel_slope
 from eqsolve.methods.nlp.ipopt import IPOPT_TOL, NLPSolver, Solution, solve_with_retries
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
@@ -170,7 +171,9 @@ class NLP(ContinuationMethod):
         names = [b.name for b in self.problem.bags]
         touching = frozenset(names[i] for i, f in contact_forces(model, sol).items()
                              if f > CONTACT_FRACTION * model.W)
-        return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt)
+        slope = heel_slope(self.solver, sol)
+        return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt,
+                       None if slope is None else float(np.radians(slope)))
 
     def branch_record(self, m: Measure, from_heel_deg, curve) -> dict:
         sol = m.attempt.result

@@ -1,0 +1,127 @@
+"""The adaptive continuation with slopes: a step is re-solved through intermediate heels
+only when M departs from the trapezoid of its two ends' dM/dheel (methods.skeleton)."""
+
+import numpy as np
+import pytest
+
+from eqsolve.methods.records import StateOutcome
+from eqsolve.methods.skeleton import (ADAPT_CONTACT_M_FRACTION, ADAPT_FLOOR_GZ_M,
+                                      ADAPT_M_FRACTION, Attempt, ContinuationMethod,
+                                      Measure)
+
+K = 0.01  # tilt of the double well per degree of heel
+PHI0 = 50.0  # heel (deg) of the untilted well
+WL = 100.0  # N m
+OVERSHOOT = 8.0  # the toy predictor overshoots the tangent by this factor
+WEIGHT = 100.0  # N
+
+
+def _wells(t):
+    r = np.roots([1.0, 0.0, -1.0, t])
+    return np.sort(r[np.abs(r.imag) < 1e-12].real)
+
+
+class SlopedWell(ContinuationMethod):
+    """Pi(theta; phi) = WL (theta^4 / 4 - theta^2 / 2 + t theta), t = K (phi - PHI0): the
+    right-hand well ends in a fold at 88.49 deg. M = WL K (180 / pi) theta* and its exact
+    slope dM/dphi = WL K (180 / pi) dtheta*/dphi, dtheta*/dphi = -K / (3 theta*^2 - 1).
+    Its solver predicts along the tangent with an overshoot (a Newton step can), so a
+    long step near the fold lands in the other well."""
+
+    adaptive = True
+
+    def __init__(self, contact_from=None):
+        super().__init__(None)
+        self.solves = 0
+        self.contact_from = contact_from
+
+    def upright(self):
+        return self.solve_state(0.0, None).result
+
+    def solve_state(self, heel, start):
+        self.solves += 1
+        phi = np.degrees(heel)
+        r = _wells(K * (phi - PHI0))
+        if start is None:
+            guess = r[-1]
+        else:
+            phi_a, th_a = start
+            guess = th_a - OVERSHOOT * K * (phi - phi_a) / (3 * th_a**2 - 1)
+        theta = r[0] if len(r) == 1 else (r[0] if guess < r[1] else r[2])
+        return Attempt(True, (phi, float(theta)))
+
+    @staticmethod
+    def moment(theta):
+        return WL * K * np.degrees(1.0) * theta
+
+    def measure(self, attempt, heel_deg):
+        theta = attempt.result[1]
+        slope = self.moment(1.0) * (-K / (3 * theta**2 - 1))
+        touching = (frozenset({"bag"}) if self.contact_from is not None
+                    and heel_deg >= self.contact_from else frozenset())
+        return Measure(heel_deg, self.moment(theta), WEIGHT, touching, attempt, slope)
+
+    def branch_record(self, m, from_heel_deg, curve):
+        return {"curve": curve, "righting_moment_Nm": m.moment_Nm,
+                "reached_from_heel_deg": from_heel_deg}
+
+    def converged_outcome(self, attempt, heel_deg, wall_s):
+        phi, theta = attempt.result
+        return StateOutcome({"heel_deg": heel_deg, "theta": theta,
+                             "righting_moment_Nm": self.moment(theta)}), None
+
+
+def _curve(step, **kw):
+    m = SlopedWell(**kw)
+    heels = list(np.arange(0.0, 120.0 + 1e-9, step))
+    return {s.record["heel_deg"]: s.record for s in m.solve_curve(heels).states}, m
+
+
+def test_a_jump_to_the_other_well_is_refined_and_both_are_reported():
+    """The 5 deg step from 80 to 85 deg lands in the other well (M off its ends' trapezoid
+    by far more than the tolerance); re-solved through 82.5 deg it stays on the branch
+    from upright, and both minima are listed. Every state equals the 2.5 deg curve's."""
+    c5, _ = _curve(5.0)
+    c25, _ = _curve(2.5)
+    for heel, r in c5.items():
+        assert r["theta"] == pytest.approx(c25[heel]["theta"], abs=1e-12), heel
+    at85 = c5[85.0]
+    assert at85["theta"] > 0
+    assert at85["refinement"]["reason"] == "righting moment"
+    assert at85["refinement"]["intermediate_heels_deg"] == [82.5]
+    assert [b["curve"] for b in at85["branches"]] == [True, False]
+
+
+def test_smooth_steps_are_not_refined():
+    """Away from the fold the trapezoid of the exact slopes predicts M to O(step^3): no
+    step before 80 deg is refined, and no state before it is solved twice."""
+    c5, m = _curve(5.0)
+    for heel, r in c5.items():
+        if heel <= 80.0:
+            assert r["refinement"]["reason"] is None, heel
+            assert r["refinement"]["intermediate_heels_deg"] == []
+
+
+def test_a_change_of_contact_along_the_branch_is_not_refined():
+    """The bags in contact change at 31 deg while M follows its slopes: the step to 35 deg
+    is the direct one, unrefined (without slopes the change alone refines it)."""
+    c5, _ = _curve(5.0, contact_from=31.0)
+    assert c5[35.0]["refinement"]["reason"] is None
+    assert c5[35.0]["branches"] == []
+
+
+def test_a_change_of_contact_tightens_the_moment_test():
+    """Across a change of contact the step is refined from ADAPT_CONTACT_M_FRACTION of
+    max |M| off the trapezoid, below the ADAPT_M_FRACTION that applies otherwise."""
+    m = SlopedWell()
+    scale = 100.0
+    floor = ADAPT_FLOOR_GZ_M * WEIGHT
+    a = Measure(0.0, 0.0, WEIGHT, frozenset(), None, 10.0)
+    miss = 0.5 * (ADAPT_CONTACT_M_FRACTION + ADAPT_M_FRACTION) * scale + floor
+    b_same = Measure(1.0, 10.0 + miss, WEIGHT, frozenset(), None, 10.0)
+    b_touch = Measure(1.0, 10.0 + miss, WEIGHT, frozenset({"bag"}), None, 10.0)
+    assert m._jump([a], b_same, scale) is None
+    assert m._jump([a], b_touch, scale) == "bags in contact"
+    far = Measure(1.0, 10.0 + ADAPT_M_FRACTION * scale + 1.01 * floor, WEIGHT, frozenset(),
+                  None, 10.0)
+    assert m._jump([a], far, scale) == "righting moment"
