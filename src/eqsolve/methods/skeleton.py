@@ -21,13 +21,17 @@ Adaptive continuation (a method that sets `adaptive = True` and implements measu
 branch_record; nlp does). After each converged state b, reached from the last accepted
 state a on its side, the step is checked. Where the method gives the slope dM/dheel of
 both states (Measure.slope; nlp does, heel_slope.py), the step is in doubt when M(b)
-departs from the trapezoid M(a) + (M'(a) + M'(b)) (heel_b - heel_a) / 2 by more than
+departs from what they predict (slope_miss: the trapezoid M(a) + (M'(a) + M'(b))
+(heel_b - heel_a) / 2, or either end's tangent, whichever is nearest) by more than
 ADAPT_M_FRACTION of the largest |M| accepted so far plus ADAPT_FLOOR_GZ_M times W, or,
 where the bags in contact differ between a and b, by more than ADAPT_CONTACT_M_FRACTION
-of it plus the same floor: a step that lands on another equilibrium moves M off the
-line its two ends' slopes draw, while a bag that lifts off or comes to rest on the hull
-along the branch followed only bends that line (each end's slope holds its own bags in
-contact). Without slopes (a method that does not give them):
+of it plus the same floor. A step that lands on another equilibrium moves M off every
+line the slopes of its two ends draw, while a bag that lifts off or comes to rest on
+the hull along the branch followed only bends them: each end's slope holds its own
+active set, so where a contact changes within the step one end's slope is one-sided
+(on the bundled model at 85 deg, -19 N m/deg between -5 and -7 on the secants), and
+the tangent of the other end or the trapezoid still follows the branch. Without slopes
+(a method that does not give them):
 
 - the set of bags in contact with the hull (a contact force above CONTACT_FRACTION of
   the weight W) differs between a and b; or
@@ -111,6 +115,18 @@ class Measure:
     contact: frozenset  # names of the bags in contact with the hull
     attempt: Any = None
     slope: Optional[float] = None  # dM/dheel, N m per deg, where the method gives it
+
+
+def slope_miss(a: Measure, b: Measure) -> float:
+    """How far (N m) M(b) lies from what the slopes of a step's two ends predict: the
+    least miss of the trapezoid M(a) + (M'(a) + M'(b)) step / 2 and of either end's
+    tangent. One end's slope holds its own active set; where a contact changes within
+    the step it is a one-sided derivative, and one of the three still follows the branch
+    (module doc); a step onto another equilibrium is off all three."""
+    step = b.heel_deg - a.heel_deg
+    trapezoid = a.moment_Nm + (a.slope + b.slope) * step / 2
+    return min(abs(b.moment_Nm - trapezoid), abs(b.moment_Nm - a.moment_Nm - a.slope * step),
+               abs(b.moment_Nm - a.moment_Nm - b.slope * step))
 
 
 def pitch_deg(heel_deg, trim_rad) -> float:
@@ -297,6 +313,15 @@ class ContinuationMethod:
     def add_iterations(self, attempt: Attempt, n: int) -> None:
         """Count n further solver iterations (a refinement) on the attempt's result."""
 
+    #: seconds the measure of the current state's direct step took (timing_s.check)
+    measure_s = 0.0
+
+    def _timed_measure(self, attempt: Attempt, heel_deg: float) -> Measure:
+        t0 = time.perf_counter()
+        m = self.measure(attempt, heel_deg)
+        self.measure_s += time.perf_counter() - t0
+        return m
+
     def _reaches(self, attempt) -> int:
         return int(getattr(attempt.result, "iterations", 0) or 0)
 
@@ -305,8 +330,7 @@ class ContinuationMethod:
         a = hist[-1]
         floor = ADAPT_FLOOR_GZ_M * b.weight_N
         if a.slope is not None and b.slope is not None:
-            pred = a.moment_Nm + (a.slope + b.slope) * (b.heel_deg - a.heel_deg) / 2
-            miss = abs(b.moment_Nm - pred)
+            miss = slope_miss(a, b)
             if miss > ADAPT_M_FRACTION * scale + floor:
                 return "righting moment"
             if b.contact != a.contact and miss > ADAPT_CONTACT_M_FRACTION * scale + floor:
@@ -357,7 +381,7 @@ class ContinuationMethod:
         """(attempt, refinement, branches) of a converged direct step to heel_deg from
         hist[-1] (module doc); hist gets the accepted states."""
         a = hist[-1]
-        b = self.measure(direct, heel_deg)
+        b = self._timed_measure(direct, heel_deg)
         if abs(heel_deg - a.heel_deg) <= 1e-12:  # the start itself, solved again
             hist[-1] = b
             return direct, no_refinement(), []
@@ -409,6 +433,7 @@ class ContinuationMethod:
             t0 = time.perf_counter()
             attempt = self.solve_state(np.radians(heel_deg), starts.get(side, upright))
             t_solve = time.perf_counter() - t0
+            self.measure_s = 0.0
             extra = None
             if self.adaptive and attempt.converged:
                 if side in hist:
@@ -416,10 +441,10 @@ class ContinuationMethod:
                     attempt, refinement, branches = self._adapt(hist[side], heel_deg, attempt,
                                                                 scale)
                 else:  # a cold start: the history of this side begins here
-                    hist[side] = [self.measure(attempt, heel_deg)]
+                    hist[side] = [self._timed_measure(attempt, heel_deg)]
                     refinement, branches = no_refinement(), []
                 extra = {"refinement": refinement, "branches": branches}
-            wall = time.perf_counter() - t0
+            wall = time.perf_counter() - t0 - self.measure_s
             self.check_s = 0.0
             if attempt.converged:
                 outcomes[i], gm = self.converged_outcome(attempt, heel_deg, wall)
@@ -431,10 +456,11 @@ class ContinuationMethod:
                 outcomes[i] = self.failed_outcome(attempt, heel_deg, wall)
             # solve: the direct step (its retries included); refine: the adaptive
             # continuation's re-solves through intermediate heels; check: the method's
-            # verification of the state (nlp: the second-order check, check_s)
+            # verification of the state (nlp: the second-order check, check_s, and the
+            # direct state's measure, its dM/dheel)
             refine = wall - t_solve if self.adaptive else 0.0
             outcomes[i].record["timing_s"] = {"solve": wall - refine, "refine": refine,
-                                              "check": float(self.check_s)}
+                                              "check": float(self.check_s + self.measure_s)}
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt
