@@ -48,6 +48,12 @@ WARM_OPTIONS = {
     "ipopt.max_iter": WARM_MAX_ITER,
     "ipopt.warm_start_init_point": "yes",
     "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_bound_frac": 1e-9,
+    # The slacks of the inequality rows (contact, straps) too: IPOPT's default pushes
+    # each 1e-3 into the interior, a millimetre off the hull for every node in contact,
+    # and a warm start from the converged state itself then took 8 iterations (1 now).
+    "ipopt.warm_start_slack_bound_push": 1e-9,
+    "ipopt.warm_start_slack_bound_frac": 1e-9,
     "ipopt.warm_start_mult_bound_push": 1e-9,
     "ipopt.mu_init": 1e-6,
 }
