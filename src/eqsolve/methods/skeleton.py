@@ -81,7 +81,8 @@ ADAPT_M_FRACTION = 0.1
 ADAPT_FLOOR_GZ_M = 1e-3  # m of GZ
 ADAPT_MIN_STEP_DEG = 1.25  # no sub-step shorter than this
 #: with slopes, a step across a change of the bags in contact is refined when M departs
-#: from the trapezoid by more than this fraction of max|M| (plus the floor)
+#: from what they predict (slope_miss) by more than this fraction of max|M| (plus the
+#: floor): on the bundled 0:5:90 such steps miss by about 3 N m, 1.8 % of max|M|
 ADAPT_CONTACT_M_FRACTION = 0.05
 #: a bag is in contact with the hull when its contact force exceeds this fraction of W
 CONTACT_FRACTION = 1e-2  # (1e-3 flickered with bags resting at a few N on the hull)
