@@ -111,17 +111,43 @@ def test_a_change_of_contact_along_the_branch_is_not_refined():
 
 
 def test_a_change_of_contact_tightens_the_moment_test():
-    """Across a change of contact the step is refined from ADAPT_CONTACT_M_FRACTION of
-    max |M| off the trapezoid, below the ADAPT_M_FRACTION that applies otherwise."""
+    """A step the plain test flags (a change of contact, or M off the secant of the two
+    states before) is refined across a change of contact from ADAPT_CONTACT_M_FRACTION
+    of max |M| off the slopes' prediction, otherwise from ADAPT_M_FRACTION; unflagged, it
+    is not refined whatever the slopes say."""
     m = SlopedWell()
     scale = 100.0
     floor = ADAPT_FLOOR_GZ_M * WEIGHT
+    p = Measure(-1.0, -10.0, WEIGHT, frozenset(), None, 10.0)
     a = Measure(0.0, 0.0, WEIGHT, frozenset(), None, 10.0)
     miss = 0.5 * (ADAPT_CONTACT_M_FRACTION + ADAPT_M_FRACTION) * scale + floor
     b_same = Measure(1.0, 10.0 + miss, WEIGHT, frozenset(), None, 10.0)
     b_touch = Measure(1.0, 10.0 + miss, WEIGHT, frozenset({"bag"}), None, 10.0)
-    assert m._jump([a], b_same, scale) is None
-    assert m._jump([a], b_touch, scale) == "bags in contact"
+    assert m._jump([p, a], b_same, scale) is None
+    assert m._jump([p, a], b_touch, scale) == "bags in contact"
     far = Measure(1.0, 10.0 + ADAPT_M_FRACTION * scale + 1.01 * floor, WEIGHT, frozenset(),
                   None, 10.0)
-    assert m._jump([a], far, scale) == "righting moment"
+    assert m._jump([p, a], far, scale) == "righting moment"
+    assert m._jump([a], far, scale) is None  # no secant and no change of contact
+
+
+def test_slopes_are_asked_for_only_where_a_step_is_flagged():
+    """The slope hook runs only on a step the plain test flags (nlp: one KKT solve each)."""
+
+    class Counting(SlopedWell):
+        asked = 0
+
+        def measure(self, attempt, heel_deg):
+            m = super().measure(attempt, heel_deg)
+            m.slope = None
+            return m
+
+        def slope(self, attempt, heel_deg):
+            Counting.asked += 1
+            return self.moment(1.0) * (-K / (3 * attempt.result[1] ** 2 - 1))
+
+    Counting().solve_curve(list(np.arange(0.0, 60.0 + 1e-9, 5.0)))
+    assert Counting.asked == 0
+    recs = Counting().solve_curve(list(np.arange(0.0, 90.0 + 1e-9, 5.0))).states
+    assert Counting.asked >= 2  # the fold's step: both ends' slopes
+    assert recs[-2].record["refinement"]["reason"] == "righting moment"  # 85 deg

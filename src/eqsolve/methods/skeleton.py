@@ -19,19 +19,7 @@ is rigid_bag_record; a state not reached is failed_record.
 
 Adaptive continuation (a method that sets `adaptive = True` and implements measure and
 branch_record; nlp does). After each converged state b, reached from the last accepted
-state a on its side, the step is checked. Where the method gives the slope dM/dheel of
-both states (Measure.slope; nlp does, heel_slope.py), the step is in doubt when M(b)
-departs from what they predict (slope_miss: the trapezoid M(a) + (M'(a) + M'(b))
-(heel_b - heel_a) / 2, or either end's tangent, whichever is nearest) by more than
-ADAPT_M_FRACTION of the largest |M| accepted so far plus ADAPT_FLOOR_GZ_M times W, or,
-where the bags in contact differ between a and b, by more than ADAPT_CONTACT_M_FRACTION
-of it plus the same floor. A step that lands on another equilibrium moves M off every
-line the slopes of its two ends draw, while a bag that lifts off or comes to rest on
-the hull along the branch followed only bends them: each end's slope holds its own
-active set, so where a contact changes within the step one end's slope is one-sided
-(on the bundled model at 85 deg, -19 N m/deg between -5 and -7 on the secants), and
-the tangent of the other end or the trapezoid still follows the branch. Without slopes
-(a method that does not give them):
+state a on its side, the step is checked:
 
 - the set of bags in contact with the hull (a contact force above CONTACT_FRACTION of
   the weight W) differs between a and b; or
@@ -40,6 +28,19 @@ the tangent of the other end or the trapezoid still follows the branch. Without 
   ADAPT_FLOOR_GZ_M times W. A smooth curve passes this with the steps users take;
   landing on another equilibrium, a bag changing its seat, does not. The first step
   from the start of a side has no secant: only the contact test applies to it.
+
+Where the method gives the slope dM/dheel of a state (the hook `slope`; nlp does,
+heel_slope.py), a step either test flags is then in doubt only when M(b) also departs
+from what the slopes of its two ends predict (slope_miss: the trapezoid M(a) + (M'(a) +
+M'(b)) (heel_b - heel_a) / 2, or either end's tangent, whichever is nearest) by more
+than the same ADAPT_M_FRACTION tolerance, or, where the bags in contact differ, by more
+than ADAPT_CONTACT_M_FRACTION of max |M| plus the floor. A step that lands on another
+equilibrium moves M off every line the slopes of its two ends draw, while a bag that
+lifts off or comes to rest on the hull along the branch followed only bends them: each
+end's slope holds its own active set, so where a contact changes within the step one
+end's slope is one-sided (on the bundled model at 85 deg, -19 N m/deg between -5 and -7
+on the secants), and the tangent of the other end or the trapezoid still follows the
+branch. The slopes are asked for only where a step is flagged.
 
 Such a step is re-solved through its midpoint (each half checked the same way,
 recursively, down to steps of ADAPT_MIN_STEP_DEG). When the refined path ends on the
@@ -326,26 +327,44 @@ class ContinuationMethod:
     def _reaches(self, attempt) -> int:
         return int(getattr(attempt.result, "iterations", 0) or 0)
 
-    def _jump(self, hist, b: Measure, scale):
-        """Why the step from hist[-1] to b is refined, or None (module doc)."""
+    def slope(self, attempt: Attempt, heel_deg: float) -> Optional[float]:
+        """dM/dheel (N m per deg) of a converged attempt, or None: a method that gives it
+        (nlp) has the steps its plain test flags confirmed by it (module doc)."""
+        return None
+
+    def _slope_of(self, m: Measure, timed: bool) -> Optional[float]:
+        """m.slope, asked of the method on first use; timed: counted in measure_s."""
+        if m.slope is None and m.attempt is not None:
+            t0 = time.perf_counter()
+            m.slope = self.slope(m.attempt, m.heel_deg)
+            if timed:
+                self.measure_s += time.perf_counter() - t0
+        return m.slope
+
+    def _jump(self, hist, b: Measure, scale, timed: bool = False):
+        """Why the step from hist[-1] to b is refined, or None (module doc); timed: the
+        slopes asked for count in measure_s (the direct step's check)."""
         a = hist[-1]
         floor = ADAPT_FLOOR_GZ_M * b.weight_N
-        if a.slope is not None and b.slope is not None:
-            miss = slope_miss(a, b)
-            if miss > ADAPT_M_FRACTION * scale + floor:
-                return "righting moment"
-            if b.contact != a.contact and miss > ADAPT_CONTACT_M_FRACTION * scale + floor:
-                return "bags in contact"
-            return None
-        if b.contact != a.contact:
-            return "bags in contact"
-        if len(hist) < 2 or abs(a.heel_deg - hist[-2].heel_deg) < 1e-12:
-            return None
-        p = hist[-2]
-        pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
-            a.heel_deg - p.heel_deg)
         tol = ADAPT_M_FRACTION * scale + floor
-        return "righting moment" if abs(b.moment_Nm - pred) > tol else None
+        reason = None
+        if b.contact != a.contact:
+            reason = "bags in contact"
+        elif len(hist) >= 2 and abs(a.heel_deg - hist[-2].heel_deg) >= 1e-12:
+            p = hist[-2]
+            pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
+                a.heel_deg - p.heel_deg)
+            if abs(b.moment_Nm - pred) > tol:
+                reason = "righting moment"
+        if reason is None or self._slope_of(a, timed) is None \
+                or self._slope_of(b, timed) is None:
+            return reason
+        miss = slope_miss(a, b)
+        if miss > tol:
+            return "righting moment"
+        if b.contact != a.contact and miss > ADAPT_CONTACT_M_FRACTION * scale + floor:
+            return "bags in contact"
+        return None
 
     @staticmethod
     def _same(a: Measure, b: Measure, scale) -> bool:
@@ -387,7 +406,7 @@ class ContinuationMethod:
             hist[-1] = b
             return direct, no_refinement(), []
         scale = max(scale, abs(b.moment_Nm))
-        reason = self._jump(hist, b, scale)
+        reason = self._jump(hist, b, scale, timed=True)
         if reason is None:
             hist.append(b)
             return direct, no_refinement(), []

@@ -171,9 +171,11 @@ class NLP(ContinuationMethod):
         names = [b.name for b in self.problem.bags]
         touching = frozenset(names[i] for i, f in contact_forces(model, sol).items()
                              if f > CONTACT_FRACTION * model.W)
-        slope = heel_slope(self.solver, sol)
-        return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt,
-                       None if slope is None else float(np.radians(slope)))
+        return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt)
+
+    def slope(self, attempt, heel_deg):
+        slope = heel_slope(self.solver, attempt.result)  # N m per rad
+        return None if slope is None else float(np.radians(slope))
 
     def branch_record(self, m: Measure, from_heel_deg, curve) -> dict:
         sol = m.attempt.result
