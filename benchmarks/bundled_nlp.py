@@ -15,8 +15,9 @@ Prints (and writes benchmarks/bundled_nlp.json):
 Every curve row carries the load average of the machine (os.getloadavg) before and after
 it: wall times depend on the load, the iterations do not.
 The targets: the whole curve within 30 s including the build, at most 300 IPOPT
-iterations in all (the adaptive continuation's re-solves included). docs/performance.md records the figures. The relax / nlp wall-time ratio for one
-state is benchmarks/relax_vs_nlp.py.
+iterations in all (the adaptive continuation's re-solves included). docs/performance.md
+records the figures. The relax / nlp wall-time ratio for one state is
+benchmarks/relax_vs_nlp.py.
 """
 
 from __future__ import annotations
