@@ -29,6 +29,19 @@ state a on its side, the step is checked:
   landing on another equilibrium, a bag changing its seat, does not. The first step
   from the start of a side has no secant: only the contact test applies to it.
 
+Where the method gives the slope dM/dheel of a state (the hook `slope`; nlp does,
+heel_slope.py), a step either test flags is then in doubt only when M(b) also departs
+from what the slopes of its two ends predict (slope_miss: the trapezoid M(a) + (M'(a) +
+M'(b)) (heel_b - heel_a) / 2, or either end's tangent, whichever is nearest) by more
+than the same ADAPT_M_FRACTION tolerance, or, where the bags in contact differ, by more
+than ADAPT_CONTACT_M_FRACTION of max |M| plus the floor. A step that lands on another
+equilibrium moves M off every line the slopes of its two ends draw, while a bag that
+lifts off or comes to rest on the hull along the branch followed only bends them: each
+end's slope holds its own active set, so where a contact changes within the step one
+end's slope is one-sided (on the bundled model at 85 deg, -19 N m/deg between -5 and -7
+on the secants), and the tangent of the other end or the trapezoid still follows the
+branch. The slopes are asked for only where a step is flagged.
+
 Such a step is re-solved through its midpoint (each half checked the same way,
 recursively, down to steps of ADAPT_MIN_STEP_DEG). When the refined path ends on the
 same equilibrium as the direct step (M within BRANCH_M_FRACTION of the largest |M| plus
@@ -68,6 +81,10 @@ HEEL_LIMIT_FREE_DEG = 89.0
 ADAPT_M_FRACTION = 0.1
 ADAPT_FLOOR_GZ_M = 1e-3  # m of GZ
 ADAPT_MIN_STEP_DEG = 1.25  # no sub-step shorter than this
+#: with slopes, a step across a change of the bags in contact is refined when M departs
+#: from what they predict (slope_miss) by more than this fraction of max|M| (plus the
+#: floor): on the bundled 0:5:90 such steps miss by about 3 N m, 1.8 % of max|M|
+ADAPT_CONTACT_M_FRACTION = 0.05
 #: a bag is in contact with the hull when its contact force exceeds this fraction of W
 CONTACT_FRACTION = 1e-2  # (1e-3 flickered with bags resting at a few N on the hull)
 #: two converged states at one heel are different equilibria when their M differ by more
@@ -84,7 +101,8 @@ def no_refinement() -> dict:
 
 def adaptive_settings() -> dict:
     """The adaptive continuation's tolerances, as a run stamps them into its settings."""
-    return {"m_fraction": ADAPT_M_FRACTION, "floor_gz_m": ADAPT_FLOOR_GZ_M,
+    return {"m_fraction": ADAPT_M_FRACTION, "contact_m_fraction": ADAPT_CONTACT_M_FRACTION,
+            "floor_gz_m": ADAPT_FLOOR_GZ_M,
             "min_step_deg": ADAPT_MIN_STEP_DEG, "contact_fraction": CONTACT_FRACTION,
             "branch_m_fraction": BRANCH_M_FRACTION, "branch_floor_gz_m": BRANCH_FLOOR_GZ_M}
 
@@ -98,6 +116,19 @@ class Measure:
     weight_N: float
     contact: frozenset  # names of the bags in contact with the hull
     attempt: Any = None
+    slope: Optional[float] = None  # dM/dheel, N m per deg, where the method gives it
+
+
+def slope_miss(a: Measure, b: Measure) -> float:
+    """How far (N m) M(b) lies from what the slopes of a step's two ends predict: the
+    least miss of the trapezoid M(a) + (M'(a) + M'(b)) step / 2 and of either end's
+    tangent. One end's slope holds its own active set; where a contact changes within
+    the step it is a one-sided derivative, and one of the three still follows the branch
+    (module doc); a step onto another equilibrium is off all three."""
+    step = b.heel_deg - a.heel_deg
+    trapezoid = a.moment_Nm + (a.slope + b.slope) * step / 2
+    return min(abs(b.moment_Nm - trapezoid), abs(b.moment_Nm - a.moment_Nm - a.slope * step),
+               abs(b.moment_Nm - a.moment_Nm - b.slope * step))
 
 
 def pitch_deg(heel_deg, trim_rad) -> float:
@@ -284,21 +315,56 @@ class ContinuationMethod:
     def add_iterations(self, attempt: Attempt, n: int) -> None:
         """Count n further solver iterations (a refinement) on the attempt's result."""
 
+    #: seconds the measure of the current state's direct step took (timing_s.check)
+    measure_s = 0.0
+
+    def _timed_measure(self, attempt: Attempt, heel_deg: float) -> Measure:
+        t0 = time.perf_counter()
+        m = self.measure(attempt, heel_deg)
+        self.measure_s += time.perf_counter() - t0
+        return m
+
     def _reaches(self, attempt) -> int:
         return int(getattr(attempt.result, "iterations", 0) or 0)
 
-    def _jump(self, hist, b: Measure, scale):
-        """Why the step from hist[-1] to b is refined, or None (module doc)."""
+    def slope(self, attempt: Attempt, heel_deg: float) -> Optional[float]:
+        """dM/dheel (N m per deg) of a converged attempt, or None: a method that gives it
+        (nlp) has the steps its plain test flags confirmed by it (module doc)."""
+        return None
+
+    def _slope_of(self, m: Measure, timed: bool) -> Optional[float]:
+        """m.slope, asked of the method on first use; timed: counted in measure_s."""
+        if m.slope is None and m.attempt is not None:
+            t0 = time.perf_counter()
+            m.slope = self.slope(m.attempt, m.heel_deg)
+            if timed:
+                self.measure_s += time.perf_counter() - t0
+        return m.slope
+
+    def _jump(self, hist, b: Measure, scale, timed: bool = False):
+        """Why the step from hist[-1] to b is refined, or None (module doc); timed: the
+        slopes asked for count in measure_s (the direct step's check)."""
         a = hist[-1]
+        floor = ADAPT_FLOOR_GZ_M * b.weight_N
+        tol = ADAPT_M_FRACTION * scale + floor
+        reason = None
         if b.contact != a.contact:
+            reason = "bags in contact"
+        elif len(hist) >= 2 and abs(a.heel_deg - hist[-2].heel_deg) >= 1e-12:
+            p = hist[-2]
+            pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
+                a.heel_deg - p.heel_deg)
+            if abs(b.moment_Nm - pred) > tol:
+                reason = "righting moment"
+        if reason is None or self._slope_of(a, timed) is None \
+                or self._slope_of(b, timed) is None:
+            return reason
+        miss = slope_miss(a, b)
+        if miss > tol:
+            return "righting moment"
+        if b.contact != a.contact and miss > ADAPT_CONTACT_M_FRACTION * scale + floor:
             return "bags in contact"
-        if len(hist) < 2 or abs(a.heel_deg - hist[-2].heel_deg) < 1e-12:
-            return None
-        p = hist[-2]
-        pred = a.moment_Nm + (a.moment_Nm - p.moment_Nm) * (b.heel_deg - a.heel_deg) / (
-            a.heel_deg - p.heel_deg)
-        tol = ADAPT_M_FRACTION * scale + ADAPT_FLOOR_GZ_M * b.weight_N
-        return "righting moment" if abs(b.moment_Nm - pred) > tol else None
+        return None
 
     @staticmethod
     def _same(a: Measure, b: Measure, scale) -> bool:
@@ -335,12 +401,12 @@ class ContinuationMethod:
         """(attempt, refinement, branches) of a converged direct step to heel_deg from
         hist[-1] (module doc); hist gets the accepted states."""
         a = hist[-1]
-        b = self.measure(direct, heel_deg)
+        b = self._timed_measure(direct, heel_deg)
         if abs(heel_deg - a.heel_deg) <= 1e-12:  # the start itself, solved again
             hist[-1] = b
             return direct, no_refinement(), []
         scale = max(scale, abs(b.moment_Nm))
-        reason = self._jump(hist, b, scale)
+        reason = self._jump(hist, b, scale, timed=True)
         if reason is None:
             hist.append(b)
             return direct, no_refinement(), []
@@ -387,6 +453,7 @@ class ContinuationMethod:
             t0 = time.perf_counter()
             attempt = self.solve_state(np.radians(heel_deg), starts.get(side, upright))
             t_solve = time.perf_counter() - t0
+            self.measure_s = 0.0
             extra = None
             if self.adaptive and attempt.converged:
                 if side in hist:
@@ -394,10 +461,10 @@ class ContinuationMethod:
                     attempt, refinement, branches = self._adapt(hist[side], heel_deg, attempt,
                                                                 scale)
                 else:  # a cold start: the history of this side begins here
-                    hist[side] = [self.measure(attempt, heel_deg)]
+                    hist[side] = [self._timed_measure(attempt, heel_deg)]
                     refinement, branches = no_refinement(), []
                 extra = {"refinement": refinement, "branches": branches}
-            wall = time.perf_counter() - t0
+            wall = time.perf_counter() - t0 - self.measure_s
             self.check_s = 0.0
             if attempt.converged:
                 outcomes[i], gm = self.converged_outcome(attempt, heel_deg, wall)
@@ -409,10 +476,11 @@ class ContinuationMethod:
                 outcomes[i] = self.failed_outcome(attempt, heel_deg, wall)
             # solve: the direct step (its retries included); refine: the adaptive
             # continuation's re-solves through intermediate heels; check: the method's
-            # verification of the state (nlp: the second-order check, check_s)
+            # verification of the state (nlp: the second-order check, check_s, and the
+            # direct state's measure, its dM/dheel)
             refine = wall - t_solve if self.adaptive else 0.0
             outcomes[i].record["timing_s"] = {"solve": wall - refine, "refine": refine,
-                                              "check": float(self.check_s)}
+                                              "check": float(self.check_s + self.measure_s)}
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt

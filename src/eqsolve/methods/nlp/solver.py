@@ -17,6 +17,7 @@ import numpy as np
 from eqsolve.energy.gas import gauge_pressure
 from eqsolve.energy.strap import axial_stiffness, strap_tension
 from eqsolve.geometry.mesh import TriMesh
+from eqsolve.methods.nlp.heel_slope import heel_slope
 from eqsolve.methods.nlp.ipopt import IPOPT_TOL, NLPSolver, Solution, solve_with_retries
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
@@ -171,6 +172,10 @@ class NLP(ContinuationMethod):
         touching = frozenset(names[i] for i, f in contact_forces(model, sol).items()
                              if f > CONTACT_FRACTION * model.W)
         return Measure(heel_deg, float(-sol.lam_g[0] * model.W), model.W, touching, attempt)
+
+    def slope(self, attempt, heel_deg):
+        slope = heel_slope(self.solver, attempt.result)  # N m per rad
+        return None if slope is None else float(np.radians(slope))
 
     def branch_record(self, m: Measure, from_heel_deg, curve) -> dict:
         sol = m.attempt.result
