@@ -39,6 +39,7 @@ from eqsolve.heels import FREE
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.report.pdf import report_pdf
+from eqsolve.report.stability import ship_limits
 from eqsolve.report.table import format_load_case_summary
 from eqsolve.studies.comparison import rigid_comparison, rigid_free_comparison
 from eqsolve.report.document import describe_bags, dumps
@@ -560,13 +561,14 @@ def format_summary(s) -> list:
     c = s.get("ship_criteria") or {}
     lines.append("ship criteria, for reference only (IMO 2008 IS Code, MSC.267(85) Part A "
                  "2.2; rotorcraft flotation rules set none):")  # fmt: skip
+    L = ship_limits()  # the bundled set's limits
     names = [
-        ("area_0_30", "area 0-30 deg >= 0.055 m rad"),
-        ("area_0_40", "area 0-40 deg >= 0.090 m rad"),
-        ("area_30_40", "area 30-40 deg >= 0.030 m rad"),
-        ("gz_at_30_or_more", "GZ >= 0.20 m at a heel >= 30 deg"),
-        ("angle_of_max_gz", "angle of max GZ >= 25 deg"),
-        ("gm0", "GM0 >= 0.15 m"),
+        ("area_0_30", f"area 0-30 deg >= {L['area_0_30']:.3f} m rad"),
+        ("area_0_40", f"area 0-40 deg >= {L['area_0_40']:.3f} m rad"),
+        ("area_30_40", f"area 30-40 deg >= {L['area_30_40']:.3f} m rad"),
+        ("gz_at_30_or_more", f"GZ >= {L['gz_at_30_or_more']:.2f} m at a heel >= 30 deg"),
+        ("angle_of_max_gz", f"angle of max GZ >= {L['angle_of_max_gz']:g} deg"),
+        ("gm0", f"GM0 >= {L['gm0']:.2f} m"),
     ]
     for key, label in names:
         v = c.get(key)

@@ -43,20 +43,18 @@ AREA_COLORS = {"area_0_30": "#f4a261", "area_30_40": "#2a9d8f"}
 OPENING_COLORS = ["#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e"]
 TANGENT_COLOR = "#6a3d9a"
 WIDTH_IN = 10.0
-IMO_SET = "imo-2008-is-2.2"  # the bundled criteria set the summary's ship_criteria equal
+IMO_SET = stability.SHIP_SET  # the bundled criteria set the summary's ship_criteria equal
 LINE_IN = 0.16  # one line of the verdict box, 8.5 pt text
 
-# The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it:
-# (key, label, summary value key or None, limit, unit, value format)
+# The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it (its
+# limits: stability.ship_limits()): (key, label, summary value key or None, unit, format)
 SHIP_ROWS = [
-    ("area_0_30", "area 0-30°", "area_0_30_m_rad", stability.AREA_0_30_MIN, "m rad", ".4f"),
-    ("area_0_40", "area 0-40°", "area_0_40_m_rad", stability.AREA_0_40_MIN, "m rad", ".4f"),
-    ("area_30_40", "area 30-40°", "area_30_40_m_rad", stability.AREA_30_40_MIN, "m rad",
-     ".4f"),
-    ("gz_at_30_or_more", "GZ at ≥ 30°", None, stability.GZ_AT_30_MIN, "m", ".3f"),
-    ("angle_of_max_gz", "angle of max GZ", "angle_of_max_gz_deg",
-     stability.ANGLE_OF_MAX_GZ_MIN, "°", ".1f"),
-    ("gm0", "GM0", "gm0_m", stability.GM0_MIN, "m", ".3f"),
+    ("area_0_30", "area 0-30°", "area_0_30_m_rad", "m rad", ".4f"),
+    ("area_0_40", "area 0-40°", "area_0_40_m_rad", "m rad", ".4f"),
+    ("area_30_40", "area 30-40°", "area_30_40_m_rad", "m rad", ".4f"),
+    ("gz_at_30_or_more", "GZ at ≥ 30°", None, "m", ".3f"),
+    ("angle_of_max_gz", "angle of max GZ", "angle_of_max_gz_deg", "°", ".1f"),
+    ("gm0", "GM0", "gm0_m", "m", ".3f"),
 ]  # fmt: skip
 
 
@@ -186,9 +184,10 @@ def criteria_rows(document) -> tuple[str, list]:
     h, g = converged_curve(document.get("states") or [])
     beyond = h >= 30.0 - HEEL_TOL_DEG
     gz30 = float(g[beyond].max()) if beyond.any() else None
-    rows = []
-    for key, label, vkey, limit, unit, fmt in SHIP_ROWS:
+    rows, limits = [], stability.ship_limits()
+    for key, label, vkey, unit, fmt in SHIP_ROWS:
         value = gz30 if vkey is None else summ.get(vkey)
+        limit = limits[key]
         rows.append({"name": label, "value": _fmt(value, fmt, unit),
                      "limit": f"≥ {limit:{fmt.replace('4', '3')}}",
                      "pass": ship.get(key)})  # fmt: skip
@@ -306,14 +305,16 @@ def _gz_panel(ax, document, comparison, handles):
 
     hi = float(h[-1]) if len(h) else None
     hi_for_limits = hi if imo_limits(document) else None  # another set: no IMO lines
+    gz_min, angle_min = (stability.ship_limits()[k] for k in ("gz_at_30_or_more",
+                                                               "angle_of_max_gz"))
     if hi_for_limits is not None and hi >= 30.0 - HEEL_TOL_DEG:
-        (gl,) = ax.plot([30.0, hi], [stability.GZ_AT_30_MIN] * 2, color=FAIL_COLOR, lw=1.0,
+        (gl,) = ax.plot([30.0, hi], [gz_min] * 2, color=FAIL_COLOR, lw=1.0,
                         ls=(0, (5, 3)), zorder=3)  # fmt: skip
-        handles.append((gl, f"limit GZ ≥ {stability.GZ_AT_30_MIN:.2f} m at ≥ 30°"))
-    if hi_for_limits is not None and h[0] <= stability.ANGLE_OF_MAX_GZ_MIN <= h[-1]:
-        al = ax.axvline(stability.ANGLE_OF_MAX_GZ_MIN, color=FAIL_COLOR, lw=0.9,
+        handles.append((gl, f"limit GZ ≥ {gz_min:.2f} m at ≥ 30°"))
+    if hi_for_limits is not None and h[0] <= angle_min <= h[-1]:
+        al = ax.axvline(angle_min, color=FAIL_COLOR, lw=0.9,
                         ls=(0, (1, 2)), zorder=3)  # fmt: skip
-        handles.append((al, f"limit angle of max GZ ≥ {stability.ANGLE_OF_MAX_GZ_MIN:.0f}°"))
+        handles.append((al, f"limit angle of max GZ ≥ {angle_min:.0f}°"))
 
     if summ.get("max_gz_m") is not None:
         (mk,) = ax.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", ms=8,
@@ -379,7 +380,7 @@ def _gz_limits(ax, h, g, summ, tan, hi):
     lo_x = float(h[0])
     lo_y, hi_y = float(min(g.min(), 0.0)), float(max(g.max(), 0.0))
     if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
-        hi_y = max(hi_y, stability.GZ_AT_30_MIN)
+        hi_y = max(hi_y, stability.ship_limits()["gz_at_30_or_more"])
     span = max(hi_y - lo_y, 1e-9)
     top, bottom = hi_y + 0.12 * span, lo_y - 0.06 * span
     if tan is not None:

@@ -130,21 +130,29 @@ FULL_TURN_DEG = 360.0  # heel is periodic: the pose at h + 360 is the pose at h
 # (round-off of a symmetric upright state is ~1e-16 of it)
 ZERO_GZ_REL = 1e-9
 
-# IMO 2008 IS Code (MSC.267(85)) Part A, 2.2: general criteria for ships.
-AREA_0_30_MIN = 0.055  # m rad, 2.2.1
-AREA_0_40_MIN = 0.090  # m rad, 2.2.1 (40 deg or the flooding angle, if less)
-AREA_30_40_MIN = 0.030  # m rad, 2.2.1
-GZ_AT_30_MIN = 0.20  # m, 2.2.2, at a heel >= 30 deg
-ANGLE_OF_MAX_GZ_MIN = 25.0  # deg, 2.2.3 (preferably > 30)
-GM0_MIN = 0.15  # m, 2.2.4
+# IMO 2008 IS Code (MSC.267(85)) Part A, 2.2: general criteria for ships. Their limits
+# are those of the bundled criteria set of that name, their one source.
+SHIP_SET = "imo-2008-is-2.2"
 
-SHIP_CRITERIA_NOTE = (
-    "IMO 2008 Intact Stability Code (resolution MSC.267(85), Part A, 2.2) general "
-    "criteria for ships: area 0-30 deg >= 0.055 m rad, area 0-40 deg >= 0.090 m rad, "
-    "area 30-40 deg >= 0.030 m rad, GZ >= 0.20 m at a heel >= 30 deg, angle of max GZ "
-    ">= 25 deg, GM0 >= 0.15 m. Shown for reference only: rotorcraft flotation "
-    "rules set no such criteria. null: not computable from the heels asked."
-)
+
+def ship_limits() -> dict:
+    """{criterion name: limit} of the bundled IMO set (eqsolve/criteria/*.toml)."""
+    from eqsolve.report.criteria import bundled_limits  # that package reads this module
+
+    return bundled_limits(SHIP_SET)
+
+
+def ship_criteria_note() -> str:
+    L = ship_limits()
+    return (
+        "IMO 2008 Intact Stability Code (resolution MSC.267(85), Part A, 2.2) general "
+        f"criteria for ships: area 0-30 deg >= {L['area_0_30']:.3f} m rad, area 0-40 deg >= "
+        f"{L['area_0_40']:.3f} m rad, area 30-40 deg >= {L['area_30_40']:.3f} m rad, GZ >= "
+        f"{L['gz_at_30_or_more']:.2f} m at a heel >= 30 deg, angle of max GZ >= "
+        f"{L['angle_of_max_gz']:g} deg, GM0 >= {L['gm0']:.2f} m. Shown for reference only: "
+        "rotorcraft flotation rules set no such criteria. null: not computable from the "
+        "heels asked."
+    )
 
 
 RESERVE_BUOYANCY_NOTE = (
@@ -418,6 +426,7 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
     Returns the JSON-ready dict of the "summary" of the results document, docs/reference.md (module doc).
     """
     h, g = _converged_curve(heels_deg, gz_m, converged)
+    limits = ship_limits()
 
     gm0 = slope_at_zero(h, g)
 
@@ -435,11 +444,11 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
     a3040 = area(h, g, 30.0, 40.0)
 
     beyond_30 = h >= 30.0 - HEEL_TOL_DEG
-    gz_30 = bool(g[beyond_30].max() >= GZ_AT_30_MIN) if beyond_30.any() else None
+    gz_30 = bool(g[beyond_30].max() >= limits["gz_at_30_or_more"]) if beyond_30.any() else None
 
     if angle_max is None:
         angle_ok = None
-    elif angle_max >= ANGLE_OF_MAX_GZ_MIN:
+    elif angle_max >= limits["angle_of_max_gz"]:
         angle_ok = True
     elif max_at_end:
         angle_ok = None  # GZ still rising at the last heel asked: the max may lie beyond
@@ -463,13 +472,13 @@ def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
         "area_0_40_m_rad": a040,
         "area_30_40_m_rad": a3040,
         "ship_criteria": {
-            "area_0_30": _at_least(a030, AREA_0_30_MIN),
-            "area_0_40": _at_least(a040, AREA_0_40_MIN),
-            "area_30_40": _at_least(a3040, AREA_30_40_MIN),
+            "area_0_30": _at_least(a030, limits["area_0_30"]),
+            "area_0_40": _at_least(a040, limits["area_0_40"]),
+            "area_30_40": _at_least(a3040, limits["area_30_40"]),
             "gz_at_30_or_more": gz_30,
             "angle_of_max_gz": angle_ok,
-            "gm0": _at_least(gm0, GM0_MIN),
-            "note": SHIP_CRITERIA_NOTE,
+            "gm0": _at_least(gm0, limits["gm0"]),
+            "note": ship_criteria_note(),
         },
         "equilibrium_heel_deg": equilibrium,
         "sides": sides,
