@@ -235,7 +235,7 @@ class LoadCase:
         """The load-case part of the stamped settings."""
         p = self.pressure
         out = {
-            "rigid": bool(self.rigid or method == "drainage"),
+            "rigid": bool(self.rigid or registry.METHODS[method].rigid_only),
             "pressure_override_Pa": dict(p) if isinstance(p, Mapping) else p,
             "failed_bags": list(self.failed),
         }
@@ -398,9 +398,6 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
                          "then the unknown that the moment sets)")  # fmt: skip
     given = dict(settings or {})
     if sensitivity:
-        if m.setting("sensitivity") is None:
-            raise InputError(source, fields["sensitivity"],
-                             f"method {method} gives no sensitivities (nlp does)")
         given["sensitivity"] = True
     criteria_set = criteria if isinstance(criteria, CriteriaSet) else load_criteria(
         DEFAULT_SET if criteria is None else criteria)  # fmt: skip
@@ -412,14 +409,11 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
                                                              fields.get("wave", "wave")))
     solved = case.apply(problem, method, source, fields, max_elements,
                         (0.0,) if heel_list == FREE else tuple(heel_list))
-    registry.check_wave(solved, method, source, fields["method"])
+    registry.check_capabilities(solved, m, free_heel=heel_list == FREE,
+                                sensitivity=bool(sensitivity), source=source, fields=fields)
     check_against_problem(criteria_set, solved)  # before the solve, not after it
     resolved = m.resolve(given, source)
     if heel_list == FREE:
-        solve_free = getattr(m, "solve_free", None)
-        if solve_free is None:
-            raise InputError(source, fields["heels"], f"method {method} cannot solve a free "
-                             "heel (nlp and drainage can)")  # fmt: skip
         moment = 0.0 if heeling_moment is None else _finite(heeling_moment, source,
                                                             fields["heeling_moment"])
         outcome = registry.solve_free(solved, method, resolved, moment, progress)

@@ -17,6 +17,10 @@ module with a `solve_curve` and one `Method` row below.
       the floating attitude: one state with heel an unknown (record "heel_free": true)
       under a constant heeling moment (N m, toward +heel); methods whose row has no
       solve_free (relax) raise InputError
+
+What each method can solve (a free heel, sensitivities, waves, membrane laws, contact
+against each hull kind, or every bag rigid) is declared in its row and checked by
+check_capabilities, with the same error wherever a problem meets a method.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from eqsolve.methods.nlp import solver as nlp_solver
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.methods.relax import solver as relax_solver
 from eqsolve.methods.skeleton import failed_record
+from eqsolve.model.schema import MEMBRANES
 from eqsolve.physics.acceptance import apply_acceptance, reference_length
 from eqsolve.physics.rigid import NoEquilibrium
 
@@ -129,14 +134,31 @@ class Method:
     #: solve_free(problem, settings, heeling_moment_Nm, progress, system) -> CurveOutcome:
     #: the floating attitude (heel free), or None when the method has none.
     solve_free: Callable | None = None
+    # What the method can solve: declared here, checked once, by check_capabilities,
+    # where a problem and a method meet (registry.solve_curve / solve_free, eqsolve.api,
+    # the studies), so that nothing is dropped silently.
     #: The hull kinds against which this method resolves the contact of flexible bags
     #: (through the kind's closed-form or sampled implicit). A flexible bag on another
-    #: kind is an InputError (check_supported), never a run without contact. None:
-    #: the method makes every bag rigid, so no contact is needed.
+    #: kind is an InputError, never a run without contact. None: the method makes every
+    #: bag rigid (rigid_only), so no contact is needed.
     contact_hull_kinds: tuple[str, ...] | None = ()
     #: whether it solves beneath a regular wave (Problem.wave); one that does not
-    #: refuses a problem with one (check_wave) rather than solve it in calm water.
+    #: refuses a problem with one rather than solve it in calm water.
     waves: bool = True
+    #: the membrane laws (Bag.membrane) of the flexible bags it solves
+    membranes: tuple[str, ...] = MEMBRANES
+    #: every bag solved rigid at its design shape, whatever the file says
+    rigid_only: bool = False
+
+    @property
+    def free_heel(self) -> bool:
+        """Whether it solves the floating attitude (heel free): it has a solve_free."""
+        return self.solve_free is not None
+
+    @property
+    def sensitivities(self) -> bool:
+        """Whether it gives the pressure derivatives (it has the `sensitivity` setting)."""
+        return self.setting("sensitivity") is not None
 
     def setting(self, name) -> Setting | None:
         return next((s for s in self.settings if s.name == name), None)
@@ -225,6 +247,8 @@ METHODS: dict[str, Method] = {
             contact_hull_kinds=tuple(HULL_KINDS),
             # Its per-element centroid pressure and explicit dynamics have no wave yet.
             waves=False,
+            # Its membrane forces are SVK's.
+            membranes=("svk",),
         ),
         Method(
             "drainage",
@@ -232,6 +256,7 @@ METHODS: dict[str, Method] = {
             drainage.solve_curve,
             solve_free=drainage.solve_free,
             contact_hull_kinds=None,
+            rigid_only=True,
         ),
     )
 }
@@ -245,28 +270,70 @@ def method(name: str, source: str = "settings") -> Method:
                          f"(one of {', '.join(METHODS)})") from None  # fmt: skip
 
 
-def check_supported(problem, m: Method, source: str = "settings") -> None:
-    """InputError when `m` cannot resolve the contact of the problem's flexible bags
-    against its hull kind (Method.contact_hull_kinds)."""
+#: The names a message gives the membrane laws (model.schema.MEMBRANES).
+MEMBRANE_NAMES = {"svk": "SVK", "tension-field": "tension-field"}
+#: The fields an entry point names in a capability error (check_capabilities).
+CAPABILITY_FIELDS = {"method": "method", "heels": "heel", "sensitivity": "sensitivity"}
+
+
+def _able(test) -> str:
+    return ", ".join(n for n, x in METHODS.items() if test(x))
+
+
+def check_capabilities(problem, m: Method, *, free_heel=False, sensitivity=False,
+                       source: str = "settings", fields=None) -> None:
+    """InputError unless method `m` can solve `problem` as asked, from its row's
+    declarations: a free heel, sensitivities, a wave, the membranes of the flexible bags,
+    their contact against the hull kind. `fields` renames the fields an entry point
+    reports ({"method", "heels", "sensitivity"}: CAPABILITY_FIELDS)."""
+    fld = {**CAPABILITY_FIELDS, **(fields or {})}
+    if free_heel and not m.free_heel:
+        raise InputError(source, fld["heels"], f"method {m.name} has no free heel "
+                         f"(methods with one: {_able(lambda x: x.free_heel)})")  # fmt: skip
+    if sensitivity and not m.sensitivities:
+        able = [n for n, x in METHODS.items() if x.sensitivities]
+        raise InputError(source, fld["sensitivity"], f"method {m.name} gives no sensitivities "
+                         f"({', '.join(able)} {'does' if len(able) == 1 else 'do'})")
+    if sensitivity and free_heel:
+        raise InputError(source, fld["sensitivity"], "not available with a free heel")
+    if getattr(problem, "wave", None) is not None and not m.waves:
+        raise InputError(source, fld["method"], f"method {m.name} cannot solve in a wave "
+                         f"(methods that can: {_able(lambda x: x.waves)})")
+    if m.rigid_only:
+        return
+    _check_membranes(problem, m)
+    _check_contact(problem, m, source, fld["method"])
+
+
+def _check_membranes(problem, m: Method) -> None:
+    """A flexible bag's membrane law is one the method solves; the error names the bag's
+    field of the problem file."""
+    for k, bag in enumerate(problem.bags):
+        if not bag.rigid and bag.membrane not in m.membranes:
+            laws = " and ".join(MEMBRANE_NAMES.get(x, x) for x in m.membranes)
+            able = " or ".join(n for n, x in METHODS.items()
+                               if not x.rigid_only and bag.membrane in x.membranes)
+            raise InputError(str(problem.file or "problem"), f"bag[{k}].membrane",
+                             f"{bag.membrane!r} is not available with --method {m.name} "
+                             f"(its membrane is {laws}): use --method {able}, or membrane "
+                             f"= \"{m.membranes[0]}\"")  # fmt: skip
+
+
+def _check_contact(problem, m: Method, source, field) -> None:
+    """The method resolves the contact of the flexible bags against the hull kind."""
     if m.contact_hull_kinds is None or all(b.rigid for b in problem.bags):
         return
     kind = problem.body.hull.kind
     if kind not in m.contact_hull_kinds:
-        able = [n for n, x in METHODS.items()
-                if x.contact_hull_kinds is None or kind in x.contact_hull_kinds]
-        raise InputError(source, "method", f"method {m.name} cannot resolve the contact of "
+        able = _able(lambda x: x.contact_hull_kinds is None or kind in x.contact_hull_kinds)
+        raise InputError(source, field, f"method {m.name} cannot resolve the contact of "
                          f"flexible bags against a {kind} hull (methods that can: "
-                         f"{', '.join(able)}; or make the bags rigid)")
+                         f"{able}; or make the bags rigid)")
 
 
-def check_wave(problem, method_name, source="settings", field="method") -> None:
-    """InputError when the problem is in a wave and the method cannot solve there: the
-    wave is never dropped silently."""
-    m = method(method_name, source)
-    if getattr(problem, "wave", None) is not None and not m.waves:
-        able = ", ".join(n for n, x in METHODS.items() if x.waves)
-        raise InputError(source, field, f"method {m.name} cannot solve in a wave "
-                         f"(methods that can: {able})")
+def check_supported(problem, m: Method, source: str = "settings") -> None:
+    """The contact part of check_capabilities (Method.contact_hull_kinds)."""
+    _check_contact(problem, m, source, "method")
 
 
 def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
@@ -307,9 +374,8 @@ def no_equilibrium(problem, heels_deg, err, heel_free=False) -> CurveOutcome:
 
 def solve_curve(problem, heels_deg, method_name, settings=None, progress=None) -> CurveOutcome:
     m = method(method_name)
-    check_wave(problem, method_name)
     resolved = m.resolve(settings)
-    check_supported(problem, m)
+    check_capabilities(problem, m, sensitivity=bool(resolved.get("sensitivity")))
     t0, c0 = time.perf_counter(), compile_seconds()
     try:
         outcome = m.solve_curve(problem, list(heels_deg), resolved, progress)
@@ -336,13 +402,9 @@ def solve_free(problem, method_name, settings=None, heeling_moment_Nm=0.0,
     """The floating attitude (one state, heel free) under a constant heeling moment (N m,
     heeling toward +heel); a method without one is an InputError."""
     m = method(method_name)
-    if m.solve_free is None:
-        with_free = ", ".join(n for n, x in METHODS.items() if x.solve_free is not None)
-        raise InputError("settings", "heel", f"method {m.name} has no free heel "
-                         f"(methods with one: {with_free})")  # fmt: skip
-    check_wave(problem, method_name)
     resolved = m.resolve(settings)
-    check_supported(problem, m)
+    check_capabilities(problem, m, free_heel=True,
+                       sensitivity=bool(resolved.get("sensitivity")))
     t0, c0 = time.perf_counter(), compile_seconds()
     try:
         outcome = m.solve_free(problem, resolved, heeling_moment_Nm, _free_progress(progress))

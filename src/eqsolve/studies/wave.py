@@ -94,8 +94,8 @@ def wave_study(problem_path=None, wave=None, heading_deg=None, crests=DEFAULT_CR
         raise InputError(CMDLINE, fld, err.message) from None
     from eqsolve.methods import registry
 
-    if not registry.METHODS[method].waves:
-        registry.check_wave(problem.with_wave(w.height, w.length), method, CMDLINE, "--method")
+    registry.check_capabilities(problem.with_wave(w.height, w.length), registry.METHODS[method],
+                                source=CMDLINE, fields={"method": "--method"})
     params = [{"wave": None}]
     ids = [CALM]
     for j in range(crests):

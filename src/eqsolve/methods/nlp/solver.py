@@ -22,7 +22,6 @@ from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from eqsolve.methods.nlp.stability import state_stability, unchecked
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from eqsolve.errors import InputError
 from eqsolve.methods.skeleton import (CAPSIZES, CONTACT_FRACTION, HEEL_LIMIT_FREE_DEG, Attempt,
                                       ContinuationMethod, Measure, StateRecord,
                                       adaptive_settings, bag_record_head, failed_record,
@@ -226,8 +225,6 @@ def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
     upright state (warm, then cold if that fails). No minimum within
     +-HEEL_LIMIT_FREE_DEG (IPOPT fails, runs out of iterations, or ends on the bound):
     the capsize record."""
-    if settings["sensitivity"]:
-        raise InputError("settings", "sensitivity", "not available with a free heel")
     t0 = time.perf_counter()
     system = system or build_system(problem)
     rigid = RigidFloat(system).equilibrium(0.0, 0.0, 0.0)

@@ -38,7 +38,6 @@ import numpy as np
 from eqsolve.energy.bending import hinge_bending_kernel
 from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.membrane import svk_energy
-from eqsolve.errors import InputError
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.methods.relax.dynamics import (REST_MOMENT_RTOL, REST_MOMENT_RULE, REST_PERIODS,
                                             STALL_FALL_TOL, STALL_MOMENT_RTOL, STALL_RISE_TOL,
@@ -367,13 +366,8 @@ def stop_record(run) -> dict:
 
 def solve_curve(problem, heels_deg, settings, progress=None, system=None) -> CurveOutcome:
     """relax at every heel (deg, ascending); settings complete (methods.registry; the
-    module docstring lists them). A flexible bag with the tension-field membrane is an
-    InputError: relax's membrane forces are SVK's."""
-    for k, bag in enumerate(problem.bags):
-        if not bag.rigid and bag.membrane != "svk":
-            raise InputError(str(problem.file or "problem"), f"bag[{k}].membrane",
-                             f"{bag.membrane!r} is not available with --method relax "
-                             "(its membrane is SVK): use --method nlp, or membrane = \"svk\"")
+    module docstring lists them); the problem one relax can solve (its row's
+    capabilities, methods.registry.check_capabilities: SVK membranes, no wave)."""
     return Relax(problem, settings, system).solve_curve(heels_deg, progress)
 
 
