@@ -24,7 +24,7 @@ from eqsolve.errors import InputError
 from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model import bounds as B
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Strap, WeightItem, sum_items
-from eqsolve.model.values import ProblemTable, like
+from eqsolve.model.values import ProblemTable
 from eqsolve.tables import MISSING, as_number, describe, suggest
 
 GAS_LAWS = ("isothermal", "adiabatic")
