@@ -25,6 +25,7 @@ from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.residuals import gm_waterplane, trim_axis_moment
 from eqsolve.physics.rigid import HEAVE_TOL, TRIM_XTOL, RigidFloat, RigidState
 from eqsolve.physics.system import build_system
+from eqsolve.physics.wave import heading_frame, held_heading_moments
 
 # studies.design imports RigidFloat and continuation_order from here.
 __all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve", "solve_free"]
@@ -32,12 +33,18 @@ __all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve", "solve
 
 def righting_moment(rf: RigidFloat, st: RigidState) -> float:
     """M = W (Y_G - Y_B), N m: buoyancy and weight form a couple. Beneath a wave the
-    water's force has a horizontal part too, whose lever counts: M = dPi*/dheel = minus
-    the moment of water and gravity about the world x axis through the CG point,
-    W Y_G - M_water,x."""
+    water's force has a horizontal part too, whose lever counts, and the body is held
+    at its heading: M = dPi*/dheel = minus the moment of water and gravity about the
+    world x axis through the CG point plus the yaw moment's share
+    (physics.wave.held_heading_moments)."""
     if st.moment is not None:
-        return rf.weight * st.cg_world[1] - float(st.moment[0])
+        return held_heading_moments(st.heel, st.trim, _total_moment(rf, st))[0]
     return rf.weight * (st.cg_world[1] - st.sub.centroid[1])
+
+
+def _total_moment(rf: RigidFloat, st: RigidState) -> np.ndarray:
+    """The moment (3,) N m of water and gravity about the CG point (0, 0, h)."""
+    return st.moment + np.cross(st.cg_world - [0.0, 0.0, st.h], [0.0, 0.0, -rf.weight])
 
 
 def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
@@ -53,12 +60,12 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
     }
     extra = {}
     if st.force is not None:
-        extra["wave_horizontal_force_N"] = [float(st.force[0]), float(st.force[1])]
+        extra["wave_horizontal_force_N"] = heading_frame(st.heel, st.trim, st.force)
     if heeling_moment is not None:
         residuals["heel_moment_Nm"] = float(M - heeling_moment)
     per_surface = hs.submerged_volume_per_surface(
-        rf.world_triangles(st.heel, st.trim, st.h), rf.face_counts, rf.wave
-    )
+        rf.world_triangles(st.heel, st.trim, st.h), rf.face_counts,
+        rf.wave_in_pose(st.heel, st.trim))
     bags = [rigid_bag_record(bag, bs, per_surface[i + 1])
             for i, (bag, bs) in enumerate(zip(system.problem.bags, system.bags))]
     return StateRecord(
@@ -82,9 +89,8 @@ def trim_residual(rf: RigidFloat, st: RigidState) -> float:
     """Moment of buoyancy and weight about the heeled transverse axis (the axis trim turns
     about, as physics.residuals.final_geometry reports for nlp and relax): the world pitch
     couple of two vertical forces, which has no other component."""
-    if st.moment is not None:
-        T = st.moment + np.cross(st.cg_world - [0.0, 0.0, st.h], [0.0, 0.0, -rf.weight])
-        return trim_axis_moment(st.heel, T)
+    if st.moment is not None:  # minus dPi/dtrim, the body held at its heading
+        return -held_heading_moments(st.heel, st.trim, _total_moment(rf, st))[1]
     F = rf.rho_g * st.sub.volume
     couple_y = rf.weight * st.cg_world[0] - F * st.sub.centroid[0]  # about any vertical line
     return trim_axis_moment(st.heel, np.array([0.0, couple_y, 0.0]))

@@ -196,7 +196,8 @@ def state_parts(system, outcome, rigid: bool = False) -> list:
     parts = []
 
     hull = meshes[HULL]
-    p, wet = water_pressure(hull.triangles, rho, g, prob.wave)
+    wave = None if prob.wave is None else prob.wave.in_pose(heel, trim)  # heading held
+    p, wet = water_pressure(hull.triangles, rho, g, wave)
     parts.append((HULL, Part(np.asarray(hull.vertices, float), "triangle",
                              np.asarray(hull.faces, int),
                              {"water_pressure_Pa": p, "wet_fraction": wet})))  # fmt: skip
@@ -209,7 +210,7 @@ def state_parts(system, outcome, rigid: bool = False) -> list:
         if faces.shape != bs.mesh.faces.shape or np.any(faces != bs.mesh.faces):
             raise ValueError(f"bag {bag.name!r}: the state's mesh is not the problem's mesh")
         world[bag.name] = X
-        p, wet = water_pressure(mesh.triangles, rho, g, prob.wave)
+        p, wet = water_pressure(mesh.triangles, rho, g, wave)
         nf = len(faces)
         if rigid or bag.rigid:
             strain, stress = np.zeros((nf, 2)), np.zeros((nf, 2))

@@ -9,6 +9,7 @@ import numpy as np
 
 from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.pose import body_to_world, rotation
+from eqsolve.physics.wave import heading_frame, held_heading_moments
 
 
 @dataclass
@@ -17,7 +18,9 @@ class FinalGeometry:
     per_surface: np.ndarray  # (1 + n_bags,) submerged volume, hull first, m^3
     cg: np.ndarray  # (3,) world CG of the whole system, m
     residuals: dict  # net vertical force (N) and trim moment (N m)
-    water_force: object = None  # (3,) N, the water's resultant on the system
+    # (3,) N, the water's resultant on the system; in a wave its horizontal part in the
+    # frame of the body's heading (physics.wave.heading_frame)
+    water_force: object = None
 
     @property
     def gm_waterplane(self) -> float:
@@ -45,8 +48,10 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) ->
     heel, trim (rad), h (m): the body's pose
     Beneath the problem's wave (if any) every integral is taken under its surface.
     The residuals are the net vertical force of water pressure and gravity on the whole
-    system and their moment about the heeled transverse axis through (0, 0, h):
-    straps, contact and gas are internal and cancel. With a heeling moment (N m, the
+    system and their moment about the heeled transverse axis through (0, 0, h)
+    (beneath a wave minus dPi/dtrim of the body held at its heading, which adds the yaw
+    moment's share: physics.wave.held_heading_moments): straps, contact and gas are
+    internal and cancel. With a heeling moment (N m, the
     floating attitude) also heel_moment_Nm: the righting moment of the same forces
     (minus their x-moment) less the heeling moment.
     """
@@ -55,6 +60,9 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) ->
     tri = np.concatenate([hull_w.triangles] + [m.triangles for m in bag_w])
     counts = [len(hull_w.faces)] + [len(m.faces) for m in bag_w]
     wave = system.problem.wave
+    waved = wave is not None and not wave.calm
+    if waved:  # the body held at its heading (physics.wave)
+        wave = wave.in_pose(heel, trim)
     sub = hs.submerged_properties(tri, wave)
     per_surface = hs.submerged_volume_per_surface(tri, counts, wave)
     moment = system.body_mass * body_to_world(system.body_cg[None, :], heel, trim, h, system.G)[0]
@@ -65,8 +73,12 @@ def final_geometry(system, hull_w, bag_w, heel, trim, h, heeling_moment=None) ->
     F, Mw = hs.hydrostatic_force_and_moment(tri, env.water_density, env.gravity, about=c,
                                             wave=wave)
     Mg = np.cross(cg - c, [0.0, 0.0, -W])
-    residuals = {"vertical_force_N": float(F[2] - W),
-                 "trim_moment_Nm": trim_axis_moment(heel, Mw + Mg)}
+    if waved:
+        d_heel, d_trim = held_heading_moments(heel, trim, Mw + Mg)
+        F = np.array([*heading_frame(heel, trim, F), F[2]])
+    else:
+        d_heel, d_trim = -(Mw + Mg)[0], -trim_axis_moment(heel, Mw + Mg)
+    residuals = {"vertical_force_N": float(F[2] - W), "trim_moment_Nm": -d_trim}
     if heeling_moment is not None:
-        residuals["heel_moment_Nm"] = float(-(Mw + Mg)[0] - heeling_moment)
+        residuals["heel_moment_Nm"] = float(d_heel - heeling_moment)
     return FinalGeometry(sub, per_surface, cg, residuals, F)

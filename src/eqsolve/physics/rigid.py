@@ -20,6 +20,7 @@ from scipy.optimize import brentq
 from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.pose import body_to_world, rotation, trim_is_yaw
 from eqsolve.physics.system import System
+from eqsolve.physics.wave import held_heading_moments
 
 HEAVE_TOL = 1e-13  # m^3 relative to the required volume; the tests ask 1e-6 of M
 TRIM_XTOL = 1e-13  # rad
@@ -71,14 +72,22 @@ class RigidFloat:
         R = rotation(heel, trim)
         return (self.tri_body - self.G) @ R.T + np.array([0.0, 0.0, h])
 
+    def wave_in_pose(self, heel, trim):
+        """The wave in the pose's world coordinates, the body held at its heading
+        (physics.wave.Wave.in_pose); None in calm water."""
+        return None if self.wave is None else self.wave.in_pose(heel, trim)
+
     def submerged(self, heel, trim, h):
         self.evaluations += 1
-        return hs.submerged_properties(self.world_triangles(heel, trim, h), self.wave)
+        return hs.submerged_properties(self.world_triangles(heel, trim, h),
+                                       self.wave_in_pose(heel, trim))
 
     def loads(self, heel, trim, h):
-        """(force (3,) N, moment (3,) N m about (0, 0, h)) of the water on the system."""
+        """(force (3,) N, moment (3,) N m about (0, 0, h)) of the water on the system, in
+        the pose's world coordinates."""
         return hs.hydrostatic_force_and_moment(self.world_triangles(heel, trim, h), 1.0,
-                                               self.rho_g, [0.0, 0.0, h], self.wave)
+                                               self.rho_g, [0.0, 0.0, h],
+                                               self.wave_in_pose(heel, trim))
 
     def total_moment(self, heel, trim, h):
         """The moment (3,) N m of the water and of gravity about (0, 0, h); with the
@@ -116,15 +125,16 @@ class RigidFloat:
 
     def trim_residual(self, heel, trim, h0):
         """A lever (m) that is zero at the trim equilibrium: X_B - X_G in calm water;
-        beneath a wave, whose pressure has a horizontal resultant with its own lever, the
-        moment of water and gravity about the axis trim turns about (Rx(heel) y through
-        the CG point), over -W (the same sign as X_B - X_G in calm water)."""
+        beneath a wave, whose pressure has a horizontal resultant with its own lever,
+        dPi/dtrim of the body held at its heading (physics.wave.held_heading_moments: the
+        moment of water and gravity about the axis trim turns about, Rx(heel) y through
+        the CG point, and the yaw moment's share), over W (the same sign as X_B - X_G in
+        calm water)."""
         h, sub = self.heave(heel, trim, h0)
         if self.wave is None:
             return sub.centroid[0] - self.cg_world(heel, trim, h)[0], h, sub
         T = self.total_moment(heel, trim, h)[0]
-        axis = rotation(heel, 0.0) @ np.array([0.0, 1.0, 0.0])
-        return -float(axis @ T) / self.weight, h, sub
+        return held_heading_moments(heel, trim, T)[1] / self.weight, h, sub
 
     def equilibrium(self, heel, trim0, h0) -> RigidState:
         """Free-trim equilibrium at `heel` (rad), searched outwards from trim0. At +-90

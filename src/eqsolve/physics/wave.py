@@ -38,6 +38,19 @@ quadrature of an analytic function on pieces much shorter than the wave length
 the surface crosses twice (an edge longer than about a quarter wave length) is
 still integrated, less accurately: meshes are expected to resolve the wave.
 
+The body's heading: the wave's heading is relative to the body, and the body is held
+at it, as at its horizontal position. The pose of calm water, Rx(heel) Ry(trim), also
+turns the body's x axis about the vertical, by alpha = heading_yaw(heel, trim), which
+is small at small heel and grows to the trim itself at 90 deg, where trim is a turn
+about the vertical (docs/theory.md, "Heel 90 deg"). In calm water that turn changes
+nothing; beneath a wave it would turn the body toward another heading, and states at
+high heel would find their equilibrium by turning end-on to the wave. The held body's
+attitude is Rz(-alpha) Rx(heel) Ry(trim): its x axis stays in the vertical plane of its
+heading, the trim is a pitch, the heel the calm water's. Rather than turn every
+point, the wave is turned: in the pose's world coordinates it travels at heading
+beta + alpha (Wave.in_pose), every integral here is then taken as before, and the
+moments conjugate to heel and trim gain the yaw moment's work (held_heading_moments).
+
 A triangle perpendicular to d (xi constant on it) has zeta constant on it; any chord
 direction in it is then a line of constant xi and the split is taken at its middle.
 """
@@ -113,6 +126,17 @@ class Wave:
                 "heading_deg": self.heading_deg, "crest_m": self.crest_m,
                 "profile": self.profile, "steepness": self.height / self.length}
 
+    def in_pose(self, heel, trim) -> "Wave":
+        """The wave in the world coordinates of the pose Rx(heel) Ry(trim) (rad): that
+        pose turns the body's x axis by heading_yaw about the vertical, and the body's
+        heading relative to the wave is held, so in those coordinates the wave travels
+        heading_yaw further round (module doc, "The body's heading")."""
+        if self.calm:
+            return self
+        yaw = math.degrees(float(heading_yaw(heel, trim)))
+        return Wave(self.height, self.length, self.heading_deg + yaw, self.crest_m,
+                    self.profile)
+
     def elevation(self, X, Y):
         """zeta(X, Y), m, world horizontal coordinates from the CG's (arrays)."""
         d = self.direction
@@ -138,6 +162,49 @@ def zeta_of_xi(xi, a, k, phase, profile, lib):
     for _ in range(TROCHOID_NEWTON):
         theta = theta - (theta - e * lib.sin(theta) - arg) / (1.0 - e * lib.cos(theta))
     return a * lib.cos(theta) + 0.5 * k * a * a
+
+
+# --- the body's heading ------------------------------------------------------------
+
+
+def heading_yaw(heel, trim, lib=np):
+    """alpha (rad): the angle about the vertical from the world x axis to the horizontal
+    projection of the body's x axis under the pose Rx(heel) Ry(trim), whose first column
+    is (cos trim, sin heel sin trim, -cos heel sin trim). 0 at trim 0; equal to the trim
+    at heel +-90 deg, where trim turns the body about the vertical (numpy or casadi)."""
+    atan2 = np.arctan2 if lib is np else lib.atan2
+    return atan2(lib.sin(heel) * lib.sin(trim), lib.cos(trim))
+
+
+def heading_yaw_rates(heel, trim):
+    """(d alpha / d heel, d alpha / d trim) of heading_yaw (rad, numpy)."""
+    ch, sh, ct, st = np.cos(heel), np.sin(heel), np.cos(trim), np.sin(trim)
+    n2 = ct * ct + sh * sh * st * st
+    return ch * st * ct / n2, sh / n2
+
+
+def held_heading_moments(heel, trim, moment):
+    """(dPi/dheel, dPi/dtrim), N m, of a body held at its heading, from the moment (3,)
+    N m of the water and gravity about the CG point in the pose's world coordinates
+    (Wave.in_pose). The held body's attitude is Rz(-alpha) Rx(heel) Ry(trim): a change
+    of heel turns it about the world x axis and back by d alpha about the vertical, a
+    change of trim about the heeled transverse axis Rx(heel) y and back by d alpha, so
+    dPi = -T . (axis) + T_z d alpha: the calm-water moments plus the yaw moment's work
+    (T_z vanishes in calm water, where nothing changes)."""
+    T = np.asarray(moment, float).reshape(3)
+    a_heel, a_trim = heading_yaw_rates(heel, trim)
+    axis = np.array([0.0, np.cos(heel), np.sin(heel)])  # Rx(heel) y
+    return float(-T[0] + a_heel * T[2]), float(-axis @ T + a_trim * T[2])
+
+
+def heading_frame(heel, trim, vector):
+    """A horizontal vector (x, y, ...) of the pose's world coordinates in the frame of
+    the body's heading (x the horizontal projection of the body's x axis): turned by
+    -heading_yaw about the vertical."""
+    a = float(heading_yaw(heel, trim))
+    c, s = math.cos(a), math.sin(a)
+    x, y = float(vector[0]), float(vector[1])
+    return [c * x + s * y, -s * x + c * y]
 
 
 # --- per-triangle integrals ---------------------------------------------------------

@@ -200,8 +200,9 @@ def opening_freeboards(problem, record) -> list:
     X = body_to_world(points, math.radians(heel), math.radians(trim), h,
                       problem.body.center_of_gravity)  # fmt: skip
     z = X[:, 2]
-    if problem.wave is not None:  # above the local surface, not the still water
-        z = z - problem.wave.elevation(X[:, 0], X[:, 1])
+    if problem.wave is not None:  # above the local surface, the body held at its heading
+        wave = problem.wave.in_pose(math.radians(heel), math.radians(trim))
+        z = z - wave.elevation(X[:, 0], X[:, 1])
     return [{"name": o.name, "freeboard_m": float(v)} for o, v in zip(problem.openings, z)]
 
 

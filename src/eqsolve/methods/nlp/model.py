@@ -136,21 +136,41 @@ def _bag_hydro_kernels():
     return kernel, dry, (place, outer)
 
 
+def _held_direction(trim, heel, wp):
+    """SX (2, 1): the wave's travel direction in the world coordinates of the pose,
+    the body held at its heading (physics.wave, "The body's heading"): (cos beta,
+    sin beta) = wp[3:5] of the wave's kernel numbers turned by heading_yaw, whose cosine
+    and sine are the normalised horizontal part of the body's x axis."""
+    ax, ay = ca.cos(trim), ca.sin(heel) * ca.sin(trim)
+    n = ca.sqrt(ax * ax + ay * ay)
+    cb, sb = wp[3], wp[4]
+    return ca.vertcat(ax * cb - ay * sb, ay * cb + ax * sb) / n
+
+
+def _wave_outer(name, wav, p, first):
+    """outer(y, p) of a wave kernel's chain: y = [world vertices (9); direction (2)],
+    the wave's numbers p[first:first + 6] with the held direction in place of its own."""
+    y = ca.SX.sym("y", 11)
+    q = ca.vertcat(p[first : first + 3], y[9], y[10], p[first + 5])
+    return ca.Function(name, [y, p], [wav(y[0:9], q)])
+
+
 def _bag_wave_kernels(profile):
-    """Flexible triangle beneath a wave: as _bag_hydro_kernels, x = [u (9), q (6)],
+    """Flexible triangle beneath a wave: as _bag_hydro_kernels, x = [u (9), q (6),
+    trim, heel] (the body's pose turns the wave, the body held at its heading),
     p = [X_ref (9), C0 (3), rho g, the wave's 5 numbers (energy.wave)]; dry: its lowest
     vertex height above the crest."""
     wav = wave_triangle_kernel(profile)
     s = DISPLACEMENT_SCALE
-    x = ca.SX.sym("x", 15)
+    x = ca.SX.sym("x", 17)
     p = ca.SX.sym("p", 12 + N_WAVE_PARAMS)
     Rq = rodrigues(x[12:15])
     Xw = ca.vertcat(*[_place(x[9:15], p[3 * j : 3 * j + 3] + s * x[3 * j : 3 * j + 3],
                              p[9:12], Rq) for j in range(3)])
-    y = ca.SX.sym("y", 9)
-    place = ca.Function("bag_place", [x, p], [Xw])
-    outer = ca.Function("bag_wave_world", [y, p], [wav(y, p[12:])])
-    kernel = ca.Function("bag_wave", [x, p], [outer(Xw, p)])
+    place = ca.Function("bag_wave_place", [x, p],
+                        [ca.vertcat(Xw, _held_direction(x[15], x[16], p[12:]))])
+    outer = _wave_outer("bag_wave_world", wav, p, 12)
+    kernel = ca.Function("bag_wave", [x, p], [outer(place(x, p), p)])
     dry = ca.Function("bag_wave_dry", [x, p], [ca.mmin(Xw[2::3]) - crest_level(p[13:], profile)])
     return kernel, dry, (place, outer)
 
@@ -159,17 +179,18 @@ def _rigid_wave_kernels(profile):
     """Body-fixed triangle beneath a wave: x = [h, trim, heel], p = [Y (9, body frame
     minus G), rho g, the wave's 5 numbers]. Beneath a wave the potential depends on the
     horizontal world positions too, hence on the whole rotation, not only on its third
-    row r (energy.rigid_hydrostatics' reduction): the pose angles are its unknowns."""
+    row r (energy.rigid_hydrostatics' reduction): the pose angles are its unknowns, and
+    they turn the wave's direction too (the body held at its heading, _held_direction)."""
     wav = wave_triangle_kernel(profile)
     x = ca.SX.sym("x", 3)
     p = ca.SX.sym("p", 9 + N_WAVE_PARAMS)
     R = rotation(x[2], x[1], ca)
     Xw = ca.vertcat(*[ca.mtimes(R, p[3 * j : 3 * j + 3]) + ca.vertcat(0, 0, x[0])
                       for j in range(3)])
-    y = ca.SX.sym("y", 9)
-    place = ca.Function("rigid_place", [x, p], [Xw])
-    outer = ca.Function("rigid_wave_world", [y, p], [wav(y, p[9:])])
-    kernel = ca.Function("rigid_wave", [x, p], [outer(Xw, p)])
+    place = ca.Function("rigid_place", [x, p],
+                        [ca.vertcat(Xw, _held_direction(x[1], x[2], p[9:]))])
+    outer = _wave_outer("rigid_wave_world", wav, p, 9)
+    kernel = ca.Function("rigid_wave", [x, p], [outer(place(x, p), p)])
     dry = ca.Function("rigid_wave_dry", [x, p], [ca.mmin(Xw[2::3]) - crest_level(p[10:], profile)])
     return kernel, dry, (place, outer)
 
@@ -486,7 +507,7 @@ class EquilibriumNLP:
         if self.wave is not None:
             kernel, dry, chain = self._kernel(_bag_wave_kernels, self.wave.profile)
             self.groups.append(ElementGroup(
-                f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf]),
+                f"{b.name}_hydro", kernel, np.hstack([b.utri, b.qf, np.tile([1, 2], (b.nf, 1))]),
                 np.hstack([b.Xrt, np.tile(b.C0, (b.nf, 1)),
                            np.tile(self.wave_params, (b.nf, 1))]),
                 zero_when=dry, parallel=True, chain=chain, divisor=self.W))
