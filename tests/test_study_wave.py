@@ -104,7 +104,6 @@ def test_study_bad_input(tmp_path, args, field):
     (["--wave", "0.2,3", "--wave-heading", "inf"], "--wave-heading"),
     (["--wave", "0.2,3", "--method", "relax"], "method relax cannot solve in a wave"),
     (["--wave-crest", "0.5"], "needs its height and its length"),
-    (["--wave", "0.61,5"], "exceeds the floating system's overall height"),
 ])
 def test_run_bad_wave(tmp_path, args, message):
     """Bad waves: one `eqsolve: error:` line naming the option, exit 2, nothing written."""

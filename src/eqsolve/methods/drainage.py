@@ -25,7 +25,7 @@ from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.residuals import gm_waterplane, trim_axis_moment
 from eqsolve.physics.rigid import HEAVE_TOL, TRIM_XTOL, RigidFloat, RigidState
 from eqsolve.physics.system import build_system
-from eqsolve.physics.wave import heading_frame, held_heading_moments
+from eqsolve.physics.wave import heading_frame, held_heading_moments, state_fields
 
 # studies.design imports RigidFloat and continuation_order from here.
 __all__ = ["Drainage", "RigidFloat", "continuation_order", "solve_curve", "solve_free"]
@@ -60,7 +60,9 @@ def state_record(rf: RigidFloat, st: RigidState, heel_deg: float, wall_s: float,
     }
     extra = {}
     if st.force is not None:
-        extra["wave_horizontal_force_N"] = heading_frame(st.heel, st.trim, st.force)
+        hull = rf.world_triangles(st.heel, st.trim, st.h)[: rf.face_counts[0]].reshape(-1, 3)
+        extra = state_fields(system.problem, st.heel, st.trim, st.h, hull,
+                             heading_frame(st.heel, st.trim, st.force))
     if heeling_moment is not None:
         residuals["heel_moment_Nm"] = float(M - heeling_moment)
     per_surface = hs.submerged_volume_per_surface(

@@ -214,35 +214,11 @@ def _check_closed(file, field, what, mesh) -> float:
     return volume
 
 
-def check_wave_fits(problem, source, field, heels_deg=(0.0,)) -> None:
-    """InputError when the problem's wave is higher than the whole floating system at one
-    of the heels asked (hull and bags, their vertical extent with the body heeled about
-    its CG, trim 0): at one crest position its crest would overtop the system (swamped)
-    and at another its trough would leave the system above the water; a static curve
-    beneath it means nothing (docs/waves.md)."""
-    wave = problem.wave
-    if wave is None:
-        return
-    from eqsolve.physics.pose import rotation
+def check_wave_fits(problem, source, field, heels_deg=(0.0,), crests_m=None) -> None:
+    """InputError when the problem's wave swamps the floating system at one of the heels
+    asked (and crest positions, default the wave's own) where calm water does not: a
+    static curve beneath it means nothing (physics.wave.check_not_swamped,
+    docs/waves.md)."""
+    from eqsolve.physics.wave import check_not_swamped
 
-    hull = np.asarray(hull_mesh(problem.body.hull).vertices, float)
-    for heel in heels_deg:
-        R = rotation(np.radians(float(heel)), 0.0)
-        z = hull @ R[2]
-        lo, hi = float(z.min()), float(z.max())
-        for b in problem.bags:
-            cz = float(np.asarray(b.center, float) @ R[2])
-            if b.kind == "cylinder":
-                ax = np.asarray(b.axis, float)
-                az = float(R[2] @ ax / np.linalg.norm(ax))
-                half = 0.5 * b.length * abs(az) + b.radius * np.sqrt(max(0.0, 1.0 - az * az))
-            else:
-                half = b.radius
-            lo, hi = min(lo, cz - half), max(hi, cz + half)
-        extent = hi - lo
-        if wave.height > extent:
-            raise InputError(source, field,
-                             f"wave height {wave.height:g} m exceeds the floating system's "
-                             f"overall height {extent:.4g} m (hull and bags) at heel "
-                             f"{float(heel):g} deg: its crest would swamp the system and "
-                             "its trough leave it out of the water")
+    check_not_swamped(problem, source, field, heels_deg, crests_m)

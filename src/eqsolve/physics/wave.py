@@ -426,3 +426,101 @@ def wet_surface_area(tri, wave):
     """Area of the part of the surface beneath the wave, m^2."""
     S, q = triangle_integrals(tri, wave)
     return float(np.sum(np.linalg.norm(S, axis=1) * q["W"]))
+
+
+# --- a wave that swamps the system ----------------------------------------------
+
+
+def swamping(hull_world, openings_world, wave) -> str | None:
+    """Why a placement of the system is swamped beneath the wave, or None: the hull
+    wholly beneath the local surface (the deck under water), or every opening beneath
+    it. hull_world (n, 3), openings_world (k, 3): world points in the wave's coordinates
+    (Wave.in_pose for a state), m."""
+    if _below(hull_world, wave).all():
+        return "the hull wholly beneath the local surface"
+    if len(openings_world) and _below(openings_world, wave).all():
+        return "every opening beneath the local surface"
+    return None
+
+
+def _below(points, wave) -> np.ndarray:
+    X = np.asarray(points, float).reshape(-1, 3)
+    zeta = 0.0 if wave is None or wave.calm else wave.elevation(X[:, 0], X[:, 1])
+    return X[:, 2] < zeta
+
+
+def swamped_heave(hull_rel, openings_rel, wave) -> float:
+    """The heave (m) below which a placement of the system (points relative to the CG
+    point at heave 0) is swamped (swamping): the hull wholly beneath the local surface
+    below min over its points of (zeta - Z), every opening below the min over them."""
+    def level(points):
+        X = np.asarray(points, float).reshape(-1, 3)
+        zeta = 0.0 if wave is None or wave.calm else wave.elevation(X[:, 0], X[:, 1])
+        return float(np.min(zeta - X[:, 2]))
+
+    h = level(hull_rel)
+    return max(h, level(openings_rel)) if len(openings_rel) else h
+
+
+def check_not_swamped(problem, source, field, heels_deg, crests_m=None) -> None:
+    """InputError when the problem's wave swamps the floating system at one of the heels
+    asked and one of the crest positions (crests_m; default the wave's own) where calm
+    water does not: the system at its design shapes, trim 0, heaved to float
+    (rho g V = W), has the hull wholly or every opening beneath the local surface
+    (swamping). The submerged volume falls as the heave rises, so the system floats
+    swamped exactly when its volume at swamped_heave is already below the weight's:
+    one integration per heel and crest. With the heave free the system always
+    displaces its weight, so it cannot leave the water as a whole; it can only be
+    swamped (docs/waves.md)."""
+    import dataclasses
+
+    from eqsolve.errors import InputError
+    from eqsolve.physics import hydrostatics as hs
+    from eqsolve.physics.pose import rotation
+    from eqsolve.physics.system import build_system
+
+    wave = problem.wave
+    if wave is None or wave.calm:
+        return
+    system = build_system(problem)
+    surfaces = [system.hull] + [b.mesh for b in system.bags]
+    tri = np.concatenate([m.triangles for m in surfaces]) - system.G
+    hull = np.asarray(system.hull.vertices, float) - system.G
+    ops = np.array([o.position for o in problem.openings], float).reshape(-1, 3) - system.G
+    env = problem.environment
+    v_req = system.total_mass / env.water_density
+    crests = [wave.crest_m] if crests_m is None else list(crests_m)
+    for heel in heels_deg:
+        R = rotation(np.radians(float(heel)), 0.0)
+        t, hv, ov = tri @ R.T, hull @ R.T, ops @ R.T
+
+        def floats_swamped(w):
+            h = swamped_heave(hv, ov, w)
+            return hs.submerged_properties(t + [0.0, 0.0, h], w).volume < v_req, h
+
+        if floats_swamped(None)[0]:
+            continue  # swamped in calm water too: not the wave's doing
+        for c in crests:
+            w = dataclasses.replace(wave, crest_m=float(c))
+            swamped, h = floats_swamped(w)
+            if swamped:
+                why = swamping(hv + [0.0, 0.0, h - 1e-9], ov + [0.0, 0.0, h - 1e-9], w)
+                raise InputError(source, field,
+                                 f"wave height {wave.height:g} m, length {wave.length:g} m "
+                                 f"swamps the floating system at heel {float(heel):g} deg, "
+                                 f"crest {float(c):.4g} m: at its design shapes, trim 0, it "
+                                 f"floats with {why}")
+
+
+def state_fields(problem, heel, trim, h, hull_world, force_heading) -> dict:
+    """The wave's fields of a state record: the water's horizontal force in the frame of
+    the body's heading (N) and `wave_swamped`, the reason the state is swamped
+    (swamping) or None. heel, trim (rad), h (m): the pose; hull_world (n, 3): the
+    hull's world vertices under it."""
+    from eqsolve.physics.pose import body_to_world
+
+    wave = problem.wave.in_pose(heel, trim)
+    ops = np.array([o.position for o in problem.openings], float).reshape(-1, 3)
+    ops = body_to_world(ops, heel, trim, h, problem.body.center_of_gravity)
+    return {"wave_horizontal_force_N": [float(force_heading[0]), float(force_heading[1])],
+            "wave_swamped": swamping(hull_world, ops, wave)}

@@ -86,7 +86,8 @@ def wave_study(problem_path=None, wave=None, heading_deg=None, crests=DEFAULT_CR
     spec, heel_list = parse_heel_value(CMDLINE, "--heel", DEFAULT_HEELS if heels is None
                                        else heels)  # fmt: skip
     check_wave_fits(problem.with_wave(w.height, w.length, w.heading_deg, 0.0, w.profile),
-                    CMDLINE, "--wave", heel_list)
+                    CMDLINE, "--wave", heel_list,
+                    crests_m=[w.length * j / crests for j in range(crests)])
     try:
         method, resolved = resolve_method(CMDLINE, method, settings or {})
     except InputError as err:

@@ -32,14 +32,16 @@ from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system, enclosed_volume
+from eqsolve.physics.wave import state_fields
 
-def wave_fields(problem, fg) -> dict:
-    """{"wave_horizontal_force_N": [x, y]} of a state beneath a wave (the water's
-    horizontal resultant, world, which the held body's restraint balances); {} in calm
-    water."""
+def wave_fields(problem, fg, hull_world, pose) -> dict:
+    """The wave's fields of a state beneath a wave (physics.wave.state_fields: the
+    water's horizontal resultant, which the held body's restraint balances, and
+    whether the state is swamped); {} in calm water. pose: (h, trim, heel)."""
     if problem.wave is None:
         return {}
-    return {"wave_horizontal_force_N": [float(fg.water_force[0]), float(fg.water_force[1])]}
+    h, trim, heel = pose
+    return state_fields(problem, heel, trim, h, hull_world, fg.water_force)
 
 
 def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None,
@@ -105,7 +107,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         bags=bags,
         heel_free=heeling_moment is not None,
         solver_status=sol.status,
-        extra=wave_fields(prob, fg),
+        extra=wave_fields(prob, fg, meshes["hull"].vertices, (h, trim, heel)),
     )
     return StateOutcome(record.as_record(), meshes, contact_forces=contact), fg.gm_waterplane
 
