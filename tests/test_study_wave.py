@@ -177,3 +177,21 @@ def test_envelope_needs_every_crest():
     env = wave_study.envelope([0.0, 10.0], res)
     assert env == [{"heel_deg": 0.0, "gz_m": -0.02, "crest_m": 1.5},
                    {"heel_deg": 10.0, "gz_m": None, "crest_m": None}]
+
+
+def test_envelope_does_not_take_a_swamped_state():
+    """A swamped state's GZ is no righting arm: the heel where one crest position is
+    swamped has no envelope value, even when that GZ would be the least."""
+    from eqsolve.studies.grid import CaseResult
+
+    def case(cid, crest, states):
+        return CaseResult(cid, {"wave": {"crest_m": crest}}, "done", curve=[
+            {"heel_deg": h, "gz_m": g, "converged": True, "wave_swamped": why}
+            for h, (g, why) in states.items()])
+
+    res = [case("crest_00", 0.0, {0.0: (0.01, None), 10.0: (0.08, None)}),
+           case("crest_01", 1.5, {0.0: (-0.02, None),
+                                  10.0: (-0.5, "every opening beneath the local surface")})]
+    env = wave_study.envelope([0.0, 10.0], res)
+    assert env == [{"heel_deg": 0.0, "gz_m": -0.02, "crest_m": 1.5},
+                   {"heel_deg": 10.0, "gz_m": None, "crest_m": None}]

@@ -19,7 +19,7 @@ same workers, resumability and case directories) and writes, below DIR:
 
 The envelope is, at each heel, the least GZ over the crest positions and the crest
 position that gives it (null where a crest position has no converged state at that
-heel: the minimum is then unknown). The criteria are judged on the envelope (as a curve
+heel, or only a swamped one: the minimum is then unknown). The criteria are judged on the envelope (as a curve
 of its own) and on the calm curve. The crest positions are a sampling: between two the
 minimum can be lower still (docs/waves.md says how to refine).
 """
@@ -160,13 +160,17 @@ def wave_row(study, r) -> dict:
 
 
 def _converged(r) -> dict:
+    """{heel: state} of a case's converged states that are not swamped (wave_swamped):
+    a swamped state's GZ is no righting arm, so the envelope does not take it."""
     return {s["heel_deg"]: s for s in r.curve
-            if s["converged"] and s.get("gz_m") is not None and s.get("heel_deg") is not None}
+            if s["converged"] and s.get("gz_m") is not None and s.get("heel_deg") is not None
+            and not s.get("wave_swamped")}
 
 
 def envelope(heels, results) -> list:
     """[{"heel_deg", "gz_m", "crest_m"}]: per heel the least GZ over the crest cases and
-    its crest position; both null when a crest case has no converged state there."""
+    its crest position; both null when a crest case has no converged state there that
+    is not swamped."""
     crest = [(r.parameters["wave"]["crest_m"], _converged(r)) for r in results
              if r.parameters.get("wave") is not None]
     out = []
