@@ -104,7 +104,6 @@ def test_study_bad_input(tmp_path, args, field):
     (["--wave", "0.2,3", "--wave-heading", "inf"], "--wave-heading"),
     (["--wave", "0.2,3", "--method", "relax"], "method relax cannot solve in a wave"),
     (["--wave-crest", "0.5"], "needs its height and its length"),
-    (["--wave", "0.61,5"], "exceeds the floating system's overall height"),
 ])
 def test_run_bad_wave(tmp_path, args, message):
     """Bad waves: one `eqsolve: error:` line naming the option, exit 2, nothing written."""
@@ -175,6 +174,24 @@ def test_envelope_needs_every_crest():
     res = [case("calm", None, {0.0: 0.0, 10.0: 0.1}),
            case("crest_00", 0.0, {0.0: 0.01, 10.0: 0.08}),
            case("crest_01", 1.5, {0.0: -0.02, 10.0: None})]
+    env = wave_study.envelope([0.0, 10.0], res)
+    assert env == [{"heel_deg": 0.0, "gz_m": -0.02, "crest_m": 1.5},
+                   {"heel_deg": 10.0, "gz_m": None, "crest_m": None}]
+
+
+def test_envelope_does_not_take_a_swamped_state():
+    """A swamped state's GZ is no righting arm: the heel where one crest position is
+    swamped has no envelope value, even when that GZ would be the least."""
+    from eqsolve.studies.grid import CaseResult
+
+    def case(cid, crest, states):
+        return CaseResult(cid, {"wave": {"crest_m": crest}}, "done", curve=[
+            {"heel_deg": h, "gz_m": g, "converged": True, "wave_swamped": why}
+            for h, (g, why) in states.items()])
+
+    res = [case("crest_00", 0.0, {0.0: (0.01, None), 10.0: (0.08, None)}),
+           case("crest_01", 1.5, {0.0: (-0.02, None),
+                                  10.0: (-0.5, "every opening beneath the local surface")})]
     env = wave_study.envelope([0.0, 10.0], res)
     assert env == [{"heel_deg": 0.0, "gz_m": -0.02, "crest_m": 1.5},
                    {"heel_deg": 10.0, "gz_m": None, "crest_m": None}]

@@ -38,6 +38,19 @@ quadrature of an analytic function on pieces much shorter than the wave length
 the surface crosses twice (an edge longer than about a quarter wave length) is
 still integrated, less accurately: meshes are expected to resolve the wave.
 
+The body's heading: the wave's heading is relative to the body, and the body is held
+at it, as at its horizontal position. The pose of calm water, Rx(heel) Ry(trim), also
+turns the body's x axis about the vertical, by alpha = heading_yaw(heel, trim), which
+is small at small heel and grows to the trim itself at 90 deg, where trim is a turn
+about the vertical (docs/theory.md, "Heel 90 deg"). In calm water that turn changes
+nothing; beneath a wave it would turn the body toward another heading, and states at
+high heel would find their equilibrium by turning end-on to the wave. The held body's
+attitude is Rz(-alpha) Rx(heel) Ry(trim): its x axis stays in the vertical plane of its
+heading, the trim is a pitch, the heel the calm water's. Rather than turn every
+point, the wave is turned: in the pose's world coordinates it travels at heading
+beta + alpha (Wave.in_pose), every integral here is then taken as before, and the
+moments conjugate to heel and trim gain the yaw moment's work (held_heading_moments).
+
 A triangle perpendicular to d (xi constant on it) has zeta constant on it; any chord
 direction in it is then a line of constant xi and the split is taken at its middle.
 """
@@ -113,6 +126,17 @@ class Wave:
                 "heading_deg": self.heading_deg, "crest_m": self.crest_m,
                 "profile": self.profile, "steepness": self.height / self.length}
 
+    def in_pose(self, heel, trim) -> "Wave":
+        """The wave in the world coordinates of the pose Rx(heel) Ry(trim) (rad): that
+        pose turns the body's x axis by heading_yaw about the vertical, and the body's
+        heading relative to the wave is held, so in those coordinates the wave travels
+        heading_yaw further round (module doc, "The body's heading")."""
+        if self.calm:
+            return self
+        yaw = math.degrees(float(heading_yaw(heel, trim)))
+        return Wave(self.height, self.length, self.heading_deg + yaw, self.crest_m,
+                    self.profile)
+
     def elevation(self, X, Y):
         """zeta(X, Y), m, world horizontal coordinates from the CG's (arrays)."""
         d = self.direction
@@ -138,6 +162,49 @@ def zeta_of_xi(xi, a, k, phase, profile, lib):
     for _ in range(TROCHOID_NEWTON):
         theta = theta - (theta - e * lib.sin(theta) - arg) / (1.0 - e * lib.cos(theta))
     return a * lib.cos(theta) + 0.5 * k * a * a
+
+
+# --- the body's heading ------------------------------------------------------------
+
+
+def heading_yaw(heel, trim, lib=np):
+    """alpha (rad): the angle about the vertical from the world x axis to the horizontal
+    projection of the body's x axis under the pose Rx(heel) Ry(trim), whose first column
+    is (cos trim, sin heel sin trim, -cos heel sin trim). 0 at trim 0; equal to the trim
+    at heel +-90 deg, where trim turns the body about the vertical (numpy or casadi)."""
+    atan2 = np.arctan2 if lib is np else lib.atan2
+    return atan2(lib.sin(heel) * lib.sin(trim), lib.cos(trim))
+
+
+def heading_yaw_rates(heel, trim):
+    """(d alpha / d heel, d alpha / d trim) of heading_yaw (rad, numpy)."""
+    ch, sh, ct, st = np.cos(heel), np.sin(heel), np.cos(trim), np.sin(trim)
+    n2 = ct * ct + sh * sh * st * st
+    return ch * st * ct / n2, sh / n2
+
+
+def held_heading_moments(heel, trim, moment):
+    """(dPi/dheel, dPi/dtrim), N m, of a body held at its heading, from the moment (3,)
+    N m of the water and gravity about the CG point in the pose's world coordinates
+    (Wave.in_pose). The held body's attitude is Rz(-alpha) Rx(heel) Ry(trim): a change
+    of heel turns it about the world x axis and back by d alpha about the vertical, a
+    change of trim about the heeled transverse axis Rx(heel) y and back by d alpha, so
+    dPi = -T . (axis) + T_z d alpha: the calm-water moments plus the yaw moment's work
+    (T_z vanishes in calm water, where nothing changes)."""
+    T = np.asarray(moment, float).reshape(3)
+    a_heel, a_trim = heading_yaw_rates(heel, trim)
+    axis = np.array([0.0, np.cos(heel), np.sin(heel)])  # Rx(heel) y
+    return float(-T[0] + a_heel * T[2]), float(-axis @ T + a_trim * T[2])
+
+
+def heading_frame(heel, trim, vector):
+    """A horizontal vector (x, y, ...) of the pose's world coordinates in the frame of
+    the body's heading (x the horizontal projection of the body's x axis): turned by
+    -heading_yaw about the vertical."""
+    a = float(heading_yaw(heel, trim))
+    c, s = math.cos(a), math.sin(a)
+    x, y = float(vector[0]), float(vector[1])
+    return [c * x + s * y, -s * x + c * y]
 
 
 # --- per-triangle integrals ---------------------------------------------------------
@@ -359,3 +426,101 @@ def wet_surface_area(tri, wave):
     """Area of the part of the surface beneath the wave, m^2."""
     S, q = triangle_integrals(tri, wave)
     return float(np.sum(np.linalg.norm(S, axis=1) * q["W"]))
+
+
+# --- a wave that swamps the system ----------------------------------------------
+
+
+def swamping(hull_world, openings_world, wave) -> str | None:
+    """Why a placement of the system is swamped beneath the wave, or None: the hull
+    wholly beneath the local surface (the deck under water), or every opening beneath
+    it. hull_world (n, 3), openings_world (k, 3): world points in the wave's coordinates
+    (Wave.in_pose for a state), m."""
+    if _below(hull_world, wave).all():
+        return "the hull wholly beneath the local surface"
+    if len(openings_world) and _below(openings_world, wave).all():
+        return "every opening beneath the local surface"
+    return None
+
+
+def _below(points, wave) -> np.ndarray:
+    X = np.asarray(points, float).reshape(-1, 3)
+    zeta = 0.0 if wave is None or wave.calm else wave.elevation(X[:, 0], X[:, 1])
+    return X[:, 2] < zeta
+
+
+def swamped_heave(hull_rel, openings_rel, wave) -> float:
+    """The heave (m) below which a placement of the system (points relative to the CG
+    point at heave 0) is swamped (swamping): the hull wholly beneath the local surface
+    below min over its points of (zeta - Z), every opening below the min over them."""
+    def level(points):
+        X = np.asarray(points, float).reshape(-1, 3)
+        zeta = 0.0 if wave is None or wave.calm else wave.elevation(X[:, 0], X[:, 1])
+        return float(np.min(zeta - X[:, 2]))
+
+    h = level(hull_rel)
+    return max(h, level(openings_rel)) if len(openings_rel) else h
+
+
+def check_not_swamped(problem, source, field, heels_deg, crests_m=None) -> None:
+    """InputError when the problem's wave swamps the floating system at one of the heels
+    asked and one of the crest positions (crests_m; default the wave's own) where calm
+    water does not: the system at its design shapes, trim 0, heaved to float
+    (rho g V = W), has the hull wholly or every opening beneath the local surface
+    (swamping). The submerged volume falls as the heave rises, so the system floats
+    swamped exactly when its volume at swamped_heave is already below the weight's:
+    one integration per heel and crest. With the heave free the system always
+    displaces its weight, so it cannot leave the water as a whole; it can only be
+    swamped (docs/waves.md)."""
+    import dataclasses
+
+    from eqsolve.errors import InputError
+    from eqsolve.physics import hydrostatics as hs
+    from eqsolve.physics.pose import rotation
+    from eqsolve.physics.system import build_system
+
+    wave = problem.wave
+    if wave is None or wave.calm:
+        return
+    system = build_system(problem)
+    surfaces = [system.hull] + [b.mesh for b in system.bags]
+    tri = np.concatenate([m.triangles for m in surfaces]) - system.G
+    hull = np.asarray(system.hull.vertices, float) - system.G
+    ops = np.array([o.position for o in problem.openings], float).reshape(-1, 3) - system.G
+    env = problem.environment
+    v_req = system.total_mass / env.water_density
+    crests = [wave.crest_m] if crests_m is None else list(crests_m)
+    for heel in heels_deg:
+        R = rotation(np.radians(float(heel)), 0.0)
+        t, hv, ov = tri @ R.T, hull @ R.T, ops @ R.T
+
+        def floats_swamped(w):
+            h = swamped_heave(hv, ov, w)
+            return hs.submerged_properties(t + [0.0, 0.0, h], w).volume < v_req, h
+
+        if floats_swamped(None)[0]:
+            continue  # swamped in calm water too: not the wave's doing
+        for c in crests:
+            w = dataclasses.replace(wave, crest_m=float(c))
+            swamped, h = floats_swamped(w)
+            if swamped:
+                why = swamping(hv + [0.0, 0.0, h - 1e-9], ov + [0.0, 0.0, h - 1e-9], w)
+                raise InputError(source, field,
+                                 f"wave height {wave.height:g} m, length {wave.length:g} m "
+                                 f"swamps the floating system at heel {float(heel):g} deg, "
+                                 f"crest {float(c):.4g} m: at its design shapes, trim 0, it "
+                                 f"floats with {why}")
+
+
+def state_fields(problem, heel, trim, h, hull_world, force_heading) -> dict:
+    """The wave's fields of a state record: the water's horizontal force in the frame of
+    the body's heading (N) and `wave_swamped`, the reason the state is swamped
+    (swamping) or None. heel, trim (rad), h (m): the pose; hull_world (n, 3): the
+    hull's world vertices under it."""
+    from eqsolve.physics.pose import body_to_world
+
+    wave = problem.wave.in_pose(heel, trim)
+    ops = np.array([o.position for o in problem.openings], float).reshape(-1, 3)
+    ops = body_to_world(ops, heel, trim, h, problem.body.center_of_gravity)
+    return {"wave_horizontal_force_N": [float(force_heading[0]), float(force_heading[1])],
+            "wave_swamped": swamping(hull_world, ops, wave)}
