@@ -23,6 +23,7 @@ import hashlib
 import json
 import math
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path, PurePath
 
 import numpy as np
@@ -38,6 +39,7 @@ from eqsolve.model.buoyancy import (
     CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
 )
+from eqsolve.results import Record
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
@@ -47,11 +49,14 @@ def jsonable(obj):
     """A copy of obj made of dict/list/str/int/float/bool/None only.
 
     numpy scalars and arrays become Python numbers and lists, tuples become lists,
-    paths strings, and every non-finite float (nan, +-inf) becomes None: the document
+    paths strings, typed results records (eqsolve.results) their document objects,
+    and every non-finite float (nan, +-inf) becomes None: the document
     must load in any strict JSON reader.
     """
     if obj is None or isinstance(obj, (bool, str)):
         return obj
+    if isinstance(obj, Record):  # a typed record: its document object
+        return jsonable(obj.to_document())
     if isinstance(obj, np.bool_):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -59,7 +64,7 @@ def jsonable(obj):
     if isinstance(obj, (float, np.floating)):
         v = float(obj)
         return v if math.isfinite(v) else None
-    if isinstance(obj, dict):
+    if isinstance(obj, (dict, Mapping)):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple, np.ndarray)):
         return [jsonable(v) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]

@@ -1,0 +1,97 @@
+"""The typed results model (eqsolve.results) against the results document.
+
+Every results document stored in the repository reads into the typed records and
+writes out byte for byte; `--json` on the test barge prints the document it printed
+before the model existed (tests/data/barge_nlp_document.json, recorded then), timings
+aside; and a typed state answers as the document's object does.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from eqsolve.cli import main as eqsolve_main
+from eqsolve.report.document import dumps
+from eqsolve.results import (BagState, ConvergedState, CurveResult, FailedState,
+                             StudyCase, Summary, curve_from_document, study_cases,
+                             to_document)
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+STORED = sorted(p for base in ("results", "tests/data", "problems/examples")
+                for p in (ROOT / base).glob("**/curve.json"))
+STUDY_SUMMARIES = sorted((ROOT / "results").glob("**/summary.json"))
+BARGE = "tests/data/barge_two_spheres.toml"
+TIMINGS = ("wall_s", "timing_s", "build_s")  # seconds measured: they differ run to run
+
+
+def test_there_are_stored_documents():
+    assert len(STORED) >= 10
+
+
+@pytest.mark.parametrize("path", STORED, ids=lambda p: str(p.relative_to(ROOT)))
+def test_stored_document_round_trips_byte_for_byte(path):
+    text = path.read_text(encoding="utf-8")
+    result = curve_from_document(json.loads(text))
+    assert isinstance(result, CurveResult)
+    assert all(isinstance(s, (ConvergedState, FailedState)) for s in result.states)
+    assert all(isinstance(b, BagState) for s in result.states for b in s.bags)
+    assert isinstance(result.summary, Summary)
+    assert dumps(to_document(result)) == text
+
+
+@pytest.mark.parametrize("path", STUDY_SUMMARIES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_study_cases_round_trip(path):
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    cases = study_cases(doc)
+    assert all(isinstance(c, StudyCase) for c in cases)
+    assert [c.to_document() for c in cases] == (doc.get("cases") or [])
+    for c in cases:
+        assert c.case_id == c["case_id"]
+
+
+def without_timings(obj):
+    if isinstance(obj, dict):
+        return {k: (None if k in TIMINGS else without_timings(v)) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [without_timings(v) for v in obj]
+    return obj
+
+
+def test_barge_json_is_the_recorded_document(capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    assert eqsolve_main(["run", BARGE, "--json"]) == 0
+    printed = capsys.readouterr().out
+    recorded = (DATA / "barge_nlp_document.json").read_text(encoding="utf-8")
+    assert dumps(without_timings(json.loads(printed))) == \
+        dumps(without_timings(json.loads(recorded)))
+    # and the printed text itself is what the typed model writes back
+    assert dumps(to_document(curve_from_document(json.loads(printed)))) == printed
+
+
+def test_typed_state_answers_as_the_document_object():
+    doc = json.loads((DATA / "barge_nlp_document.json").read_text(encoding="utf-8"))
+    result = curve_from_document(doc)
+    state, raw = result.states[1], doc["states"][1]
+    assert state.righting_moment_Nm == raw["righting_moment_Nm"]
+    assert state["righting_moment_Nm"] == raw["righting_moment_Nm"]
+    assert state.get("sensitivity") is None and "sensitivity" not in state
+    assert state == raw and list(state) == list(raw)
+    assert state["bags"] == raw["bags"] and state.bags[0].name == raw["bags"][0]["name"]
+    assert [s.tension_N for s in state.bags[0].straps] == raw["bags"][0]["strap_tension_N"]
+    assert result.summary["max_gz_m"] == doc["summary"]["max_gz_m"] == result.summary.max_gz_m
+    with pytest.raises(TypeError):
+        state["gz_m"] = 0.0  # read-only
+    with pytest.raises(AttributeError):
+        state.gz_m = 0.0  # frozen
+
+
+def test_with_fields_appends_new_keys_in_order():
+    state = ConvergedState.from_document({"heel_deg": 10.0, "converged": True})
+    later = state.with_fields(timing_s={"solve": 1.0}, note="x")
+    assert list(later) == ["heel_deg", "converged", "timing_s", "note"]
+    assert later.timing_s["solve"] == 1.0 and later["note"] == "x"
+    assert list(state) == ["heel_deg", "converged"]  # the original is unchanged
