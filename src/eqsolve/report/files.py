@@ -8,6 +8,9 @@ DIR/meshes/heel_+030.0/<bag>.ply     one directory per state (heel_label)
 DIR/meshes/curve.pvd, heel_*/*.vtu   --export-meshes: the fields for ParaView (report/vtk.py)
 DIR/history_heel_+030.0.csv          relax: the time history of each state
 
+Each of these is an output format, a row of FORMATS (name -> writer): write_results
+writes what every row's writer gives for the run.
+
 All or nothing (write_results, write_files): every file of a run is first written
 to a staging folder inside DIR (DIR/.eqsolve-staging-XXXXXXXX), and only when all
 are written are they moved into place, each with os.replace (so a reader sees the
@@ -37,6 +40,8 @@ import shutil
 import tempfile
 import time
 from collections import Counter
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -460,6 +465,92 @@ def ply_bytes(mesh) -> bytes:
     return header.encode("ascii") + v.tobytes() + faces.tobytes()
 
 
+# ---------------------------------------------------------------- the formats
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    """What an output format's writer is given: one run, ready to be written.
+
+    document      : the results document (eqsolve.report.document.build_document)
+    states        : the methods' StateOutcomes in ascending heel (meshes, histories)
+    labels        : their folder and file labels (heel_label, unique)
+    problem       : the Problem as solved, or None
+    export_meshes : --export-meshes
+    extra_files   : {name: bytes or str} the caller adds (report.pdf from the command line)
+    """
+
+    document: dict
+    states: list
+    labels: list
+    problem: object = None
+    export_meshes: bool = False
+    extra_files: Mapping = field(default_factory=dict)
+
+
+def _curve_csv_files(run):
+    return [("curve.csv", lambda: curve_csv(run.document["states"]))]
+
+
+def _curve_png_files(run):
+    return [("curve.png", lambda: curve_png(run.document, problem=run.problem))]
+
+
+def _history_files(run):
+    out = []
+    for state, label in zip(run.states, run.labels):
+        if state.history:
+            names = [b.get("name") for b in (state.record.get("bags") or [])]
+            out.append((f"history_{label}.csv",
+                        lambda h=state.history, n=names: history_csv(h, n)))  # fmt: skip
+    return out
+
+
+def _ply_files(run):
+    if not run.export_meshes:
+        return []
+    return [(Path(MESHES) / label / f"{safe_name(name)}.ply", lambda m=mesh: ply_bytes(m))
+            for state, label in zip(run.states, run.labels)
+            for name, mesh in (state.meshes or {}).items()]  # fmt: skip
+
+
+def _vtk_files(run):
+    if not run.export_meshes or run.problem is None:
+        return []
+    return vtk_entries(run.document, run.states, run.labels, run.problem, safe_name)
+
+
+def _extra_files(run):
+    return [(name, lambda d=data: d) for name, data in run.extra_files.items()]
+
+
+def _curve_json_files(run):
+    return [("curve.json", lambda: dumps(run.document))]
+
+
+#: The output formats of a run, in the order they are staged: name -> writer. A writer
+#: takes a RunFiles and returns [(path below DIR, data or a function giving it)], empty
+#: when the run does not ask for it. curve.json is moved into place last whatever its
+#: row's place (its presence says the others are complete). A new format is a writer
+#: (in its own module) and a row here.
+FORMATS = {
+    "curve.csv": _curve_csv_files,
+    "curve.png": _curve_png_files,
+    "history.csv": _history_files,
+    "meshes.ply": _ply_files,
+    "meshes.vtu": _vtk_files,
+    "extra": _extra_files,  # report.pdf and whatever else the caller hands in
+    "curve.json": _curve_json_files,
+}
+LAST = "curve.json"
+
+
+def run_entries(run: RunFiles) -> list:
+    """Every (path, data) the registered formats write for one run, curve.json last."""
+    names = [n for n in FORMATS if n != LAST] + ([LAST] if LAST in FORMATS else [])
+    return [entry for name in names for entry in FORMATS[name](run)]
+
+
 # ---------------------------------------------------------------- all of it
 
 
@@ -475,27 +566,12 @@ def write_results(out_dir, document, curve, export_meshes=False, extra_files=Non
     extra_files   : {name: bytes} written with the rest (e.g. report.pdf)
     problem       : the Problem as solved, for the figure's title (optional)
 
-    Staged, then moved into place together (write_files), curve.json last, so its
-    presence means every other file is complete; a failure leaves DIR as it was.
+    The files are those of the registered formats (FORMATS), staged, then moved into
+    place together (write_files), curve.json last, so its presence means every other
+    file is complete; a failure leaves DIR as it was.
     """
     states = sorted_states(curve)
     labels = _unique_labels([s.record["heel_deg"] for s in states])
-    entries = [
-        ("curve.csv", lambda: curve_csv(document["states"])),
-        ("curve.png", lambda: curve_png(document, problem=problem)),
-    ]
-    for state, label in zip(states, labels):
-        if state.history:
-            names = [b.get("name") for b in (state.record.get("bags") or [])]
-            entries.append((f"history_{label}.csv",
-                            lambda h=state.history, n=names: history_csv(h, n)))  # fmt: skip
-        if export_meshes and state.meshes:
-            for name, mesh in state.meshes.items():
-                entries.append((Path(MESHES) / label / f"{safe_name(name)}.ply",
-                                lambda m=mesh: ply_bytes(m)))  # fmt: skip
-    if export_meshes and problem is not None:
-        entries += vtk_entries(document, states, labels, problem, safe_name)
-    for name, data in (extra_files or {}).items():
-        entries.append((name, lambda d=data: d))
-    entries.append(("curve.json", lambda: dumps(document)))
-    return write_files(out_dir, entries)
+    run = RunFiles(document, states, labels, problem, bool(export_meshes),
+                   dict(extra_files or {}))
+    return write_files(out_dir, run_entries(run))
