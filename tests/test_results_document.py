@@ -83,8 +83,11 @@ def test_typed_state_answers_as_the_document_object():
     assert state["bags"] == raw["bags"] and state.bags[0].name == raw["bags"][0]["name"]
     assert [s.tension_N for s in state.bags[0].straps] == raw["bags"][0]["strap_tension_N"]
     assert result.summary["max_gz_m"] == doc["summary"]["max_gz_m"] == result.summary.max_gz_m
+    assert json.dumps(state) == json.dumps(raw)  # a dict of the document's object
     with pytest.raises(TypeError):
         state["gz_m"] = 0.0  # read-only
+    with pytest.raises(TypeError):
+        state.update(gz_m=0.0)
     with pytest.raises(AttributeError):
         state.gz_m = 0.0  # frozen
 

@@ -42,6 +42,7 @@ from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, check_against_pro
                                      evaluate, load_criteria)
 from eqsolve.report.document import build_document
 from eqsolve.report.figures import curve_figure
+from eqsolve.results import CurveResult, Summary, curve_from_document
 
 BUNDLED_PROBLEM = "ac313_1to5.toml"  # package data, eqsolve/problems/
 API = "argument"
@@ -271,6 +272,10 @@ class Curve:
     document : the results document (what curve.json holds), states in ascending heel
     outcome  : the methods' CurveOutcome (world meshes, relax histories) for write()
     problem  : the problem as solved (after the load case)
+
+    result is the typed results (eqsolve.results.CurveResult) of the document as it
+    stands, carrying the problem; states and summary are its records, which also answer
+    `state["righting_moment_Nm"]` and `summary.get(...)` as the document's objects.
     """
 
     document: dict
@@ -278,16 +283,21 @@ class Curve:
     problem: Problem
 
     @property
-    def states(self) -> list:
-        return self.document["states"]
+    def result(self) -> CurveResult:
+        # read afresh: the command line adds the comparison to the document after solve
+        return curve_from_document(self.document, self.problem)
 
     @property
-    def summary(self) -> dict:
-        return self.document["summary"]
+    def states(self) -> list:
+        return list(self.result.states)
+
+    @property
+    def summary(self) -> Summary:
+        return self.result.summary
 
     @property
     def method(self) -> str:
-        return self.document["method"]
+        return self.result.method
 
     def to_dict(self) -> dict:
         """The results document, equal to DIR/curve.json (a copy)."""
@@ -300,12 +310,12 @@ class Curve:
         except ImportError as err:
             raise ImportError("Curve.to_dataframe needs pandas: pip install "
                               "'eqsolve[dataframe]'") from err  # fmt: skip
-        text = files.curve_csv(self.states)
+        text = files.curve_csv(self.document["states"])
         return pd.read_csv(io.StringIO(text), true_values=["true"], false_values=["false"])
 
     def plot(self):
         """The curve figure (curve.png) as a matplotlib Figure."""
-        return curve_figure(self.document, problem=self.problem)
+        return curve_figure(self.result)
 
     def write(self, out_dir, export_meshes: bool = False, extra_files=None) -> list:
         """The files of --out DIR (all or none); returns the paths written. A folder that

@@ -15,9 +15,9 @@ Each record keeps the document's key order and any key it does not name (`extra`
 so that a document read with `curve_from_document` and written with `to_document`
 is the same document, byte for byte once dumped (a document written by another
 version of eqsolve included). Code inside eqsolve reads attributes
-(`state.righting_moment_Nm`); a record also answers `state["righting_moment_Nm"]`,
-`state.get(...)`, `in`, iteration and `==` with a dict as the document's JSON object
-would (read-only), which is what the Python API has always handed out.
+(`state.righting_moment_Nm`); a record is also a read-only dict of the document's JSON
+object (`state["righting_moment_Nm"]`, `state.get(...)`, `in`, `==`, json.dumps),
+which is what the Python API has always handed out.
 
 A field the document does not hold reads None as an attribute and is absent as a key
 (`"sensitivity" in state` is false for a state solved without sensitivities).
@@ -36,7 +36,9 @@ _EMPTY = MappingProxyType({})
 
 def freeze(value):
     """A document value as the records hold it: lists as tuples, objects as read-only
-    mappings, all the way down."""
+    mappings, all the way down (records as they are)."""
+    if isinstance(value, Record):
+        return value
     if isinstance(value, list):
         return tuple(freeze(v) for v in value)
     if isinstance(value, dict):
@@ -56,7 +58,7 @@ def thaw(value):
     return value
 
 
-class Record(Mapping):
+class Record(dict):
     """What every results record shares: the document layout it came with (`layout`,
     its keys in order), the keys it does not name (`extra`), the read-only mapping
     interface, and to_document / from_document.
@@ -64,6 +66,10 @@ class Record(Mapping):
     Subclasses are frozen dataclasses whose fields are the document keys they name,
     plus `layout` and `extra`; NESTED maps a key to the function that reads its value
     (a record, or a tuple of records) from the document.
+
+    A record is also a read-only dict of its document object (json.dumps, ==, dict()
+    and isinstance(x, dict) treat it as the document's object): indexing hands out a
+    fresh copy of the value, and every way of changing it raises TypeError.
     """
 
     NESTED: Mapping = _EMPTY
@@ -112,29 +118,37 @@ class Record(Mapping):
             return self.extra[key]
         return getattr(self, key)
 
-    # ---- the read-only mapping of the document's object
+    # ---- the read-only dict of the document's object
+    def __post_init__(self):
+        dict.update(self, self.to_document())
+
     def __getitem__(self, key):
         if key not in self.layout:
             raise KeyError(key)
         return thaw(self._raw(key))
 
-    def __iter__(self):
-        return iter(self.layout)
+    def get(self, key, default=None):
+        return self[key] if key in self.layout else default
 
-    def __len__(self):
-        return len(self.layout)
+    def _read_only(self, *args, **kwargs):
+        raise TypeError(f"{type(self).__name__} is read-only: results records do not change")
 
-    def __contains__(self, key):
-        return key in self.layout
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    update = pop = popitem = clear = setdefault = _read_only
 
-    def __eq__(self, other):
-        if isinstance(other, Record):
-            return self.to_document() == other.to_document()
-        if isinstance(other, Mapping):
-            return self.to_document() == dict(other)
-        return NotImplemented
+    def __reduce__(self):
+        # rebuilt from its document (copy, deepcopy, pickle): the layout comes back too
+        attributes = {k: getattr(self, k) for k in self.NOT_KEYS - {"layout", "extra"}}
+        return (_rebuild, (type(self), self.to_document(), attributes))
+
+    def __copy__(self):
+        return self
 
     __hash__ = None
+
+
+def _rebuild(cls, document, attributes):
+    return cls.from_document(document, **attributes)
 
 
 def _is_typed(value) -> bool:
@@ -363,8 +377,20 @@ class StudyCase(Record):
 
 def curve_from_document(document: Mapping, problem=None) -> CurveResult:
     """The typed results of a results document (a dict: json.load of curve.json, or
-    --json's output); `problem` the Problem it was solved for, when known."""
-    return CurveResult.from_document(document, solved=problem)
+    --json's output); `problem` the Problem it was solved for, when known. A document
+    without a summary reads an empty one (not written back)."""
+    result = CurveResult.from_document(document, solved=problem)
+    if result.summary is None:
+        result = dataclasses.replace(result, summary=Summary())
+    return result
+
+
+def as_result(document, problem=None) -> CurveResult:
+    """`document` typed: a CurveResult as it is (carrying `problem` when given), a
+    results document (dict) through curve_from_document."""
+    if isinstance(document, CurveResult):
+        return document if problem is None else dataclasses.replace(document, solved=problem)
+    return curve_from_document(document, problem)
 
 
 def to_document(record) -> dict:

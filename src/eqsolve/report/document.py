@@ -39,7 +39,7 @@ from eqsolve.model.buoyancy import (
     CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
 )
-from eqsolve.results import Record
+from eqsolve.results import CurveResult, Record, as_result
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
@@ -326,6 +326,14 @@ def check_document(document, field="document") -> dict:
         if not isinstance(document.get(key), dict):
             raise bad(f"its {key} is not an object")
     return document
+
+
+def checked_result(document, problem=None, field="document") -> CurveResult:
+    """The typed results of `document` (a CurveResult, or a results document checked
+    by check_document first), carrying `problem` when given."""
+    if not isinstance(document, CurveResult):
+        check_document(document, field)
+    return as_result(document, problem)
 
 
 def weight_items(problem) -> dict:

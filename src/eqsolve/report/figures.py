@@ -9,7 +9,9 @@ curve overlaid when a comparison is given. A box beside it gives the verdict of 
 criterion. Below, what the bags do: per-bag submerged volume and (flexible bags) the
 bag-hull contact force against heel, on the same heel axis.
 
-Everything is read from the results document; nothing is solved here. The Agg canvas is
+Everything is read from the typed results (eqsolve.results: a CurveResult, or a results
+document read into one) and the Problem they carry; nothing is solved or read from disk
+here. The Agg canvas is
 attached to the figure directly, so no pyplot state and no global backend switch.
 Artists the tests look for carry a gid: "gz", "gm0_tangent", "area_0_30", "area_30_40",
 "not_converged", "comparison", and each criterion's verdict text "verdict".
@@ -17,9 +19,8 @@ Artists the tests look for carry a gid: "gz", "gm0_tangent", "area_0_30", "area_
 
 from __future__ import annotations
 
-import hashlib
 import math
-from pathlib import Path
+from collections.abc import Mapping
 
 import matplotlib
 import numpy as np
@@ -28,12 +29,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-import eqsolve
-from eqsolve.errors import InputError
-from eqsolve.model import loader
 from eqsolve.report import stability
-from eqsolve.report.document import BUNDLED, check_document
+from eqsolve.report.document import checked_result
 from eqsolve.report.stability import HEEL_TOL_DEG
+from eqsolve.results import Comparison, Record, as_result
 
 ONE_RAD_DEG = math.degrees(1.0)  # 57.2958: the GM0 tangent reaches GM0 there
 FONT = {"font.size": 9.0, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
@@ -67,8 +66,8 @@ def converged_curve(states, key="gz_m"):
     """(heel_deg, value) arrays of the converged states with a finite value, ascending
     heel, one value per heel: the samples every summary value is computed from."""
     return stability._converged_curve(
-        [s.get("heel_deg") for s in states], [s.get(key) for s in states],
-        [bool(s.get("converged")) for s in states],
+        [s.heel_deg for s in states], [getattr(s, key) for s in states],
+        [bool(s.converged) for s in states],
     )  # fmt: skip
 
 
@@ -108,48 +107,23 @@ def gz_at_zero(heels_deg, gz_m):
 
 
 def tangent_points(document):
-    """((0, GZ(0)), (57.3, GZ(0) + GM0)) in (deg, m): the GM0 tangent to 1 rad, or None."""
-    gm0 = (document.get("summary") or {}).get("gm0_m")
-    h, g = converged_curve(document.get("states") or [])
+    """((0, GZ(0)), (57.3, GZ(0) + GM0)) in (deg, m): the GM0 tangent to 1 rad, or None.
+    document: a CurveResult or a results document."""
+    result = as_result(document)
+    gm0 = result.summary.gm0_m
+    h, g = converged_curve(result.states)
     g0 = gz_at_zero(h, g)
     if gm0 is None or g0 is None:
         return None
     return (0.0, g0), (ONE_RAD_DEG, g0 + float(gm0))
 
 
-def solved_problem(document, cwd=None):
-    """The Problem the document's run solved, read back from its problem file, or None.
-
-    The file is the document's problem.file: "<bundled>/NAME" in the package, else a
-    path (relative to cwd, default the current directory). It is used only when its
-    sha256 is the document's, and the document's failed bags are failed again, so the
-    body's mass and CG are those solved (pressures do not move them). None when the
-    file is not there, differs, or does not load.
-    """
-    prob = document.get("problem") or {}
-    text, sha = prob.get("file"), prob.get("sha256")
-    if not text or not sha:
-        return None
-    if text.startswith(BUNDLED + "/"):
-        path = Path(eqsolve.__file__).resolve().parent / "problems" / text[len(BUNDLED) + 1 :]
-    else:
-        path = Path(cwd or Path.cwd()) / text
-    try:
-        if hashlib.sha256(path.read_bytes()).hexdigest() != sha:
-            return None
-        problem = loader.load_problem(path, check=False)
-        failed = (document.get("settings") or {}).get("failed_bags") or []
-        return problem.with_failed(failed) if failed else problem
-    except (OSError, InputError):
-        return None
-
-
 def imo_limits(document) -> bool:
     """Whether the GZ panel marks the IMO 2008 IS Code 2.2 limits (GZ >= 0.20 m at
     >= 30 deg, angle of max GZ >= 25 deg): when the verdicts listed are that set's,
     i.e. without summary.criteria or with the bundled set of that name."""
-    crit = (document.get("summary") or {}).get("criteria")
-    return not isinstance(crit, dict) or crit.get("set") == IMO_SET
+    crit = as_result(document).summary.criteria
+    return not isinstance(crit, Mapping) or crit.get("set") == IMO_SET
 
 
 def _fmt(v, fmt, unit=""):
@@ -169,9 +143,10 @@ def criteria_rows(document) -> tuple[str, list]:
     summary.criteria ({"set", "results"}) when the document has it, else the summary's
     ship_criteria (IMO 2008 IS Code Part A 2.2) with the values they were decided on.
     """
-    summ = document.get("summary") or {}
-    crit = summ.get("criteria")
-    if isinstance(crit, dict) and isinstance(crit.get("results"), list):
+    result = as_result(document)
+    summ = result.summary
+    crit = summ.criteria
+    if isinstance(crit, Mapping) and isinstance(crit.get("results"), (list, tuple)):
         rows = []
         for r in crit["results"]:
             value, limit = r.get("value"), r.get("limit")
@@ -182,13 +157,13 @@ def criteria_rows(document) -> tuple[str, list]:
                 "pass": r.get("pass"),
             })  # fmt: skip
         return f"criteria: {crit.get('set')}", rows
-    ship = summ.get("ship_criteria") or {}
-    h, g = converged_curve(document.get("states") or [])
+    ship = summ.ship_criteria or {}
+    h, g = converged_curve(result.states)
     beyond = h >= 30.0 - HEEL_TOL_DEG
     gz30 = float(g[beyond].max()) if beyond.any() else None
     rows = []
     for key, label, vkey, limit, unit, fmt in SHIP_ROWS:
-        value = gz30 if vkey is None else summ.get(vkey)
+        value = gz30 if vkey is None else getattr(summ, vkey)
         rows.append({"name": label, "value": _fmt(value, fmt, unit),
                      "limit": f"≥ {limit:{fmt.replace('4', '3')}}",
                      "pass": ship.get(key)})  # fmt: skip
@@ -199,29 +174,33 @@ def criteria_rows(document) -> tuple[str, list]:
 
 
 def _pressures_text(bags, override):
-    intact = [b for b in bags if not b.get("failed")]
-    ps = [b.get("design_pressure_Pa") for b in intact]
+    intact = [b for b in bags if not b.failed]
+    ps = [b.design_pressure_Pa for b in intact]
     if not ps or any(p is None for p in ps):
         return None
     tag = " (override)" if override is not None else ""
     if max(ps) - min(ps) <= 1e-9 * max(ps):
         return f"bags {ps[0] / 1000.0:.1f} kPa gauge{tag}"
-    each = ", ".join(f"{b['name']} {b['design_pressure_Pa'] / 1000.0:.1f}" for b in intact)
+    each = ", ".join(f"{b.name} {b.design_pressure_Pa / 1000.0:.1f}" for b in intact)
     return f"bags (kPa gauge{tag}) {each}"
 
 
 def load_condition(document, problem=None) -> list:
     """Text parts of the load condition: method and bags, mass, CG, pressures, failed bags,
     heeling moment, the wave. The CG is the rigid body's as solved (failed bags' masses in it),
-    from `problem` when given; without it the line leaves the CG out."""
-    settings = document.get("settings") or {}
-    states = document.get("states") or []
-    bags = states[0].get("bags") or [] if states else []
+    from `problem` (default the one the result carries); without one the line leaves the
+    CG out. document: a CurveResult or a results document."""
+    result = as_result(document, problem)
+    problem = result.solved
+    settings = result.settings or {}
+    states = result.states
+    bags = states[0].bags if states else ()
     mode = settings.get("bag_model")
-    parts = [f"method {document.get('method')}, "
+    parts = [f"method {result.method}, "
              + {"none": "no bags", "mixed": "flexible and rigid bags"}.get(
                  mode, f"{mode} bags")]  # fmt: skip
-    parts.append(f"total mass {document.get('total_mass_kg', float('nan')):.2f} kg")
+    mass = result.total_mass_kg if "total_mass_kg" in result else float("nan")
+    parts.append(f"total mass {mass:.2f} kg")
     if problem is not None:
         cg = problem.body.center_of_gravity
         parts.append(f"body CG ({cg[0]:.4f}, {cg[1]:.4f}, {cg[2]:.4f}) m")
@@ -233,7 +212,7 @@ def load_condition(document, problem=None) -> list:
     mh = settings.get("heeling_moment_Nm")
     if mh:
         parts.append(f"heeling moment {mh:.4g} N m")
-    w = (document.get("environment") or {}).get("wave")
+    w = (result.environment or {}).get("wave")
     if w:  # a curve in a wave must say so where it is read
         parts.append(f"{w['profile']} wave H {w['height_m']:g} m, length {w['length_m']:g} m, "
                      f"heading {w['heading_deg']:g} deg, crest at {w['crest_m']:g} m")
@@ -254,10 +233,15 @@ def _wrap(parts, width=110):
 # --------------------------------------------------------------------------- figure
 
 
-def _comparison_states(comparison):
+def _comparison(comparison):
+    """(states, method) of the curve to overlay: a CurveResult, a results document or
+    its {"states", "summary"}; None for none."""
     if comparison is None:
         return None
-    return comparison.get("states") or []
+    if not isinstance(comparison, Record):
+        comparison = Comparison.from_document(comparison)
+    method = getattr(comparison, "method", None) or comparison.get("method", "drainage")
+    return comparison.states or (), method
 
 
 def _heel_ticks(ax, lo, hi):
@@ -266,12 +250,12 @@ def _heel_ticks(ax, lo, hi):
     ax.set_xticks(np.arange(math.ceil(lo / step) * step, hi + 1e-9, step))
 
 
-def _gz_panel(ax, document, comparison, handles):
-    summ = document.get("summary") or {}
-    settings = document.get("settings") or {}
-    states = document.get("states") or []
+def _gz_panel(ax, result, comparison, handles):
+    summ = result.summary
+    settings = result.settings or {}
+    states = result.states
     h, g = converged_curve(states)
-    bad = [s for s in states if not (s.get("converged") and s.get("gz_m") is not None)]
+    bad = [s for s in states if not (s.converged and s.gz_m is not None)]
     ax.axhline(0.0, color="0.35", lw=0.8, zorder=1)
     ax.axvline(0.0, color="0.75", lw=0.6, zorder=1)
 
@@ -281,31 +265,31 @@ def _gz_panel(ax, document, comparison, handles):
         if poly is not None:
             (patch,) = ax.fill(poly[:, 0], poly[:, 1], color=AREA_COLORS[key], alpha=0.35,
                                lw=0, zorder=2, gid=key)  # fmt: skip
-            value = summ.get(f"{key}_m_rad")
+            value = getattr(summ, f"{key}_m_rad")
             handles.append((patch, f"{label} = {_fmt(value, '.4f', 'm rad')}"))
 
     mode = settings.get("bag_model")
     bags = {"none": "no bags", "mixed": "mixed bags"}.get(mode, f"{mode} bags")
     (line,) = ax.plot(h, g, "o-", ms=3.2, lw=1.6, color="C0", zorder=5, gid="gz")
-    handles.append((line, f"GZ, {document.get('method')}, {bags}"))
+    handles.append((line, f"GZ, {result.method}, {bags}"))
 
-    cstates = _comparison_states(comparison)
-    if cstates:
-        ch, cg = converged_curve(cstates)
+    overlay = _comparison(comparison)
+    if overlay and overlay[0]:
+        ch, cg = converged_curve(overlay[0])
         (cl,) = ax.plot(ch, cg, "s--", ms=2.5, lw=1.2, color="0.3", zorder=4,
                         gid="comparison")  # fmt: skip
-        handles.append((cl, f"GZ, rigid bags ({comparison.get('method', 'drainage')})"))
+        handles.append((cl, f"GZ, rigid bags ({overlay[1]})"))
 
-    tan = tangent_points(document)
+    tan = tangent_points(result)
     if tan is not None:
         (x0, y0), (x1, y1) = tan
         (tl,) = ax.plot([x0, x1], [y0, y1], ":", color=TANGENT_COLOR, lw=1.5, zorder=3,
                         gid="gm0_tangent")  # fmt: skip
         ax.plot([x1], [y1], "_", color=TANGENT_COLOR, ms=10, mew=1.5, zorder=3)
-        handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ['gm0_m']:.3f} m"))
+        handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ.gm0_m:.3f} m"))
 
     hi = float(h[-1]) if len(h) else None
-    hi_for_limits = hi if imo_limits(document) else None  # another set: no IMO lines
+    hi_for_limits = hi if imo_limits(result) else None  # another set: no IMO lines
     if hi_for_limits is not None and hi >= 30.0 - HEEL_TOL_DEG:
         (gl,) = ax.plot([30.0, hi], [stability.GZ_AT_30_MIN] * 2, color=FAIL_COLOR, lw=1.0,
                         ls=(0, (5, 3)), zorder=3)  # fmt: skip
@@ -315,28 +299,28 @@ def _gz_panel(ax, document, comparison, handles):
                         ls=(0, (1, 2)), zorder=3)  # fmt: skip
         handles.append((al, f"limit angle of max GZ ≥ {stability.ANGLE_OF_MAX_GZ_MIN:.0f}°"))
 
-    if summ.get("max_gz_m") is not None:
-        (mk,) = ax.plot([summ["angle_of_max_gz_deg"]], [summ["max_gz_m"]], "^", ms=8,
+    if summ.max_gz_m is not None:
+        (mk,) = ax.plot([summ.angle_of_max_gz_deg], [summ.max_gz_m], "^", ms=8,
                         color="C2", mec="k", mew=0.6, zorder=6)  # fmt: skip
-        handles.append((mk, f"max GZ {summ['max_gz_m']:.3f} m at "
-                            f"{summ['angle_of_max_gz_deg']:.1f}°"))  # fmt: skip
+        handles.append((mk, f"max GZ {summ.max_gz_m:.3f} m at "
+                            f"{summ.angle_of_max_gz_deg:.1f}°"))  # fmt: skip
 
-    e = summ.get("equilibrium_heel_deg")
+    e = summ.equilibrium_heel_deg
     if e is not None:
         (em,) = ax.plot([e], [0.0], "o", ms=8, mfc="white", mec="k", mew=1.4, zorder=7)
         handles.append((em, f"equilibrium heel {e:+.2f}°"))
-    sides = summ.get("sides") or {}
+    sides = summ.sides or {}
     vans = [(n, (sides.get(n) or {}).get("angle_of_vanishing_stability_deg"))
             for n in ("positive", "negative")]  # fmt: skip
     vans = [(n, v) for n, v in vans if v is not None]
-    if not vans and summ.get("angle_of_vanishing_stability_deg") is not None:
-        vans = [("positive", summ["angle_of_vanishing_stability_deg"])]
+    if not vans and summ.angle_of_vanishing_stability_deg is not None:
+        vans = [("positive", summ.angle_of_vanishing_stability_deg)]
     if vans:
         (vm,) = ax.plot([v for _, v in vans], [0.0] * len(vans), "D", ms=6, color="C3",
                         mec="k", mew=0.6, zorder=7)  # fmt: skip
         handles.append((vm, "vanishing stability " + ", ".join(f"{v:+.1f}°" for _, v in vans)))
 
-    for j, o in enumerate(summ.get("openings") or []):
+    for j, o in enumerate(summ.openings or ()):
         angles = [o.get("immersion_heel_positive_deg"), o.get("immersion_heel_negative_deg")]
         angles = [a for a in angles if a is not None]
         if not angles:
@@ -347,21 +331,20 @@ def _gz_panel(ax, document, comparison, handles):
         handles.append((ol, f"{o.get('name')} immersed at "
                             + ", ".join(f"{a:+.1f}°" for a in angles)))  # fmt: skip
 
-    mh, weight = settings.get("heeling_moment_Nm"), document.get("weight_N")
+    mh, weight = settings.get("heeling_moment_Nm"), result.weight_N
     if mh and weight:
         lever = float(mh) / float(weight)
         hl = ax.axhline(lever, color="C1", lw=1.3, ls="--", zorder=3)
         handles.append((hl, f"heeling lever M_h / W = {lever:.4f} m"))
 
-    free = [s for s in states if s.get("heel_free") and s.get("converged")
-            and s.get("gz_m") is not None]  # fmt: skip
+    free = [s for s in states if s.heel_free and s.converged and s.gz_m is not None]
     if free:
-        (fm,) = ax.plot([s["heel_deg"] for s in free], [s["gz_m"] for s in free], "*", ms=13,
+        (fm,) = ax.plot([s.heel_deg for s in free], [s.gz_m for s in free], "*", ms=13,
                         color="C1", mec="k", mew=0.6, zorder=7)  # fmt: skip
         handles.append((fm, "free-heel state "
-                            + ", ".join(f"{s['heel_deg']:+.2f}°" for s in free)))  # fmt: skip
+                            + ", ".join(f"{s.heel_deg:+.2f}°" for s in free)))  # fmt: skip
     if bad:
-        (bx,) = ax.plot([s["heel_deg"] for s in bad], [0.0] * len(bad), "x", color="red",
+        (bx,) = ax.plot([s.heel_deg for s in bad], [0.0] * len(bad), "x", color="red",
                         ms=9, mew=2.2, zorder=8, gid="not_converged")  # fmt: skip
         handles.append((bx, f"not converged ({len(bad)} states, no value)"))
 
@@ -399,12 +382,12 @@ def _gz_limits(ax, h, g, summ, tan, hi):
 
 
 def _criteria_extra(document) -> list:
-    summ = document.get("summary") or {}
+    summ = as_result(document).summary
     extra = []
-    rb = summ.get("reserve_buoyancy")
+    rb = summ.reserve_buoyancy
     if rb is not None:
         extra.append(f"reserve buoyancy of the bags {100.0 * rb:.1f} %")
-    sides = summ.get("sides") or {}
+    sides = summ.sides or {}
     for name in ("positive", "negative"):
         r = (sides.get(name) or {}).get("range_of_positive_stability_deg")
         if sides.get(name) is not None:
@@ -414,7 +397,9 @@ def _criteria_extra(document) -> list:
 
 
 def criteria_box_lines(document) -> int:
-    """The number of text lines of the verdict box (its height is this times LINE_IN)."""
+    """The number of text lines of the verdict box (its height is this times LINE_IN).
+    document: a CurveResult or a results document."""
+    document = as_result(document)
     return 1 + len(criteria_rows(document)[1]) + len(_criteria_extra(document))
 
 
@@ -444,11 +429,11 @@ def _criteria_box(ax, document):
                 color="0.2")  # fmt: skip
 
 
-def _bag_panels(axes, document, bag_colors):
+def _bag_panels(axes, result, bag_colors):
     """Per-bag submerged volume (L) and, when the run has any, contact force (N)."""
-    states = document.get("states") or []
+    states = result.states
     names = list(bag_colors)
-    bad = [s["heel_deg"] for s in states if not s.get("converged")]
+    bad = [s.heel_deg for s in states if not s.converged]
     for ax, key, scale, label in zip(
         axes, ("submerged_volume_m3", "contact_force_N"), (1000.0, 1.0),
         ("bag submerged volume (L)", "bag–hull contact force (N)"),
@@ -456,20 +441,20 @@ def _bag_panels(axes, document, bag_colors):
         for name in names:
             xs, ys = [], []
             for s in states:
-                if not s.get("converged"):
+                if not s.converged:
                     continue
-                rec = next((b for b in s.get("bags") or [] if b.get("name") == name), None)
-                if rec is None or rec.get(key) is None:
+                rec = s.bag(name)
+                if rec is None or getattr(rec, key) is None:
                     continue
-                xs.append(s["heel_deg"])
-                ys.append(scale * rec[key])
+                xs.append(s.heel_deg)
+                ys.append(scale * getattr(rec, key))
             if _is_failed(states, name):
                 continue  # no gas: zero by definition, listed in the legend only
             ax.plot(xs, ys, "-", marker="o", ms=2.2, lw=1.3, color=bag_colors[name])
         if key == "submerged_volume_m3":
-            designs = sorted({round(1000.0 * b["design_volume_m3"], 3)
-                              for b in (states[0].get("bags") or []) if not b.get("failed")
-                              and b.get("design_volume_m3")}) if states else []  # fmt: skip
+            designs = sorted({round(1000.0 * b.design_volume_m3, 3)
+                              for b in states[0].bags if not b.failed
+                              and b.design_volume_m3}) if states else []  # fmt: skip
             for d in designs:
                 ax.axhline(d, color="0.45", lw=0.9, ls=":", zorder=1)
             ax.set_ylim(bottom=0.0, top=max(ax.get_ylim()[1],
@@ -484,34 +469,31 @@ def _bag_panels(axes, document, bag_colors):
 
 
 def _is_failed(states, name):
-    for s in states[:1]:
-        for b in s.get("bags") or []:
-            if b.get("name") == name:
-                return bool(b.get("failed"))
-    return False
+    first = states[0].bag(name) if states else None
+    return bool(first.failed) if first is not None else False
 
 
 def _has_contact(states):
-    return any(b.get("contact_force_N") is not None and not b.get("failed")
-               for s in states if s.get("converged") for b in s.get("bags") or [])  # fmt: skip
+    return any(b.contact_force_N is not None and not b.failed
+               for s in states if s.converged for b in s.bags)  # fmt: skip
 
 
 def curve_figure(document, comparison=None, problem=None) -> Figure:
     """The engineering GZ figure of a results document (module doc).
 
-    document   : a results document (eqsolve.report.document.build_document)
+    document   : a CurveResult (eqsolve.results) or a results document
+                 (eqsolve.report.document.build_document)
     comparison : None, a second results document or its {"states", "summary"}: the
                  rigid-bag curve to overlay; default the document's own "comparison"
     problem    : the Problem as solved, for the body CG in the title; default the one
-                 solved_problem reads back from the document's problem file
+                 the CurveResult carries (a document read from a file carries none: the
+                 title then leaves the CG out)
     """
-    check_document(document)
+    result = checked_result(document, problem)
     if comparison is None:
-        comparison = document.get("comparison")
-    if problem is None:
-        problem = solved_problem(document)
-    states = document.get("states") or []
-    bag_names = [b.get("name") for b in (states[0].get("bags") or [])] if states else []
+        comparison = result.comparison
+    states = result.states
+    bag_names = result.bag_names
     contact = _has_contact(states)
     n_bag = (1 + int(contact)) if bag_names else 0
 
@@ -525,7 +507,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         FigureCanvasAgg(fig)
         ax_gz = fig.add_axes([0.0, 0.0, 1.0, 1.0])
         handles = []
-        _gz_panel(ax_gz, document, comparison, handles)
+        _gz_panel(ax_gz, result, comparison, handles)
         ax_leg = fig.add_axes([0.0, 0.0, 1.0, 1.0])
         ax_leg.set_axis_off()
         legend = ax_leg.legend([a for a, _ in handles], [t for _, t in handles],
@@ -534,7 +516,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         # the side column holds the legend, then the verdicts: the GZ panel is at least
         # as tall as both, so that neither runs into the bag legend below
         leg_h = legend.get_window_extent(fig.canvas.get_renderer()).height / fig.dpi
-        crit_h = LINE_IN * criteria_box_lines(document)
+        crit_h = LINE_IN * criteria_box_lines(result)
         gz_h = max(4.3, leg_h + 0.25 + crit_h)
         height = top + gz_h + n_bag * (gap + bag_h) + bottom
         fig.set_size_inches(WIDTH_IN, height)
@@ -545,7 +527,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         ax_gz.set_position(box(left, top, plot_w, gz_h))
         ax_leg.set_position(box(side_x, top, side_w, leg_h))
         ax_crit = fig.add_axes(box(side_x, top + gz_h - crit_h, side_w, crit_h))
-        _criteria_box(ax_crit, document)
+        _criteria_box(ax_crit, result)
 
         axes = [ax_gz]
         if n_bag:
@@ -553,7 +535,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
             bag_axes = [fig.add_axes(box(left, y0 + k * (gap + bag_h), plot_w, bag_h),
                                      sharex=ax_gz) for k in range(n_bag)]  # fmt: skip
             colors = {n: f"C{k % 10}" for k, n in enumerate(bag_names)}
-            _bag_panels(bag_axes, document, colors)
+            _bag_panels(bag_axes, result, colors)
             axes += bag_axes
             ax_bl = fig.add_axes(box(side_x, y0, WIDTH_IN - side_x - 0.1, bag_h))
             ax_bl.set_axis_off()
@@ -561,9 +543,8 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
                          ls="--" if _is_failed(states, n) else "-") for n in bag_names]
             bl = [f"{n} (failed: no gas, 0)" if _is_failed(states, n) else n
                   for n in bag_names]
-            designs = sorted({round(1000.0 * b["design_volume_m3"], 1)
-                              for b in states[0].get("bags") or []
-                              if not b.get("failed") and b.get("design_volume_m3")})
+            designs = sorted({round(1000.0 * b.design_volume_m3, 1) for b in states[0].bags
+                              if not b.failed and b.design_volume_m3})
             if designs:
                 bh.append(Line2D([], [], color="0.45", lw=0.9, ls=":"))
                 bl.append("design volume " + ", ".join(f"{d:.1f}" for d in designs) + " L")
@@ -573,10 +554,10 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
             ax_bl.legend(bh, bl, loc="upper left", frameon=False, title="bags",
                          borderaxespad=0.0, alignment="left")  # fmt: skip
 
-        heels = [s["heel_deg"] for s in states if s.get("heel_deg") is not None]
+        heels = [s.heel_deg for s in states if s.heel_deg is not None]
         if heels:
             lo, hi = min(heels), max(heels)
-            tan = tangent_points(document)
+            tan = tangent_points(result)
             right = max(hi, tan[1][0] if tan else hi)
             if right - lo < 20.0:  # a free-heel state or a few close heels: show 0 too
                 lo, right = min(lo, 0.0) - 5.0, max(right, 0.0) + 5.0
@@ -588,10 +569,10 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         axes[-1].set_xlabel("heel (deg), + port side down")
         axes[-1].tick_params(labelbottom=True)
 
-        prob = document.get("problem") or {}
+        prob = result.problem or {}
         fig.text(left / WIDTH_IN, 1.0 - 0.18 / height, str(prob.get("name")), fontsize=12,
                  weight="bold", va="top", ha="left")  # fmt: skip
         fig.text(left / WIDTH_IN, 1.0 - 0.48 / height,
-                 "\n".join(_wrap(load_condition(document, problem), 150)), fontsize=9,
+                 "\n".join(_wrap(load_condition(result), 150)), fontsize=9,
                  va="top", ha="left", linespacing=1.35)  # fmt: skip
     return fig

@@ -32,10 +32,10 @@ from eqsolve.report.figures import (
     PASS_COLOR,
     criteria_rows,
     curve_figure,
-    solved_problem,
     verdict_text,
 )
-from eqsolve.report.document import check_document
+from eqsolve.report.document import checked_result
+from eqsolve.results import Comparison, Record, as_result
 from eqsolve.report.table import NO_HEELS, NOT_REACHED, SIDE_ROWS
 
 PAGE_IN = (8.27, 11.69)  # A4 portrait
@@ -111,19 +111,19 @@ def _verdict_cell(passed):
 # --------------------------------------------------------------------------- pages
 
 
-def _inputs_page(pages, document, command_line, problem, page_no):
+def _inputs_page(pages, result, command_line, page_no):
     pg = _Page(pages, "inputs", page_no)
-    prob = document.get("problem") or {}
-    settings = document.get("settings") or {}
-    env = document.get("environment") or {}
+    problem = result.solved
+    prob = result.problem or {}
+    settings = result.settings or {}
+    env = result.environment or {}
     pg.text(MARGIN_IN, str(prob.get("name")), dy=0.34, fontsize=14, weight="bold")
     pg.heading("Run")
     pg.pair("problem file", str(prob.get("file")))
     pg.pair("sha256", str(prob.get("sha256")))
-    pg.pair("eqsolve version", str(document.get("eqsolve_version")))
-    pg.pair("method", f"{document.get('method')} ({settings.get('bag_model')} bags)")
-    pg.pair("heels", str(settings.get("heel_spec") or
-                         f"{len(document.get('states') or [])} states"))  # fmt: skip
+    pg.pair("eqsolve version", str(result.eqsolve_version))
+    pg.pair("method", f"{result.method} ({settings.get('bag_model')} bags)")
+    pg.pair("heels", str(settings.get("heel_spec") or f"{len(result.states)} states"))
     if command_line:
         text = command_line if isinstance(command_line, str) else " ".join(command_line)
         pg.row(["command line"], [MARGIN_IN + 0.15], dy=0.0)
@@ -136,8 +136,8 @@ def _inputs_page(pages, document, command_line, problem, page_no):
         pg.pair("solver settings", ", ".join(f"{k} = {v}" for k, v in other.items()))
 
     pg.heading("Load condition")
-    pg.pair("total mass", f"{_n(document.get('total_mass_kg'), '.3f')} kg "
-                          f"(weight {_n(document.get('weight_N'), '.2f')} N)")  # fmt: skip
+    pg.pair("total mass", f"{_n(result.total_mass_kg, '.3f')} kg "
+                          f"(weight {_n(result.weight_N, '.2f')} N)")  # fmt: skip
     if problem is not None:
         b = problem.body
         pg.pair("rigid body mass", f"{b.mass:.3f} kg (failed bags' masses included)"
@@ -145,8 +145,8 @@ def _inputs_page(pages, document, command_line, problem, page_no):
         cg = b.center_of_gravity
         pg.pair("rigid body CG (body frame)", f"x {cg[0]:.4f}, y {cg[1]:.4f}, z {cg[2]:.4f} m")
     else:
-        pg.pair("rigid body mass, CG", "n/a (problem file not available)")
-    items = document.get("items") or []
+        pg.pair("rigid body mass, CG", "n/a (the Problem solved was not given)")
+    items = result.items or ()
     if items:
         changed = set((settings.get("item_masses_kg") or {}))
         pg.pair("weight items", f"{len(items)}, summed into the rigid body"
@@ -169,8 +169,8 @@ def _inputs_page(pages, document, command_line, problem, page_no):
                            f"p_atm {_n(env.get('atmospheric_pressure'), '.0f')} Pa")  # fmt: skip
 
     pg.heading("Bags")
-    states = document.get("states") or []
-    bags = states[0].get("bags") or [] if states else []
+    states = result.states
+    bags = states[0].bags if states else ()
     masses = {}
     if problem is not None:
         masses = {x.name: x.mass for x in problem.bags}
@@ -183,16 +183,16 @@ def _inputs_page(pages, document, command_line, problem, page_no):
     pg.row(["bag", "design volume (L)", "pressure (kPa g)", "mass (kg)", "model"], xs,
            weight="bold")  # fmt: skip
     if settings.get("bag_model") in ("rigid", "flexible"):
-        kinds = {b.get("name"): settings["bag_model"] for b in bags}
+        kinds = {b.name: settings["bag_model"] for b in bags}
     for b in bags:
-        state = "FAILED (no gas)" if b.get("failed") else kinds.get(b.get("name"), "intact")
-        pg.row([b.get("name"), _n(1000.0 * b["design_volume_m3"], ".2f")
-                if b.get("design_volume_m3") is not None else "n/a",
-                _n(None if b.get("design_pressure_Pa") is None
-                   else b["design_pressure_Pa"] / 1000.0, ".2f"),
-                _n(masses.get(b.get("name")), ".3f"),
-                (state, FAIL_COLOR) if b.get("failed") else state], xs)  # fmt: skip
-    if document.get("method") == "drainage":
+        state = "FAILED (no gas)" if b.failed else kinds.get(b.name, "intact")
+        pg.row([b.name, _n(1000.0 * b.design_volume_m3, ".2f")
+                if b.design_volume_m3 is not None else "n/a",
+                _n(None if b.design_pressure_Pa is None
+                   else b.design_pressure_Pa / 1000.0, ".2f"),
+                _n(masses.get(b.name), ".3f"),
+                (state, FAIL_COLOR) if b.failed else state], xs)  # fmt: skip
+    if result.method == "drainage":
         pg.wrapped("drainage treats every bag as rigid at its design shape.", fontsize=8,
                    color="0.3")  # fmt: skip
     if problem is not None and problem.openings:
@@ -203,8 +203,8 @@ def _inputs_page(pages, document, command_line, problem, page_no):
     pg.save()
 
 
-def _figure_page(pages, document, comparison, problem):
-    pages.append(curve_figure(document, comparison, problem))
+def _figure_page(pages, result, comparison):
+    pages.append(curve_figure(result, comparison))
 
 
 STATE_COLUMNS = [
@@ -216,8 +216,8 @@ STATE_COLUMNS = [
 ]
 
 
-def _state_pages(pages, document, first_page_no):
-    states = document.get("states") or []
+def _state_pages(pages, result, first_page_no):
+    states = result.states
     chunks = [states[k : k + STATE_ROWS] for k in range(0, len(states), STATE_ROWS)] or [[]]
     for n, chunk in enumerate(chunks):
         pg = _Page(pages, f"states ({n + 1} of {len(chunks)})", first_page_no + n)
@@ -225,9 +225,9 @@ def _state_pages(pages, document, first_page_no):
         xs = [(MARGIN_IN + x, "right") for *_, x in STATE_COLUMNS] + [MARGIN_IN + 5.6]
         pg.row([c[0] for c in STATE_COLUMNS] + ["converged"], xs, weight="bold")
         for s in chunk:
-            ok = bool(s.get("converged"))
-            cells = [_n(s.get(key), fmt, "-") for _, key, fmt, _ in STATE_COLUMNS]
-            cells.append("yes" if ok else ("no: " + str(s.get("failure") or "not converged"))[:48])
+            ok = bool(s.converged)
+            cells = [_n(getattr(s, key), fmt, "-") for _, key, fmt, _ in STATE_COLUMNS]
+            cells.append("yes" if ok else ("no: " + str(s.failure or "not converged"))[:48])
             pg.row(cells, xs, color="black" if ok else FAIL_COLOR, family="monospace",
                    fontsize=8.5)  # fmt: skip
         if not states:
@@ -251,35 +251,44 @@ SUMMARY_ROWS = [
 
 def _bad_state_text(state) -> str:
     """'35 deg', or for a free heel that found no attitude its reason (a capsize)."""
-    heel = state.get("heel_deg")
+    heel = state.heel_deg
     if heel is None:
-        return f"free heel ({state.get('failure') or 'no attitude found'})"
+        return f"free heel ({state.failure or 'no attitude found'})"
     return f"{heel:g} deg"
 
 
-def _summary_page(pages, document, comparison, page_no):
+def _comparison(comparison):
+    """The overlaid curve typed (a Comparison or a CurveResult), or None."""
+    if not comparison:
+        return None
+    return comparison if isinstance(comparison, Record) else Comparison.from_document(comparison)
+
+
+def _summary_page(pages, result, comparison, page_no):
     pg = _Page(pages, "summary and criteria", page_no)
-    summ = document.get("summary") or {}
-    csum = (comparison or {}).get("summary") if comparison else None
+    summ = result.summary
+    comp = _comparison(comparison)
+    csum = None if comp is None else comp.summary
     pg.heading("Stability summary (converged states only; n/a: not reached by the heels asked)")
     xs = [MARGIN_IN + 0.15, (MARGIN_IN + 4.1, "right"), (MARGIN_IN + 5.9, "right")]
-    head = ["", f"this run ({document.get('method')})"]
+    head = ["", f"this run ({result.method})"]
     if csum is not None:
-        head.append(f"rigid bags ({comparison.get('method', 'drainage')})")
+        method = getattr(comp, "method", None) or comp.get("method", "drainage")
+        head.append(f"rigid bags ({method})")
     pg.row(head, xs, weight="bold")
     for label, key, fmt, unit in SUMMARY_ROWS:
-        cells = [label, f"{_n(summ.get(key), fmt)} {unit}" if summ.get(key) is not None
-                 else "n/a"]  # fmt: skip
+        value = getattr(summ, key)
+        cells = [label, f"{_n(value, fmt)} {unit}" if value is not None else "n/a"]
         if csum is not None:
-            cells.append(f"{_n(csum.get(key), fmt)} {unit}" if csum.get(key) is not None
-                         else "n/a")  # fmt: skip
+            other = getattr(csum, key)
+            cells.append(f"{_n(other, fmt)} {unit}" if other is not None else "n/a")
         pg.row(cells, xs)
-    sides = summ.get("sides") or {}
+    sides = summ.sides or {}
     pg.heading("Both sides, from the equilibrium heel (lever GZ toward +heel, -GZ toward -heel)")
     pg.row(["", "positive side", "negative side"], xs, weight="bold")
     # without an equilibrium heel there is nothing to measure from; otherwise a side
     # without states is one no heel was asked on
-    e = summ.get("equilibrium_heel_deg")
+    e = summ.equilibrium_heel_deg
     none_side = "n/a" if e is None else NO_HEELS
     for label, key, fmt, unit in SIDE_ROWS:
         cells = [label]
@@ -292,7 +301,7 @@ def _summary_page(pages, document, comparison, page_no):
     if e is None:
         pg.wrapped("n/a: the heels asked bracket no equilibrium heel (no upward crossing of "
                    "GZ = 0).", fontsize=8, color="0.3")  # fmt: skip
-    openings = summ.get("openings") or []
+    openings = summ.openings or ()
     if openings:
         pg.heading("Openings: first immersed at heel (from the equilibrium heel)")
         pg.row(["", "toward +heel", "toward -heel"], xs, weight="bold")
@@ -304,23 +313,23 @@ def _summary_page(pages, document, comparison, page_no):
                     else "not reached"
                 cells.append(none if v is None else f"{v:.2f} deg")
             pg.row(cells, xs)
-    rb = summ.get("reserve_buoyancy")
+    rb = summ.reserve_buoyancy
     pg.heading("Reserve buoyancy of the bags")
     pg.pair("reserve buoyancy", "n/a" if rb is None else f"{100.0 * rb:.1f} %")
-    note = (summ.get("reserve_buoyancy_reference") or {}).get("note")
+    note = (summ.reserve_buoyancy_reference or {}).get("note")
     if note:
         pg.wrapped(note, 110, fontsize=7.5, color="0.3", dy=0.17)
 
-    title, rows = criteria_rows(document)
+    title, rows = criteria_rows(result)
     pg.heading(f"Criteria: {title}")
     cx = [MARGIN_IN + 0.15, (MARGIN_IN + 3.9, "right"), MARGIN_IN + 4.15, MARGIN_IN + 5.4]
     pg.row(["criterion", "value", "limit", "verdict"], cx, weight="bold")
     for r in rows:
         pg.row([r["name"], r["value"], r["limit"], _verdict_cell(r["pass"])], cx)
-    crit_note = (summ.get("ship_criteria") or {}).get("note")
-    if crit_note and not (summ.get("criteria") or {}).get("results"):
+    crit_note = (summ.ship_criteria or {}).get("note")
+    if crit_note and not (summ.criteria or {}).get("results"):
         pg.wrapped(crit_note, 110, fontsize=7.5, color="0.3", dy=0.17)
-    bad = [s for s in document.get("states") or [] if not s.get("converged")]
+    bad = [s for s in result.states if not s.converged]
     if bad:
         pg.heading("States that did not converge")
         pg.wrapped(", ".join(_bad_state_text(s) for s in bad)
@@ -329,41 +338,43 @@ def _summary_page(pages, document, comparison, page_no):
 
 
 def page_count(document) -> int:
-    """The number of pages report_pdf writes for this document."""
-    n = len(document.get("states") or [])
+    """The number of pages report_pdf writes for this document (a CurveResult or a
+    results document)."""
+    n = len(as_result(document).states)
     return 3 + max(1, math.ceil(n / STATE_ROWS))
 
 
 def report_pages(document, command_line=None, comparison=None, problem=None) -> list:
     """The pages of report.pdf as matplotlib Figures, in order (module doc); arguments
     as report_pdf."""
+    result = checked_result(document, problem)
     if comparison is None:
-        comparison = document.get("comparison")
-    if problem is None:
-        problem = solved_problem(document)
+        comparison = result.comparison
     pages = []
     with matplotlib.rc_context(FONT):
-        _inputs_page(pages, document, command_line, problem, 1)
-        _figure_page(pages, document, comparison, problem)
-        n = _state_pages(pages, document, 3)
-        _summary_page(pages, document, comparison, 3 + n)
+        _inputs_page(pages, result, command_line, 1)
+        _figure_page(pages, result, comparison)
+        n = _state_pages(pages, result, 3)
+        _summary_page(pages, result, comparison, 3 + n)
     return pages
 
 
 def report_pdf(document, command_line=None, comparison=None, problem=None) -> bytes:
     """The PDF bytes of report.pdf (module doc).
 
-    document     : a results document
+    document     : a CurveResult (eqsolve.results) or a results document
     command_line : the command as typed (a string or the argv list), or None
     comparison   : the rigid-bag {"states", "summary"} (default the document's own)
-    problem      : the Problem as solved (default: read back by solved_problem)
+    problem      : the Problem as solved (default: the one the CurveResult carries; a
+                   document read from a file carries none, and the inputs page says
+                   n/a where it would give the rigid body's mass and CG)
     """
-    check_document(document)
-    pages = report_pages(document, command_line, comparison, problem)
+    result = checked_result(document, problem)
+    pages = report_pages(result, command_line, comparison)
     buf = io.BytesIO()
     metadata = {
-        "Title": f"eqsolve report: {(document.get('problem') or {}).get('name')}",
-        "Creator": f"eqsolve {document.get('eqsolve_version')}",
+        "Title": f"eqsolve report: {(result.problem or {}).get('name')}",
+        "Creator": f"eqsolve {result.eqsolve_version}",
         "CreationDate": None,
     }
     with PdfPages(buf, metadata=metadata) as pdf:

@@ -477,7 +477,7 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     doc = build_document(final, "nlp", curve, {"design": True, **settings})
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    write_results(out / "verified", doc, curve)
+    write_results(out / "verified", doc, curve, problem=final)
     by_heel = {s["heel_deg"]: s for s in doc["states"]}
     verified = []
     for h, r in zip(heels, R, strict=True):

@@ -210,7 +210,7 @@ def solve_case(task: dict) -> dict:
         settings.update(task["settings"])
         doc = build_document(problem, task["method"], curve, settings)
         with tempfile.TemporaryDirectory(prefix="eqsolve-case-") as tmp:
-            write_results(tmp, doc, curve)
+            write_results(tmp, doc, curve, problem=problem)
             files = {str(p.relative_to(tmp)): p.read_bytes()
                      for p in sorted(Path(tmp).rglob("*")) if p.is_file()}  # fmt: skip
     except Exception as err:  # noqa: BLE001 - any failure of one case is that case's row
