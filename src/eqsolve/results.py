@@ -277,6 +277,11 @@ def state_from_document(doc: Mapping) -> State:
     return cls.from_document(doc)
 
 
+def as_state(record) -> State:
+    """A state's record typed: a State as it is, a dict of its fields read into one."""
+    return record if isinstance(record, State) else state_from_document(record)
+
+
 def _states(items) -> tuple:
     return tuple(state_from_document(x) for x in items)
 
@@ -305,6 +310,11 @@ class Summary(Record):
     criteria: Optional[Mapping] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)
+
+
+def as_summary(summary) -> Summary:
+    """A Summary as it is, a results document's summary (a dict) read into one."""
+    return summary if isinstance(summary, Summary) else Summary.from_document(summary or {})
 
 
 @dataclass(frozen=True, eq=False)

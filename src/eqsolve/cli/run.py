@@ -15,6 +15,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,7 @@ from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.report.pdf import report_pdf
 from eqsolve.report.table import format_load_case_summary
+from eqsolve.results import as_result, as_summary
 from eqsolve.studies.comparison import rigid_comparison, rigid_free_comparison
 from eqsolve.report.document import describe_bags, dumps
 
@@ -410,21 +412,22 @@ def execute(args) -> int:
                 raise
             raise InputError(CMDLINE, "--out", err.message) from None  # the option, here
 
-    closing = closing_line(document, time.perf_counter() - t_start)
+    result = curve.result
+    closing = closing_line(result, time.perf_counter() - t_start)
     if req.json:
         out(dumps(document))
         if not req.quiet:  # stdout is the document alone
             sys.stderr.write(f"eqsolve: {closing}\n")
     else:
-        out(format_table(document, describe_bags(curve.problem, req.method)) + closing + "\n")
+        out(format_table(result, describe_bags(curve.problem, req.method)) + closing + "\n")
 
-    failed = [s for s in document["states"] if not s.get("converged")]
+    failed = [s for s in result.states if not s.converged]
     if failed:
         # a free heel without an attitude says why (a capsize): there is no heel to name
         heels_txt = ", ".join(
-            f"free: {s.get('failure') or 'no attitude found'}" if s.get("heel_deg") is None
-            else f"{s['heel_deg']:g} deg" for s in failed)
-        warn(f"{len(failed)} of {len(document['states'])} states did not converge "
+            f"free: {s.failure or 'no attitude found'}" if s.heel_deg is None
+            else f"{s.heel_deg:g} deg" for s in failed)
+        warn(f"{len(failed)} of {len(result.states)} states did not converge "
              f"(heel {heels_txt})")  # fmt: skip
         return 1
     return 0
@@ -460,67 +463,71 @@ def _f(v, fmt, none="-"):
 
 def closing_line(document, total_s) -> str:
     """The run in one line: states converged, solver iterations (re-solves included)
-    and the command's wall time."""
-    states = document["states"]
-    n_conv = sum(1 for s in states if s.get("converged"))
-    iters = sum(int(s.get("iterations") or 0) for s in states)
-    what = "IPOPT iterations" if document["method"] == "nlp" else "iterations"
+    and the command's wall time. document: a CurveResult or a results document."""
+    result = as_result(document)
+    states = result.states
+    n_conv = sum(1 for s in states if s.converged)
+    iters = sum(int(s.iterations or 0) for s in states)
+    what = "IPOPT iterations" if result.method == "nlp" else "iterations"
     return (f"{n_conv} of {len(states)} states converged, {iters} {what}, "
             f"{total_s:.1f} s in all")
 
 
 def format_table(document, bags_text) -> str:
-    """The default stdout: header, one row per state, the stability summary."""
-    prob = document["problem"]
+    """The default stdout: header, one row per state, the stability summary.
+    document: a CurveResult or a results document."""
+    result = as_result(document)
+    prob = result.problem
     lines = [
-        f"eqsolve {document['eqsolve_version']}: {prob['name']} ({prob['file']}): "
-        f"method {document['method']}, {bags_text}, {len(document['states'])} states"
+        f"eqsolve {result.eqsolve_version}: {prob['name']} ({prob['file']}): "
+        f"method {result.method}, {bags_text}, {len(result.states)} states"
     ]
-    lines += format_items(document)
+    lines += format_items(result)
     # pitch beside trim: near 90 deg a large trim is a small pitch (docs/reference.md)
     lines.append(f"{'heel_deg':>9} {'righting_moment_Nm':>19} {'gz_m':>10} {'trim_deg':>9} "
                  f"{'pitch_deg':>9} {'cg_height_m':>12} {'converged':>9}")  # fmt: skip
-    for s in document["states"]:
+    for s in result.states:
         lines.append(
-            f"{_f(s.get('heel_deg'), '9.2f'):>9} {_f(s.get('righting_moment_Nm'), '19.6g'):>19} "
-            f"{_f(s.get('gz_m'), '10.5f'):>10} {_f(s.get('trim_deg'), '9.3f'):>9} "
-            f"{_f(s.get('pitch_deg'), '9.3f'):>9} {_f(s.get('cg_height_m'), '12.5f'):>12} "
-            f"{'yes' if s.get('converged') else 'no':>9}"
+            f"{_f(s.heel_deg, '9.2f'):>9} {_f(s.righting_moment_Nm, '19.6g'):>19} "
+            f"{_f(s.gz_m, '10.5f'):>10} {_f(s.trim_deg, '9.3f'):>9} "
+            f"{_f(s.pitch_deg, '9.3f'):>9} {_f(s.cg_height_m, '12.5f'):>12} "
+            f"{'yes' if s.converged else 'no':>9}"
         )
-    lines += format_summary(document["summary"])
-    if _has_load_case(document):
-        lines += format_load_case_summary(document["summary"])
-    lines += format_criteria(document["summary"])
+    lines += format_summary(result.summary)
+    if _has_load_case(result):
+        lines += format_load_case_summary(result.summary)
+    lines += format_criteria(result.summary)
     return "\n".join(lines) + "\n"
 
 
 def format_items(document) -> list:
     """The weight items as run (curve.json "items"): one line, none for a single mass."""
-    items = document.get("items")
-    if not items:
+    result = as_result(document)
+    if not result.items:
         return []
     parts = []
-    for it in items:
+    for it in result.items:
         x, y, z = it["center_of_gravity_m"]
         parts.append(f"{it['name']} {it['mass_kg']:.6g} kg at ({x:.4g}, {y:.4g}, {z:.4g}) m")
-    return [f"weight items: {'; '.join(parts)}; total mass {document['total_mass_kg']:.6g} kg"]
+    return [f"weight items: {'; '.join(parts)}; total mass {result.total_mass_kg:.6g} kg"]
 
 
 def _has_load_case(document) -> bool:
     """The two-sided lines (equilibrium heel, both sides, openings) matter when the curve
     may be asymmetric, the heels reach both sides, or they go past 90 deg (the capsized
     equilibrium is a two-sided value); from 0 they would read n/a."""
-    s = document["settings"]
-    heels = [st.get("heel_deg") for st in document["states"]]
-    return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), dict)
+    result = as_result(document)
+    s = result.settings
+    heels = [st.heel_deg for st in result.states]
+    return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), Mapping)
                 or s.get("heeling_moment_Nm")
-                or any(st.get("heel_free") for st in document["states"])
+                or any(st.heel_free for st in result.states)
                 or any(h is not None and (h < 0 or h > 90.0) for h in heels))  # fmt: skip
 
 
 def format_criteria(summary) -> list:
     """The criteria of summary.criteria: value, limit, verdict (n/a when not computable)."""
-    c = summary.get("criteria")
+    c = as_summary(summary).criteria
     if not c:
         return []
     title = f"criteria {c['set']}"
@@ -536,28 +543,30 @@ def format_criteria(summary) -> list:
 
 
 def format_summary(s) -> list:
+    """The stability summary's lines; s: a Summary or a results document's summary."""
+    s = as_summary(s)
     na = "n/a (not covered by the heels asked)"
     mx = "n/a"
-    if s.get("max_gz_m") is not None:
-        mx = f"{s['max_gz_m']:.5f} m at {s['angle_of_max_gz_deg']:.2f} deg (sampled maximum)"
-        if s.get("max_gz_at_end_of_range"):
+    if s.max_gz_m is not None:
+        mx = f"{s.max_gz_m:.5f} m at {s.angle_of_max_gz_deg:.2f} deg (sampled maximum)"
+        if s.max_gz_at_end_of_range:
             mx += ", at the last heel: GZ may rise further"
-    vanish = s.get("angle_of_vanishing_stability_deg")
+    vanish = s.angle_of_vanishing_stability_deg
     rows = [
-        ("GM0, slope of GZ at 0 deg", _val(s.get("gm0_m"), ".5f", "m", na)),
-        ("GM0, upright waterplane", _val(s.get("gm0_waterplane_m"), ".5f", "m", "n/a")),
+        ("GM0, slope of GZ at 0 deg", _val(s.gm0_m, ".5f", "m", na)),
+        ("GM0, upright waterplane", _val(s.gm0_waterplane_m, ".5f", "m", "n/a")),
         ("max GZ", mx),
         ("angle of vanishing stability",
          _val(vanish, ".2f", "deg", "not reached within the heels asked")),
-        ("area under GZ, 0-30 deg", _val(s.get("area_0_30_m_rad"), ".5f", "m rad", na)),
-        ("area under GZ, 0-40 deg", _val(s.get("area_0_40_m_rad"), ".5f", "m rad", na)),
-        ("area under GZ, 30-40 deg", _val(s.get("area_30_40_m_rad"), ".5f", "m rad", na)),
+        ("area under GZ, 0-30 deg", _val(s.area_0_30_m_rad, ".5f", "m rad", na)),
+        ("area under GZ, 0-40 deg", _val(s.area_0_40_m_rad, ".5f", "m rad", na)),
+        ("area under GZ, 30-40 deg", _val(s.area_30_40_m_rad, ".5f", "m rad", na)),
     ]  # fmt: skip
     lines = ["stability summary (converged states only):"]
     lines += [f"  {k:<30} {v}" for k, v in rows]
-    if s.get("criteria"):
+    if s.criteria:
         return lines  # format_criteria lists them, with values and limits
-    c = s.get("ship_criteria") or {}
+    c = s.ship_criteria or {}
     lines.append("ship criteria, for reference only (IMO 2008 IS Code, MSC.267(85) Part A "
                  "2.2; rotorcraft flotation rules set none):")  # fmt: skip
     names = [

@@ -34,6 +34,7 @@ from eqsolve.cli.common import (
 from eqsolve.errors import InputError
 from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
+from eqsolve.results import as_summary
 from eqsolve.notes import note
 from eqsolve.studies import failures, grid, limiting_cg, pressure, wave
 from eqsolve.studies.study_file import MAX_CASES, load_study
@@ -206,12 +207,12 @@ def format_summary(summary) -> str:
         return "-" if v is None else format(v, fmt)
 
     for c in summary["curves"]:
-        s = c["summary"] or {}
-        lines.append(f"{c['label']:>12} {f(s.get('gm0_m'), '9.5f'):>9} "
-                     f"{f(s.get('max_gz_m'), '9.5f'):>9} "
-                     f"{f(s.get('angle_of_max_gz_deg'), '7.1f'):>7} "
-                     f"{f(s.get('angle_of_vanishing_stability_deg'), '10.2f'):>10} "
-                     f"{f(s.get('area_0_30_m_rad'), '9.5f'):>9} "
+        s = as_summary(c["summary"])
+        lines.append(f"{c['label']:>12} {f(s.gm0_m, '9.5f'):>9} "
+                     f"{f(s.max_gz_m, '9.5f'):>9} "
+                     f"{f(s.angle_of_max_gz_deg, '7.1f'):>7} "
+                     f"{f(s.angle_of_vanishing_stability_deg, '10.2f'):>10} "
+                     f"{f(s.area_0_30_m_rad, '9.5f'):>9} "
                      f"{c['n_converged']:>4}/{c['n_states']:<4}  "
                      f"{c.get('status', '')}")  # fmt: skip
     return "\n".join(lines) + "\n"

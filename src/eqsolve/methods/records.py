@@ -10,9 +10,11 @@ from typing import Optional
 class StateOutcome:
     """One solved (or failed) heel state.
 
-    record  : the docs/reference.md fields of this state (JSON-ready dict:
-              heel_deg, righting_moment_Nm, gz_m, trim_deg, cg_height_m, cg_world_m,
-              potential_J, converged, iterations, wall_s, residuals, bags, ...)
+    record  : the docs/reference.md fields of this state: the methods give a typed,
+              read-only eqsolve.results.ConvergedState or FailedState (heel_deg,
+              righting_moment_Nm, gz_m, trim_deg, cg_height_m, cg_world_m, potential_J,
+              converged, iterations, wall_s, residuals, bags, ...); a plain dict of the
+              same fields is read the same way
     meshes  : equilibrium geometry in the world frame, "hull" and one entry per bag
               name, each an eqsolve.geometry.mesh.TriMesh (for --export-meshes)
     history : relax only: rows of the time history (dicts with the CSV columns)

@@ -36,6 +36,7 @@ from eqsolve.methods.relax import solver as relax_solver
 from eqsolve.methods.skeleton import failed_record
 from eqsolve.physics.acceptance import apply_acceptance, reference_length
 from eqsolve.physics.rigid import NoEquilibrium
+from eqsolve.results import state_from_document
 
 
 def as_bool(value) -> bool:
@@ -277,7 +278,8 @@ def accepted(problem, outcome: CurveOutcome) -> CurveOutcome:
     for state in outcome.states:
         hull = (state.meshes or {}).get("hull")
         length = reference_length(hull.vertices) if hull is not None else 1.0
-        state.record = apply_acceptance(state.record, problem.weight, length)
+        state.record = state_from_document(apply_acceptance(state.record, problem.weight,
+                                                            length))
     return outcome
 
 
@@ -290,8 +292,10 @@ def timed(outcome: CurveOutcome, t0: float, compile0: float) -> CurveOutcome:
     total = time.perf_counter() - t0
     build = float((outcome.settings or {}).get("build_s") or 0.0)
     for state in outcome.states:
-        state.record.setdefault("timing_s", {"solve": float(state.record.get("wall_s") or 0.0),
-                                             "refine": 0.0, "check": 0.0})
+        if "timing_s" not in state.record:
+            state.record = state_from_document({**state.record, "timing_s": {
+                "solve": float(state.record.get("wall_s") or 0.0), "refine": 0.0,
+                "check": 0.0}})
     outcome.timing_s = {"build": build, "compile": compile_seconds() - compile0,
                         "states": max(total - build, 0.0), "total": total}
     return outcome

@@ -13,9 +13,11 @@ curve_settings (what the curve stamps into the results). ContinuationMethod.solv
 runs the heels from the one nearest 0 deg outwards, each side warm-started from the last
 state on that side, and reports progress.
 
-A state's record is a StateRecord (typed) turned into the JSON-ready dict of
-docs/reference.md in one place, StateRecord.as_record; a bag that is part of the body
-is rigid_bag_record; a state not reached is failed_record.
+A state's record is a StateRecord turned into the typed results record of
+docs/reference.md (eqsolve.results.ConvergedState) in one place, StateRecord.as_record;
+a bag that is part of the body is rigid_bag_record (a BagState); a state not reached is
+failed_record (a FailedState). Records are read-only: what the continuation adds to a
+state (refinement, branches, timing_s) makes a new record (Record.with_fields).
 
 Adaptive continuation (a method that sets `adaptive = True` and implements measure and
 branch_record; nlp does). After each converged state b, reached from the last accepted
@@ -55,6 +57,7 @@ from eqsolve import interrupts
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.methods.records import CurveOutcome, StateOutcome
 from eqsolve.physics.pose import body_to_world, trim_is_yaw
+from eqsolve.results import BagState, ConvergedState, FailedState, as_state
 
 
 CAPSIZES = "capsizes: heeling moment above the maximum righting moment"
@@ -165,7 +168,8 @@ class StateRecord:
     whole_system_moment_Nm: Optional[float] = None
     extra: dict = field(default_factory=dict)
 
-    def as_record(self) -> dict:
+    def as_record(self) -> ConvergedState:
+        """The state's typed results record, its fields in the document's order."""
         M = self.righting_moment_Nm
         rec = {
             "heel_deg": float(self.heel_deg),
@@ -188,13 +192,14 @@ class StateRecord:
         if self.whole_system_moment_Nm is not None:
             rec["whole_system_moment_Nm"] = self.whole_system_moment_Nm
         rec.update(self.extra)
-        return rec
+        return ConvergedState.from_document(rec)
 
 
-def failed_record(heel_deg, wall, reason, problem, iterations=None, heel_free=False) -> dict:
+def failed_record(heel_deg, wall, reason, problem, iterations=None,
+                  heel_free=False) -> FailedState:  # fmt: skip
     """A state the solver did not reach: every number null (the heel too when it was an
     unknown), converged false."""
-    return {
+    return FailedState.from_document({
         "heel_deg": None if heel_deg is None else float(heel_deg),
         "heel_free": bool(heel_free),
         "righting_moment_Nm": None,
@@ -210,7 +215,7 @@ def failed_record(heel_deg, wall, reason, problem, iterations=None, heel_free=Fa
         "residuals": None,
         "bags": [{"name": b.name} for b in problem.bags],
         "failure": reason,
-    }
+    })
 
 
 def bag_record_head(bag, bs) -> dict:
@@ -219,14 +224,14 @@ def bag_record_head(bag, bs) -> dict:
             "design_pressure_Pa": bag.pressure}
 
 
-def rigid_bag_record(bag, bs, submerged_volume_m3) -> dict:
+def rigid_bag_record(bag, bs, submerged_volume_m3) -> BagState:
     """A bag at its design shape, part of the body: no contact, and its straps carry
     nothing defined."""
     rec = bag_record_head(bag, bs)
     rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,
                 "submerged_volume_m3": float(submerged_volume_m3),
                 "contact_force_N": None, "strap_tension_N": None})
-    return rec
+    return BagState.from_document(rec)
 
 
 def world_meshes(system, heel, trim, h, bag_world=None) -> dict:
@@ -402,7 +407,7 @@ class ContinuationMethod:
             if attempt.converged:
                 outcomes[i], gm = self.converged_outcome(attempt, heel_deg, wall)
                 if extra is not None:
-                    outcomes[i].record.update(extra)
+                    outcomes[i].record = as_state(outcomes[i].record).with_fields(**extra)
                 if heel_deg == 0.0:
                     gm0 = gm
             else:
@@ -411,8 +416,8 @@ class ContinuationMethod:
             # continuation's re-solves through intermediate heels; check: the method's
             # verification of the state (nlp: the second-order check, check_s)
             refine = wall - t_solve if self.adaptive else 0.0
-            outcomes[i].record["timing_s"] = {"solve": wall - refine, "refine": refine,
-                                              "check": float(self.check_s)}
+            outcomes[i].record = as_state(outcomes[i].record).with_fields(timing_s={
+                "solve": wall - refine, "refine": refine, "check": float(self.check_s)})
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt

@@ -39,7 +39,7 @@ from eqsolve.model.buoyancy import (
     CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
 )
-from eqsolve.results import CurveResult, Record, as_result
+from eqsolve.results import CurveResult, Record, as_result, as_state
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
@@ -102,7 +102,7 @@ def sorted_states(curve):
     """The StateOutcomes of a CurveOutcome in ascending heel."""
     # a free-heel state that found no equilibrium has no heel: it goes last
     def key(s):
-        h = s.record.get("heel_deg")
+        h = as_state(s.record).heel_deg
         return (h is None, 0.0 if h is None else float(h))
 
     return sorted(curve.states, key=key)

@@ -50,6 +50,7 @@ from eqsolve import interrupts
 from eqsolve.report.document import dumps, jsonable, sorted_states
 from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
 from eqsolve.report.vtk import vtk_entries
+from eqsolve.results import as_state
 
 
 STAGING_PREFIX = ".eqsolve-staging-"
@@ -500,7 +501,7 @@ def _history_files(run):
     out = []
     for state, label in zip(run.states, run.labels):
         if state.history:
-            names = [b.get("name") for b in (state.record.get("bags") or [])]
+            names = [b.name for b in as_state(state.record).bags]
             out.append((f"history_{label}.csv",
                         lambda h=state.history, n=names: history_csv(h, n)))  # fmt: skip
     return out
@@ -571,7 +572,7 @@ def write_results(out_dir, document, curve, export_meshes=False, extra_files=Non
     file is complete; a failure leaves DIR as it was.
     """
     states = sorted_states(curve)
-    labels = _unique_labels([s.record["heel_deg"] for s in states])
+    labels = _unique_labels([as_state(s.record).heel_deg for s in states])
     run = RunFiles(document, states, labels, problem, bool(export_meshes),
                    dict(extra_files or {}))
     return write_files(out_dir, run_entries(run))

@@ -6,6 +6,8 @@ eqsolve.report.document): no printing here; the command line prints the lines.
 
 from __future__ import annotations
 
+from eqsolve.results import as_summary
+
 NOT_REACHED = "not reached"  # within the heels asked
 NO_HEELS = "no heels"  # none asked on that side
 
@@ -27,11 +29,13 @@ def _num(v, fmt, unit, none):
 def format_load_case_summary(summary) -> list:
     """Lines (no newlines) for the equilibrium heel, both sides, reserve buoyancy, openings.
 
-    summary : the "summary" dict of a results document. Missing keys read as null, so
-              the lines of an older document say "n/a" rather than fail.
+    summary : a Summary (eqsolve.results) or the "summary" dict of a results document.
+              Missing keys read as null, so the lines of an older document say "n/a"
+              rather than fail.
     """
-    e = summary.get("equilibrium_heel_deg")
-    sides = summary.get("sides") or {}
+    summary = as_summary(summary)
+    e = summary.equilibrium_heel_deg
+    sides = summary.sides or {}
     out = ["two-sided summary (from the equilibrium heel; lever GZ to +heel, -GZ to -heel):"]
     if e is None:
         out.append(f"  {'equilibrium heel':<30} n/a (the heels asked bracket no upward "
@@ -46,14 +50,14 @@ def format_load_case_summary(summary) -> list:
                 cells.append(NO_HEELS if side is None else
                              _num(side.get(key), fmt, unit, NOT_REACHED))  # fmt: skip
             out.append(f"  {label:<30} {cells[0]:>16} {cells[1]:>16}")
-    rb = summary.get("reserve_buoyancy")
-    ref = summary.get("reserve_buoyancy_reference") or {}
+    rb = summary.reserve_buoyancy
+    ref = summary.reserve_buoyancy_reference or {}
     text = "n/a" if rb is None else f"{100.0 * rb:.1f} %"
     if ref.get("single_float") is not None and ref.get("multiple_floats") is not None:
         text += (f" (CS 27/29.751 (a), fresh water: {100.0 * ref['single_float']:.0f} % single "
                  f"float, {100.0 * ref['multiple_floats']:.0f} % multiple floats)")
     out.append(f"  {'reserve buoyancy of the bags':<30} {text}")
-    openings = summary.get("openings") or []
+    openings = summary.openings or ()
     if openings:
         out.append("openings, first immersed at heel (from the equilibrium heel):")
         out.append(f"  {'':<30} {'toward +heel':>16} {'toward -heel':>16}")

@@ -24,6 +24,7 @@ import numpy as np
 
 from eqsolve.physics.fields import HULL, STRAPS, WATERPLANE, Part, part_names, state_parts
 from eqsolve.physics.system import build_system
+from eqsolve.results import as_state
 
 PVD = "curve.pvd"
 
@@ -94,7 +95,7 @@ def vtk_entries(document, states, labels, problem, safe) -> list:
         for k, file_name in enumerate(names):
             rel = f"{label}/{file_name}.vtu"
             entries.append((f"meshes/{rel}", lambda i=i, k=k: vtu_bytes(parts(i)[k][1])))
-            datasets.append((state.record["heel_deg"], k, (shown[k], rel)))
+            datasets.append((as_state(state.record).heel_deg, k, (shown[k], rel)))
     if datasets:
         entries.append((f"meshes/{PVD}", lambda: pvd_text(datasets)))
     return entries

@@ -50,6 +50,7 @@ from eqsolve.methods.nlp.solver import NLPSolver, solve_with_retries
 from eqsolve.physics.system import build_system
 from eqsolve.report.document import build_document, dumps
 from eqsolve.report.files import atomic_write, table_csv, write_results
+from eqsolve.results import as_state, curve_from_document
 
 P_MIN, P_MAX = 1000.0, 50000.0  # Pa gauge: default design range (the paper's study: 5-50 kPa)
 MAX_ITER = 20
@@ -478,11 +479,11 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_results(out / "verified", doc, curve, problem=final)
-    by_heel = {s["heel_deg"]: s for s in doc["states"]}
+    by_heel = {s.heel_deg: s for s in curve_from_document(doc, final).states}
     verified = []
     for h, r in zip(heels, R, strict=True):
         s = by_heel.get(h)
-        M = s.get("righting_moment_Nm") if s and s.get("converged") else None
+        M = s.righting_moment_Nm if s is not None and s.converged else None
         verified.append({"heel_deg": h, "min_righting_moment_Nm": r, "righting_moment_Nm": M,
                          "margin_Nm": None if M is None else M - r,
                          "met": M is not None and M >= r})  # fmt: skip
@@ -493,7 +494,8 @@ def run_design(problem, groups, heels, R, lo, hi, max_iter, out, extra_heels=(),
         message = ("the design loop met the requirement but the curve solved afresh at "
                    "those pressures does not (another equilibrium branch)")
     rigid = registry.solve_curve(problem.with_rigid_bags(), list(heels), "drainage")
-    rigid_M = {s.record["heel_deg"]: s.record.get("righting_moment_Nm") for s in rigid.states}
+    rigid_M = {st.heel_deg: st.righting_moment_Nm
+               for st in (as_state(s.record) for s in rigid.states)}
     above_rigid = [h for h, r in zip(heels, R, strict=True)
                    if rigid_M.get(h) is not None and r > rigid_M[h]]  # fmt: skip
     if status != "met" and above_rigid:

@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 
 from eqsolve.errors import InputError
+from eqsolve.results import as_state, as_summary
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import (
     Case,
@@ -137,20 +138,19 @@ def lowest_opening(r):
     """{"name", "freeboard_m"} of the opening lowest above the water at the equilibrium
     heel (each opening's freeboard linearly interpolated between the converged states
     around that heel), or None (no openings, no equilibrium heel, or not bracketed)."""
-    eq = (r.summary or {}).get("equilibrium_heel_deg")
+    eq = None if r.summary is None else as_summary(r.summary).equilibrium_heel_deg
     if eq is None:
         return None
-    pts = sorted((s for s in r.curve if s["converged"] and s.get("openings")),
-                 key=lambda s: s["heel_deg"])  # fmt: skip
-    below = [s for s in pts if s["heel_deg"] <= eq]
-    above = [s for s in pts if s["heel_deg"] >= eq]
+    curve = [as_state(s) for s in r.curve]
+    pts = sorted((s for s in curve if s.converged and s.openings), key=lambda s: s.heel_deg)
+    below = [s for s in pts if s.heel_deg <= eq]
+    above = [s for s in pts if s.heel_deg >= eq]
     if not below or not above:
         return None
     a, b = below[-1], above[0]
-    t = 0.0 if b["heel_deg"] == a["heel_deg"] else (eq - a["heel_deg"]) / (
-        b["heel_deg"] - a["heel_deg"])  # fmt: skip
-    fa = {o["name"]: o.get("freeboard_m") for o in a["openings"]}
-    fb = {o["name"]: o.get("freeboard_m") for o in b["openings"]}
+    t = 0.0 if b.heel_deg == a.heel_deg else (eq - a.heel_deg) / (b.heel_deg - a.heel_deg)
+    fa = {o.name: o.freeboard_m for o in a.openings}
+    fb = {o.name: o.freeboard_m for o in b.openings}
     best = None
     for name, va in fa.items():
         vb = fb.get(name)
@@ -193,8 +193,8 @@ def sides_from_curve(curve) -> dict:
     the restoring lever (GZ toward +heel, -GZ toward -heel), its sampled maximum, and the
     range to where it first falls to zero after that maximum (linear interpolation;
     None when the heels asked end first)."""
-    pts = sorted(((s["heel_deg"], s["gz_m"]) for s in curve
-                  if s["converged"] and s.get("gz_m") is not None))  # fmt: skip
+    states = [as_state(s) for s in curve]
+    pts = sorted((s.heel_deg, s.gz_m) for s in states if s.converged and s.gz_m is not None)
     crossings = []
     for (h0, g0), (h1, g1) in zip(pts, pts[1:]):
         if g0 <= 0.0 < g1 or (g0 < 0.0 <= g1):

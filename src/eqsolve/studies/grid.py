@@ -68,6 +68,7 @@ from eqsolve.report.document import (
     states_shape_problem,
 )
 from eqsolve.report.files import write_results
+from eqsolve.results import Summary, state_from_document
 from eqsolve.studies.grid_summary import (  # noqa: F401  (re-exported for the failure study)
     CMDLINE,
     STATUS_DONE,
@@ -93,9 +94,11 @@ class CaseResult:
     """What the study knows of one case after the run.
 
     status  : "done", "skipped" or "failed: <why>"
-    summary : the stability summary of its curve.json, None when it has no results
-    curve   : [{"heel_deg", "gz_m", "righting_moment_Nm", "converged", "openings"}]
-              (for the overlay and the failure study), [] without results
+    summary : the stability summary of its curve.json (eqsolve.results.Summary), None
+              when it has no results
+    curve   : its states (eqsolve.results states) with heel_deg, gz_m,
+              righting_moment_Nm, converged and openings only (for the overlay and the
+              failure study), [] without results
     wall_s  : the worker's time for this case (solve and files), s; the stored time
               for a skipped case; None when it failed before solving
     """
@@ -103,7 +106,7 @@ class CaseResult:
     case_id: str
     parameters: dict
     status: str
-    summary: Optional[dict] = None
+    summary: Optional[Summary] = None
     curve: list = field(default_factory=list)
     n_states: int = 0
     n_converged: int = 0
@@ -792,14 +795,18 @@ def _check_summary(value, where) -> None:
             _check_summary(v, f"{where}[{i}]")
 
 
+CURVE_FIELDS = ("heel_deg", "gz_m", "righting_moment_Nm", "converged", "openings")
+
+
 def _result_from_document(case, h, status, doc, wall_s) -> CaseResult:
     states = doc.get("states") or []
-    curve = [{"heel_deg": s.get("heel_deg"), "gz_m": s.get("gz_m"),
-              "righting_moment_Nm": s.get("righting_moment_Nm"),
-              "converged": bool(s.get("converged")), "openings": s.get("openings")}
+    curve = [state_from_document({**{k: s.get(k) for k in CURVE_FIELDS},
+                                  "converged": bool(s.get("converged"))})
              for s in states]  # fmt: skip
-    return CaseResult(case.case_id, case.parameters, status, doc.get("summary"), curve,
-                      len(states), sum(c["converged"] for c in curve), wall_s, h)  # fmt: skip
+    summary = doc.get("summary")
+    return CaseResult(case.case_id, case.parameters, status,
+                      None if summary is None else Summary.from_document(summary), curve,
+                      len(states), sum(c.converged for c in curve), wall_s, h)  # fmt: skip
 
 
 def _finish_case(study, cases_dir, case, h, res) -> CaseResult:

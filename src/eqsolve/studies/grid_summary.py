@@ -21,6 +21,7 @@ from eqsolve import __version__
 from eqsolve.report.document import dumps, jsonable, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.report.stability import SIDE_FIELDS
+from eqsolve.results import as_state
 from eqsolve.studies.study_file import OVERLAY_QUANTITIES, value_text
 
 CMDLINE = "command line"
@@ -186,13 +187,13 @@ def overlay_png(study, results) -> bytes:
     styles = ["-", "--", "-.", ":"]
     markers = ["o", "s", "^", "v", "D", "P"]
     for k, (r, lab) in enumerate(zip(chosen, labels)):
-        pts = [s for s in r.curve if s["converged"] and s.get(q) is not None]
+        pts = [s for s in map(as_state, r.curve) if s.converged and getattr(s, q) is not None]
         colour = cmap(k % cmap.N)
         if not pts:
             ax.plot([], [], "x", color=colour, label=f"{lab}: {r.status[:40]}")
             continue
-        pts.sort(key=lambda s: s["heel_deg"])
-        ax.plot([s["heel_deg"] for s in pts], [s[q] for s in pts], styles[k % 4],
+        pts.sort(key=lambda s: s.heel_deg)
+        ax.plot([s.heel_deg for s in pts], [getattr(s, q) for s in pts], styles[k % 4],
                 marker=markers[k % 6], ms=3.5, lw=1.4, color=colour, label=lab,
                 mfc="none" if k % 2 else colour)  # fmt: skip
     ax.set_xlabel("heel (deg)")

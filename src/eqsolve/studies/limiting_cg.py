@@ -73,6 +73,7 @@ from eqsolve.report.criteria import (CriteriaSet, check_against_problem, evaluat
                                      load_criteria)
 from eqsolve.report.document import build_document, dumps, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
+from eqsolve.results import as_state
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import (
     Case,
@@ -171,17 +172,18 @@ class _LinearModel:
         W = self.s.problem.weight
         states = []
         for st, k in zip(self.states, self.k):
-            rec = dict(st.record)  # build_document copies what it keeps
-            if rec.get("gz_m") is not None and rec.get("converged"):
-                rec["gz_m"] = float(rec["gz_m"]) + k * dz
-                rec["righting_moment_Nm"] = rec["gz_m"] * W
+            rec = as_state(st.record)
+            if rec.gz_m is not None and rec.converged:
+                gz = float(rec.gz_m) + k * dz
+                moved = {"gz_m": gz, "righting_moment_Nm": gz * W}
                 # the body stays where it is; its CG point moves up the body z axis, so
                 # the pose's h (the CG's world height) rises by dz cos(heel) cos(trim)
                 # and every body point (an opening) keeps its world position
-                up = math.cos(math.radians(float(rec["heel_deg"]))) * math.cos(
-                    math.radians(float(rec.get("trim_deg") or 0.0)))
-                if rec.get("cg_height_m") is not None:
-                    rec["cg_height_m"] = float(rec["cg_height_m"]) + up * dz
+                up = math.cos(math.radians(float(rec.heel_deg))) * math.cos(
+                    math.radians(float(rec.trim_deg or 0.0)))
+                if rec.cg_height_m is not None:
+                    moved["cg_height_m"] = float(rec.cg_height_m) + up * dz
+                rec = rec.with_fields(**moved)
             states.append(StateOutcome(record=rec))
         gm0_wp = self.s.curve.gm0_waterplane_m
         if gm0_wp is not None:

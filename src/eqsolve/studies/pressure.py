@@ -37,6 +37,7 @@ from eqsolve.methods import registry
 from eqsolve.model.checks import check_physics
 from eqsolve.report.document import dumps
 from eqsolve.report.files import atomic_write, table_csv
+from eqsolve.results import as_state, curve_from_document
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import (
     Case,
@@ -161,19 +162,21 @@ def failed_entry(label, pressure, sub, method, sens_heels) -> dict:
 
 
 def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
-    """One curve of the summary: its stability summary, max moment, sensitivities."""
-    states = doc["states"]
-    ok = [s for s in states if s.get("converged") and s.get("righting_moment_Nm") is not None]
-    pos = [s for s in ok if s["heel_deg"] >= 0.0]
-    best = max(pos, key=lambda s: s["righting_moment_Nm"]) if pos else None
+    """One curve of the summary: its stability summary, max moment, sensitivities.
+    doc: the case's results document (curve.json)."""
+    result = curve_from_document(doc)
+    states = result.states
+    ok = [s for s in states if s.converged and s.righting_moment_Nm is not None]
+    pos = [s for s in ok if s.heel_deg >= 0.0]
+    best = max(pos, key=lambda s: s.righting_moment_Nm) if pos else None
     sens = {}
     for h in sens_heels:
-        s = next((s for s in states if abs(s["heel_deg"] - h) < 1e-9), None)
-        if s is None or not s.get("converged"):
+        s = next((s for s in states if abs(s.heel_deg - h) < 1e-9), None)
+        if s is None or not s.converged:
             sens[f"{h:g}"] = None
             continue
-        entry = {"righting_moment_Nm": s["righting_moment_Nm"]}
-        se = s.get("sensitivity")
+        entry = {"righting_moment_Nm": s.righting_moment_Nm}
+        se = s.sensitivity
         if se is not None:
             entry.update({k: v for k, v in se.items() if k != "kkt"})
         elif method != "nlp":  # rigid bags: the pressure does not enter (exactly 0)
@@ -184,23 +187,27 @@ def curve_entry(label, pressure, sub, method, doc, sens_heels, wall) -> dict:
         "label": label,
         "pressure_Pa": pressure,
         "method": method,
-        "bag_model": doc["settings"].get("bag_model"),
+        "bag_model": result.settings.get("bag_model"),
         "dir": sub,
         "n_states": len(states),
         "n_converged": len(ok),
         "wall_s": wall,
-        "max_righting_moment_Nm": None if best is None else best["righting_moment_Nm"],
-        "angle_of_max_moment_deg": None if best is None else best["heel_deg"],
+        "max_righting_moment_Nm": None if best is None else best.righting_moment_Nm,
+        "angle_of_max_moment_deg": None if best is None else best.heel_deg,
         **peak,
-        "summary": doc["summary"],
-        "curve": [{"heel_deg": s["heel_deg"], "gz_m": s.get("gz_m"),
-                   "righting_moment_Nm": s.get("righting_moment_Nm"),
-                   "converged": s.get("converged"),
-                   "d_righting_moment_d_pressure_Nm_per_Pa":
-                       (s.get("sensitivity") or {}).get("d_righting_moment_d_pressure_Nm_per_Pa")}
+        "summary": result.summary,
+        "curve": [{"heel_deg": s.heel_deg, "gz_m": s.gz_m,
+                   "righting_moment_Nm": s.righting_moment_Nm,
+                   "converged": s.converged,
+                   "d_righting_moment_d_pressure_Nm_per_Pa": _dm_dp(s)}
                   for s in states],
         "sensitivity": sens,
     }  # fmt: skip
+
+
+def _dm_dp(state):
+    """dM/dp of a state (all bags together), None without sensitivities."""
+    return (state.sensitivity or {}).get("d_righting_moment_d_pressure_Nm_per_Pa")
 
 
 def parabolic_peak(states) -> dict:
@@ -214,24 +221,24 @@ def parabolic_peak(states) -> dict:
     """
     none = {"max_righting_moment_parabolic_Nm": None, "angle_of_max_moment_parabolic_deg": None,
             "d_angle_of_max_moment_d_pressure_deg_per_kPa": None}
-    pos = sorted((s for s in states if s["heel_deg"] >= 0.0), key=lambda s: s["heel_deg"])
+    states = [as_state(s) for s in states]
+    pos = sorted((s for s in states if s.heel_deg >= 0.0), key=lambda s: s.heel_deg)
     if len(pos) < 3:
         return none
-    i = max(range(len(pos)), key=lambda k: pos[k]["righting_moment_Nm"])
+    i = max(range(len(pos)), key=lambda k: pos[k].righting_moment_Nm)
     if i == 0 or i == len(pos) - 1:
         return none
     trio = pos[i - 1 : i + 2]
-    t = np.array([s["heel_deg"] for s in trio]) - trio[1]["heel_deg"]
+    t = np.array([s.heel_deg for s in trio]) - trio[1].heel_deg
     V = np.vander(t, 3)  # columns t^2, t, 1
-    a, b, c = np.linalg.solve(V, [s["righting_moment_Nm"] for s in trio])
+    a, b, c = np.linalg.solve(V, [s.righting_moment_Nm for s in trio])
     if not a < 0:
         return none
     ts = -b / (2 * a)
     out = dict(none)
     out["max_righting_moment_parabolic_Nm"] = float(c - b * b / (4 * a))
-    out["angle_of_max_moment_parabolic_deg"] = float(trio[1]["heel_deg"] + ts)
-    sp = [(s.get("sensitivity") or {}).get("d_righting_moment_d_pressure_Nm_per_Pa")
-          for s in trio]  # fmt: skip
+    out["angle_of_max_moment_parabolic_deg"] = float(trio[1].heel_deg + ts)
+    sp = [_dm_dp(s) for s in trio]
     if all(v is not None for v in sp):
         ap, bp, _ = np.linalg.solve(V, sp)
         out["d_angle_of_max_moment_d_pressure_deg_per_kPa"] = float(

@@ -189,10 +189,12 @@ class NLP(ContinuationMethod):
     def converged_outcome(self, attempt, heel_deg, wall_s):
         outcome, gm = state_outcome(self.solver, attempt.result, wall_s, heel_deg)
         t0 = time.perf_counter()
-        outcome.record.update(state_stability(self.solver, attempt.result))
+        outcome.record = outcome.record.with_fields(**state_stability(self.solver,
+                                                                      attempt.result))
         self.check_s = time.perf_counter() - t0
         if self.sensitivity:
-            outcome.record["sensitivity"] = state_sensitivities(self.solver, attempt.result)
+            outcome.record = outcome.record.with_fields(
+                sensitivity=state_sensitivities(self.solver, attempt.result))
         return outcome, gm
 
     def curve_settings(self) -> dict:
@@ -256,7 +258,8 @@ def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
         sol.iterations = iterations
         outcome = state_outcome(solver, sol, wall, heeling_moment=M_h)[0]
         # not checked: the heel is an unknown here, not imposed
-        outcome.record.update({**unchecked(), "refinement": no_refinement(), "branches": []})
+        outcome.record = outcome.record.with_fields(**unchecked(), refinement=no_refinement(),
+                                                    branches=[])
     if progress:
         progress(1, 1, outcome.record["heel_deg"])
     settings_out = {**stamped_settings(solver, build_s), "heeling_moment_Nm": M_h,

@@ -340,8 +340,7 @@ class Relax(ContinuationMethod):
         heel, run = attempt.result
         rec = failed_record(heel_deg, wall_s, attempt.failure, self.problem,
                             run.total_steps or run.steps)
-        rec["stop"] = stop_record(run)
-        return StateOutcome(rec, {}, run.history)
+        return StateOutcome(rec.with_fields(stop=stop_record(run)), {}, run.history)
 
     def next_start(self, attempt):
         heel, run = attempt.result
