@@ -98,6 +98,17 @@ class Record(dict):
             return freeze(value)
         return reader(value)
 
+    @classmethod
+    def of(cls, **fields):
+        """A record of these named fields, in the record's field order (the document's
+        order); a name the record does not have is a TypeError, so that a key is spelt
+        once, here, for every place that builds one."""
+        named = cls.keys_named()
+        unknown = [k for k in fields if k not in named]
+        if unknown:
+            raise TypeError(f"{cls.__name__} has no field {unknown[0]!r}")
+        return cls.from_document({k: fields[k] for k in named if k in fields})
+
     def to_document(self) -> dict:
         """The JSON object of this record: its keys in the order it was made with."""
         return {key: thaw(self._raw(key)) for key in self.layout}
@@ -378,6 +389,11 @@ class StudyCase(Record):
     parameters: Optional[Mapping] = None
     summary: Optional[Summary] = None
     status: Optional[str] = None
+    dir: Optional[str] = None
+    n_states: Optional[int] = None
+    n_converged: Optional[int] = None
+    wall_s: Optional[float] = None
+    inputs_sha256: Optional[str] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)
 

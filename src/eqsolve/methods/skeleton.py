@@ -219,7 +219,8 @@ def failed_record(heel_deg, wall, reason, problem, iterations=None,
 
 
 def bag_record_head(bag, bs) -> dict:
-    """The fields every bag record starts with: name and design state."""
+    """The fields every bag record starts with: name and design state (keyword arguments
+    of eqsolve.results.BagState.of, with the fields of the bag's state)."""
     return {"name": bag.name, "design_volume_m3": bs.design_volume,
             "design_pressure_Pa": bag.pressure}
 
@@ -227,11 +228,10 @@ def bag_record_head(bag, bs) -> dict:
 def rigid_bag_record(bag, bs, submerged_volume_m3) -> BagState:
     """A bag at its design shape, part of the body: no contact, and its straps carry
     nothing defined."""
-    rec = bag_record_head(bag, bs)
-    rec.update({"volume_m3": bs.design_volume, "pressure_gauge_Pa": bag.pressure,
-                "submerged_volume_m3": float(submerged_volume_m3),
-                "contact_force_N": None, "strap_tension_N": None})
-    return BagState.from_document(rec)
+    return BagState.of(**bag_record_head(bag, bs), volume_m3=bs.design_volume,
+                       pressure_gauge_Pa=bag.pressure,
+                       submerged_volume_m3=float(submerged_volume_m3), contact_force_N=None,
+                       strap_tension_N=None)  # fmt: skip
 
 
 def world_meshes(system, heel, trim, h, bag_world=None) -> dict:

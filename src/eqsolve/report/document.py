@@ -39,7 +39,7 @@ from eqsolve.model.buoyancy import (
     CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
 )
-from eqsolve.results import CurveResult, Record, as_result, as_state
+from eqsolve.results import BagState, CurveResult, Record, as_result, as_state
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
@@ -161,17 +161,10 @@ def bag_file_order(problem) -> list:
 
 def failed_bag_record(failed, volume_m3) -> dict:
     """The bag record of a failed bag (eqsolve.model.problem.FailedBag), any state."""
-    return {
-        "name": failed.name,
-        "failed": True,
-        "design_volume_m3": float(volume_m3),
-        "design_pressure_Pa": float(failed.bag.pressure),
-        "volume_m3": 0.0,
-        "pressure_gauge_Pa": None,
-        "submerged_volume_m3": 0.0,
-        "contact_force_N": 0.0,
-        "strap_tension_N": [0.0] * len(failed.straps),
-    }
+    return BagState.of(name=failed.name, failed=True, design_volume_m3=float(volume_m3),
+                       design_pressure_Pa=float(failed.bag.pressure), volume_m3=0.0,
+                       pressure_gauge_Pa=None, submerged_volume_m3=0.0, contact_force_N=0.0,
+                       strap_tension_N=[0.0] * len(failed.straps))  # fmt: skip
 
 
 def state_bags(records_bags, order, failed_records) -> list:

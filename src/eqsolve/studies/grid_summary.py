@@ -21,7 +21,7 @@ from eqsolve import __version__
 from eqsolve.report.document import dumps, jsonable, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.report.stability import SIDE_FIELDS
-from eqsolve.results import as_state
+from eqsolve.results import StudyCase, as_state
 from eqsolve.studies.study_file import OVERLAY_QUANTITIES, value_text
 
 CMDLINE = "command line"
@@ -92,11 +92,16 @@ def summary_document(study, results) -> dict:
         "n_done": sum(r.status == STATUS_DONE for r in results),
         "n_skipped": sum(r.status == STATUS_SKIPPED for r in results),
         "n_failed": sum(r.failed for r in results),
-        "cases": [{"case_id": r.case_id, "parameters": r.parameters, "summary": r.summary,
-                   "status": r.status, "dir": f"cases/{r.case_id}", "n_states": r.n_states,
-                   "n_converged": r.n_converged, "wall_s": r.wall_s,
-                   "inputs_sha256": r.inputs_sha256} for r in results],
+        "cases": [study_case(r) for r in results],
     })  # fmt: skip
+
+
+def study_case(r) -> StudyCase:
+    """The summary.json entry of one case (a CaseResult), typed."""
+    return StudyCase.of(case_id=r.case_id, parameters=r.parameters, summary=r.summary,
+                        status=r.status, dir=f"cases/{r.case_id}", n_states=r.n_states,
+                        n_converged=r.n_converged, wall_s=r.wall_s,
+                        inputs_sha256=r.inputs_sha256)  # fmt: skip
 
 
 def summary_csv(study, results, row=case_row, first=None) -> str:

@@ -32,6 +32,7 @@ from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system, enclosed_volume
+from eqsolve.results import BagState
 
 def wave_fields(problem, fg) -> dict:
     """{"wave_horizontal_force_N": [x, y]} of a state beneath a wave (the water's
@@ -90,7 +91,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
                                 axial_stiffness(s.youngs_modulus, s.width, s.thickness), L0))
             for s, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)]
         rec["gas_pressure_multiplier_Pa"] = float(sol.lam_g[lay.vol_row] * W / bs.design_volume)
-        bags.append(rec)
+        bags.append(BagState.of(**rec))
     record = StateRecord(
         heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
         righting_moment_Nm=-sol.lam_g[0] * W if heeling_moment is None else heeling_moment,

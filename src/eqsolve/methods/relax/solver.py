@@ -50,6 +50,7 @@ from eqsolve.physics.pose import trim_is_yaw
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system
+from eqsolve.results import BagState
 
 #: dt = STABILITY_FACTOR * 2 / omega_max (central differences are stable below 2 / omega).
 STABILITY_FACTOR = 0.8
@@ -411,7 +412,7 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
                     "contact_force_N": float(np.linalg.norm(cf)),
                     "contact_force_vector_N": [float(v) for v in cf],
                     "strap_tension_N": [float(v) for v in T]})
-        bags.append(rec)
+        bags.append(BagState.of(**rec))
         # The same energy terms as nlp: membrane, gas, straps.
         potential += svk_energy(bag_w[i].vertices, bs.mesh.faces, bs.mesh.vertices,
                                 bag.youngs_modulus, bag.poisson_ratio, bag.thickness)
