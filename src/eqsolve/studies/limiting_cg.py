@@ -73,7 +73,7 @@ from eqsolve.report.criteria import (CriteriaSet, check_against_problem, evaluat
                                      load_criteria)
 from eqsolve.report.document import build_document, dumps, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
-from eqsolve.results import as_state
+from eqsolve.results import as_state, curve_from_document
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import (
     Case,
@@ -146,14 +146,13 @@ def _dgz_dz(problem, document, records) -> np.ndarray:
     W = problem.weight
     share = problem.body.mass / problem.total_mass
     out = []
-    for r in records:
-        sens = r.get("sensitivity") or {}
-        dM = sens.get("d_righting_moment_d_cg_height_Nm_per_m")
+    for r in map(as_state, records):
+        dM = (r.sensitivity or {}).get("d_righting_moment_d_cg_height_Nm_per_m")
         if dM is not None and math.isfinite(dM):
             out.append(dM / W)
             continue
-        heel = math.radians(float(r["heel_deg"]))
-        trim = math.radians(float(r.get("trim_deg") or 0.0))
+        heel = math.radians(float(r.heel_deg))
+        trim = math.radians(float(r.trim_deg or 0.0))
         out.append(-share * math.sin(heel) * math.cos(trim))
     return np.array(out)
 
@@ -164,7 +163,8 @@ class _LinearModel:
     def __init__(self, solved: _Solved, method, settings, criteria):
         self.s = solved
         self.method, self.settings, self.criteria = method, settings, criteria
-        self.states = sorted(solved.curve.states, key=lambda st: float(st.record["heel_deg"]))
+        self.states = sorted(solved.curve.states,
+                             key=lambda st: float(as_state(st.record).heel_deg))
         self.k = _dgz_dz(solved.problem, solved.document, [st.record for st in self.states])
         self.share = solved.problem.body.mass / solved.problem.total_mass
 
@@ -457,9 +457,10 @@ class _Search:
         sees exactly what the first run saw)."""
         doc = json.loads((Path(case_dir) / "curve.json").read_text())
         problem, _ = apply_parameters(self.study.problem, self.parameters(z))
-        states = [StateOutcome(record=s) for s in doc["states"]]
-        curve = CurveOutcome(states, {}, (doc.get("summary") or {}).get("gm0_waterplane_m"))
-        res = evaluate_detailed(self.criteria, doc)
+        result = curve_from_document(doc, problem)
+        states = [StateOutcome(record=s) for s in result.states]
+        curve = CurveOutcome(states, {}, result.summary.gm0_waterplane_m)
+        res = evaluate_detailed(self.criteria, doc)  # the criteria read the document
         return _Solved(z, problem, curve, doc, res, _all_pass(res))
 
     def _get(self, *zs):
