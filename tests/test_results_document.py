@@ -9,11 +9,12 @@ aside; and a typed state answers as the document's object does.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
-from eqsolve.cli import main as eqsolve_main
 from eqsolve.report.document import dumps
 from eqsolve.results import (BagState, ConvergedState, CurveResult, FailedState,
                              StudyCase, Summary, curve_from_document, study_cases,
@@ -61,10 +62,13 @@ def without_timings(obj):
     return obj
 
 
-def test_barge_json_is_the_recorded_document(capsys, monkeypatch):
-    monkeypatch.chdir(ROOT)
-    assert eqsolve_main(["run", BARGE, "--json"]) == 0
-    printed = capsys.readouterr().out
+def test_barge_json_is_the_recorded_document():
+    # A fresh process, as the recording was made: inside a test session that has solved
+    # other problems first, the upright state's residual noise (1e-14 N m) can differ.
+    r = subprocess.run([sys.executable, "-m", "eqsolve", "run", BARGE, "--json", "--quiet"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=900)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    printed = r.stdout
     recorded = (DATA / "barge_nlp_document.json").read_text(encoding="utf-8")
     assert dumps(without_timings(json.loads(printed))) == \
         dumps(without_timings(json.loads(recorded)))
