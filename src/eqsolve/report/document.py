@@ -23,6 +23,7 @@ import hashlib
 import json
 import math
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path, PurePath
 
 import numpy as np
@@ -38,6 +39,7 @@ from eqsolve.model.buoyancy import (
     CS_751A_RESERVE_SINGLE_FLOAT,
     reserve_buoyancy,
 )
+from eqsolve.results import BagState, CurveResult, Record, as_result, as_state
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
@@ -47,11 +49,14 @@ def jsonable(obj):
     """A copy of obj made of dict/list/str/int/float/bool/None only.
 
     numpy scalars and arrays become Python numbers and lists, tuples become lists,
-    paths strings, and every non-finite float (nan, +-inf) becomes None: the document
+    paths strings, typed results records (eqsolve.results) their document objects,
+    and every non-finite float (nan, +-inf) becomes None: the document
     must load in any strict JSON reader.
     """
     if obj is None or isinstance(obj, (bool, str)):
         return obj
+    if isinstance(obj, Record):  # a typed record: its document object
+        return jsonable(obj.to_document())
     if isinstance(obj, np.bool_):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -59,7 +64,7 @@ def jsonable(obj):
     if isinstance(obj, (float, np.floating)):
         v = float(obj)
         return v if math.isfinite(v) else None
-    if isinstance(obj, dict):
+    if isinstance(obj, (dict, Mapping)):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple, np.ndarray)):
         return [jsonable(v) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]
@@ -97,7 +102,7 @@ def sorted_states(curve):
     """The StateOutcomes of a CurveOutcome in ascending heel."""
     # a free-heel state that found no equilibrium has no heel: it goes last
     def key(s):
-        h = s.record.get("heel_deg")
+        h = as_state(s.record).heel_deg
         return (h is None, 0.0 if h is None else float(h))
 
     return sorted(curve.states, key=key)
@@ -156,17 +161,10 @@ def bag_file_order(problem) -> list:
 
 def failed_bag_record(failed, volume_m3) -> dict:
     """The bag record of a failed bag (eqsolve.model.problem.FailedBag), any state."""
-    return {
-        "name": failed.name,
-        "failed": True,
-        "design_volume_m3": float(volume_m3),
-        "design_pressure_Pa": float(failed.bag.pressure),
-        "volume_m3": 0.0,
-        "pressure_gauge_Pa": None,
-        "submerged_volume_m3": 0.0,
-        "contact_force_N": 0.0,
-        "strap_tension_N": [0.0] * len(failed.straps),
-    }
+    return BagState.of(name=failed.name, failed=True, design_volume_m3=float(volume_m3),
+                       design_pressure_Pa=float(failed.bag.pressure), volume_m3=0.0,
+                       pressure_gauge_Pa=None, submerged_volume_m3=0.0, contact_force_N=0.0,
+                       strap_tension_N=[0.0] * len(failed.straps))  # fmt: skip
 
 
 def state_bags(records_bags, order, failed_records) -> list:
@@ -322,6 +320,14 @@ def check_document(document, field="document") -> dict:
         if not isinstance(document.get(key), dict):
             raise bad(f"its {key} is not an object")
     return document
+
+
+def checked_result(document, problem=None, field="document") -> CurveResult:
+    """The typed results of `document` (a CurveResult, or a results document checked
+    by check_document first), carrying `problem` when given."""
+    if not isinstance(document, CurveResult):
+        check_document(document, field)
+    return as_result(document, problem)
 
 
 def weight_items(problem) -> dict:

@@ -21,6 +21,7 @@ from eqsolve import __version__
 from eqsolve.report.document import dumps, jsonable, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.report.stability import SIDE_FIELDS
+from eqsolve.results import StudyCase, as_state
 from eqsolve.studies.study_file import OVERLAY_QUANTITIES, value_text
 
 CMDLINE = "command line"
@@ -91,11 +92,16 @@ def summary_document(study, results) -> dict:
         "n_done": sum(r.status == STATUS_DONE for r in results),
         "n_skipped": sum(r.status == STATUS_SKIPPED for r in results),
         "n_failed": sum(r.failed for r in results),
-        "cases": [{"case_id": r.case_id, "parameters": r.parameters, "summary": r.summary,
-                   "status": r.status, "dir": f"cases/{r.case_id}", "n_states": r.n_states,
-                   "n_converged": r.n_converged, "wall_s": r.wall_s,
-                   "inputs_sha256": r.inputs_sha256} for r in results],
+        "cases": [study_case(r) for r in results],
     })  # fmt: skip
+
+
+def study_case(r) -> StudyCase:
+    """The summary.json entry of one case (a CaseResult), typed."""
+    return StudyCase.of(case_id=r.case_id, parameters=r.parameters, summary=r.summary,
+                        status=r.status, dir=f"cases/{r.case_id}", n_states=r.n_states,
+                        n_converged=r.n_converged, wall_s=r.wall_s,
+                        inputs_sha256=r.inputs_sha256)  # fmt: skip
 
 
 def summary_csv(study, results, row=case_row, first=None) -> str:
@@ -186,13 +192,13 @@ def overlay_png(study, results) -> bytes:
     styles = ["-", "--", "-.", ":"]
     markers = ["o", "s", "^", "v", "D", "P"]
     for k, (r, lab) in enumerate(zip(chosen, labels)):
-        pts = [s for s in r.curve if s["converged"] and s.get(q) is not None]
+        pts = [s for s in map(as_state, r.curve) if s.converged and getattr(s, q) is not None]
         colour = cmap(k % cmap.N)
         if not pts:
             ax.plot([], [], "x", color=colour, label=f"{lab}: {r.status[:40]}")
             continue
-        pts.sort(key=lambda s: s["heel_deg"])
-        ax.plot([s["heel_deg"] for s in pts], [s[q] for s in pts], styles[k % 4],
+        pts.sort(key=lambda s: s.heel_deg)
+        ax.plot([s.heel_deg for s in pts], [getattr(s, q) for s in pts], styles[k % 4],
                 marker=markers[k % 6], ms=3.5, lw=1.4, color=colour, label=lab,
                 mfc="none" if k % 2 else colour)  # fmt: skip
     ax.set_xlabel("heel (deg)")

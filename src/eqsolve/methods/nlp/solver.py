@@ -33,6 +33,7 @@ from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system, enclosed_volume
 from eqsolve.physics.wave import state_fields
+from eqsolve.results import BagState
 
 def wave_fields(problem, fg, hull_world, pose) -> dict:
     """The wave's fields of a state beneath a wave (physics.wave.state_fields: the
@@ -92,7 +93,7 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
                                 axial_stiffness(s.youngs_modulus, s.width, s.thickness), L0))
             for s, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)]
         rec["gas_pressure_multiplier_Pa"] = float(sol.lam_g[lay.vol_row] * W / bs.design_volume)
-        bags.append(rec)
+        bags.append(BagState.of(**rec))
     record = StateRecord(
         heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
         righting_moment_Nm=-sol.lam_g[0] * W if heeling_moment is None else heeling_moment,
@@ -195,10 +196,12 @@ class NLP(ContinuationMethod):
     def converged_outcome(self, attempt, heel_deg, wall_s):
         outcome, gm = state_outcome(self.solver, attempt.result, wall_s, heel_deg)
         t0 = time.perf_counter()
-        outcome.record.update(state_stability(self.solver, attempt.result))
+        outcome.record = outcome.record.with_fields(**state_stability(self.solver,
+                                                                      attempt.result))
         self.check_s = time.perf_counter() - t0
         if self.sensitivity:
-            outcome.record["sensitivity"] = state_sensitivities(self.solver, attempt.result)
+            outcome.record = outcome.record.with_fields(
+                sensitivity=state_sensitivities(self.solver, attempt.result))
         return outcome, gm
 
     def curve_settings(self) -> dict:
@@ -260,7 +263,8 @@ def solve_free(problem, settings, heeling_moment_Nm=0.0, progress=None,
         sol.iterations = iterations
         outcome = state_outcome(solver, sol, wall, heeling_moment=M_h)[0]
         # not checked: the heel is an unknown here, not imposed
-        outcome.record.update({**unchecked(), "refinement": no_refinement(), "branches": []})
+        outcome.record = outcome.record.with_fields(**unchecked(), refinement=no_refinement(),
+                                                    branches=[])
     if progress:
         progress(1, 1, outcome.record["heel_deg"])
     settings_out = {**stamped_settings(solver, build_s), "heeling_moment_Nm": M_h,

@@ -46,6 +46,7 @@ from eqsolve.physics.pose import trim_is_yaw
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system
+from eqsolve.results import BagState
 
 #: dt = STABILITY_FACTOR * 2 / omega_max (central differences are stable below 2 / omega).
 STABILITY_FACTOR = 0.8
@@ -336,8 +337,7 @@ class Relax(ContinuationMethod):
         heel, run = attempt.result
         rec = failed_record(heel_deg, wall_s, attempt.failure, self.problem,
                             run.total_steps or run.steps)
-        rec["stop"] = stop_record(run)
-        return StateOutcome(rec, {}, run.history)
+        return StateOutcome(rec.with_fields(stop=stop_record(run)), {}, run.history)
 
     def next_start(self, attempt):
         heel, run = attempt.result
@@ -404,7 +404,7 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
                     "contact_force_N": float(np.linalg.norm(cf)),
                     "contact_force_vector_N": [float(v) for v in cf],
                     "strap_tension_N": [float(v) for v in T]})
-        bags.append(rec)
+        bags.append(BagState.of(**rec))
     record = StateRecord(
         heel_deg=np.degrees(heel) if heel_deg is None else heel_deg,
         righting_moment_Nm=fr.heel_moment,
