@@ -75,8 +75,8 @@ def layout(obj):
 
 
 def assert_same_answers(got, want):
-    """The recorded document's layout exactly and its answers (M at every heel, the
-    summary's numbers) to 1e-4 of max |M|. Per-strap tensions and soft modes are left
+    """The recorded document's layout exactly and its answers (the heels, which
+    converged, M at every heel to 1e-4 of max |M|). Per-strap tensions and soft modes are left
     to the physics tests: on this barge's mirror-symmetric bags a strap pair can trade
     its loads between equally good equilibria as the last digits of the BLAS kernel
     change, and whether a state is re-solved through intermediate heels (the
