@@ -13,15 +13,7 @@ from eqsolve import InputError
 from eqsolve.report.figures import curve_figure
 from eqsolve.report.pdf import report_pdf
 from eqsolve.studies.limiting_cg import run_limiting_cg
-
-from conftest import DATA
-
-BARGE = DATA / "barge_two_spheres.toml"
-
-
-@pytest.fixture(scope="module")
-def barge():
-    return eqsolve.load_problem(BARGE)
+from generic import BARGE
 
 
 def solve(problem, **kw):

@@ -7,7 +7,6 @@ import contextlib
 import io
 import json
 import re
-from pathlib import Path
 
 import dataclasses
 
@@ -17,9 +16,7 @@ import pytest
 import eqsolve
 from eqsolve.api import validate_problem
 from eqsolve.report.files import flatten_record
-
-ROOT = Path(__file__).resolve().parents[1]
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
+from generic import BARGE, REPO
 
 
 def _blocks(text):
@@ -29,12 +26,12 @@ def _blocks(text):
 def test_the_worked_example_prints_what_the_page_says(monkeypatch):
     """docs/api.md: the example's code block run from the repository root gives the
     printed block below it, line for line."""
-    page = (ROOT / "docs" / "api.md").read_text()
+    page = (REPO / "docs" / "api.md").read_text()
     section = page[page.index("## A worked example"):]
     blocks = _blocks(section)
     code = next(b for lang, b in blocks if lang == "python")
     expected = next(b for lang, b in blocks if lang == "")
-    monkeypatch.chdir(ROOT)
+    monkeypatch.chdir(REPO)
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         exec(compile(code, "docs/api.md", "exec"), {})
@@ -83,7 +80,7 @@ def test_bad_arguments_raise_input_error_naming_the_argument(kwargs, field):
 
 def test_bundled_problem_is_the_repository_file():
     assert eqsolve.bundled_problem().sha256 == eqsolve.load_problem(
-        ROOT / "problems" / "ac313_1to5.toml").sha256  # fmt: skip
+        REPO / "problems" / "ac313_1to5.toml").sha256  # fmt: skip
 
 
 # ---- a Problem built in Python is validated as the file is
@@ -130,8 +127,8 @@ def test_a_problem_built_in_python_is_the_files_problem_and_solves_the_same():
     assert a.states[0]["righting_moment_Nm"] == b.states[0]["righting_moment_Nm"]
 
 
-@pytest.mark.parametrize("path", [BARGE, ROOT / "tests" / "data" / "plate_on_cylinder_bag.toml",
-                                  ROOT / "problems" / "ac313_1to5.toml"])  # fmt: skip
+@pytest.mark.parametrize("path", [BARGE, REPO / "tests" / "data" / "plate_on_cylinder_bag.toml",
+                                  REPO / "problems" / "ac313_1to5.toml"])  # fmt: skip
 def test_a_loaded_problem_validates_to_itself(path):
     problem = eqsolve.load_problem(path)
     assert validate_problem(problem) == problem

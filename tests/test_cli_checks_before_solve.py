@@ -5,10 +5,8 @@ import pytest
 
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.cli.common import join_heel_value
+from generic import BARGE
 
-from conftest import DATA
-
-BARGE = DATA / "barge_two_spheres.toml"
 
 CRITERIA = """\
 name = "an opening"

@@ -16,10 +16,9 @@ import pytest
 from eqsolve import interrupts
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.report import files
+from generic import BARGE, REPO
 
-from conftest import DATA, REPO
 
-BARGE = DATA / "barge_two_spheres.toml"
 ENV = {**os.environ, "PYTHONPATH": str(REPO / "src")}
 
 # Runs the command line with IPOPT's iteration callback wrapped: at its first call it

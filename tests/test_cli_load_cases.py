@@ -8,13 +8,14 @@ from pathlib import Path
 import pytest
 
 from eqsolve.cli import main
+from generic import BARGE
 
 
 @pytest.fixture
-def run(capsys, barge_path):
+def run(capsys):
     def run_cli(*args):
         method = [] if "--method" in args else ["--method", "drainage"]  # given once
-        rc = main([str(barge_path), *method, "--quiet", *args])
+        rc = main([str(BARGE), *method, "--quiet", *args])
         out, err = capsys.readouterr()
         return rc, out, err
 

@@ -31,73 +31,9 @@ from eqsolve.geometry.mesh import TriMesh
 from eqsolve.cli.progress import Progress
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-
-BOX_RIGID_BAGS = """\
-name = "box with two side bags"
-
-[environment]
-water_density = 1000.0
-
-[body]
-mass = 300.0
-center_of_gravity = [0.0, 0.0, 0.1]
-
-[body.hull]
-kind = "box"
-center = [0.0, 0.0, 0.0]
-size = [2.0, 1.0, 0.5]
-mesh_size = 0.25
-
-[[bag]]
-name = "port"
-kind = "cylinder"
-center = [0.0, -0.7, 0.0]
-axis = [1.0, 0.0, 0.0]
-radius = 0.2
-length = 1.6
-pressure = 20000.0
-mass = 1.0
-rigid = true
-mesh_size = 0.1
-
-[[bag]]
-name = "stbd"
-kind = "cylinder"
-center = [0.0, 0.7, 0.0]
-axis = [1.0, 0.0, 0.0]
-radius = 0.2
-length = 1.6
-pressure = 20000.0
-mass = 1.0
-rigid = true
-mesh_size = 0.1
-"""
+from generic import BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line
 
 # The same box with flexible bags (for the header text; solver and physics faked).
-BOX_FLEXIBLE_BAGS = (
-    BOX_RIGID_BAGS.replace(
-        "rigid = true",
-        "rigid = false\nyoungs_modulus = 83.0e9\npoisson_ratio = 0.3\nthickness = 0.0022",
-    )
-    + """
-[[strap]]
-bag = "port"
-anchor = [0.0, -0.45, 0.0]
-attach = [0.0, -0.5, 0.0]
-youngs_modulus = 3.0e9
-width = 0.075
-thickness = 0.002
-
-[[strap]]
-bag = "stbd"
-anchor = [0.0, 0.45, 0.0]
-attach = [0.0, 0.5, 0.0]
-youngs_modulus = 3.0e9
-width = 0.075
-thickness = 0.002
-"""
-)
-
 STATE_KEYS = {
     "heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m", "cg_world_m",
     "potential_J", "converged", "iterations", "wall_s", "residuals", "bags",
@@ -122,14 +58,6 @@ def box_file(tmp_path):
     p = tmp_path / "box.toml"
     p.write_text(BOX_RIGID_BAGS)
     return p
-
-
-def one_error_line(err: str):
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("eqsolve: error: "), err
-    assert "Traceback" not in err
-    return lines[0]
 
 
 # --------------------------------------------------------------------------- --heel

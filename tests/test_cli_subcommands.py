@@ -23,9 +23,7 @@ from eqsolve.methods import registry
 from eqsolve.model.loader import load_problem
 from eqsolve.report.document import build_document, jsonable
 
-from test_cli import BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line
-
-BARGE = Path(__file__).resolve().parent / "data" / "barge_two_spheres.toml"
+from generic import BARGE, BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line
 
 
 def bundled_bytes() -> bytes:

@@ -8,10 +8,8 @@ import json
 
 import pytest
 
-from conftest import DATA
 from eqsolve.cli import main as eqsolve_main
-
-BARGE = DATA / "barge_two_spheres.toml"
+from generic import BARGE
 
 
 def _run(capsys, argv):

@@ -25,6 +25,7 @@ from scipy.spatial.transform import Rotation
 from eqsolve.energy import membrane
 from eqsolve.energy import tension_field as tf
 from eqsolve.energy.common import with_derivatives
+from generic import BARGE, barge_problem
 
 E_Y, NU, T, EPS = 2.0e8, 0.3, 0.002, 1e-5
 A, B = 0.3, 0.2  # strip (right triangle legs), m
@@ -440,8 +441,6 @@ def test_inflated_sphere_grows_as_membrane_theory():
 
 # ---------------------------------------------------------------- the per-bag option
 
-BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
-
 
 def _barge_text(membrane_line: str) -> str:
     """The test barge with `membrane_line` added to its first bag table (both bags when
@@ -496,7 +495,7 @@ def test_barge_with_tension_field_equals_svk_while_taut_and_differs_when_it_wrin
     f.write_text(_barge_text('membrane = "tension-field"'))
     heels = [0.0, 10.0, 20.0]
     M = {}
-    for name, prob in (("svk", load_problem(BARGE)), ("tf", load_problem(f))):
+    for name, prob in (("svk", barge_problem()), ("tf", load_problem(f))):
         curve = nlp.solve_curve(prob, heels, {"sensitivity": False})
         assert all(s.record["converged"] for s in curve.states)
         M[name] = np.array([s.record["righting_moment_Nm"] for s in curve.states])

@@ -29,9 +29,7 @@ from eqsolve.geometry.primitives import sphere_mesh
 from eqsolve.geometry.surface_checks import MAX_ASPECT_RATIO, surface_problem
 from eqsolve.model.loader import load_problem
 from eqsolve.studies.study_file import load_base_problem
-
-DATA = Path(__file__).parent / "data"
-BARGE = DATA / "barge_two_spheres.toml"
+from generic import BARGE
 
 
 def cylinder_text() -> str:

@@ -17,7 +17,6 @@ import math
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -41,10 +40,9 @@ from eqsolve.geometry.sdf import blend_width, smooth_abs
 from eqsolve.model.loader import load_problem
 from eqsolve.model.problem import Bag, Hull
 from eqsolve.physics.pose import body_to_world
+from generic import BUNDLED, REPO, bundled_problem
 
-ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-NO_FENCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"  # the earlier bundled layout
+NO_FENCE = REPO / "problems" / "variants" / "ac313_1to5_no_fence.toml"  # the earlier bundled layout
 
 
 def _tm(mesh):
@@ -373,7 +371,7 @@ def bundled():
 
 
 def test_bundled_package_copy_is_identical():
-    pkg = ROOT / "src" / "eqsolve" / "problems" / "ac313_1to5.toml"
+    pkg = REPO / "src" / "eqsolve" / "problems" / "ac313_1to5.toml"
     assert pkg.read_bytes() == BUNDLED.read_bytes()
 
 
@@ -532,7 +530,7 @@ def no_fence():
 
 
 def test_bundled_tip_fence_keeps_the_paper_size(bundled):
-    load_problem(BUNDLED)  # the loader's checks pass (the test fixture skips them)
+    bundled_problem()  # the loader's checks pass (the test fixture skips them)
     hull = bundled.body.hull
     assert hull.fuselage.tip_fence == 1.0 and hull.fuselage.tip_fence_cut_radius > 0
     t = _closed_outward(hull_mesh(hull))
@@ -546,8 +544,8 @@ def test_bundled_tip_fence_keeps_the_paper_size(bundled):
 def test_bundled_file_is_the_no_fence_file_with_the_tip_fence():
     """problems/ac313_1to5.toml is what scripts/tip_fence_layout.py writes from the
     no-fence file (and the package copy the same)."""
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "tip_fence_layout.py"), "--check"],
-                       capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run([sys.executable, str(REPO / "scripts" / "tip_fence_layout.py"), "--check"],
+                       capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0, r.stdout + r.stderr
 
 

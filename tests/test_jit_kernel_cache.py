@@ -9,8 +9,8 @@ import os
 import stat
 import subprocess
 import sys
+from generic import DATA, REPO
 
-from conftest import DATA, REPO
 
 CHILD = """
 import sys

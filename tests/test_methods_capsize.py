@@ -1,8 +1,6 @@
 """The curve to 180 deg: the capsized-side summary, continuation through 90 deg, the
 adaptive continuation and its branch report."""
 
-import copy
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,10 +11,9 @@ from eqsolve.methods.skeleton import (ADAPT_MIN_STEP_DEG, Attempt, ContinuationM
                                       Measure)
 from eqsolve.model.loader import load_problem
 from eqsolve.report.stability import summary
+from generic import DATA, REPO
 
-DATA = Path(__file__).parent / "data"
-ROOT = Path(__file__).resolve().parents[1]
-NO_FENCE = ROOT / "problems" / "variants" / "ac313_1to5_no_fence.toml"
+NO_FENCE = REPO / "problems" / "variants" / "ac313_1to5_no_fence.toml"
 
 
 # ------------------------------------------------------------ the capsized-side summary
@@ -64,11 +61,6 @@ def test_capsized_equilibrium_at_the_last_heel_and_a_touch_of_zero():
     up = summary(HEELS[:3], [0.0, 0.2, 0.1], [True] * 3)["sides"]["positive"]
     assert up["capsized_equilibrium_heel_deg"] is None
     assert up["area_vanishing_to_capsized_m_rad"] is None
-
-
-@pytest.fixture(scope="module")
-def barge():
-    return load_problem(DATA / "barge_two_spheres.toml")
 
 
 def test_barge_floats_inverted_at_180_deg(barge):

@@ -8,7 +8,6 @@ symmetry; against the list formula of an off-centre weight; and the capsize reco
 when the moment exceeds the largest righting moment of the curve.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,22 +16,19 @@ from eqsolve.errors import InputError
 from eqsolve.methods import drainage, registry
 from eqsolve.methods.nlp import api as nlp
 from eqsolve.methods.skeleton import CAPSIZES
-from eqsolve.model.loader import load_problem
+from generic import barge_problem, bundled_problem
 
-ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
 NLP = {"sensitivity": False}
 
 
 @pytest.fixture(scope="module")
 def bundled_rigid():
-    return load_problem(BUNDLED).with_rigid_bags()
+    return bundled_problem().with_rigid_bags()
 
 
 @pytest.fixture(scope="module")
 def barge_rigid():
-    return load_problem(BARGE).with_rigid_bags()
+    return barge_problem().with_rigid_bags()
 
 
 def free(method, problem, moment=0.0):
@@ -154,7 +150,7 @@ def test_bundled_flexible_lists_from_the_cg_offset():
     """With flexible bags (nlp) the bundled model lists a little more than rigid (the
     bags give under the heel: measured -0.124 against -0.115 deg), and the imposed solve
     at that heel balances: M within 1e-6 of the upright M(0) it cancels."""
-    problem = load_problem(BUNDLED)
+    problem = bundled_problem()
     r = free("nlp", problem)
     rigid = free("drainage", problem.with_rigid_bags())
     assert r["converged"] and r["heel_free"]

@@ -1,6 +1,5 @@
 """The nlp method: rigid limit, M = dPi*/dphi, inflation, contact, the bundled model."""
 
-import dataclasses
 
 import casadi as ca
 import numpy as np
@@ -13,7 +12,7 @@ from eqsolve.energy.gas import gas_kernel
 from eqsolve.energy.hydrostatic import enclosed_volume_triangle_kernel
 from eqsolve.energy.membrane import svk_triangle_kernel
 from eqsolve.geometry.mesh import TriMesh
-from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
+from eqsolve.model.problem import Body, Environment, Hull, Problem
 from eqsolve.methods.nlp.assembly import AssembledNLP, ElementGroup
 from eqsolve.model.loader import load_problem
 from eqsolve.physics.system import System, build_system

@@ -5,22 +5,20 @@ except the single upright state of the last test.
 """
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
 from eqsolve.methods.nlp import api as nlp
-from eqsolve.model.loader import load_problem
+from generic import bundled_problem
 
-BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 HEELS = [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0, 60.0, 65.0, 70.0]
 
 
 @pytest.fixture(scope="module")
 def problem():
-    return load_problem(BUNDLED)
+    return bundled_problem()
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,6 @@ Venant-Kirchhoff default and the tension-field membrane (docs/tension-field.md),
 energy must give the same physics wherever it applies."""
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,14 +14,7 @@ import pytest
 from eqsolve.methods import drainage
 from eqsolve.methods.nlp import api as nlp
 from eqsolve.model.loader import load_problem
-
-ROOT = Path(__file__).resolve().parents[1]
-BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
-
-
-@pytest.fixture(scope="module")
-def barge():
-    return load_problem(BARGE)
+from generic import BARGE, REPO
 
 
 @pytest.fixture(scope="module", params=["svk", "tension-field"])
@@ -238,7 +230,7 @@ def test_chain_rule_element_hessians_equal_casadi_hessian_of_the_composition(bar
     from eqsolve.methods.nlp.model import EquilibriumNLP
     from eqsolve.physics.system import build_system
 
-    bundled = load_problem(ROOT / "problems" / "ac313_1to5.toml")
+    bundled = load_problem(REPO / "problems" / "ac313_1to5.toml")
     rng = np.random.default_rng(5)
     checked = set()
     for prob in (barge, bundled):

@@ -16,7 +16,6 @@ two flexible curves).
 from __future__ import annotations
 
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +27,7 @@ from eqsolve.geometry import hull_grid_implicit, hull_has_implicit, hull_mesh
 from eqsolve.methods import registry
 from eqsolve.model.loader import load_problem
 
-sys.path.insert(0, str(Path(__file__).parent))
-import test_contact_plate as plate_case  # noqa: E402
+from generic import PLATE, bundled_problem, plate_contact, with_bag_mesh
 
 
 def as_mesh_hull(problem, folder, mesh_size=None, resolution=None):
@@ -46,9 +44,9 @@ def as_mesh_hull(problem, folder, mesh_size=None, resolution=None):
 
 @pytest.fixture(scope="module")
 def plate_pair(tmp_path_factory):
-    p = plate_case.with_bag_mesh(load_problem(plate_case.PLATE), 0.15)
+    p = with_bag_mesh(load_problem(PLATE), 0.15)
     pm = as_mesh_hull(p, tmp_path_factory.mktemp("plate"), mesh_size=0.1, resolution=0.05)
-    return plate_case.plate_contact(p), plate_case.plate_contact(pm), pm
+    return plate_contact(p), plate_contact(pm), pm
 
 
 def test_mesh_hull_has_a_sampled_implicit(plate_pair):
@@ -106,7 +104,7 @@ def test_the_implicit_is_cached_on_disk_per_content_and_spacing(tmp_path, monkey
     monkeypatch.setenv("EQSOLVE_CACHE", str(tmp_path / "cache"))
     ball = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
     ball.export(tmp_path / "ball.stl")
-    hull = load_problem(plate_case.PLATE).body.hull
+    hull = load_problem(PLATE).body.hull
     hull = dataclasses.replace(hull, kind="mesh", file=tmp_path / "ball.stl", scale=1.0,
                                center=None, size=None, contact_resolution=0.05)
     mesh_file._implicit.cache_clear()
@@ -127,14 +125,14 @@ def test_the_implicit_is_cached_on_disk_per_content_and_spacing(tmp_path, monkey
 
 
 @pytest.mark.slow
-def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path, bundled_path):
+def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path):
     """The bundled model at hull mesh_size 0.025 on its parametric fuselage and on that
     fuselage written out as an STL (45,210 triangles) and read back as a mesh hull: the
     flexible curve 0:10:60 within 2 % of max |M|, every state converged, the same bags
     in contact (benchmarks/mesh_hull_contact.py measures it and the implicit)."""
     import eqsolve
 
-    base = load_problem(bundled_path)
+    base = bundled_problem()
     base = dataclasses.replace(base, body=dataclasses.replace(
         base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
     stl = as_mesh_hull(base, tmp_path)
@@ -176,8 +174,8 @@ def test_relax_on_the_stl_hull_matches_the_box(plate_pair):
 
     box, _, pm = plate_pair
     p = dataclasses.replace(pm, body=dataclasses.replace(pm.body, hull=load_problem(
-        plate_case.PLATE).body.hull))
-    p = plate_case.with_bag_mesh(p, 0.15)
+        PLATE).body.hull))
+    p = with_bag_mesh(p, 0.15)
     a = eqsolve.solve(p, heels="0", method="relax", criteria=None).states[0]
     b = eqsolve.solve(pm, heels="0", method="relax", criteria=None).states[0]
     assert a["converged"] and b["converged"]

@@ -1,17 +1,14 @@
 """pitch_deg on every state, and the nlp second-order check (stable, min_curvature)."""
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
 from eqsolve.methods.skeleton import StateRecord, pitch_deg
-from eqsolve.model.loader import load_problem
 from eqsolve.physics.pose import body_to_world, rotation
-
-DATA = Path(__file__).parent / "data"
+from generic import barge_problem
 
 
 def _record(heel_deg, trim_deg):
@@ -59,7 +56,7 @@ def test_drainage_pitch_of_a_barge_trimmed_by_its_cg():
     """The barge's CG moved 0.3 m aft (to larger x, the tail): the tail sinks, so the
     nose rises and pitch is positive; at every heel pitch is the rise of the body's x
     axis in the solved pose, and at 90 deg it is 0."""
-    prob = load_problem(DATA / "barge_two_spheres.toml")
+    prob = barge_problem()
     x, y, z = prob.body.center_of_gravity
     prob = dataclasses.replace(
         prob, body=dataclasses.replace(prob.body, center_of_gravity=(x + 0.3, y, z)))
@@ -151,7 +148,7 @@ def test_rigid_box_trim_curvature_by_hand(KG, stable):
 def _barge_states(heels):
     from eqsolve.methods.nlp.solver import NLP
 
-    m = NLP(load_problem(DATA / "barge_two_spheres.toml"), {"sensitivity": False})
+    m = NLP(barge_problem(), {"sensitivity": False})
     start, out = m.upright(), []
     for heel in heels:
         a = m.solve_state(np.radians(heel), start)
@@ -180,7 +177,7 @@ def test_barge_at_10_deg_is_a_strict_minimum():
 def test_nlp_records_carry_stable_and_min_curvature():
     from eqsolve.methods.nlp import api as nlp
 
-    curve = nlp.solve_curve(load_problem(DATA / "barge_two_spheres.toml"), [10.0],
+    curve = nlp.solve_curve(barge_problem(), [10.0],
                             {"sensitivity": False})
     r = curve.states[0].record
     assert r["stable"] is True and r["min_curvature"] > 0

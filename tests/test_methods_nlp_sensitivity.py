@@ -19,8 +19,8 @@ from eqsolve.methods.nlp.solver import NLPSolver
 from eqsolve.model.loader import load_problem
 from eqsolve.methods.nlp.sensitivity import kkt_derivatives, parameter_jacobians, state_sensitivities
 from eqsolve.physics.system import build_system
+from generic import BUNDLED, box_toml, bundled_problem
 
-BUNDLED = Path(__file__).resolve().parents[1] / "problems" / "ac313_1to5.toml"
 RTOL = 0.01
 # Finite differences need converged re-solves: IPOPT's "acceptable" exit (tol 1e-8,
 # which the curve solver allows) leaves errors of the order of a 1 Pa step's effect.
@@ -28,40 +28,6 @@ TIGHT = {"ipopt.acceptable_iter": 0, "ipopt.max_iter": 1000}
 # |dM/dp_j| * scale_j below this many N m (for the step over the parameter's own value:
 # 100 % of a pressure, 1 kg, 1 m of CG height) is negligible: 1e-6 of the weight in m.
 NEGLIGIBLE_GZ = 1e-6
-
-
-def box_toml(mesh_bag=0.12, pressure=20000.0, rigid=False, youngs_modulus=5.0e9) -> str:
-    """A 2 x 1 x 0.5 m box (250 kg) on two flexible cylinder bags (r 0.15 m, 1.2 m long),
-    each 0.03 m off a side wall at its design shape and held by four straps: two from
-    the wall above it, two from below (taut and unstressed at the design shape), so that
-    buoyancy presses it on the wall and every rigid motion of the bag is restrained."""
-    lines = [
-        'name = "box on two flexible bags"', "[environment]", "water_density = 1000.0",
-        "[body]", "mass = 250.0", "center_of_gravity = [0.02, 0.01, 0.05]",
-        "[body.hull]", 'kind = "box"', "center = [0.0, 0.0, 0.0]", "size = [2.0, 1.0, 0.5]",
-        "mesh_size = 0.25",
-    ]  # fmt: skip
-    r, zc, c = 0.15, -0.12, np.sqrt(0.5)
-    straps = []
-    for name, sy in (("port", -1), ("stbd", 1)):
-        yc = sy * 0.68
-        lines += [
-            "[[bag]]", f'name = "{name}"', 'kind = "cylinder"', f"center = [0.0, {yc}, {zc}]",
-            "axis = [1.0, 0.0, 0.0]", f"radius = {r}", "length = 1.2",
-            f"pressure = {pressure}", "mass = 0.5", f"rigid = {str(rigid).lower()}",
-            f"youngs_modulus = {youngs_modulus}", "poisson_ratio = 0.3",
-            "thickness = 0.0022", f"mesh_size = {mesh_bag}",
-        ]  # fmt: skip
-        for xs in (-1, 1):
-            for up, za in ((1, 0.06), (-1, -0.2)):
-                att = (xs * 0.45, yc - sy * r * c, zc + up * r * c)
-                straps += [
-                    "[[strap]]", f'bag = "{name}"', f"anchor = [{xs * 0.5}, {sy * 0.5}, {za}]",
-                    "attach = [{:.6f}, {:.6f}, {:.6f}]".format(*att),
-                    "youngs_modulus = 3.0e9", "width = 0.075", "thickness = 0.002",
-                    "mass = 0.003",
-                ]  # fmt: skip
-    return "\n".join(lines + straps) + "\n"
 
 
 def box_problem(tmp_dir, **kw):
@@ -262,7 +228,7 @@ def test_cg_height_derivative_is_minus_weight_sin_heel(which, request):
 
 def test_rigid_bundled_model_matches_central_differences():
     """The bundled model with rigid bags (full meshes: three unknowns)."""
-    prob = load_problem(BUNDLED).with_rigid_bags()
+    prob = bundled_problem().with_rigid_bags()
     curve = Curve(prob, [10.0, 30.0, 60.0])
     assert check_against_fd(curve, prob, [10.0, 30.0, 60.0]) == 6
     s = state_sensitivities(curve.solver, curve.states[30.0])

@@ -14,11 +14,10 @@ import numpy as np
 import pytest
 import scipy.sparse as sps
 
-from conftest import DATA, REPO
 from eqsolve.methods.nlp import ldl
 from eqsolve.methods.nlp.stability import (STABLE_TOL, active_system, negative_curvatures,
                                            reduced_hessian_dense, state_stability, verdict)
-from eqsolve.model.loader import load_problem
+from generic import REPO, barge_nlp_states, bundled_problem
 
 N = 600  # above ldl.DENSE_MAX: these go through MUMPS
 
@@ -94,23 +93,9 @@ def test_verdict_on_a_known_reduced_spectrum(case):
     assert negative_curvatures(H, JA) == (2 if case == "negative" else 0)
 
 
-def _barge_states(heels):
-    from eqsolve.methods.nlp.solver import NLP
-
-    m = NLP(load_problem(DATA / "barge_two_spheres.toml"), {"sensitivity": False})
-    start = m.upright()
-    out = [start]
-    for heel in heels:
-        a = m.solve_state(np.radians(heel), start)
-        assert a.converged
-        start = a.result
-        out.append(start)
-    return m, out
-
-
 @pytest.fixture(scope="module")
 def barge_states():
-    return _barge_states([10.0, 20.0])
+    return barge_nlp_states([10.0, 20.0])
 
 
 def test_barge_verdicts_agree_with_the_dense_spectrum_and_repeat_bit_for_bit(barge_states):
@@ -172,9 +157,9 @@ _CHILD = """
 import json, sys
 import numpy as np
 sys.path.insert(0, {tests!r})
-from test_verdict import _barge_states
+from generic import barge_nlp_states
 from eqsolve.methods.nlp.stability import state_stability
-m, sols = _barge_states([10.0])
+m, sols = barge_nlp_states([10.0])
 print(json.dumps([state_stability(m.solver, s) for s in sols]))
 """
 
@@ -215,14 +200,14 @@ def _certify(m, sol, rel=1e-3):
 
 
 @pytest.mark.slow
-def test_bundled_0_5_90_has_a_verdict_at_every_state(bundled_path):
+def test_bundled_0_5_90_has_a_verdict_at_every_state():
     """The bundled 0:5:90 as `eqsolve` runs it (adaptive continuation on): every state
     converged has stable true or false, never null; at 10, 15, 40 and 90 deg (null before
     the exact inertia) the inertia of two shifted KKT matrices brackets min_curvature as
     the smallest eigenvalue."""
     from eqsolve.methods.nlp.solver import NLP
 
-    m = NLP(load_problem(bundled_path), {"sensitivity": False})
+    m = NLP(bundled_problem(), {"sensitivity": False})
     heels = list(np.arange(0.0, 91.0, 5.0))
     curve = m.solve_curve(heels)
     recs = [o.record for o in curve.states]

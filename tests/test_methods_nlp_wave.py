@@ -1,7 +1,6 @@
 """nlp beneath a regular wave: the triangle kernel against the exact integration, nlp
 against drainage on rigid bags, M = dPi*/dheel on flexible bags, relax refusing."""
 
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -11,12 +10,11 @@ from eqsolve.energy.wave import wave_triangle_kernel
 from eqsolve.errors import InputError
 from eqsolve.geometry.primitives import sphere_mesh
 from eqsolve.methods import registry
-from eqsolve.model.loader import load_problem
 from eqsolve.physics import hydrostatics as hs
 from eqsolve.physics.pose import rotation
 from eqsolve.physics.wave import Wave, triangle_integrals
+from generic import barge_problem
 
-DATA = Path(__file__).parent / "data"
 RHO_G = 1025.0 * 9.80665
 
 
@@ -62,8 +60,8 @@ def test_kernel_gradient_is_the_wave_pressure():
     np.testing.assert_allclose(Mk, M, atol=1e-6 * np.abs(F).max())
 
 
-def barge(rigid, wave=(0.3, 4.0, 60.0, 0.5)):
-    p = load_problem(DATA / "barge_two_spheres.toml").with_wave(*wave)
+def barge_in_wave(rigid, wave=(0.3, 4.0, 60.0, 0.5)):
+    p = barge_problem().with_wave(*wave)
     return p.with_rigid_bags() if rigid else p
 
 
@@ -72,7 +70,7 @@ def test_nlp_equals_drainage_on_rigid_bags_in_a_wave():
     (nested 1-D solves on the exact numpy integration) and nlp (IPOPT on the kernels).
     The hull's 25 cm triangles in a 4 m wave leave the kernel's quadrature a relative
     1e-5 of the largest moment (measured 1.6e-5 at 0-30 deg): the tolerance is 5e-5."""
-    prob = barge(rigid=True)
+    prob = barge_in_wave(rigid=True)
     heels = [10.0, 30.0]
     d = registry.solve_curve(prob, heels, "drainage").states
     n = registry.solve_curve(prob, heels, "nlp").states
@@ -95,13 +93,13 @@ def test_flexible_moment_is_derivative_of_potential_in_a_wave():
     tolerance is the potential's own precision at IPOPT's tolerance (the calm-water
     test of the same barge needs 2e-3; measured 1.8e-4 in this wave, 2.0e-4 in calm
     water)."""
-    prob = barge(rigid=False)
+    prob = barge_in_wave(rigid=False)
     curve = registry.solve_curve(prob, [19.5, 20.0, 20.5], "nlp").states
     assert all(s.record["converged"] for s in curve)
     P = [s.record["potential_J"] for s in curve]
     dP = (P[2] - P[0]) / np.radians(1.0)
     assert curve[1].record["righting_moment_Nm"] == pytest.approx(dP, rel=1e-3)
-    calm = registry.solve_curve(load_problem(DATA / "barge_two_spheres.toml"), [20.0],
+    calm = registry.solve_curve(barge_problem(), [20.0],
                                 "nlp").states[0]
     # the wave changes the answer well beyond that tolerance
     assert abs(calm.record["righting_moment_Nm"] - curve[1].record["righting_moment_Nm"]) \
@@ -111,4 +109,4 @@ def test_flexible_moment_is_derivative_of_potential_in_a_wave():
 def test_relax_refuses_a_wave():
     """relax has no wave model: it refuses, naming itself, rather than solve calm water."""
     with pytest.raises(InputError, match="method relax cannot solve in a wave"):
-        registry.solve_curve(barge(rigid=False), [0.0], "relax")
+        registry.solve_curve(barge_in_wave(rigid=False), [0.0], "relax")

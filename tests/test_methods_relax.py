@@ -10,29 +10,24 @@ Long runs carry the `slow` marker (`make test-slow`).
 import csv
 import dataclasses
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
 from eqsolve.methods.relax import api as relax
-from eqsolve.methods.drainage import RigidFloat
 from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.membrane import svk_forces
 from eqsolve.geometry import hull_phi_numpy
 from eqsolve.heels import parse_heels
 from eqsolve.model.problem import Body, Environment, Hull, Problem
 from eqsolve.physics.pose import rotation
-from eqsolve.model.loader import load_problem
 from eqsolve.methods.relax.kernels import BagFaceForces, HingeForces, HullImplicit
 from eqsolve.methods.relax.model import RIGID_PRESSURE_SUBDIVISION, midpoint_subdivision
 from eqsolve.physics.system import build_system
+from generic import REPO, bundled_problem
 
-ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
-RESULTS = ROOT / "results" / "relax"
+RESULTS = REPO / "results" / "relax"
 
 
 def remeshed(problem, hull=None, bags=None):
@@ -52,17 +47,12 @@ def moments(curve):
 
 @pytest.fixture(scope="module")
 def bundled():
-    return load_problem(BUNDLED)
+    return bundled_problem()
 
 
 @pytest.fixture(scope="module")
 def bundled_rigid(bundled):
     return bundled.with_rigid_bags()
-
-
-@pytest.fixture(scope="module")
-def barge():
-    return load_problem(BARGE)
 
 
 # ---------------------------------------------------------------- the kernels
@@ -313,7 +303,7 @@ def test_settings_stamp_damping_and_step(damping_runs):
     assert s["damping_Pa_s_per_m"] == s["critical_damping_Pa_s_per_m"] > 0
     assert s["damping_ratio"] == 1.0
     # c_cr = 2 sqrt(rho g A_wp m) / A_total, m the total mass (docs/relax.md)
-    prob = load_problem(BUNDLED)
+    prob = bundled_problem()
     k = prob.environment.water_density * prob.environment.gravity
     expect = 2 * np.sqrt(k * s["critical_waterplane_area_m2"] * prob.total_mass)
     assert s["critical_damping_Pa_s_per_m"] * s["damped_area_m2"] == pytest.approx(expect)
@@ -598,7 +588,7 @@ def test_uniform_pressure_error_shrinks_with_refinement(bundled):
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
-        "relax_mesh_refinement", ROOT / "benchmarks" / "relax_mesh_refinement.py")
+        "relax_mesh_refinement", REPO / "benchmarks" / "relax_mesh_refinement.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     sizes = [0.1, 0.05, 0.025]

@@ -18,28 +18,27 @@ import dataclasses
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import eqsolve
 from eqsolve.model.loader import load_problem
+from generic import BUNDLED, REPO
 
-ROOT = Path(__file__).resolve().parents[1]
-EXAMPLE = ROOT / "problems" / "examples" / "cad_aircraft" / "aircraft.toml"
+EXAMPLE = REPO / "problems" / "examples" / "cad_aircraft" / "aircraft.toml"
 
 
 @pytest.fixture(scope="module")
-def pair(bundled_path):
-    base = load_problem(bundled_path)
+def pair():
+    base = load_problem(BUNDLED)
     base = dataclasses.replace(base, body=dataclasses.replace(
         base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
     return base, load_problem(EXAMPLE)
 
 
 def test_the_files_are_what_the_script_writes():
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "cad_example.py"), "--check"],
+    r = subprocess.run([sys.executable, str(REPO / "scripts" / "cad_example.py"), "--check"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
 

@@ -30,8 +30,8 @@ from eqsolve.cli import main as cli_main
 from eqsolve.errors import InputError
 from eqsolve.model.loader import load_problem
 from eqsolve.physics.acceptance import FORCE_RTOL
+from generic import DATA
 
-DATA = Path(__file__).parent / "data"
 SOURCES = {p.name: p.read_text() for p in (DATA / "barge_two_spheres.toml",
                                            DATA / "plate_on_cylinder_bag.toml")}  # fmt: skip
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,10 +21,7 @@ from eqsolve.methods.registry import solve_curve
 from eqsolve.model.buoyancy import design_volumes, reserve_buoyancy
 from eqsolve.model.checks import check_physics
 from eqsolve.model.loader import load_problem
-
-ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
+from generic import BARGE, BUNDLED
 
 
 # --------------------------------------------------------------------------- helpers

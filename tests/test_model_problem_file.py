@@ -12,7 +12,6 @@ import copy
 import dataclasses
 import hashlib
 import inspect
-import json
 import math
 import re
 from pathlib import Path
@@ -27,93 +26,15 @@ from eqsolve.model.checks import check_physics
 from eqsolve.errors import InputError
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Problem, Strap
 from eqsolve.model.loader import load_problem
-
-REPO = Path(__file__).resolve().parents[1]
+from generic import REPO, cylinder_barge, write_problem
 
 
 # --------------------------------------------------------------------------- helpers
 
 
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)  # nan and inf are TOML too
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(v)
-
-
-def dumps(data: dict, prefix: str = "") -> str:
-    """TOML text for a dict of scalars, tables and arrays of tables (tests only)."""
-    lines, later = [], []
-    for key, value in data.items():
-        name = f"{prefix}.{key}" if prefix else key
-        if isinstance(value, dict):
-            later.append(f"\n[{name}]\n" + dumps(value, name))
-        elif isinstance(value, list) and value and all(isinstance(x, dict) for x in value):
-            later.extend(f"\n[[{name}]]\n" + dumps(x, name) for x in value)
-        else:
-            lines.append(f"{key} = {_toml_value(value)}")
-    return "\n".join(lines) + "\n" + "".join(later)
-
-
-def barge() -> dict:
-    """A box barge with a flexible cylinder bag along each side, two straps per bag."""
-    bag = {
-        "kind": "cylinder",
-        "axis": [1.0, 0.0, 0.0],
-        "radius": 0.25,
-        "length": 2.0,
-        "pressure": 20000.0,
-        "mass": 5.0,
-        "youngs_modulus": 1.0e9,
-        "poisson_ratio": 0.3,
-        "thickness": 0.002,
-        "mesh_size": 0.1,
-    }
-    straps = []
-    for name, side in (("port", -1.0), ("starboard", 1.0)):
-        for x in (-0.5, 0.5):
-            straps.append(
-                {
-                    "bag": name,
-                    "anchor": [x, side * 1.0, 0.0],  # on the hull's side face
-                    "attach": [x, side * 1.05, 0.0],  # on the bag's inner generator
-                    "youngs_modulus": 3.0e9,
-                    "width": 0.075,
-                    "thickness": 0.002,
-                    "mass": 0.01,
-                }
-            )
-    return {
-        "name": "box barge",
-        "body": {
-            "mass": 2000.0,
-            "center_of_gravity": [0.0, 0.0, -0.1],
-            "hull": {"kind": "box", "center": [0, 0, 0], "size": [4, 2, 1], "mesh_size": 0.25},
-        },
-        "bag": [
-            dict(bag, name="port", center=[0.0, -1.3, 0.0]),
-            dict(bag, name="starboard", center=[0.0, 1.3, 0.0]),
-        ],
-        "strap": straps,
-    }
-
-
-def write(tmp_path: Path, data: dict | str, name: str = "problem.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(data if isinstance(data, str) else dumps(data), encoding="utf-8")
-    return path
-
-
 def error_of(tmp_path: Path, data, field: str, *, check: bool = True) -> InputError:
     """Load `data`, require an InputError naming `field`, and return it."""
-    path = write(tmp_path, data)
+    path = write_problem(tmp_path, data)
     with pytest.raises(InputError) as info:
         load_problem(path, check=check)
     err = info.value
@@ -124,7 +45,7 @@ def error_of(tmp_path: Path, data, field: str, *, check: bool = True) -> InputEr
 
 
 def edited(edit) -> dict:
-    data = barge()
+    data = cylinder_barge()
     edit(data)
     return data
 
@@ -147,10 +68,10 @@ def _mesh_barge(tmp_path, **kwargs) -> dict:
 
 
 def test_valid_file_loads_into_exact_values_with_defaults(tmp_path):
-    data = barge()
+    data = cylinder_barge()
     data["bag"][1]["axis"] = [2.0, 0.0, 0.0]  # normalised on load
     data["strap"][3]["length"] = 0.2  # slack: a rest length longer than the gap is fine
-    path = write(tmp_path, data)
+    path = write_problem(tmp_path, data)
     p = load_problem(path)
 
     assert p.environment == Environment(1025.0, 9.80665, 101325.0)
@@ -184,13 +105,13 @@ def test_valid_file_loads_into_exact_values_with_defaults(tmp_path):
 
 
 def test_optional_fields_and_additions_load(tmp_path):
-    data = barge()
+    data = cylinder_barge()
     data["description"] = "free text"
     data["environment"] = {"water_density": 1000, "gravity": 9.81, "atmospheric_pressure": 1e5}
     data["body"]["inertia"] = [[500.0, 0, 10.0], [0, 2000.0, 0], [10.0, 0, 2000.0]]
     data["bag"][0].update(gas="adiabatic", heat_capacity_ratio=1.3)
     data["strap"][0]["length"] = 0.06
-    p = load_problem(write(tmp_path, data))
+    p = load_problem(write_problem(tmp_path, data))
     assert p.description == "free text"
     assert p.environment == Environment(1000.0, 9.81, 1e5)
     assert p.body.inertia == ((500.0, 0.0, 10.0), (0.0, 2000.0, 0.0), (10.0, 0.0, 2000.0))
@@ -200,12 +121,12 @@ def test_optional_fields_and_additions_load(tmp_path):
 
 
 def test_rigid_bag_needs_no_material_and_no_strap(tmp_path):
-    data = barge()
+    data = cylinder_barge()
     data["strap"] = [s for s in data["strap"] if s["bag"] == "starboard"]
     for key in ("youngs_modulus", "poisson_ratio", "thickness"):
         del data["bag"][0][key]
     data["bag"][0]["rigid"] = True
-    p = load_problem(write(tmp_path, data))
+    p = load_problem(write_problem(tmp_path, data))
     assert p.bags[0].rigid and p.bags[0].youngs_modulus is None
     assert p.bags[0].poisson_ratio is None and p.bags[0].thickness is None
 
@@ -214,7 +135,7 @@ def test_paths_are_relative_to_the_problem_file(tmp_path, monkeypatch):
     sub = tmp_path / "case"
     sub.mkdir()
     data = _mesh_barge(sub)
-    path = write(sub, data)
+    path = write_problem(sub, data)
     monkeypatch.chdir(tmp_path)
     p = load_problem(Path("case") / "problem.toml")
     assert p.file == path.resolve()
@@ -222,14 +143,14 @@ def test_paths_are_relative_to_the_problem_file(tmp_path, monkeypatch):
 
 
 def test_check_physics_after_overrides(tmp_path):
-    data = barge()
+    data = cylinder_barge()
     data["strap"] = [s for s in data["strap"] if s["bag"] == "starboard"]
-    p = load_problem(write(tmp_path, data), check=False)
+    p = load_problem(write_problem(tmp_path, data), check=False)
     check_physics(p.with_rigid_bags())  # --rigid: the unstrapped bag is fine now
     with pytest.raises(InputError) as info:
         check_physics(p)
     assert info.value.field == "bag[0]"
-    full = load_problem(write(tmp_path, barge(), "full.toml"))
+    full = load_problem(write_problem(tmp_path, cylinder_barge(), "full.toml"))
     with pytest.raises(InputError) as info:
         slack = dataclasses.replace(full.bags[0], pressure=0.0)  # with_pressure refuses 0 itself
         check_physics(dataclasses.replace(full, bags=(slack,) + full.bags[1:]))
@@ -249,13 +170,13 @@ def test_fuselage_hull_fields_are_those_of_fuselage_params(tmp_path):
     fields = dataclasses.fields(params)
     hull = {"kind": "fuselage", "mesh_size": 0.05}
     data = edited(lambda d: d["body"].update(hull=hull))
-    p = load_problem(write(tmp_path, data), check=False)
+    p = load_problem(write_problem(tmp_path, data), check=False)
     assert p.body.hull == Hull(kind="fuselage", mesh_size=0.05, fuselage=params())
 
     first = fields[0]
     default = getattr(params(), first.name)
     given = list(default) if isinstance(default, tuple) else default
-    p = load_problem(write(tmp_path, edited(
+    p = load_problem(write_problem(tmp_path, edited(
         lambda d: d["body"].update(hull=dict(hull, **{first.name: given})))), check=False)
     assert getattr(p.body.hull.fuselage, first.name) == default
 
@@ -446,7 +367,7 @@ def test_unknown_bag_kind(tmp_path):
 def test_mesh_hull_loads(tmp_path):
     data = _mesh_barge(tmp_path)
     data["body"]["hull"]["scale"] = 1
-    p = load_problem(write(tmp_path, data))
+    p = load_problem(write_problem(tmp_path, data))
     assert p.body.hull == Hull(kind="mesh", file=(tmp_path / "hull.stl").resolve(), scale=1.0)
 
 
@@ -499,11 +420,11 @@ def test_bag_touching_the_hull_is_fine(tmp_path):
     for s in data["strap"][:2]:
         s["attach"] = [s["anchor"][0], -1.0, 0.0]
         s["length"] = 0.05
-    load_problem(write(tmp_path, data))
+    load_problem(write_problem(tmp_path, data))
 
 
 def test_two_bags_intersecting(tmp_path):
-    data = barge()
+    data = cylinder_barge()
     data["bag"][1]["center"] = [0.5, -1.4, 0.0]
     err = error_of(tmp_path, data, "bag[1].center")
     assert "'starboard'" in err.message and "'port'" in err.message
@@ -514,7 +435,8 @@ def test_strap_anchor_inside_the_hull(tmp_path):
     err = error_of(tmp_path, data, "strap[0].anchor")
     assert "100.0 mm inside" in err.message
     # a few mm inside the skin is the skin
-    load_problem(write(tmp_path, edited(lambda d: d["strap"][0].update(anchor=[-0.5, -0.997, 0]))))
+    skin = edited(lambda d: d["strap"][0].update(anchor=[-0.5, -0.997, 0]))
+    load_problem(write_problem(tmp_path, skin))
 
 
 def test_strap_attach_off_the_bag(tmp_path):
@@ -544,19 +466,19 @@ def test_errors_are_input_errors_only(tmp_path):
     rng = np.random.default_rng(7)
     junk = ["x", True, [1, 2], {"a": 1}, -1.0, math.nan, [[1]], 0]
     for _ in range(60):
-        data = copy.deepcopy(barge())
+        data = copy.deepcopy(cylinder_barge())
         section = [data, data["body"], data["body"]["hull"], data["bag"][0], data["strap"][0]]
         table = section[rng.integers(len(section))]
         key = list(table)[rng.integers(len(table))]
         table[key] = junk[rng.integers(len(junk))]
         try:
-            load_problem(write(tmp_path, data))
+            load_problem(write_problem(tmp_path, data))
         except InputError:
             pass
 
 
 def test_problem_dataclass_roundtrip_shape(tmp_path):
-    p = load_problem(write(tmp_path, barge()))
+    p = load_problem(write_problem(tmp_path, cylinder_barge()))
     assert isinstance(p, Problem)
     assert p.straps_of("port") == p.straps[:2]
 
@@ -565,7 +487,7 @@ def test_docs_example_loads(tmp_path):
     """The example of docs/file-format.md loads; it pins the total mass, 2010.01 kg."""
     text = (REPO / "docs" / "file-format.md").read_text(encoding="utf-8")
     example = text.split("## Example")[1].split("```toml\n")[1].split("```")[0]
-    p = load_problem(write(tmp_path, example))
+    p = load_problem(write_problem(tmp_path, example))
     assert p.total_mass == pytest.approx(2010.01, abs=1e-9)
     assert p.bags[1].rigid and p.straps[0].length == pytest.approx(0.05, abs=1e-12)
 

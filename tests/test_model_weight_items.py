@@ -10,7 +10,6 @@ Each bad input is one `eqsolve: error:` line naming the file (or option) and fie
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,9 +21,8 @@ from eqsolve.model.loader import load_problem
 from eqsolve.model.problem import WeightItem, sum_items
 from eqsolve.studies.grid import _task, solve_case
 from eqsolve.studies.study_file import apply_parameters, load_study
+from generic import BARGE
 
-DATA = Path(__file__).parent / "data"
-BARGE = DATA / "barge_two_spheres.toml"
 SINGLE = """[body]
 mass = 560.0
 center_of_gravity = [2.0, 0.0, 0.05]

@@ -16,10 +16,8 @@ from eqsolve.cli import main as eqsolve_main
 from eqsolve.errors import InputError
 from eqsolve.report.criteria import load_criteria
 from eqsolve.studies.study_file import MAX_CASES, load_study
+from generic import BARGE, REPO
 
-from conftest import DATA, REPO
-
-BARGE = DATA / "barge_two_spheres.toml"
 
 CRITERIA = """\
 name = "one area"

@@ -20,10 +20,9 @@ from eqsolve.cli import main as eqsolve_main
 from eqsolve.errors import InputError
 from eqsolve.report.criteria import CriteriaSet, load_criteria
 from eqsolve.studies.study_file import Study, load_study
+from generic import BARGE, REPO
 
-from conftest import DATA, REPO
 
-BARGE = DATA / "barge_two_spheres.toml"
 CRITERIA = (REPO / "src" / "eqsolve" / "criteria" / "imo-2008-is-2.2.toml").read_text()
 STUDY = f"""\
 name = "grid"

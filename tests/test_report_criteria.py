@@ -20,7 +20,6 @@ import pytest
 
 from eqsolve.errors import InputError
 from eqsolve.methods.registry import solve_curve
-from eqsolve.model.loader import load_problem
 from eqsolve.model.problem import Opening
 from eqsolve.physics.pose import body_to_world
 from eqsolve.report.criteria import (
@@ -31,22 +30,21 @@ from eqsolve.report.criteria import (
     parse_criteria,
 )
 from eqsolve.report.document import build_document
+from generic import REPO, barge_problem
 
-DATA = Path(__file__).parent / "data"
-REPO = Path(__file__).resolve().parents[1]
 STEP = math.radians(5.0)  # the heel step of the barge curve, rad
 DOOR = (2.0, -0.5, 0.1)  # body frame: on the port side, 0.2 m below the deck
 
 
 def _barge_doc(heels, openings=()):
-    problem = load_problem(DATA / "barge_two_spheres.toml")
+    problem = barge_problem()
     problem = dataclasses.replace(problem, openings=tuple(openings))
     curve = solve_curve(problem, heels, "drainage", {})
     return problem, build_document(problem, "drainage", curve, {})
 
 
 @pytest.fixture(scope="module")
-def barge():
+def door_curve():
     problem, doc = _barge_doc([float(h) for h in range(-90, 91, 5)], [Opening("door", DOOR)])
     gz = {s["heel_deg"]: s["gz_m"] for s in doc["states"]}
     return problem, doc, gz
@@ -161,8 +159,8 @@ def _crossing(x0, y0, x1, y1):
     return x0 + (0.0 - y0) * (x1 - x0) / (y1 - y0)
 
 
-def test_every_kind_against_hand_computation(barge):
-    problem, doc, gz = barge
+def test_every_kind_against_hand_computation(door_curve):
+    problem, doc, gz = door_curve
     crit = parse_criteria(EVERY_KIND, "every_kind.toml")
     res = {r.criterion.name: r for r in evaluate_detailed(crit, doc)}
     out = evaluate(crit, doc)
@@ -426,7 +424,7 @@ def test_bad_criteria_files_name_the_field(tmp_path, edit, field, words):
     assert words in info.value.message
 
 
-def test_side_and_opening_errors(tmp_path, barge):
+def test_side_and_opening_errors(tmp_path, door_curve):
     path = tmp_path / "s.toml"
     path.write_text(GOOD.replace('kind = "area"\nfrom = 0.0\nto = 30.0',
                                  'kind = "range_of_positive_stability"\nside = "port"'))
@@ -434,7 +432,7 @@ def test_side_and_opening_errors(tmp_path, barge):
         load_criteria(path)
     assert info.value.field == "criterion[0].side"
     # an opening the problem does not have: named at evaluation, with the file
-    _, doc, _ = barge
+    _, doc, _ = door_curve
     path.write_text(GOOD.replace("to = 30.0", 'to = [40.0, "opening:hatch"]'))
     crit = load_criteria(path)
     with pytest.raises(InputError) as info:

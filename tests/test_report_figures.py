@@ -14,7 +14,6 @@ import io
 import math
 import re
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,7 +21,6 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
 from eqsolve.methods.registry import solve_curve
-from eqsolve.model.loader import load_problem
 from eqsolve.report import stability
 from eqsolve.report.document import build_document, jsonable
 from eqsolve.report.figures import (
@@ -35,15 +33,9 @@ from eqsolve.report.figures import (
 from eqsolve.report.files import curve_png
 from eqsolve.report.pdf import STATE_ROWS, page_count, report_pdf
 from eqsolve.studies.comparison import rigid_comparison, rigid_document
+from generic import BARGE
 
-ROOT = Path(__file__).resolve().parents[1]
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
 HEELS = [-30.0, -20.0, -10.0, 0.0, 5.0, 10.0, 20.0, 30.0, 35.0, 40.0, 50.0, 60.0]
-
-
-@pytest.fixture(scope="module")
-def barge():
-    return load_problem(BARGE)
 
 
 def drainage_document(problem, heels=HEELS, settings=None):

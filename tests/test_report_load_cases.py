@@ -22,9 +22,8 @@ from eqsolve.report import stability
 from eqsolve.report.document import build_document, problem_file_text
 from eqsolve.report.files import curve_csv
 from eqsolve.report.table import format_load_case_summary
+from generic import BARGE, barge_problem
 
-DATA = Path(__file__).parent / "data"
-BARGE = DATA / "barge_two_spheres.toml"
 DEG = math.pi / 180.0
 SIDE_KEYS = {"max_gz_m", "angle_of_max_gz_deg", "angle_of_vanishing_stability_deg",
              "range_of_positive_stability_deg", "area_m_rad", "capsized_equilibrium_heel_deg",
@@ -210,7 +209,7 @@ def Ry(a):
 def barge_with_openings():
     """The barge with its CG moved 0.1 m aft (so it trims) and three openings: the port
     deck edge amidships, a starboard sill aft and a point of the hull's bottom mesh."""
-    p = load_problem(BARGE)
+    p = barge_problem()
     body = dataclasses.replace(p.body, center_of_gravity=(2.1, 0.0, 0.05))
     from eqsolve.geometry import hull_mesh
 
@@ -275,7 +274,7 @@ def test_openings_null_when_not_converged():
     from eqsolve.methods.records import CurveOutcome, StateOutcome
     from eqsolve.report.document import opening_freeboards
 
-    p = dataclasses.replace(load_problem(BARGE), openings=(Opening("door", (1.0, 0.0, 0.3)),))
+    p = dataclasses.replace(barge_problem(), openings=(Opening("door", (1.0, 0.0, 0.3)),))
     rec = {"heel_deg": 40.0, "righting_moment_Nm": None, "gz_m": None, "trim_deg": None,
            "cg_height_m": None, "converged": False, "bags": []}  # fmt: skip
     assert opening_freeboards(p, rec) == [{"name": "door", "freeboard_m": None}]
@@ -290,7 +289,7 @@ def test_openings_null_when_not_converged():
 
 @pytest.fixture(scope="module")
 def barge_failed():
-    intact = load_problem(BARGE)
+    intact = barge_problem()
     failed = intact.with_failed(["port"])
     heels = [-20.0, -10.0, 0.0, 10.0, 20.0]
     curve = solve_curve(failed, heels, "drainage", {})

@@ -17,7 +17,7 @@ import pytest
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.studies import design
 from eqsolve.model.loader import load_problem
-from test_sensitivity import box_toml
+from generic import box_toml
 
 SOFT = 3.0e7
 

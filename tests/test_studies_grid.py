@@ -25,9 +25,8 @@ import pytest
 from eqsolve.errors import InputError
 from eqsolve.studies import failures, grid
 from eqsolve.studies.study_file import apply_parameters, case_id, load_study
+from generic import BARGE
 
-DATA = Path(__file__).parent / "data"
-BARGE = DATA / "barge_two_spheres.toml"
 HEELS = "-20:10:30"
 
 

@@ -13,14 +13,12 @@ from __future__ import annotations
 import csv
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eqsolve.errors import InputError
 from eqsolve.methods.registry import solve_curve
-from eqsolve.model.loader import load_problem
 from eqsolve.report.criteria import evaluate_detailed, parse_criteria
 from eqsolve.report.document import build_document
 from eqsolve.studies.limiting_cg import (
@@ -31,8 +29,6 @@ from eqsolve.studies.limiting_cg import (
     write_limiting_cg,
 )
 
-DATA = Path(__file__).parent / "data"
-BARGE_FILE = DATA / "barge_two_spheres.toml"
 HEELS = [float(h) for h in range(-5, 91, 5)]
 REACHABLE = parse_criteria("""
 name = "barge: limits the barge reaches"
@@ -66,11 +62,6 @@ limit = 0.2
 
 
 @pytest.fixture(scope="module")
-def barge():
-    return load_problem(DATA / "barge_two_spheres.toml")
-
-
-@pytest.fixture(scope="module")
 def engine():
     """One cluster of the engine's own workers for the searches below: starting one per
     search (jobs=1) cost more than the drainage solves it ran. What a cluster of its own
@@ -89,7 +80,7 @@ def _verdicts(problem, z, criteria, method="drainage", settings=None, heels=HEEL
 
 
 def test_bracket_two_mm_above_fails_two_mm_below_passes(barge, engine):
-    rows = limiting_cg(BARGE_FILE, REACHABLE, heels=HEELS, method="drainage",
+    rows = limiting_cg(BARGE, REACHABLE, heels=HEELS, method="drainage",
                        scheduler=engine)
     assert len(rows) == 1
     row = rows[0]
@@ -115,7 +106,7 @@ def test_gm0_limit_in_closed_form(barge, engine):
     chord = math.sin(math.radians(5.0)) / math.radians(5.0)
     z_exact = z0 + (doc0["summary"]["gm0_m"] - 0.2) / (share * chord)
 
-    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=HEELS, method="drainage",
+    row = limiting_cg(BARGE, GM0_ONLY, heels=HEELS, method="drainage",
                       scheduler=engine)[0]
     assert row["binding_criterion"] == "gm0"
     assert row["limiting_cg_z_m"] == pytest.approx(z_exact, abs=2e-5)
@@ -135,7 +126,7 @@ def test_gm0_limit_in_closed_form(barge, engine):
 
 def test_one_row_per_mass_and_files(barge, tmp_path, engine):
     masses = [500.0, 620.0]
-    rows = limiting_cg(BARGE_FILE, REACHABLE, masses=masses, heels=HEELS, method="drainage",
+    rows = limiting_cg(BARGE, REACHABLE, masses=masses, heels=HEELS, method="drainage",
                        scheduler=engine)
     assert [r["total_mass_kg"] for r in rows] == masses
     bags = barge.total_mass - barge.body.mass
@@ -166,7 +157,7 @@ kind = "reserve_buoyancy"
 comparison = ">="
 limit = 0.6
 """, "r.toml")  # fmt: skip
-    row = limiting_cg(BARGE_FILE, crit, heels=HEELS, method="drainage", scheduler=engine)[0]
+    row = limiting_cg(BARGE, crit, heels=HEELS, method="drainage", scheduler=engine)[0]
     assert row["limiting_cg_z_m"] is None and row["bracket_low_m"] is None
     assert row["binding_criterion"] == "reserve_buoyancy"
 
@@ -183,10 +174,10 @@ limit = 0.2
 
 def test_bad_mass(barge):
     with pytest.raises(InputError) as info:
-        limiting_cg(BARGE_FILE, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
+        limiting_cg(BARGE, GM0_ONLY, masses=[0.5], heels=HEELS, method="drainage")
     assert info.value.field == "--masses"
     with pytest.raises(InputError) as info:
-        limiting_cg(BARGE_FILE, GM0_ONLY, heels="free", method="drainage")
+        limiting_cg(BARGE, GM0_ONLY, heels="free", method="drainage")
     assert info.value.field == "--heel"
 
 
@@ -208,7 +199,7 @@ def test_limiting_cg_nlp_flexible_bracket(barge):
     """The same bracket with flexible bags (nlp, its KKT dM/dz as the Newton step)."""
     heels = [-10.0, 0.0, 10.0, 20.0, 30.0]
     crit = parse_criteria(GM0_ONLY_TEXT, "gm0.toml")
-    row = limiting_cg(BARGE_FILE, crit, heels=heels, method="nlp")[0]
+    row = limiting_cg(BARGE, crit, heels=heels, method="nlp")[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     for dz, ok in ((-2e-3, True), (2e-3, False)):
         p = problem_at(barge, cg_z_m=row["limiting_cg_z_m"] + dz)
@@ -228,7 +219,7 @@ def test_bracket_holds_when_the_step_is_wrong(barge, monkeypatch, factor, engine
     # GM0 needs only the heels about the upright; the many rounds a wrong step takes
     # each solve a curve
     heels = [-5.0, 0.0, 5.0, 10.0]
-    row = limiting_cg(BARGE_FILE, GM0_ONLY, heels=heels, method="drainage",
+    row = limiting_cg(BARGE, GM0_ONLY, heels=heels, method="drainage",
                       scheduler=engine)[0]
     assert row["bracket_high_m"] - row["bracket_low_m"] <= BRACKET_WIDTH_M + 1e-12
     below, _ = _verdicts(barge, row["bracket_low_m"], GM0_ONLY, heels=heels)
@@ -247,7 +238,7 @@ kind = "range_of_positive_stability"
 comparison = ">="
 limit = 60.0
 """, "r.toml")  # fmt: skip
-    row = limiting_cg(BARGE_FILE, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
+    row = limiting_cg(BARGE, crit, heels=[-5.0, 0.0, 5.0, 10.0, 20.0, 30.0],
                       method="drainage", scheduler=engine)[0]  # fmt: skip
     assert row["limiting_cg_z_m"] is None
     assert row["binding_criterion"] == "range (null)"
@@ -263,6 +254,7 @@ def _rows_without_times(rows):
 
 
 from eqsolve.studies.grid import open_client as _REAL_OPEN_CLIENT  # noqa: E402
+from generic import BARGE
 
 
 def test_on_the_engine_resumable_and_parallel(tmp_path, monkeypatch):
@@ -273,9 +265,9 @@ def test_on_the_engine_resumable_and_parallel(tmp_path, monkeypatch):
     from eqsolve.studies.limiting_cg import run_limiting_cg
 
     masses = [500.0, 620.0]
-    one = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+    one = run_limiting_cg(BARGE, REACHABLE, tmp_path / "one", masses=masses,
                           heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
-    two = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "two", masses=masses,
+    two = run_limiting_cg(BARGE, REACHABLE, tmp_path / "two", masses=masses,
                           heels=ENGINE_HEELS, method="drainage", jobs=2)  # fmt: skip
     assert one.exit_code == 0 and all(r["status"] == "done" for r in one.rows)
     assert _rows_without_times(one.rows) == _rows_without_times(two.rows)
@@ -299,7 +291,7 @@ def test_on_the_engine_resumable_and_parallel(tmp_path, monkeypatch):
         return results
 
     monkeypatch.setattr(grid, "run_cases", counting)
-    again = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+    again = run_limiting_cg(BARGE, REACHABLE, tmp_path / "one", masses=masses,
                             heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
     assert solved == []
     monkeypatch.setattr(grid, "open_client", _REAL_OPEN_CLIENT)
@@ -312,7 +304,7 @@ def test_on_the_engine_resumable_and_parallel(tmp_path, monkeypatch):
     lost = [s["case_id"] for s in one.solves[-2:]]
     for cid in lost:
         shutil.rmtree(tmp_path / "one" / "cases" / cid)
-    third = run_limiting_cg(BARGE_FILE, REACHABLE, tmp_path / "one", masses=masses,
+    third = run_limiting_cg(BARGE, REACHABLE, tmp_path / "one", masses=masses,
                             heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
     assert sorted(solved) == sorted(lost)
     assert _rows_without_times(third.rows) == _rows_without_times(one.rows)
@@ -325,7 +317,7 @@ def test_a_failing_solve_ends_its_mass_only(tmp_path, monkeypatch):
     from eqsolve.studies.limiting_cg import run_limiting_cg
 
     monkeypatch.setattr(grid, "solve_case", _fails_heavy_case)
-    out = run_limiting_cg(BARGE_FILE, GM0_ONLY, tmp_path / "out", masses=[500.0, 620.0],
+    out = run_limiting_cg(BARGE, GM0_ONLY, tmp_path / "out", masses=[500.0, 620.0],
                           heels=ENGINE_HEELS, method="drainage", jobs=1)  # fmt: skip
     light, heavy = out.rows
     assert light["status"] == "done" and light["limiting_cg_z_m"] is not None
@@ -353,7 +345,7 @@ def test_cli_limiting_cg_on_workers_and_bad_masses(tmp_path, capsys):
     from eqsolve.cli import main
 
     out = tmp_path / "out"
-    rc = main(["study", "limiting-cg", str(BARGE_FILE), "--criteria",
+    rc = main(["study", "limiting-cg", str(BARGE), "--criteria",
                str(_criteria_file(tmp_path)), "--masses", "500,620", "--heel", ENGINE_HEELS,
                "--method", "drainage", "--jobs", "2", "--out", str(out), "--quiet"])
     captured = capsys.readouterr()
@@ -365,7 +357,7 @@ def test_cli_limiting_cg_on_workers_and_bad_masses(tmp_path, capsys):
     assert "total_mass_kg" in captured.out
 
     bad = tmp_path / "bad"
-    rc = main(["study", "limiting-cg", str(BARGE_FILE), "--criteria",
+    rc = main(["study", "limiting-cg", str(BARGE), "--criteria",
                str(_criteria_file(tmp_path)), "--masses", "1", "--heel", ENGINE_HEELS,
                "--method", "drainage", "--out", str(bad), "--quiet"])
     err = capsys.readouterr().err

@@ -27,7 +27,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-from pathlib import Path
 
 import pytest
 
@@ -37,8 +36,8 @@ from eqsolve.model.loader import load_problem
 from eqsolve.report.document import build_document
 from eqsolve.studies import grid, pressure
 from eqsolve.studies.grid import CaseResult
+from generic import BARGE
 
-BARGE = Path(__file__).parent / "data" / "barge_two_spheres.toml"
 HEELS = "0:10:20"
 SENS = [10.0, 20.0]
 P = 15000.0

@@ -13,10 +13,9 @@ from eqsolve.errors import InputError
 from eqsolve.notes import notes_to
 from eqsolve.studies import grid
 from eqsolve.studies.study_file import load_study
+from generic import BARGE
 
-from conftest import DATA
 
-BARGE = DATA / "barge_two_spheres.toml"
 STUDY = f"""\
 problem = "{BARGE}"
 method = "drainage"

@@ -4,7 +4,6 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,13 +12,11 @@ import eqsolve
 from eqsolve.errors import InputError
 from eqsolve.model.loader import problem_from_data
 from eqsolve.studies import wave as wave_study
-
-ROOT = Path(__file__).resolve().parents[1]
-BARGE = ROOT / "tests" / "data" / "barge_two_spheres.toml"
+from generic import BARGE, REPO
 
 
 def run(*args, cwd=None):
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
     return subprocess.run([sys.executable, "-m", "eqsolve", *map(str, args)],
                           capture_output=True, text=True, env=env, cwd=cwd, timeout=900)
 
@@ -155,11 +152,11 @@ def test_wave_table_and_api():
     c = eqsolve.solve(p, [10.0], method="drainage", wave={"crest_m": 0.75})
     assert c.document["environment"]["wave"]["crest_m"] == 0.75
     assert c.document["environment"]["wave"]["profile"] == "trochoid"
-    c2 = eqsolve.solve(eqsolve.load_problem(BARGE), [10.0], method="drainage",
+    c2 = eqsolve.solve(eqsolve.barge_problem(), [10.0], method="drainage",
                        wave=eqsolve.Wave(0.2, 3.0, 90.0, 0.75, "trochoid"))
     assert c2.states[0]["gz_m"] == c.states[0]["gz_m"]
     with pytest.raises(InputError, match="wave"):
-        eqsolve.solve(eqsolve.load_problem(BARGE), [10.0], method="drainage",
+        eqsolve.solve(eqsolve.barge_problem(), [10.0], method="drainage",
                       wave=(0.2, float("nan")))
 
 
