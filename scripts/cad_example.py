@@ -10,7 +10,7 @@ system would hand it over, files only.
   CG and inertia (the parallel-axis theorem gives the structure item's own inertia).
 
 Because every file is a copy of the bundled model, the example's curve can be checked
-against it (tests/test_cad_example.py); a user's CAD system writes the same kinds of
+against it (tests/test_model_cad_example.py); a user's CAD system writes the same kinds of
 file for a real aircraft (docs/own-aircraft.md).
 
     PYTHONPATH=src python scripts/cad_example.py           # (re)writes the folder

@@ -9,7 +9,7 @@ runs, from the repository root, exactly
 
 (the bundled model, the default settings, pressure and meshes; curve.json, curve.csv, curve.png and
 one history_heel_*.csv per state). The rigid curve takes seconds, the flexible one
-about an hour on a 2-core machine. tests/test_relax.py compares nlp against both
+about an hour on a 2-core machine. tests/test_methods_relax.py compares nlp against both
 (1 % of max |M|, slow) and re-runs part of the rigid one (default suite).
 """
 

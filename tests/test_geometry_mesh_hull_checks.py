@@ -6,7 +6,7 @@ so the surface checks pass them; but the lens they share is enclosed twice, whic
 winding number beside the faces inside it shows (2 instead of 1 just inside a face,
 1 instead of 0 just outside): geometry.surface_checks.self_intersection.
 (The holes, flipped faces and inward normals of a mesh hull are in
-tests/test_mesh_bags.py, which shares the checks.)
+tests/test_geometry_mesh_bags.py, which shares the checks.)
 """
 
 from __future__ import annotations

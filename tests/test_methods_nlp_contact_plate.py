@@ -177,7 +177,7 @@ def test_contact_error_shrinks_with_mesh(plate):
     assert abs(errors[-1]) < FINEST_ERROR[law], errors
 
 
-if __name__ == "__main__":  # python tests/test_contact_plate.py [mesh sizes, m]
+if __name__ == "__main__":  # python tests/test_methods_nlp_contact_plate.py [mesh sizes, m]
     import sys
 
     base = load_problem(PLATE)

@@ -2,7 +2,7 @@
 written out as an STL file and read back gives the same equilibrium.
 
 A case against its equivalent: tests/data/plate_on_cylinder_bag.toml presses a
-flexible cylinder bag against the flat bottom of a box (tests/test_contact_plate.py
+flexible cylinder bag against the flat bottom of a box (tests/test_methods_nlp_contact_plate.py
 derives why the contact force there is the gauge pressure times the footprint). With
 the box as a `mesh` hull, the hydrostatics see the STL's triangles and the contact the
 sampled implicit (geometry/grid_implicit.py) instead of the rounded closed-form box.

@@ -119,7 +119,7 @@ def test_barge_verdicts_agree_with_the_dense_spectrum_and_repeat_bit_for_bit(bar
 
 def test_the_upright_barge_soft_mode_is_a_bag_turning_about_y(barge_states):
     """The negative pair upright is each bag turning about the body's y axis on slack
-    straps (tests/test_capsize.py): soft_mode names a bag, a rotation, axis y."""
+    straps (tests/test_methods_capsize.py): soft_mode names a bag, a rotation, axis y."""
     m, sols = barge_states
     out = state_stability(m.solver, sols[0])
     assert out["stable"] is False and out["min_curvature"] < -1e-6
@@ -133,7 +133,7 @@ def test_the_upright_barge_soft_mode_is_a_bag_turning_about_y(barge_states):
 
 def test_a_heave_mode_is_the_body_translating_vertically():
     """A rigid box 20 m long upright: its reduced Hessian has two eigenvalues, heave
-    1 / T and trim GM_L / 2 (tests/test_pitch_stability.py), and with GM_L = 66.6 m the
+    1 / T and trim GM_L / 2 (tests/test_methods_nlp_pitch_stability.py), and with GM_L = 66.6 m the
     softer is heave: the body translating along the world vertical, upright the body's
     z, and nothing else moving."""
     from test_pitch_stability import _rigid_box

@@ -147,7 +147,7 @@ def box_problem(mesh_size):
 def test_rigid_box_relax_equals_drainage():
     """A box has flat faces, so the uniform pressure is exact on every wet triangle and
     errs only on those the waterline cuts: on a 2 cm mesh relax equals drainage within
-    0.1 % of max |M| (drainage is exact on the box: tests/test_drainage.py)."""
+    0.1 % of max |M| (drainage is exact on the box: tests/test_methods_drainage.py)."""
     prob = box_problem(0.02)
     heels = [5.0, 15.0, 25.0, 35.0]
     Md = moments(drainage.solve_curve(prob, heels, {}))
@@ -189,7 +189,7 @@ def test_rigid_rest_state_is_the_uniform_pressure_equilibrium(bundled_rigid):
 
 def test_bundled_rigid_relax_vs_drainage_default_mesh(bundled_rigid):
     """The issue's claim for rigid bags: relax = the exact hydrostatics (drainage, equal
-    to rigid nlp to 1e-6: test_nlp.py) within 0.1 % of max |M| at 10, 30 and 50 deg on
+    to rigid nlp to 1e-6: test_methods_nlp.py) within 0.1 % of max |M| at 10, 30 and 50 deg on
     the bundled default mesh (measured 0.03 / 0.06 / 0.06 %, with relax's pressure
     elements split once on the rigid surfaces; 0.16 / 0.22 / 0.19 % unsplit).
     M > 0 for a small positive heel, and M(0) != 0 from the 2.1 mm CG offset."""

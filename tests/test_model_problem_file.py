@@ -505,7 +505,7 @@ def fuselage_keys_table() -> str:
     """The markdown table of the fuselage keys in docs/file-format.md, from FuselageParams.
 
     Regenerate after a change of FuselageParams:
-        python tests/test_problem_file.py > table.md   (then paste it in)
+        python tests/test_model_problem_file.py > table.md   (then paste it in)
     """
     notes = {}
     group = ""
@@ -530,7 +530,7 @@ def test_docs_list_every_fuselage_key_with_its_default():
     table = text.split(_TABLE_BEGIN)[1].split("-->", 1)[1].split(_TABLE_END)[0].strip()
     documented = [tuple(c.strip() for c in row.split("|")[1:3]) for row in table.splitlines()[2:]]
     expected = [(f"`{f.name}`", repr(f.default)) for f in dataclasses.fields(FuselageParams)]
-    assert documented == expected, "regenerate the table: python tests/test_problem_file.py"
+    assert documented == expected, "regenerate the table: python tests/test_model_problem_file.py"
 
 
 if __name__ == "__main__":

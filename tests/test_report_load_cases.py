@@ -70,7 +70,7 @@ def test_asymmetric_curve_by_hand():
     assert s["angle_of_vanishing_stability_deg"] == pytest.approx(30 + 20 / 3)
 
 
-def gz_sym(deg, a=-0.1, b=0.3):  # the manufactured curve of test_stability.py
+def gz_sym(deg, a=-0.1, b=0.3):  # the manufactured curve of test_report_stability.py
     p = np.radians(deg)
     return a * np.sin(p) + b * np.sin(2 * p)
 

@@ -19,7 +19,7 @@ chord length times the divided difference K[D_a, D_b] of K(D) = D+^3 / 6 (guarde
 in energy.hydrostatic: CasADi evaluates every branch). Across the chords the integrand
 is analytic where the surface does not cross the chord's ends and C2 where it does
 (K is C2); N_GAUSS_KERNEL Gauss-Legendre points per part integrate it (the error is
-measured against the exact numpy integration, physics.wave, in tests/test_wave_nlp.py).
+measured against the exact numpy integration, physics.wave, in tests/test_methods_nlp_wave.py).
 The kernel holds no number of the problem: the wave is its parameters.
 
 Kernels (cached):

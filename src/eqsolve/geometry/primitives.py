@@ -59,7 +59,7 @@ def unit_axis(value):
 # --- triangle counts, estimated before meshing ---------------------------------
 # Closed forms of the meshers below, in floats, so that an absurd size gives a huge
 # number instead of an exhausted memory. They count what the mesher would make to
-# within a few per cent (tests/test_geometry.py compares them with the meshes).
+# within a few per cent (tests/test_geometry_meshes.py compares them with the meshes).
 
 
 def _fceil(x: float) -> float:

@@ -45,7 +45,7 @@ spinning in the water, where a round one is neutral. It is no tolerance (the den
 spectrum gives it, 4e4 times IPOPT's), and no threshold tells it from a real negative
 curvature without a scale for "the mesh's": with the bags meshed at 0.06 and 0.05 m it
 is +2.7e-12 and +1.7e-10. The verdict is left as the second-order test gives it, and
-soft_mode names the bag and its rotation (tests/test_capsize.py).
+soft_mode names the bag and its rotation (tests/test_methods_capsize.py).
 
 Units: the NLP's, f = potential / W (m) over its scaled unknowns (h in m, angles in
 rad, node displacements and bag-frame translations in DISPLACEMENT_SCALE = 0.01 m,
