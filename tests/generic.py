@@ -19,16 +19,21 @@ module imports another.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import functools
+import io
 import json
+import os
 import time
 import tomllib
+from types import SimpleNamespace
 from pathlib import Path
 
 import numpy as np
 
+from eqsolve.cli import main as eqsolve_main
 from eqsolve.geometry.implicit import hull_phi_numpy
 from eqsolve.methods.drainage import RigidFloat
 from eqsolve.methods.nlp import api as nlp
@@ -239,6 +244,20 @@ def one_error_line(err: str):
     assert lines[0].startswith("eqsolve: error: "), err
     assert "Traceback" not in err
     return lines[0]
+
+
+def run_eqsolve(*args, cwd=None) -> SimpleNamespace:
+    """`eqsolve ARGS` run in this process (cli.main) from `cwd`, as (returncode, stdout,
+    stderr): for the tests of what a command does. A test of the process itself (signals,
+    a fresh interpreter, stderr as the terminal shows it) starts one instead."""
+    out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
+    try:
+        os.chdir(cwd or here)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = eqsolve_main([str(a) for a in args])
+    finally:
+        os.chdir(here)
+    return SimpleNamespace(returncode=rc, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 def box_toml(mesh_bag=0.12, pressure=20000.0, rigid=False, youngs_modulus=5.0e9) -> str:

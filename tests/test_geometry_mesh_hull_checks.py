@@ -11,13 +11,12 @@ tests/test_geometry_mesh_bags.py, which shares the checks.)
 
 from __future__ import annotations
 
-import subprocess
-import sys
 
 import numpy as np
 import trimesh
 
 from eqsolve.geometry.surface_checks import self_intersection, surface_problem
+from generic import run_eqsolve
 
 
 def test_overlapping_shells_pass_through_each_other():
@@ -45,8 +44,7 @@ def test_check_command_names_the_hole(tmp_path):
     (tmp_path / "p.toml").write_text(
         'name = "holed"\n[body]\nmass = 100.0\ncenter_of_gravity = [0.0, 0.0, 0.0]\n'
         '[body.hull]\nkind = "mesh"\nfile = "hull.stl"\n')
-    r = subprocess.run([sys.executable, "-m", "eqsolve", "check", str(tmp_path / "p.toml")],
-                       capture_output=True, text=True, timeout=120)
+    r = run_eqsolve("check", tmp_path / "p.toml")
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("eqsolve: error:")

@@ -118,7 +118,7 @@ def test_capsize_json_and_console(capsys):
 
 
 def test_capsize_through_the_api(tmp_path):
-    problem = eqsolve.barge_problem()
+    problem = eqsolve.load_problem(BARGE)
     seen = []
     curve = eqsolve.solve(problem, heels="free", method="drainage", heeling_moment=1e5,
                           progress=lambda done, total, heel: seen.append(heel))
@@ -133,7 +133,7 @@ def test_capsize_through_the_api(tmp_path):
 
 
 def test_registry_progress_is_never_handed_none():
-    problem = eqsolve.barge_problem().with_rigid_bags()
+    problem = eqsolve.load_problem(BARGE).with_rigid_bags()
     seen = []
     registry.solve_free(problem, "drainage", {}, 1e5, lambda d, t, h: seen.append(h))
     assert seen and all(isinstance(h, float) for h in seen)

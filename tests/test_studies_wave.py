@@ -1,9 +1,6 @@
 """`eqsolve study wave`, the wave options of a run, the [wave] table and the API's wave=."""
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,13 +9,8 @@ import eqsolve
 from eqsolve.errors import InputError
 from eqsolve.model.loader import problem_from_data
 from eqsolve.studies import wave as wave_study
-from generic import BARGE, REPO
-
-
-def run(*args, cwd=None):
-    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
-    return subprocess.run([sys.executable, "-m", "eqsolve", *map(str, args)],
-                          capture_output=True, text=True, env=env, cwd=cwd, timeout=900)
+from generic import BARGE
+from generic import run_eqsolve as run
 
 
 @pytest.fixture(scope="module")
@@ -152,11 +144,11 @@ def test_wave_table_and_api():
     c = eqsolve.solve(p, [10.0], method="drainage", wave={"crest_m": 0.75})
     assert c.document["environment"]["wave"]["crest_m"] == 0.75
     assert c.document["environment"]["wave"]["profile"] == "trochoid"
-    c2 = eqsolve.solve(eqsolve.barge_problem(), [10.0], method="drainage",
+    c2 = eqsolve.solve(eqsolve.load_problem(BARGE), [10.0], method="drainage",
                        wave=eqsolve.Wave(0.2, 3.0, 90.0, 0.75, "trochoid"))
     assert c2.states[0]["gz_m"] == c.states[0]["gz_m"]
     with pytest.raises(InputError, match="wave"):
-        eqsolve.solve(eqsolve.barge_problem(), [10.0], method="drainage",
+        eqsolve.solve(eqsolve.load_problem(BARGE), [10.0], method="drainage",
                       wave=(0.2, float("nan")))
 
 
