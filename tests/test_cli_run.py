@@ -31,7 +31,7 @@ from eqsolve.geometry.mesh import TriMesh
 from eqsolve.cli.progress import Progress
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome, StateOutcome
-from generic import BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line
+from generic import BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line, run_eqsolve
 
 # The same box with flexible bags (for the header text; solver and physics faked).
 STATE_KEYS = {
@@ -629,11 +629,7 @@ def test_end_to_end_overrides_stamped(box_file, capsys):
 
 
 def test_end_to_end_drainage_table(tmp_path, box_file):
-    r = subprocess.run(
-        [sys.executable, "-m", "eqsolve", str(box_file), "--method", "drainage",
-         "--heel", "-20:10:20", "--pressure", "30000"],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+    r = run_eqsolve(box_file, "--method", "drainage", "--heel", "-20:10:20", "--pressure", "30000")
     assert r.returncode == 0, r.stderr
     assert "Traceback" not in r.stderr
     lines = r.stdout.splitlines()

@@ -619,14 +619,15 @@ BUILDERS = [
 
 @pytest.mark.parametrize("builder, p", BUILDERS, ids=lambda b: getattr(b, "__name__", ""))
 def test_kernels_build_fast_and_map_over_many_elements(builder, p):
-    """A fresh build (cache bypassed) of each kernel with its Hessian takes < 1 s, and
-    value, gradient and Hessian mapped over 10^4 elements evaluate in < 2 s, finite.
+    """A fresh build (cache bypassed) of each kernel with its Hessian takes < 1 s of CPU,
+    and value, gradient and Hessian mapped over 10^4 elements evaluate in < 2 s, finite
+    (CPU time: what the build costs, whatever else the machine runs).
     The NLP maps these kernels over every element; docs/theory-energy.md."""
     raw = getattr(builder, "__wrapped__", builder)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     k = raw()
     D = with_derivatives.__wrapped__(k)
-    assert time.perf_counter() - t0 < 1.0
+    assert time.process_time() - t0 < 1.0
     n = 10_000
     rng = np.random.default_rng(13)
     nx, npar = k.size1_in(0), k.size1_in(1)
@@ -638,7 +639,7 @@ def test_kernels_build_fast_and_map_over_many_elements(builder, p):
         ps = np.tile([[2e4], [0.025], [101325.0], [1.4]], n)
     else:
         ps = np.tile(np.asarray(p, float).reshape(npar, 1), n)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     out = D.map(n)(xs, ps)
-    assert time.perf_counter() - t0 < 2.0
+    assert time.process_time() - t0 < 2.0
     assert all(np.isfinite(np.asarray(o)).all() for o in out)

@@ -294,18 +294,19 @@ def test_c2_across_the_wrinkling_switch_where_the_unsmoothed_energy_is_c1():
 
 def test_kernel_builds_fast_and_maps_over_many_elements():
     """Fresh build with its Hessian < 1 s; value, gradient, Hessian over 10^4 random
-    elements < 2 s and finite (overflow-free softplus, no guard needed)."""
-    t0 = time.perf_counter()
+    elements < 2 s and finite (overflow-free softplus, no guard needed); CPU time, what
+    the build costs whatever else the machine runs."""
+    t0 = time.process_time()
     k = tf.tension_field_kernel.__wrapped__()
     D = with_derivatives.__wrapped__(k)
-    assert time.perf_counter() - t0 < 1.0
+    assert time.process_time() - t0 < 1.0
     n = 10_000
     rng = np.random.default_rng(13)
     xs = rng.uniform(-1, 1, size=(9, n))
     ps = np.vstack([xs + 0.01 * rng.normal(size=xs.shape), np.tile([[E_Y], [NU], [T], [EPS]], n)])
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     out = D.map(n)(xs, ps)
-    assert time.perf_counter() - t0 < 2.0
+    assert time.process_time() - t0 < 2.0
     assert all(np.isfinite(np.asarray(o)).all() for o in out)
 
 
