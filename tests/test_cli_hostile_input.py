@@ -15,14 +15,16 @@ import pytest
 from eqsolve.errors import InputError
 from eqsolve.model import bounds
 from eqsolve.model.loader import load_problem
-from generic import BARGE, edited, sphere_barge_table, write_problem
+from generic import BARGE, edited, run_eqsolve, sphere_barge_table, write_problem
 
 
 # --------------------------------------------------------------------------- end to end
 #
-# The examples of the results and stderr families as a user meets them: `python -m
-# eqsolve` in a subprocess, stderr read as the terminal shows it, DIR hashed before and
-# after. Drainage on the barge at two heels keeps each solve to a few seconds.
+# The examples of the results and stderr families as a user meets them, DIR hashed
+# before and after: `python -m eqsolve` in a subprocess where the process is what is
+# tested (stderr as the terminal shows it, with what C libraries print; the umask; an
+# internal error's log), cli.main in this process where only the command's answer is.
+# Drainage on the barge at two heels keeps each solve to a few seconds.
 
 SRC = Path(__file__).parents[1] / "src"
 
@@ -97,7 +99,7 @@ def _named_bag(tmp_path, name, problem_name=None) -> Path:
 def test_cli_a_300_character_bag_name_is_refused_before_solving(tmp_path, earlier):
     out = _copy_of(earlier, tmp_path)
     before = _tree(out)
-    r = _eqsolve(_named_bag(tmp_path, "b" * 300), *BARGE_RUN, "--out", out, "--export-meshes")
+    r = run_eqsolve(_named_bag(tmp_path, "b" * 300), *BARGE_RUN, "--out", out, "--export-meshes")
     assert r.returncode == 2
     line = _only_line(r.stderr)  # no progress line either: nothing was solved
     assert ": bag[0].name: is 300 characters long, more than the limit of 256" in line
@@ -111,7 +113,7 @@ def test_cli_the_longest_bag_name_makes_a_valid_mesh_file(tmp_path, earlier):
 
     name = "名" * bounds.MAX_NAME_CHARS
     out = _copy_of(earlier, tmp_path)
-    r = _eqsolve(_named_bag(tmp_path, name, CJK_NAME), *BARGE_RUN, "--out", out,
+    r = run_eqsolve(_named_bag(tmp_path, name, CJK_NAME), *BARGE_RUN, "--out", out,
                  "--export-meshes", "--quiet", "--json")  # fmt: skip
     # --quiet: not a line, though the figure's title is in a script its font may lack
     assert r.returncode == 0 and r.stderr == "", r.stderr
@@ -157,7 +159,7 @@ def test_cli_an_obstacle_in_dir_is_exit_2_before_solving(tmp_path, earlier, obst
         (out / "meshes").chmod(0o555)
     before = _tree(out)
     try:
-        r = _eqsolve(BARGE, *BARGE_RUN, "--out", out,
+        r = run_eqsolve(BARGE, *BARGE_RUN, "--out", out,
                      "--export-meshes")  # fmt: skip
         after = _tree(out)
     finally:
@@ -175,7 +177,7 @@ def test_cli_an_obstacle_found_after_solving_leaves_dir_byte_for_byte(tmp_path, 
     out = _copy_of(earlier, tmp_path)
     (out / "meshes" / "heel_+010.0" / "hull.ply").mkdir(parents=True)
     before = _tree(out)
-    r = _eqsolve(BARGE, *BARGE_RUN, "--out", out, "--export-meshes",
+    r = run_eqsolve(BARGE, *BARGE_RUN, "--out", out, "--export-meshes",
                  "--quiet")  # fmt: skip
     assert r.returncode == 2
     line = _only_line(r.stderr)
