@@ -294,6 +294,24 @@ def box_toml(mesh_bag=0.12, pressure=20000.0, rigid=False, youngs_modulus=5.0e9)
     return "\n".join(lines + straps) + "\n"
 
 
+def rigid_box(L, B, T, KG):
+    """A rigid box hull L x B x depth 2 (x, y, z), keel at z = -1, floating at draught
+    T with its CG KG above the keel, centred fore and aft."""
+    import trimesh
+
+    from eqsolve.geometry.mesh import TriMesh
+    from eqsolve.model.problem import Body, Environment, Hull, Problem
+    from eqsolve.physics.system import System
+
+    b = trimesh.creation.box(extents=[L, B, 2.0])
+    cg = np.array([0.0, 0.0, -1.0 + KG])
+    mass = 1025.0 * L * B * T
+    prob = Problem(name="box", environment=Environment(1025.0, 9.80665, 101325.0),
+                   body=Body(mass=mass, center_of_gravity=tuple(cg), hull=Hull(kind="mesh")))
+    return prob, System(prob, TriMesh(np.asarray(b.vertices), np.asarray(b.faces)), (), mass,
+                        cg, cg)
+
+
 # --------------------------------------------------------------------------- solved states
 
 

@@ -8,7 +8,7 @@ import pytest
 from eqsolve.methods import drainage
 from eqsolve.methods.skeleton import StateRecord, pitch_deg
 from eqsolve.physics.pose import body_to_world, rotation
-from generic import barge_problem
+from generic import barge_problem, rigid_box
 
 
 def _record(heel_deg, trim_deg):
@@ -77,24 +77,6 @@ def test_drainage_pitch_of_a_barge_trimmed_by_its_cg():
 
 # ---------------------------------------------------------------- stable, min_curvature
 
-def _rigid_box(L, B, T, KG):
-    """A rigid box hull L x B x depth 2 (x, y, z), keel at z = -1, floating at draught
-    T with its CG KG above the keel, centred fore and aft."""
-    import trimesh
-
-    from eqsolve.geometry.mesh import TriMesh
-    from eqsolve.model.problem import Body, Environment, Hull, Problem
-    from eqsolve.physics.system import System
-
-    b = trimesh.creation.box(extents=[L, B, 2.0])
-    cg = np.array([0.0, 0.0, -1.0 + KG])
-    mass = 1025.0 * L * B * T
-    prob = Problem(name="box", environment=Environment(1025.0, 9.80665, 101325.0),
-                   body=Body(mass=mass, center_of_gravity=tuple(cg), hull=Hull(kind="mesh")))
-    return prob, System(prob, TriMesh(np.asarray(b.vertices), np.asarray(b.faces)), (), mass,
-                        cg, cg)
-
-
 @pytest.mark.parametrize("KG, stable", [(0.3, True), (0.8, False)])
 def test_rigid_box_trim_curvature_by_hand(KG, stable):
     """A box 1 m long, 4 m wide at draught T = 0.5 m, heel imposed at 0: trim is its
@@ -114,7 +96,7 @@ def test_rigid_box_trim_curvature_by_hand(KG, stable):
                                                state_stability)
 
     L, B, T = 1.0, 4.0, 0.5
-    prob, system = _rigid_box(L, B, T, KG)
+    prob, system = rigid_box(L, B, T, KG)
     h0 = KG - T  # CG height above the water at even keel
     solver = NLPSolver(system, (h0, 0.0, 0.0))
     sol = solver.solve(0.0, None, x0=solver.model.initial_guess((h0, 0.0, 0.0)))

@@ -17,7 +17,7 @@ import scipy.sparse as sps
 from eqsolve.methods.nlp import ldl
 from eqsolve.methods.nlp.stability import (STABLE_TOL, active_system, negative_curvatures,
                                            reduced_hessian_dense, state_stability, verdict)
-from generic import REPO, barge_nlp_states, bundled_problem
+from generic import REPO, barge_nlp_states, bundled_problem, rigid_box
 
 N = 600  # above ldl.DENSE_MAX: these go through MUMPS
 
@@ -136,12 +136,10 @@ def test_a_heave_mode_is_the_body_translating_vertically():
     1 / T and trim GM_L / 2 (tests/test_methods_nlp_pitch_stability.py), and with GM_L = 66.6 m the
     softer is heave: the body translating along the world vertical, upright the body's
     z, and nothing else moving."""
-    from test_pitch_stability import _rigid_box
-
     from eqsolve.methods.nlp.ipopt import NLPSolver
 
     L, B, T, KG = 20.0, 4.0, 0.5, 0.3  # GM_L = T/2 + L^2/(12 T) - KG = 66.6 > 1/T = 2
-    prob, system = _rigid_box(L, B, T, KG)
+    prob, system = rigid_box(L, B, T, KG)
     h0 = KG - T
     solver = NLPSolver(system, (h0, 0.0, 0.0))
     sol = solver.solve(0.0, None, x0=solver.model.initial_guess((h0, 0.0, 0.0)))

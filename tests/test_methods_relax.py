@@ -16,6 +16,8 @@ import pytest
 
 from eqsolve.methods import drainage
 from eqsolve.methods.relax import api as relax
+from eqsolve.methods.relax import solver as relax_solver
+from eqsolve.methods.relax.dynamics import REST_MOMENT_RTOL
 from eqsolve.energy.bending import hinge_bending_kernel, hinge_rest_parameters, interior_hinges
 from eqsolve.energy.membrane import svk_forces
 from eqsolve.geometry import hull_phi_numpy
@@ -483,10 +485,16 @@ def test_caps_follow_from_the_heave_period(damping_runs, bundled_rigid):
 # ---------------------------------------------------------------- flexible bags
 
 
-def test_mass_scaling_leaves_the_rest_state(barge):
+def test_mass_scaling_leaves_the_rest_state(barge, monkeypatch):
     """Two different mass scalings (the default, and lighter nodes for half the time
     step): the same rest state, since gravity keeps the physical masses and inertia is
-    absent at rest."""
+    absent at rest. Both runs also ask M to be steady at the stop (the rest-moment rule:
+    its spread over half a heave period within REST_MOMENT_RTOL of |M|): without it a
+    run stops where the residuals first dip below their tolerances while M still drifts
+    (2.4 and 8.3 N m over the last half period, recorded as rest_moment_spread_Nm), and
+    which of the two stops nearer was the rounding's choice: another BLAS kernel gave
+    750.50 against 753.17 N m."""
+    monkeypatch.setattr(relax_solver, "REST_MOMENT_RULE", True)
     loose = {"ke_tol_J": 0.05, "force_tol_N": 2.0}  # 7x and 3.5x the defaults: quicker
     a = relax.solve_curve(barge, [20.0], loose)
     dt = a.settings["time_step_s"]
@@ -495,6 +503,8 @@ def test_mass_scaling_leaves_the_rest_state(barge):
     assert b.settings["dynamic_mass_kg"] < a.settings["dynamic_mass_kg"]
     ra, rb = a.states[0].record, b.states[0].record
     assert ra["converged"] and rb["converged"]
+    for r in (ra, rb):
+        assert r["stop"]["rest_moment_spread_Nm"] <= REST_MOMENT_RTOL * abs(r["righting_moment_Nm"])
     assert rb["righting_moment_Nm"] == pytest.approx(ra["righting_moment_Nm"], rel=3e-3)
     assert rb["cg_height_m"] == pytest.approx(ra["cg_height_m"], abs=2e-4)
 

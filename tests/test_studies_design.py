@@ -17,7 +17,7 @@ import pytest
 from eqsolve.cli import main as eqsolve_main
 from eqsolve.studies import design
 from eqsolve.model.loader import load_problem
-from generic import box_toml
+from generic import BUNDLED, box_toml
 
 SOFT = 3.0e7
 
@@ -116,8 +116,6 @@ def test_requirement_file_errors(tmp_path):
 
 
 def test_pairs_of_the_bundled_model():
-    from test_sensitivity import BUNDLED
-
     prob = load_problem(BUNDLED, check=False)
     groups = design.pressure_groups(prob, per_pair=True)
     assert [(g.name, [prob.bags[i].name for i in g.bags]) for g in groups] == [
