@@ -319,10 +319,10 @@ def test_cylinder_implicit_zero_on_mesh_and_unit_gradient():
 def test_fuselage_mesh_and_implicit_agree():
     hull = HULLS["fuselage"]
     fuselage._fuselage_mesh_cached.cache_clear()  # time the meshing, not the cache
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # its cost, whatever else the machine runs
     m = hull_mesh(hull)
-    wall = time.perf_counter() - t0
-    assert wall < 3.0, f"meshing took {wall:.1f} s"
+    cpu = time.process_time() - t0
+    assert cpu < 3.0, f"meshing took {cpu:.1f} s of CPU"
     t = _closed_outward(m)
     lo, hi = t.bounds
     # paper: 3.74 m (x) by 0.92 m (span) by 0.56 m (z), nose at x = 0
