@@ -16,11 +16,13 @@ run: $(STAMP)
 run-drainage: $(STAMP)
 	$(VENV)/bin/eqsolve --heel 0:5:90 --method drainage --out results/run-drainage
 
+# -n auto --dist loadfile (pytest-xdist): one worker a core, each test module on one
+# worker so that its module fixtures are built once; it halves the wall on 2 cores.
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 test-slow: $(STAMP)
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(PY) benchmarks/run_all.py
