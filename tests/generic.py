@@ -10,7 +10,13 @@ Each standard problem has one name here, used by every module that needs it:
     problem-file text (the command line's tests);
   * box_toml(): a 2 x 1 x 0.5 m box on two strapped flexible cylinder bags whose every
     rigid motion is restrained (sensitivities, design);
-  * PLATE, plate_contact(): a box pressing a cylinder bag flat (nlp's contact).
+  * PLATE, plate_contact(): a box pressing a cylinder bag flat (nlp's contact);
+  * rigid_box(): a rigid wall-sided box whose second-order terms are known by hand.
+
+RIGID_AGREEMENT is how close each method comes to drainage on rigid bags. Also here:
+the dicts of the barge's and the bundled model's files (sphere_barge_table,
+bundled_table) and their writer (dumps, write_problem); the barge's nlp states
+(barge_nlp_states); an `eqsolve` command run in this process (run_eqsolve).
 
 The BUNDLED helicopter model is problems/ac313_1to5.toml (the package ships an identical
 copy). A module imports what it uses from here (`from generic import BARGE`); no test
@@ -47,6 +53,19 @@ DATA = REPO / "tests" / "data"
 BUNDLED = REPO / "problems" / "ac313_1to5.toml"
 BARGE = DATA / "barge_two_spheres.toml"
 PLATE = DATA / "plate_on_cylinder_bag.toml"
+
+#: (M as a fraction of max |M|, trim deg, CG height m) by which a method's states on
+#: rigid bags may differ from drainage's, which integrates the triangles exactly.
+RIGID_AGREEMENT = {
+    "drainage": (0.0, 0.0, 0.0),
+    # the same triangles and the same exact integration, to IPOPT's tolerance
+    # (measured 3e-11, 4e-16 deg, 2e-12 m on the rigid barge)
+    "nlp": (1e-6, 1e-6, 1e-8),
+    # the uniform centroid pressure errs on the triangles the waterline cuts (the
+    # barge's hull: 25 cm ones), and the rest state is found to relax's force and moment
+    # tolerances (measured 0.74 %, 0.009 deg, 0.2 mm on the rigid barge)
+    "relax": (1e-2, 0.05, 1e-3),
+}
 
 
 @functools.cache

@@ -16,6 +16,7 @@ from eqsolve.model.problem import Body, Environment, Hull, Problem
 from eqsolve.methods.nlp.assembly import AssembledNLP, ElementGroup
 from eqsolve.model.loader import load_problem
 from eqsolve.physics.system import System, build_system
+from generic import RIGID_AGREEMENT
 
 RHO, G_ACC = 1025.0, 9.80665
 
@@ -33,7 +34,7 @@ def both_methods(prob, system, heels):
     return d, n
 
 
-def assert_same_curve(d, n, rtol=1e-6):
+def assert_same_curve(d, n, rtol=RIGID_AGREEMENT["nlp"][0]):
     Md = np.array([s.record["righting_moment_Nm"] for s in d.states])
     Mn = np.array([s.record["righting_moment_Nm"] for s in n.states])
     assert all(s.record["converged"] for s in n.states)
