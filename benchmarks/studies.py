@@ -1,8 +1,8 @@
 """Two studies on the bundled model, before and after issue 26, side by side in one run.
 
     python benchmarks/studies.py --before SRC [--rounds 2] [--jobs 2]
-                                 [--masses 95,106.618,120] [--lcg-heel 0:10:90]
-                                 [--failures-heel -90:10:90] [--only lcg|failures]
+                                 [--masses 95,106.618,120] [--lcg-heel LIST]
+                                 [--failures-heel SPEC] [--only lcg|failures]
     python benchmarks/studies.py --report     # the figures of benchmarks/studies.json
 
 SRC is the `src` folder of a checkout of commit 512a6a6 (the code before issue 26), for
@@ -17,18 +17,20 @@ with PYTHONPATH at the side's src, the same options on both sides, a fresh --out
 nothing is found stored) and a kernel cache of its own per side (EQSOLVE_CACHE in a
 temporary folder, kept for the whole benchmark). The order is
 
-    cold:   before, after                      (each side's kernel cache empty)
-    warm:   before, after, before, after, ...  (--rounds pairs, interleaved)
+    warm-up: before, after     `python -m eqsolve --heel 0 --out TMP`, the bundled
+                               model's kernels compiled into each side's empty cache
+    round k: lcg before, lcg after, failures before, failures after   (--rounds)
 
-per study, the two studies alternating round by round (lcg, failures, lcg, ...), so
-that load drift on a shared machine falls on both sides alike. For each run: the wall
+so that load drift on a shared machine falls on both sides alike, and the studies find
+the kernels of the bundled model cached. The code before issue 26 put the problem's
+numbers in its kernels: a study that changed a number compiled in the kernels would
+compile again; the kernels compiled during each run are counted (new libraries in the
+side's cache), so a figure that includes compile time says so. For each run: the wall
 time, the CPU time of the subprocess and everything it waited for
 (resource.getrusage(RUSAGE_CHILDREN), the dask workers included as they are reaped),
 the workers' CPU time on their cases (each case's inputs.json `cpu_s`), the IPOPT
 iterations of every state of every case (re-solves included), the kernels compiled
-during the run (new libraries in the side's cache: the code before issue 26 put the
-problem's numbers in its kernels, so it compiles for every new mass and CG height;
-after, once per install), os.getloadavg() before and after, and the answers: the
+during the run, os.getloadavg() before and after, and the answers: the
 limiting CG per mass, and the failure study's verdict per bag (weaker side, range of
 positive stability, maximum GZ, the worst case).
 
@@ -38,9 +40,10 @@ benchmark keeps what finished; `--report` prints the table of docs/performance.m
 runs, and the largest difference of the answers between the two sides.
 
 Both studies are run on fewer heels than their defaults, the same on both sides, so
-that a run of the code before stays well within 15 minutes on a 2-core machine that
-other jobs load (1-minute load average 9 at the start): the limiting-CG study on
-0:10:90 (default 0:5:90), the failure study on -90:10:90 (default -90:5:90).
+that a run of the code before stays within about 15 minutes on a 2-core machine that
+other jobs load (1-minute load average above 20 when it was measured): the limiting-CG
+study on 0,5,15,30,40,50,60 (default 0:5:90; 5 deg kept for GM0, 30 and 40 for the
+areas), the failure study on -60:20:60 (default -90:5:90).
 """
 
 from __future__ import annotations
@@ -63,6 +66,8 @@ CRITERIA = "imo-2008-is-2.2"
 
 
 def study_args(study, args, out_dir):
+    if study == "warmup":
+        return ["--heel", "0", "--out", str(out_dir)]
     if study == "lcg":
         return ["study", "limiting-cg", "--criteria", CRITERIA, "--masses", args.masses,
                 "--heel", args.lcg_heel, "--method", "nlp", "--jobs", str(args.jobs),
@@ -132,7 +137,10 @@ def run_one(study, side, phase, args, src: Path, cache: Path, tmp: Path) -> dict
         "loadavg_start": list(load0), "loadavg_end": list(load1),
         "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(time.time() - wall)),
     }
-    if (out_dir / "summary.json").exists():
+    if study == "warmup" and (out_dir / "curve.json").exists():
+        rec["ipopt_iterations"] = sum(int(s.get("iterations") or 0) for s in json.loads(
+            (out_dir / "curve.json").read_text())["states"])
+    elif (out_dir / "summary.json").exists():
         rec.update(case_figures(out_dir))
         rec["answers"] = answers(study, out_dir)
     else:
@@ -160,9 +168,9 @@ def measure(args):
         "lcg_heel": args.lcg_heel, "failures_heel": args.failures_heel,
         "runs": [],
     }
-    plan = [("cold", s, side) for s in studies for side in ("before", "after")]
+    plan = [("warmup", "warmup", side) for side in ("before", "after")]
     for r in range(args.rounds):
-        plan += [(f"warm{r + 1}", s, side) for s in studies for side in ("before", "after")]
+        plan += [(f"round{r + 1}", s, side) for s in studies for side in ("before", "after")]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         caches = {"before": tmp / "cache-before", "after": tmp / "cache-after"}
@@ -272,8 +280,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--masses", default="95,106.618,120")
-    ap.add_argument("--lcg-heel", default="0:10:90")
-    ap.add_argument("--failures-heel", default="-90:10:90")
+    ap.add_argument("--lcg-heel", default="0,5,15,30,40,50,60")
+    ap.add_argument("--failures-heel", default="-60:20:60")
     ap.add_argument("--only", choices=["lcg", "failures"])
     ap.add_argument("--report", action="store_true")
     args = ap.parse_args()
