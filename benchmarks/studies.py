@@ -1,8 +1,8 @@
 """Two studies on the bundled model, before and after issue 26, side by side in one run.
 
-    python benchmarks/studies.py --before SRC [--rounds 2] [--jobs 2]
-                                 [--masses 95,106.618,120] [--lcg-heel LIST]
-                                 [--failures-heel SPEC] [--only lcg|failures]
+    python benchmarks/studies.py --before SRC [--rounds 1] [--jobs 2] [--masses LIST]
+                                 [--lcg-heel LIST] [--failures-heel SPEC]
+                                 [--only lcg|failures] [--append]
     python benchmarks/studies.py --report     # the figures of benchmarks/studies.json
 
 SRC is the `src` folder of a checkout of commit 512a6a6 (the code before issue 26), for
@@ -14,36 +14,38 @@ code after is this checkout's `src`. Each run is a fresh subprocess
     python -m eqsolve study failures --heel H --method nlp --jobs J --out TMP --quiet
 
 with PYTHONPATH at the side's src, the same options on both sides, a fresh --out (so
-nothing is found stored) and a kernel cache of its own per side (EQSOLVE_CACHE in a
-temporary folder, kept for the whole benchmark). The order is
+nothing is found stored) and a kernel cache of its own per side and study
+(EQSOLVE_CACHE in a temporary folder, kept for the whole benchmark). The phases:
 
-    warm-up: before, after     `python -m eqsolve --heel 0 --out TMP`, the bundled
-                               model's kernels compiled into each side's empty cache
-    round k: lcg before, lcg after, failures before, failures after   (--rounds)
+    warm-up   `python -m eqsolve --heel 0 --out TMP` into each of the four empty caches:
+              the bundled model's kernels compiled
+    round k   (--rounds) the two studies, before and after, all four at once
 
-so that load drift on a shared machine falls on both sides alike, and the studies find
-the kernels of the bundled model cached. The code before issue 26 put the problem's
-numbers in its kernels: a study that changed a number compiled in the kernels would
-compile again; the kernels compiled during each run are counted (new libraries in the
-side's cache), so a figure that includes compile time says so. For each run: the wall
-time, the CPU time of the subprocess and everything it waited for
-(resource.getrusage(RUSAGE_CHILDREN), the dask workers included as they are reaped),
-the workers' CPU time on their cases (each case's inputs.json `cpu_s`), the IPOPT
-iterations of every state of every case (re-solves included), the kernels compiled
-during the run, os.getloadavg() before and after, and the answers: the
+Before and after run at the same time, not one after the other: on a machine that other
+jobs load (a 1-minute load average of 20-30 on 2 cores when this was measured) the load
+then falls on both sides alike, and the four runs take the time of one. The code before
+issue 26 put the problem's numbers in its kernels: a study whose cases change such a
+number compiles again during the study. The kernels compiled during each run are
+counted (new libraries in its cache), so a figure that includes compile time says so.
+
+For each run: the wall time; the CPU time of the subprocess and every process it waited
+for (os.wait4's rusage, the RUSAGE_CHILDREN share of that one child: its dask workers
+included); the workers' CPU time on their cases (each case's inputs.json `cpu_s`); the
+IPOPT iterations of every state of every case (re-solves included); the kernels
+compiled during the run; os.getloadavg() at its start and end; and the answers: the
 limiting CG per mass, and the failure study's verdict per bag (weaker side, range of
 positive stability, maximum GZ, the worst case).
 
-Each run is appended to benchmarks/studies.json as soon as it ends, so an interrupted
-benchmark keeps what finished; `--report` prints the table of docs/performance.md
-("Studies") from it: medians of the warm runs, the ratio before / after, the cold
-runs, and the largest difference of the answers between the two sides.
+Each run is written to benchmarks/studies.json as soon as it ends (--append adds to the
+runs stored), so an interrupted benchmark keeps what finished; `--report` prints the
+figures of docs/performance.md ("Studies"): each run, the ratio before / after, and the
+largest difference of the answers between the two sides.
 
-Both studies are run on fewer heels than their defaults, the same on both sides, so
-that a run of the code before stays within about 15 minutes on a 2-core machine that
-other jobs load (1-minute load average above 20 when it was measured): the limiting-CG
-study on 0,5,15,30,40,50,60 (default 0:5:90; 5 deg kept for GM0, 30 and 40 for the
-areas), the failure study on -60:20:60 (default -90:5:90).
+Reduced to fit the loaded machine (a run of the code before took over 15 minutes at
+the studies' default sizes), the same on both sides: the limiting-CG study for one total
+mass, 106.618 kg (the bundled model's own; one Newton step is three solves), on heels
+0,5,15,30,40,50,60 (default 0:5:90; 5 deg kept for GM0, 30 and 40 for the areas); the
+failure study (intact and each of the 4 bags failed) on -60:30:60 (default -90:5:90).
 """
 
 from __future__ import annotations
@@ -115,27 +117,34 @@ def answers(study, out_dir: Path) -> dict:
             "unsolved": v.get("unsolved")}
 
 
-def run_one(study, side, phase, args, src: Path, cache: Path, tmp: Path) -> dict:
+def launch(study, side, phase, args, src: Path, cache: Path, tmp: Path) -> dict:
     out_dir = tmp / f"{study}-{side}-{phase}-{time.time_ns()}"
     env = dict(os.environ, PYTHONPATH=str(src), EQSOLVE_CACHE=str(cache))
     cmd = [sys.executable, "-m", "eqsolve", *study_args(study, args, out_dir)]
-    before_k = kernels(cache)
-    load0 = os.getloadavg()
-    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp)
-    wall = time.perf_counter() - t0
-    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    load1 = os.getloadavg()
+    log = open(tmp / f"{out_dir.name}.stderr", "w+")
+    job = {"study": study, "side": side, "phase": phase, "out_dir": out_dir, "cache": cache,
+           "log": log, "kernels_before": kernels(cache), "loadavg_start": os.getloadavg(),
+           "start": time.perf_counter(), "started_utc": time.strftime(
+               "%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    job["proc"] = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=log,
+                                   cwd=tmp)
+    job["command"] = "python -m eqsolve " + " ".join(
+        a if a != str(out_dir) else "DIR" for a in study_args(study, args, out_dir))
+    return job
+
+
+def finish(job, status, rusage) -> dict:
+    """The record of a finished run; rusage is os.wait4's: the subprocess and every
+    process it waited for (its dask workers)."""
+    wall = time.perf_counter() - job["start"]
+    out_dir, study = job["out_dir"], job["study"]
     rec = {
-        "study": study, "side": side, "phase": phase,
-        "command": "python -m eqsolve " + " ".join(
-            a if a != str(out_dir) else "DIR" for a in study_args(study, args, out_dir)),
-        "exit_code": proc.returncode, "wall_s": wall,
-        "cpu_s": (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
-        "kernels_compiled": len(kernels(cache) - before_k),
-        "loadavg_start": list(load0), "loadavg_end": list(load1),
-        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(time.time() - wall)),
+        "study": study, "side": job["side"], "phase": job["phase"],
+        "command": job["command"], "exit_code": os.waitstatus_to_exitcode(status),
+        "wall_s": wall, "cpu_s": rusage.ru_utime + rusage.ru_stime,
+        "kernels_compiled": len(kernels(job["cache"]) - job["kernels_before"]),
+        "loadavg_start": list(job["loadavg_start"]), "loadavg_end": list(os.getloadavg()),
+        "started_utc": job["started_utc"],
     }
     if study == "warmup" and (out_dir / "curve.json").exists():
         rec["ipopt_iterations"] = sum(int(s.get("iterations") or 0) for s in json.loads(
@@ -144,7 +153,9 @@ def run_one(study, side, phase, args, src: Path, cache: Path, tmp: Path) -> dict
         rec.update(case_figures(out_dir))
         rec["answers"] = answers(study, out_dir)
     else:
-        rec["stderr_tail"] = proc.stderr[-2000:]
+        job["log"].seek(0)
+        rec["stderr_tail"] = job["log"].read()[-2000:]
+    job["log"].close()
     return rec
 
 
@@ -159,7 +170,8 @@ def measure(args):
     doc = {
         "what": "benchmarks/studies.py: the limiting-CG study and the failure study on the "
                 "bundled model, the code before issue 26 (commit 512a6a6) and after "
-                "(this checkout), each run a fresh subprocess, interleaved",
+                "(this checkout), each run a fresh subprocess, before and after side by "
+                "side at the same time",
         "before_commit": BEFORE_COMMIT,
         "after_commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                                        capture_output=True, text=True).stdout.strip(),
@@ -168,22 +180,42 @@ def measure(args):
         "lcg_heel": args.lcg_heel, "failures_heel": args.failures_heel,
         "runs": [],
     }
-    plan = [("warmup", "warmup", side) for side in ("before", "after")]
-    for r in range(args.rounds):
-        plan += [(f"round{r + 1}", s, side) for s in studies for side in ("before", "after")]
+    first = 1
+    if args.append and OUT.exists():
+        doc["runs"] = json.loads(OUT.read_text())["runs"]
+        first += len({r["phase"] for r in doc["runs"] if r["phase"].startswith("round")})
+    sides = ("before", "after")
+    phases = [("warmup", [("warmup", s, side) for s in studies for side in sides])]
+    phases += [(f"round{r}", [(s, s, side) for s in studies for side in sides])
+               for r in range(first, first + args.rounds)]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        caches = {"before": tmp / "cache-before", "after": tmp / "cache-after"}
         srcs = {"before": before_src, "after": after_src}
-        for phase, study, side in plan:
-            print(f"{time.strftime('%H:%M:%S')} {study} {side} {phase} ...", flush=True)
-            rec = run_one(study, side, phase, args, srcs[side], caches[side], tmp)
-            print(f"  wall {rec['wall_s']:.1f} s, cpu {rec['cpu_s']:.1f} s, exit "
-                  f"{rec['exit_code']}, {rec.get('ipopt_iterations')} iterations, "
-                  f"{rec['kernels_compiled']} kernels compiled, load "
-                  f"{rec['loadavg_start'][0]:.1f}", flush=True)
-            doc["runs"].append(rec)
-            save(doc)
+        for phase, runs in phases:
+            jobs = {}
+            for study, cache_of, side in runs:
+                cache = tmp / f"cache-{side}-{cache_of}"
+                job = launch(study, side, phase, args, srcs[side], cache, tmp)
+                job["cache_of"] = cache_of
+                jobs[job["proc"].pid] = job
+                print(f"{time.strftime('%H:%M:%S')} {phase}: {study} {side} "
+                      f"({cache_of} cache) started", flush=True)
+            while jobs:
+                pid, status, rusage = os.wait4(-1, 0)
+                job = jobs.pop(pid, None)
+                if job is None:
+                    continue
+                job["proc"].returncode = os.waitstatus_to_exitcode(status)
+                rec = finish(job, status, rusage)
+                rec["cache_of"] = job["cache_of"]
+                rec["side_by_side_with"] = len(runs) - 1
+                print(f"{time.strftime('%H:%M:%S')} {phase}: {rec['study']} {rec['side']}: "
+                      f"wall {rec['wall_s']:.1f} s, cpu {rec['cpu_s']:.1f} s, exit "
+                      f"{rec['exit_code']}, {rec.get('ipopt_iterations')} iterations, "
+                      f"{rec['kernels_compiled']} kernels compiled, load "
+                      f"{rec['loadavg_start'][0]:.1f}-{rec['loadavg_end'][0]:.1f}", flush=True)
+                doc["runs"].append(rec)
+                save(doc)
 
 
 def _med(xs):
@@ -277,12 +309,13 @@ def report():
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", help="src folder of a checkout of commit 512a6a6")
-    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--masses", default="95,106.618,120")
+    ap.add_argument("--masses", default="106.618")
     ap.add_argument("--lcg-heel", default="0,5,15,30,40,50,60")
-    ap.add_argument("--failures-heel", default="-60:20:60")
+    ap.add_argument("--failures-heel", default="-60:30:60")
     ap.add_argument("--only", choices=["lcg", "failures"])
+    ap.add_argument("--append", action="store_true", help="add to the runs stored")
     ap.add_argument("--report", action="store_true")
     args = ap.parse_args()
     if args.report:
