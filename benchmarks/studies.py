@@ -54,7 +54,6 @@ import argparse
 import json
 import os
 import resource
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -218,10 +217,6 @@ def measure(args):
                 save(doc)
 
 
-def _med(xs):
-    return statistics.median(xs) if xs else float("nan")
-
-
 def _answer_diffs(study, a, b):
     """The largest differences of the answers between two runs."""
     if study == "lcg":
@@ -255,54 +250,53 @@ def _answer_diffs(study, a, b):
 
 def report():
     doc = json.loads(OUT.read_text())
-    runs = [r for r in doc["runs"] if "answers" in r]
-    lines = []
+    lines = [f"jobs {doc['jobs']}, masses {doc['masses_kg']} kg, limiting-CG heels "
+             f"{doc['lcg_heel']}, failure-study heels {doc['failures_heel']}"]
+    for r in doc["runs"]:
+        if r["study"] == "warmup":
+            lines.append(f"warm-up {r['side']:6} ({r['cache_of']} cache): wall "
+                         f"{r['wall_s']:.1f} s, cpu {r['cpu_s']:.1f} s, "
+                         f"{r['kernels_compiled']} libraries compiled, load "
+                         f"{r['loadavg_start'][0]:.1f}-{r['loadavg_end'][0]:.1f}")
     for study in ("lcg", "failures"):
-        rs = [r for r in runs if r["study"] == study]
+        rs = [r for r in doc["runs"] if r["study"] == study and "answers" in r]
         if not rs:
             continue
-        warm = {s: [r for r in rs if r["side"] == s and r["phase"] != "cold"]
-                for s in ("before", "after")}
-        cold = {s: [r for r in rs if r["side"] == s and r["phase"] == "cold"]
-                for s in ("before", "after")}
         lines.append(f"## {study}: {rs[0]['command']}")
-        for s in ("before", "after"):
-            for r in cold[s] + warm[s]:
-                lines.append(
-                    f"  {s:6} {r['phase']:5} wall {r['wall_s']:7.1f} s  cpu {r['cpu_s']:7.1f} s"
-                    f"  cases cpu {r['workers_case_cpu_s']:7.1f} s  iters "
-                    f"{r['ipopt_iterations']:5d}  states {r['converged']}/{r['states']}  "
-                    f"compiled {r['kernels_compiled']:3d}  load {r['loadavg_start'][0]:.1f}"
-                    f"-{r['loadavg_end'][0]:.1f}")
-        for key in ("wall_s", "cpu_s", "workers_case_cpu_s", "ipopt_iterations"):
-            b = _med([r[key] for r in warm["before"]])
-            a = _med([r[key] for r in warm["after"]])
-            lines.append(f"  warm median {key}: before {b:.1f}, after {a:.1f}, "
-                         f"before / after {b / a:.2f}")
-        for key in ("wall_s", "cpu_s"):
-            if cold["before"] and cold["after"]:
-                b, a = cold["before"][0][key], cold["after"][0][key]
-                lines.append(f"  cold {key}: before {b:.1f}, after {a:.1f}, "
-                             f"before / after {b / a:.2f}")
-        ref = (warm["before"] + cold["before"])[0]["answers"]
         for r in rs:
-            lines.append(f"  answers {r['side']} {r['phase']} vs before "
-                         f"{(warm['before'] + cold['before'])[0]['phase']}: "
-                         f"{_answer_diffs(study, ref, r['answers'])}")
-        if study == "lcg":
-            for s in ("before", "after"):
-                r0 = (warm[s] + cold[s])[0]
-                for row in r0["answers"]["rows"]:
-                    lines.append(f"  {s} {row['total_mass_kg']} kg: limiting CG z "
-                                 f"{row['limiting_cg_z_m']} m, {row['binding_criterion']}, "
-                                 f"{row['solves']} solves")
-        else:
-            for s in ("before", "after"):
-                r0 = (warm[s] + cold[s])[0]
-                for row in r0["answers"]["ranking"]:
-                    lines.append(f"  {s} {row['case']}: {row['weaker_side']}, range "
-                                 f"{row['range_of_positive_stability_deg']:.4f} deg, max GZ "
-                                 f"{row['max_gz_m']:.6f} m")
+            lines.append(
+                f"  {r['phase']} {r['side']:6} wall {r['wall_s']:7.1f} s  cpu {r['cpu_s']:7.1f} s"
+                f"  cases' cpu {r['workers_case_cpu_s']:7.1f} s  iterations "
+                f"{r['ipopt_iterations']:5d}  states {r['converged']}/{r['states']} in "
+                f"{r['cases']} cases  compiled {r['kernels_compiled']:3d}  load "
+                f"{r['loadavg_start'][0]:.1f}-{r['loadavg_end'][0]:.1f}")
+        for phase in sorted({r["phase"] for r in rs}):
+            pair = {r["side"]: r for r in rs if r["phase"] == phase}
+            if len(pair) < 2:
+                continue
+            b, a = pair["before"], pair["after"]
+            lines.append(f"  {phase} before / after: " + ", ".join(
+                f"{k} {b[k] / a[k]:.2f}" for k in
+                ("wall_s", "cpu_s", "workers_case_cpu_s", "ipopt_iterations") if a[k]))
+            lines.append(f"  {phase} answers, after against before: "
+                         f"{_answer_diffs(study, b['answers'], a['answers'])}")
+        for r in rs:
+            if study == "lcg":
+                for row in r["answers"]["rows"]:
+                    lines.append(f"  {r['phase']} {r['side']} {row['total_mass_kg']} kg: "
+                                 f"limiting CG z {row['limiting_cg_z_m']} m (bracket "
+                                 f"{row['bracket_low_m']}-{row['bracket_high_m']}), "
+                                 f"{row['binding_criterion']}, {row['solves']} solves, "
+                                 f"{row['status']}")
+            else:
+                lines.append(f"  {r['phase']} {r['side']} worst case "
+                             f"{r['answers']['worst_case']}")
+                for row in r["answers"]["ranking"]:
+                    rng = row["range_of_positive_stability_deg"]
+                    gz = row["max_gz_m"]
+                    lines.append(f"    {row['case']}: {row['weaker_side']}, range "
+                                 f"{rng if rng is None else round(rng, 4)} deg, max GZ "
+                                 f"{gz if gz is None else round(gz, 6)} m, {row['status']}")
     print("\n".join(lines))
 
 
