@@ -41,11 +41,18 @@ runs stored), so an interrupted benchmark keeps what finished; `--report` prints
 figures of docs/performance.md ("Studies"): each run, the ratio before / after, and the
 largest difference of the answers between the two sides.
 
-Reduced to fit the loaded machine (a run of the code before took over 15 minutes at
-the studies' default sizes), the same on both sides: the limiting-CG study for one total
-mass, 106.618 kg (the bundled model's own; one Newton step is three solves), on heels
-0,5,15,30,40,50,60 (default 0:5:90; 5 deg kept for GM0, 30 and 40 for the areas); the
-failure study (intact and each of the 4 bags failed) on -60:30:60 (default -90:5:90).
+Reduced to fit the loaded machine, the same on both sides. At the studies' default sizes
+(3 masses on 0:5:90; -90:5:90) a run of the code before would have taken hours at the
+load measured (a 1-minute load average of 20-45 on the 2 cores, the workers getting
+2-10 % of a core each): the limiting-CG study is run for one total mass, 106.618 kg (the
+bundled model's own; one Newton step is three solves), on the heels 0,5,30,40 (5 deg for
+GM0, 30 and 40 for the areas and GZ at 30 deg or more); the failure study (intact and
+each of the 4 bags failed) on -30,0,30. The answers are then those of so coarse a curve
+(the criteria and the ranges of positive stability sampled at these heels only), the
+same on both sides: they compare the two codes, not the model.
+
+`--caches DIR` uses the four caches (DIR/cache-SIDE-STUDY) an earlier warm-up filled
+instead of a warm-up of its own.
 """
 
 from __future__ import annotations
@@ -184,7 +191,8 @@ def measure(args):
         doc["runs"] = json.loads(OUT.read_text())["runs"]
         first += len({r["phase"] for r in doc["runs"] if r["phase"].startswith("round")})
     sides = ("before", "after")
-    phases = [("warmup", [("warmup", s, side) for s in studies for side in sides])]
+    phases = [] if args.caches else [
+        ("warmup", [("warmup", s, side) for s in studies for side in sides])]
     phases += [(f"round{r}", [(s, s, side) for s in studies for side in sides])
                for r in range(first, first + args.rounds)]
     with tempfile.TemporaryDirectory() as tmp:
@@ -193,7 +201,7 @@ def measure(args):
         for phase, runs in phases:
             jobs = {}
             for study, cache_of, side in runs:
-                cache = tmp / f"cache-{side}-{cache_of}"
+                cache = Path(args.caches or tmp) / f"cache-{side}-{cache_of}"
                 job = launch(study, side, phase, args, srcs[side], cache, tmp)
                 job["cache_of"] = cache_of
                 jobs[job["proc"].pid] = job
@@ -306,10 +314,12 @@ def main():
     ap.add_argument("--rounds", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--masses", default="106.618")
-    ap.add_argument("--lcg-heel", default="0,5,15,30,40,50,60")
-    ap.add_argument("--failures-heel", default="-60:30:60")
+    ap.add_argument("--lcg-heel", default="0,5,30,40")
+    ap.add_argument("--failures-heel", default="-30,0,30")
     ap.add_argument("--only", choices=["lcg", "failures"])
     ap.add_argument("--append", action="store_true", help="add to the runs stored")
+    ap.add_argument("--caches", help="a folder of the four caches an earlier warm-up "
+                    "filled (cache-SIDE-STUDY): no warm-up")
     ap.add_argument("--report", action="store_true")
     args = ap.parse_args()
     if args.report:
