@@ -158,11 +158,51 @@ def finish(job, status, rusage) -> dict:
     elif (out_dir / "summary.json").exists():
         rec.update(case_figures(out_dir))
         rec["answers"] = answers(study, out_dir)
+        rec["cases_solved"] = case_rows(out_dir)
     else:
         job["log"].seek(0)
         rec["stderr_tail"] = job["log"].read()[-2000:]
     job["log"].close()
     return rec
+
+
+def case_rows(out_dir: Path) -> list:
+    """Each case solved so far: its wall and CPU time on its worker, its iterations and
+    its curve (heel, righting moment, GZ) for the comparison of the two sides."""
+    rows = []
+    for case in sorted((out_dir / "cases").glob("*/")):
+        inputs, curve = case / "inputs.json", case / "curve.json"
+        if not (inputs.exists() and curve.exists()):
+            continue
+        i, c = json.loads(inputs.read_text()), json.loads(curve.read_text())
+        rows.append({
+            "case": case.name, "status": i.get("status"), "wall_s": i.get("wall_s"),
+            "cpu_s": i.get("cpu_s"),
+            "ipopt_iterations": sum(int(x.get("iterations") or 0) for x in c["states"]),
+            "converged": sum(bool(x.get("converged")) for x in c["states"]),
+            "states": len(c["states"]),
+            "curve": [[x.get("heel_deg"), x.get("righting_moment_Nm"), x.get("gz_m")]
+                      for x in c["states"]]})
+    return rows
+
+
+def harvest(args):
+    """The runs a stopped benchmark left unfinished (DIR its temporary folder): the
+    cases each had solved, added to benchmarks/studies.json as unfinished runs."""
+    doc = json.loads(OUT.read_text())
+    for out_dir in sorted(Path(args.harvest).glob("*-round*-*")):
+        if not out_dir.is_dir():
+            continue
+        study, side, phase = out_dir.name.split("-")[:3]
+        if any(r["study"] == study and r["side"] == side and r["phase"] == phase
+               for r in doc["runs"]):
+            continue
+        doc["runs"].append({"study": study, "side": side, "phase": phase,
+                            "finished": False, "cases_solved": case_rows(out_dir),
+                            "loadavg_at_harvest": list(os.getloadavg()),
+                            "harvested_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ",
+                                                           time.gmtime())})
+    save(doc)
 
 
 def save(doc):
@@ -320,10 +360,15 @@ def main():
     ap.add_argument("--append", action="store_true", help="add to the runs stored")
     ap.add_argument("--caches", help="a folder of the four caches an earlier warm-up "
                     "filled (cache-SIDE-STUDY): no warm-up")
+    ap.add_argument("--harvest", help="the temporary folder of a stopped benchmark: "
+                    "record the cases its unfinished runs solved")
     ap.add_argument("--report", action="store_true")
     args = ap.parse_args()
     if args.report:
         report()
+        return
+    if args.harvest:
+        harvest(args)
         return
     if not args.before:
         ap.error("--before SRC is needed to measure")
