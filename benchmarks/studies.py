@@ -345,6 +345,36 @@ def report():
                     lines.append(f"    {row['case']}: {row['weaker_side']}, range "
                                  f"{rng if rng is None else round(rng, 4)} deg, max GZ "
                                  f"{gz if gz is None else round(gz, 6)} m, {row['status']}")
+    for study in ("lcg", "failures"):
+        for phase in sorted({r["phase"] for r in doc["runs"] if r["study"] == study}):
+            pair = {r["side"]: r for r in doc["runs"]
+                    if r["study"] == study and r["phase"] == phase and "cases_solved" in r}
+            if len(pair) < 2:
+                continue
+            lines.append(f"## {study} {phase}: the cases both sides solved "
+                         f"(finished: before {pair['before'].get('finished', True)}, "
+                         f"after {pair['after'].get('finished', True)})")
+            after = {c["case"]: c for c in pair["after"]["cases_solved"]}
+            for b in pair["before"]["cases_solved"]:
+                a = after.get(b["case"])
+                if a is None:
+                    lines.append(f"  {b['case']}: before only, cpu {b['cpu_s']:.1f} s, "
+                                 f"{b['ipopt_iterations']} iterations")
+                    continue
+                scale = max(abs(m) for _, m, _ in b["curve"] if m is not None)
+                dm = max(abs(x[1] - y[1]) for x, y in zip(b["curve"], a["curve"])
+                         if x[1] is not None and y[1] is not None)
+                lines.append(
+                    f"  {b['case']}: cpu {b['cpu_s']:.1f} / {a['cpu_s']:.1f} s = "
+                    f"{b['cpu_s'] / a['cpu_s']:.2f}, wall {b['wall_s']:.1f} / "
+                    f"{a['wall_s']:.1f} s, iterations {b['ipopt_iterations']} / "
+                    f"{a['ipopt_iterations']}, converged {b['converged']}/{b['states']} / "
+                    f"{a['converged']}/{a['states']}, max |dM| {dm:.3g} N m = "
+                    f"{dm / scale:.2e} of max |M|")
+            for c in pair["after"]["cases_solved"]:
+                if c["case"] not in {b["case"] for b in pair["before"]["cases_solved"]}:
+                    lines.append(f"  {c['case']}: after only, cpu {c['cpu_s']:.1f} s, "
+                                 f"{c['ipopt_iterations']} iterations")
     print("\n".join(lines))
 
 
