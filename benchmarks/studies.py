@@ -190,6 +190,8 @@ def harvest(args):
     """The runs a stopped benchmark left unfinished (DIR its temporary folder): the
     cases each had solved, added to benchmarks/studies.json as unfinished runs."""
     doc = json.loads(OUT.read_text())
+    doc.update({"jobs": args.jobs, "masses_kg": [float(m) for m in args.masses.split(",")],
+                "lcg_heel": args.lcg_heel, "failures_heel": args.failures_heel})
     for out_dir in sorted(Path(args.harvest).glob("*-round*-*")):
         if not out_dir.is_dir():
             continue
@@ -198,6 +200,8 @@ def harvest(args):
                for r in doc["runs"]):
             continue
         doc["runs"].append({"study": study, "side": side, "phase": phase,
+                            "command": "python -m eqsolve " + " ".join(
+                                study_args(study, args, "DIR")),
                             "finished": False, "cases_solved": case_rows(out_dir),
                             "loadavg_at_harvest": list(os.getloadavg()),
                             "harvested_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ",
