@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+import eqsolve
 from eqsolve.report.criteria import DEFAULT_SET, evaluate, load_criteria
 
 from eqsolve.cli import commands, common, run, study
@@ -23,7 +24,7 @@ from eqsolve.methods import registry
 from eqsolve.model.loader import load_problem
 from eqsolve.report.document import build_document, jsonable
 
-from generic import BARGE, BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, one_error_line
+from generic import BARGE, BOX_FLEXIBLE_BAGS, BOX_RIGID_BAGS, REPO, one_error_line
 
 
 def bundled_bytes() -> bytes:
@@ -126,24 +127,40 @@ def test_check_a_bad_file_is_one_error_line_and_exit_2(tmp_path, capsys):
 # --------------------------------------------------------------------------- example
 
 
-def test_example_prints_the_bundled_file(capsys):
+def template_bytes():
+    return (REPO / "src" / "eqsolve" / "problems" / "template.toml").read_bytes()
+
+
+def test_example_prints_the_template(capsys):
     assert eqsolve_main(["example"]) == 0
     out, err = capsys.readouterr()
     assert err == ""
-    assert out == bundled_bytes().decode("utf-8")
+    assert out == template_bytes().decode("utf-8")
+    # short and commented: a file to edit, not the generated helicopter
+    lines = out.splitlines()
+    assert len(lines) < len(bundled_bytes().decode("utf-8").splitlines()) / 2
+    assert sum(1 for ln in lines if "#" in ln) >= 15
 
 
-def test_example_output_is_a_valid_problem_equal_to_the_bundled_one(tmp_path):
+def test_example_bundled_prints_the_bundled_file(capsys):
+    assert eqsolve_main(["example", "--bundled"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and out == bundled_bytes().decode("utf-8")
+
+
+def test_example_output_is_a_valid_problem_that_floats(tmp_path):
     f = tmp_path / "mine.toml"
     with f.open("wb") as fh:
         r = subprocess.run([sys.executable, "-m", "eqsolve", "example"], stdout=fh,
                            stderr=subprocess.PIPE, text=False, timeout=120)  # fmt: skip
     assert r.returncode == 0, r.stderr
-    assert f.read_bytes() == bundled_bytes()
-    mine, bundled = load_problem(f), common.load(None)
-    assert mine.sha256 == bundled.sha256
-    strip = dict(file=None)
-    assert dataclasses.replace(mine, **strip) == dataclasses.replace(bundled, **strip)
+    assert f.read_bytes() == template_bytes()
+    mine = load_problem(f)
+    assert len(mine.bags) == 2 and len(mine.straps) == 8
+    # drainage floats it upright and rights it at 20 deg (the rigid-bag curve)
+    curve = eqsolve.solve(mine, heels=[0.0, 20.0], method="drainage")
+    m0, m20 = (s.righting_moment_Nm for s in curve.states)
+    assert abs(m0) < 1e-6 * abs(m20) and m20 > 0
 
 
 # --------------------------------------------------------------------------- method options
