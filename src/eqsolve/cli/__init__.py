@@ -11,6 +11,8 @@ example.py   `eqsolve example`, the bundled problem file on stdout
 common.py    what they share: the argparse that reports, --heel, --out, the problem file,
              the one-line error
 progress.py  progress of a run on stderr
+
+guard.py  the command line's last line of defence: internal errors and console noise
 """
 
 from eqsolve.cli.commands import main

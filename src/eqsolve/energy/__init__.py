@@ -5,4 +5,6 @@ membrane and tension_field (the membrane laws' kernels, registered in membrane_l
 bending (optional); strap; gravity. terms registers the terms of a bag's nodes that
 nlp sums and relax differentiates (membrane, bending, gravity). The calling convention
 (x, p) -> scalar and `with_derivatives` are in `common`.
+
+contact.py  contact of a flexible bag's nodes with the hull: the gap and its penalty
 """

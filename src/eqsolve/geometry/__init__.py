@@ -18,6 +18,9 @@ primitives.py (meshes of the box, cylinder and sphere), marching.py (meshing
 an implicit), inside.py (winding number), implicit.py (phi as a CasADi
 Function), grid_implicit.py (the sampled phi of a triangle mesh), mesh.py
 (TriMesh), straps.py.
+
+surface_checks.py  what is wrong with a triangle surface from a file, where, and how to
+                   fix it
 """
 
 from eqsolve.geometry.bags import BAG_KINDS, bag_mesh, bag_signed_distance

@@ -8,4 +8,9 @@ residuals.py     the independent checks of a solved state from its final geometr
                  its waterplane GM and trim residual
 rigid.py         the rigid system's equilibrium at a heel (free heave and trim): the
                  drainage method, and the upright start of nlp and relax
+
+acceptance.py  when a solved state may be reported converged: the solver's word is not
+               enough
+fields.py      the fields of a solved state on its surfaces, straps and waterplane
+               (numpy; no I/O)
 """

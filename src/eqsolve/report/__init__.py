@@ -6,4 +6,11 @@ files.py      the files below --out DIR (atomic writes), the table CSV and curve
 figures.py    the engineering GZ figure (curve.png, Curve.plot, the report's figure page)
 pdf.py        report.pdf (--report)
 table.py      text lines of the two-sided summary for the terminal table
+
+levers.py   heeling levers drawn on a GZ curve: their intercepts and the areas between
+maximum.py  the maximum of a GZ curve between its states, and the angle where it occurs
+vtk.py      the VTK files of --export-meshes: the fields of every state for ParaView
+            (docs/cli.md)
+criteria/   stability criteria as data (docs/criteria.md): a criteria file, and its
+            verdicts on a curve
 """

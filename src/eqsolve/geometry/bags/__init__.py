@@ -3,6 +3,12 @@
 A new bag kind is a module here that defines KIND (a geometry.kinds.BagKind:
 its extra file keys and reader, its design mesh and the exact distance to its
 design surface) and one entry in BAG_KINDS below.
+
+cylinder.py   bag kind "cylinder": flat ends, unit `axis`, `radius`, overall `length`
+              along the axis, m
+mesh_file.py  bag kind "mesh": a bag's design shape read from `file` (any format trimesh
+              reads), times `scale`
+sphere.py     bag kind "sphere": `radius` about `center`, m
 """
 
 from __future__ import annotations

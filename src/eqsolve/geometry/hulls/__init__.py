@@ -4,6 +4,16 @@ A new hull kind is a module here that defines KIND (a geometry.kinds.HullKind:
 its file keys and reader, validation, mesh, implicit and check distances) and
 one entry in HULL_KINDS below; the loader, the checks, the meshing and the
 contact implicit all find it there.
+
+box.py        hull kind "box": an axis-aligned box, `center` and `size` (lengths along
+              x, y, z), m
+cylinder.py   hull kind "cylinder": flat ends; `center`, unit `axis`, `radius`, overall
+              `length`, m
+fuselage.py   hull kind "fuselage": the parametric fuselage of the bundled helicopter
+              model
+mesh_file.py  hull kind "mesh": a closed triangle mesh read from `file` (any format
+              trimesh reads), times `scale`
+sphere.py     hull kind "sphere": `center` and `radius`, m
 """
 
 from __future__ import annotations
