@@ -114,6 +114,15 @@ def before_figures(src) -> dict:
         return json.loads(out.read_text())
 
 
+
+def before_label(src) -> str:
+    """What the before side was, without this machine's path: the git commit of the
+    tree it came from when it is a checkout, else the folder's name."""
+    import subprocess
+    r = subprocess.run(["git", "-C", str(src), "rev-parse", "--short", "HEAD"],
+                       capture_output=True, text=True)  # fmt: skip
+    return f"commit {r.stdout.strip()}" if r.returncode == 0 else Path(src).name
+
 def main(argv=None):
     argv = list(argv if argv is not None else sys.argv[1:])
     if argv[:1] == ["--curve-only"]:  # the --before side's process
@@ -131,7 +140,7 @@ def main(argv=None):
         print_curve(before, f"the code in {before_src}")
         M_now = np.array([r["M_Nm"] for r in out["curve_0_5_90"]["states"]], float)
         M_before = np.array([r["M_Nm"] for r in before["states"]], float)
-        out["before"] = {"src": str(before_src), "curve_0_5_90": before,
+        out["before"] = {"src": before_label(before_src), "curve_0_5_90": before,
                          "max_abs_dM_over_max_abs_M": float(
                              np.max(np.abs(M_now - M_before)) / np.max(np.abs(M_before)))}
         print(f"largest |dM| / max |M| against it: "
