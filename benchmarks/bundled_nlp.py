@@ -118,10 +118,10 @@ def before_figures(src) -> dict:
 def before_label(src) -> str:
     """What the before side was, without this machine's path: the git commit of the
     tree it came from when it is a checkout, else the folder's name."""
-    import subprocess
     r = subprocess.run(["git", "-C", str(src), "rev-parse", "--short", "HEAD"],
                        capture_output=True, text=True)  # fmt: skip
     return f"commit {r.stdout.strip()}" if r.returncode == 0 else Path(src).name
+
 
 def main(argv=None):
     argv = list(argv if argv is not None else sys.argv[1:])
