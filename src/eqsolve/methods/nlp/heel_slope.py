@@ -21,20 +21,15 @@ import scipy.sparse as sps
 
 from eqsolve.methods.nlp.ldl import factorise
 from eqsolve.methods.nlp.sensitivity import RATIO_DROP, TINY, _ratio
-from eqsolve.methods.nlp.stability import _sparse_call
+from eqsolve.methods.nlp.stability import kkt_parts
 
 
 def heel_slope(solver, sol) -> float | None:
     """dM/dheel (N m per rad) of a converged Solution at an imposed heel; None where the
     KKT matrix cannot be factorised or the answer is not finite."""
     model = solver.model
-    nlp = model.nlp
-    p = np.asarray(solver.p, float)
     x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
-    lbx, ubx, lbg, ubg = model.bounds(sol.heel)
-    (H,) = _sparse_call(nlp, "hess_lag")(x, p, [1.0], lam_g)
-    H = (H + sps.triu(H, 1).T).tocsc()  # hess_lag gives the upper triangle
-    g, J = _sparse_call(nlp, "jac_g")(x, p)
+    H, g, J, (lbx, ubx, lbg, ubg) = kkt_parts(solver, sol)
     bounded = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
     value = np.concatenate([g, x[bounded]])
     lam = np.concatenate([lam_g, lam_x[bounded]])
@@ -45,7 +40,7 @@ def heel_slope(solver, sol) -> float | None:
     d = np.where(is_eq, 0.0, slack / (np.abs(lam) + TINY))[rows]
     JB = sps.csr_matrix((np.ones(len(bounded)), (np.arange(len(bounded)), bounded)),
                         shape=(len(bounded), len(x)))
-    JA = sps.vstack([J.tocsr(), JB]).tocsr()[rows]
+    JA = sps.vstack([J, JB]).tocsr()[rows]
     K = sps.bmat([[H, JA.T], [JA, -sps.diags(d)]], format="csr")
     rhs = np.zeros(K.shape[0])
     rhs[len(x)] = 1.0  # row 0 is an equality: the first of the kept rows

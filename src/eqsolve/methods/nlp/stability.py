@@ -113,17 +113,24 @@ def _sparse_call(nlp, name):
     return cache[name]
 
 
-def active_system(solver, sol):
-    """(H (n, n) symmetric csc, J_A (m, n) csr) at a converged Solution."""
+def kkt_parts(solver, sol):
+    """(H (n, n) symmetric csc, g (m,), J (m, n) csr, bounds (lbx, ubx, lbg, ubg)) of
+    the NLP at a converged Solution: what the second-order check and the heel slope
+    both factorise."""
     model = solver.model
     nlp = model.nlp
     p = np.asarray(solver.p, float)
-    x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
-    lbx, ubx, lbg, ubg = model.bounds(sol.heel)
-    (H,) = _sparse_call(nlp, "hess_lag")(x, p, [1.0], lam_g)
+    (H,) = _sparse_call(nlp, "hess_lag")(sol.x, p, [1.0], sol.lam_g)
     H = (H + sps.triu(H, 1).T).tocsc()  # hess_lag gives the upper triangle
-    g, J = _sparse_call(nlp, "jac_g")(x, p)
-    J = J.tocsr()
+    g, J = _sparse_call(nlp, "jac_g")(sol.x, p)
+    return H, g, J.tocsr(), model.bounds(sol.heel)
+
+
+def active_system(solver, sol):
+    """(H (n, n) symmetric csc, J_A (m, n) csr) at a converged Solution."""
+    model = solver.model
+    x, lam_g, lam_x = sol.x, sol.lam_g, sol.lam_x
+    H, g, J, (lbx, ubx, lbg, ubg) = kkt_parts(solver, sol)
     eq = lbg == ubg
     ratio, _ = _ratio(g, lbg, ubg, lam_g)
     rows = np.flatnonzero(eq | (ratio > 1.0))
