@@ -34,6 +34,7 @@ from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
 from eqsolve.model.checks import check_physics, check_wave_fits
+from eqsolve.notes import note
 from eqsolve.model.problem import (MAX_GAUGE_PRESSURE, Bag, Body, Environment, FailedBag, Hull,
                                    Opening, Problem, Strap)
 from eqsolve.physics.wave import Wave
@@ -421,6 +422,11 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
                         (0.0,) if heel_list == FREE else tuple(heel_list))
     registry.check_capabilities(solved, m, free_heel=heel_list == FREE,
                                 sensitivity=bool(sensitivity), source=source, fields=fields)
+    if pressure is not None and (m.rigid_only or rigid):
+        # Asked for, yet nothing it changes is solved: say so rather than ignore it.
+        why = f"method {method} solves every bag rigid" if m.rigid_only else "the bags are rigid"
+        note(f"{fields.get('pressure', 'pressure')} has no effect here: {why}, at its "
+             "design shape whatever its pressure")
     check_against_problem(criteria_set, solved)  # before the solve, not after it
     resolved = m.resolve(given, source)
     if heel_list == FREE:
