@@ -3,7 +3,7 @@
 Each standard problem has one name here, used by every module that needs it:
 
   * BARGE, barge_problem(): the box barge on two sphere bags (tests/data), the small
-    flexible test problem; conftest.py's session fixture `barge` is this problem;
+    flexible test problem; conftest.py's fixture `barge` (built once per test run) is this problem;
   * cylinder_barge(): a box barge with a flexible cylinder bag along each side, as the
     dict a problem file reads into (the loader's bad-input tests edit it; dumps() writes it);
   * BOX_RIGID_BAGS, BOX_FLEXIBLE_BAGS: a 2 x 1 x 0.5 m box on two cylinder bags, as

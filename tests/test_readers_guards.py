@@ -195,9 +195,9 @@ def test_unsupported_scheduler_scheme(tmp_path, capsys, address, word):
 def test_jobs_beyond_the_machine_is_capped_with_one_note(monkeypatch, capsys):
     from eqsolve.cli import study
     from eqsolve.notes import notes_to
-    from eqsolve.studies import grid
+    from eqsolve.studies import cluster
 
-    monkeypatch.setattr(grid, "machine_workers", lambda: (2, "2 CPUs"))
+    monkeypatch.setattr(cluster, "machine_workers", lambda: (2, "2 CPUs"))
 
     class Args:
         jobs, scheduler = "64", None
@@ -209,9 +209,9 @@ def test_jobs_beyond_the_machine_is_capped_with_one_note(monkeypatch, capsys):
 
 
 def test_machine_workers_counts_cpus_and_memory():
-    from eqsolve.studies import grid
+    from eqsolve.studies import cluster
 
-    cap, why = grid.machine_workers()
+    cap, why = cluster.machine_workers()
     assert 1 <= cap <= (os.cpu_count() or 1)
     assert "CPU" in why or "memory" in why
 

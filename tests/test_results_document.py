@@ -98,7 +98,7 @@ def assert_same_answers(got, want):
 
 
 def test_barge_json_is_the_recorded_document():
-    # A fresh process, as the recording was made: inside a test session that has solved
+    # A fresh process, as the recording was made: inside a test run that has solved
     # other problems first, the upright state's residual noise (1e-14 N m) can differ.
     r = subprocess.run([sys.executable, "-m", "eqsolve", "run", BARGE, "--json", "--quiet"],
                        cwd=ROOT, capture_output=True, text=True, timeout=900)  # fmt: skip

@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from eqsolve.errors import InputError
-from eqsolve.studies import failures, grid
+from eqsolve.studies import cluster, failures, grid
 from eqsolve.studies.study_file import apply_parameters, case_id, load_study
 from generic import BARGE
 
@@ -728,7 +728,7 @@ def test_workers_do_not_inherit_the_thread_caps_another_cluster_left(monkeypatch
         monkeypatch.setenv(k, v)
     with grid.quiet_dask(), grid.open_client(1, None) as c:
         (worker_env,) = c.run(_environ_of, list(leaked)).values()
-    assert worker_env == grid._DRIVER_SPAWN_ENV
+    assert worker_env == cluster._DRIVER_SPAWN_ENV
     assert all(os.environ[k] == v for k, v in leaked.items())  # the process's own, kept
 
 

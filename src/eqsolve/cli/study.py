@@ -36,7 +36,7 @@ from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.results import as_summary
 from eqsolve.notes import note
-from eqsolve.studies import failures, grid, limiting_cg, pressure, wave
+from eqsolve.studies import cluster, failures, grid, limiting_cg, pressure, wave
 from eqsolve.studies.study_file import MAX_CASES, load_study
 
 SUMMARY = "studies of many curves: pressure, limiting-cg, grid, failures, wave"
@@ -308,8 +308,8 @@ def add_engine_arguments(p) -> None:
 
 def read_jobs(args) -> int:
     """--jobs as a whole number from 1 to 256, capped (with one note) at what this
-    machine can run at once (eqsolve.studies.grid.machine_workers); --scheduler's
-    address checked for a scheme eqsolve can reach (grid.check_scheduler_address)."""
+    machine can run at once (eqsolve.studies.cluster.machine_workers); --scheduler's
+    address checked for a scheme eqsolve can reach (cluster.check_scheduler_address)."""
     try:
         jobs = int(args.jobs)
     except ValueError:
@@ -318,8 +318,8 @@ def read_jobs(args) -> int:
         raise InputError(CMDLINE, "--jobs", f"must be a whole number from 1 to 256, got "
                          f"{args.jobs!r}")  # fmt: skip
     if getattr(args, "scheduler", None) is not None:
-        grid.check_scheduler_address(args.scheduler)
-    cap, why = grid.machine_workers()
+        cluster.check_scheduler_address(args.scheduler)
+    cap, why = cluster.machine_workers()
     if jobs > cap:
         note(f"--jobs {jobs} is more than this machine runs at once ({why}): {cap} "
              f"worker{'s' * (cap != 1)}")

@@ -8,6 +8,8 @@ axes.py          the values of a study file's [axes], [[case]] and [overlay] tab
                  (docs/studies.md)
 cases.py         a study's cases: what a case is, its id, and what its parameters do to
                  the problem
+cluster.py       the engine's dask.distributed client, the machine's worker cap, the
+                 scheduler address's check
 failures.py      the failure study: the intact curve and each single-bag (and pair)
                  failure, on the study engine
 grid.py          the study engine: every case of a study solved on dask.distributed,
