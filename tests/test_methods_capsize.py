@@ -6,12 +6,10 @@ import numpy as np
 import pytest
 
 from eqsolve.methods import drainage
-from eqsolve.methods.records import StateOutcome
-from eqsolve.methods.skeleton import (ADAPT_MIN_STEP_DEG, Attempt, ContinuationMethod,
-                                      Measure)
+from eqsolve.methods.skeleton import ADAPT_MIN_STEP_DEG
 from eqsolve.model.loader import load_problem
 from eqsolve.report.stability import summary
-from generic import DATA, REPO
+from generic import DATA, K_TILT, PHI0, REPO, DoubleWell, _wells
 
 NO_FENCE = REPO / "problems" / "variants" / "ac313_1to5_no_fence.toml"
 
@@ -180,65 +178,6 @@ def test_states_below_90_do_not_depend_on_the_continuation_beyond(which, barge, 
 
 
 # ------------------------------------------------------------ adaptive continuation
-
-K_TILT = 0.01  # tilt of the double well per degree of heel
-PHI0 = 50.0  # heel (deg) of the untilted well
-WL = 100.0  # N m: the potential's scale
-OVERSHOOT = 8.0  # the toy solver's predictor overshoots the tangent by this factor
-
-
-def _wells(t):
-    """The stationary points of theta^4 / 4 - theta^2 / 2 + t theta, ascending: roots of
-    theta^3 - theta + t = 0 (two minima and a maximum for |t| < 2 / (3 sqrt 3))."""
-    r = np.roots([1.0, 0.0, -1.0, t])
-    return np.sort(r[np.abs(r.imag) < 1e-12].real)
-
-
-class DoubleWell(ContinuationMethod):
-    """A one-unknown model of a branch that ends: Pi(theta; phi) = WL (theta^4 / 4 -
-    theta^2 / 2 + t theta), t = K_TILT (phi - PHI0) with phi in deg. By the envelope
-    theorem M = dPi*/dphi (per rad) = WL K_TILT (180 / pi) theta*. The right-hand well
-    ends at t = 2 / (3 sqrt 3), phi = 88.49 deg (a fold); before it both wells are
-    minima. Its solver predicts theta along the tangent, overshooting it OVERSHOOT
-    times (as a Newton step can), then falls into the minimum of that basin: a long
-    step near the fold lands in the other well, short ones do not."""
-
-    adaptive = True
-
-    def __init__(self):
-        super().__init__(None)
-        self.solves = 0
-
-    def upright(self):
-        return self.solve_state(0.0, None).result
-
-    def solve_state(self, heel, start):
-        self.solves += 1
-        phi = np.degrees(heel)
-        r = _wells(K_TILT * (phi - PHI0))
-        if start is None:
-            guess = r[-1]
-        else:
-            phi_a, th_a = start
-            guess = th_a - OVERSHOOT * K_TILT * (phi - phi_a) / (3 * th_a**2 - 1)
-        theta = r[0] if len(r) == 1 else (r[0] if guess < r[1] else r[2])
-        return Attempt(True, (phi, float(theta)))
-
-    @staticmethod
-    def moment(theta):
-        return WL * K_TILT * np.degrees(1.0) * theta
-
-    def measure(self, attempt, heel_deg):
-        return Measure(heel_deg, self.moment(attempt.result[1]), 100.0, frozenset(), attempt)
-
-    def branch_record(self, m, from_heel_deg, curve):
-        return {"curve": curve, "righting_moment_Nm": m.moment_Nm,
-                "reached_from_heel_deg": from_heel_deg}
-
-    def converged_outcome(self, attempt, heel_deg, wall_s):
-        phi, theta = attempt.result
-        return StateOutcome({"heel_deg": heel_deg, "theta": theta,
-                             "righting_moment_Nm": self.moment(theta)}), None
 
 
 def _toy(step, adaptive=True):

@@ -4,71 +4,29 @@ only when M departs from the trapezoid of its two ends' dM/dheel (methods.skelet
 import numpy as np
 import pytest
 
-from eqsolve.methods.records import StateOutcome
 from eqsolve.methods.skeleton import (ADAPT_CONTACT_M_FRACTION, ADAPT_FLOOR_GZ_M,
-                                      ADAPT_M_FRACTION, Attempt, ContinuationMethod,
-                                      Measure)
+                                      ADAPT_M_FRACTION, Measure)
+from generic import K_TILT, DoubleWell
 
-K = 0.01  # tilt of the double well per degree of heel
-PHI0 = 50.0  # heel (deg) of the untilted well
-WL = 100.0  # N m
-OVERSHOOT = 8.0  # the toy predictor overshoots the tangent by this factor
 WEIGHT = 100.0  # N
 
 
-def _wells(t):
-    r = np.roots([1.0, 0.0, -1.0, t])
-    return np.sort(r[np.abs(r.imag) < 1e-12].real)
-
-
-class SlopedWell(ContinuationMethod):
-    """Pi(theta; phi) = WL (theta^4 / 4 - theta^2 / 2 + t theta), t = K (phi - PHI0): the
-    right-hand well ends in a fold at 88.49 deg. M = WL K (180 / pi) theta* and its exact
-    slope dM/dphi = WL K (180 / pi) dtheta*/dphi, dtheta*/dphi = -K / (3 theta*^2 - 1).
-    Its solver predicts along the tangent with an overshoot (a Newton step can), so a
-    long step near the fold lands in the other well."""
-
-    adaptive = True
+class SlopedWell(DoubleWell):
+    """The double well (tests/generic.py) whose states carry their exact slope
+    dM/dphi = WL K_TILT (180 / pi) dtheta*/dphi, dtheta*/dphi = -K_TILT / (3 theta*^2 - 1),
+    and,
+    from `contact_from` deg on, a bag in contact (a change of contact along the branch)."""
 
     def __init__(self, contact_from=None):
-        super().__init__(None)
-        self.solves = 0
+        super().__init__()
         self.contact_from = contact_from
-
-    def upright(self):
-        return self.solve_state(0.0, None).result
-
-    def solve_state(self, heel, start):
-        self.solves += 1
-        phi = np.degrees(heel)
-        r = _wells(K * (phi - PHI0))
-        if start is None:
-            guess = r[-1]
-        else:
-            phi_a, th_a = start
-            guess = th_a - OVERSHOOT * K * (phi - phi_a) / (3 * th_a**2 - 1)
-        theta = r[0] if len(r) == 1 else (r[0] if guess < r[1] else r[2])
-        return Attempt(True, (phi, float(theta)))
-
-    @staticmethod
-    def moment(theta):
-        return WL * K * np.degrees(1.0) * theta
 
     def measure(self, attempt, heel_deg):
         theta = attempt.result[1]
-        slope = self.moment(1.0) * (-K / (3 * theta**2 - 1))
+        slope = self.moment(1.0) * (-K_TILT / (3 * theta**2 - 1))
         touching = (frozenset({"bag"}) if self.contact_from is not None
                     and heel_deg >= self.contact_from else frozenset())
         return Measure(heel_deg, self.moment(theta), WEIGHT, touching, attempt, slope)
-
-    def branch_record(self, m, from_heel_deg, curve):
-        return {"curve": curve, "righting_moment_Nm": m.moment_Nm,
-                "reached_from_heel_deg": from_heel_deg}
-
-    def converged_outcome(self, attempt, heel_deg, wall_s):
-        phi, theta = attempt.result
-        return StateOutcome({"heel_deg": heel_deg, "theta": theta,
-                             "righting_moment_Nm": self.moment(theta)}), None
 
 
 def _curve(step, **kw):
@@ -144,7 +102,7 @@ def test_slopes_are_asked_for_only_where_a_step_is_flagged():
 
         def slope(self, attempt, heel_deg):
             Counting.asked += 1
-            return self.moment(1.0) * (-K / (3 * attempt.result[1] ** 2 - 1))
+            return self.moment(1.0) * (-K_TILT / (3 * attempt.result[1] ** 2 - 1))
 
     Counting().solve_curve(list(np.arange(0.0, 60.0 + 1e-9, 5.0)))
     assert Counting.asked == 0
