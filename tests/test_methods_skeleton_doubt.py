@@ -14,8 +14,7 @@ WEIGHT = 100.0  # N
 class SlopedWell(DoubleWell):
     """The double well (tests/generic.py) whose states carry their exact slope
     dM/dphi = WL K_TILT (180 / pi) dtheta*/dphi, dtheta*/dphi = -K_TILT / (3 theta*^2 - 1),
-    and,
-    from `contact_from` deg on, a bag in contact (a change of contact along the branch)."""
+    and, from `contact_from` deg on, a bag in contact (a change of contact along the branch)."""
 
     def __init__(self, contact_from=None):
         super().__init__()
