@@ -192,3 +192,77 @@ def contour(fn, lo, hi, h, collapse=0.25) -> TriMesh:
         if is_closed_manifold(f):
             return TriMesh(v, f)
     raise RuntimeError("marching tetrahedra did not give a closed manifold surface")
+
+
+def _unique_edges(faces):
+    """(edges (k, 2) sorted pairs, face_edge (m, 3) edge ids of edges 01, 12, 20)."""
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    e.sort(axis=1)
+    edges, inv = np.unique(e, axis=0, return_inverse=True)
+    return edges, inv.reshape(3, -1).T
+
+
+def _split(faces, face_edge, marked, mid_id):
+    """The faces with their marked edges bisected: one marked edge gives two triangles
+    (the midpoint joined to the opposite corner), three give four; the caller marks the
+    third edge of any face with two, so no other case occurs. Winding is kept."""
+    k = marked[face_edge].sum(axis=1)
+    out = [faces[k == 0]]
+    one = np.flatnonzero(k == 1)
+    if len(one):
+        j = np.argmax(marked[face_edge[one]], axis=1)  # which edge: 01, 12 or 20
+        f = faces[one]
+        a = f[np.arange(len(one)), j]
+        b = f[np.arange(len(one)), (j + 1) % 3]
+        c = f[np.arange(len(one)), (j + 2) % 3]
+        m = mid_id[face_edge[one, j]]
+        out += [np.stack([a, m, c], 1), np.stack([m, b, c], 1)]
+    three = np.flatnonzero(k == 3)
+    if len(three):
+        f = faces[three]
+        m01, m12, m20 = (mid_id[face_edge[three, i]] for i in range(3))
+        out += [np.stack([f[:, 0], m01, m20], 1), np.stack([m01, f[:, 1], m12], 1),
+                np.stack([m20, m12, f[:, 2]], 1), np.stack([m01, m12, m20], 1)]
+    return np.concatenate(out)
+
+
+def refine_chordal(fn, mesh: TriMesh, tolerance: float, min_edge: float,
+                   passes: int = 6) -> TriMesh:
+    """The mesh with its edges bisected where the facets depart from phi = 0 by more
+    than `tolerance` (m), the new vertices projected onto the surface.
+
+    A CAD system's STL export bounds the chord height, not the edge length: a uniform
+    mesh of edge h leaves a sagitta of h^2 / (8 R) on a blend of radius R (about 4 mm
+    for 25 mm facets on a 20 mm blend), which is the error of the hull's waterplane and,
+    for a mesh read back from that file, of the contact surface. Here an edge is split
+    when |phi| at its midpoint or at the centroid of a face it bounds exceeds the
+    tolerance (phi is close to a signed distance near the surface, so |phi| is the
+    facet's departure), while it is longer than `min_edge`, which bounds the work at a
+    sharp crease whose sagitta no bisection removes. The split is conforming: a face
+    with two marked edges gets its third marked (red), a face with one is halved
+    (green), so the surface stays closed and consistently wound.
+    """
+    v, f = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)
+    for _ in range(passes):
+        edges, face_edge = _unique_edges(f)
+        pa, pb = v[edges[:, 0]], v[edges[:, 1]]
+        length = np.linalg.norm(pb - pa, axis=1)
+        marked = np.abs(np.asarray(fn(0.5 * (pa + pb)), float)) > tolerance
+        # a face whose centroid sags although its edges do not: split its longest edge
+        sag = np.abs(np.asarray(fn(v[f].mean(axis=1)), float)) > tolerance
+        longest = face_edge[np.arange(len(f)), np.argmax(length[face_edge], axis=1)]
+        marked[longest[sag]] = True
+        marked &= length > min_edge
+        while True:
+            two = marked[face_edge].sum(axis=1) == 2
+            if not two.any():
+                break
+            marked[face_edge[two].ravel()] = True
+        if not marked.any():
+            break
+        mid_id = np.full(len(edges), -1, np.int64)
+        mid_id[marked] = len(v) + np.arange(np.count_nonzero(marked))
+        new = project(fn, 0.5 * (pa[marked] + pb[marked]))
+        v = np.vstack([v, new])
+        f = _split(f, face_edge, marked, mid_id)
+    return TriMesh(v, f)

@@ -41,7 +41,9 @@ class Hull:
     "fuselage"); each kind uses its own fields:
     box: center, size; cylinder: center, axis, radius, length; sphere: center, radius;
     mesh: file (absolute Path), scale, contact_resolution (m or None: the default
-    rule of geometry/hulls/mesh_file.py); fuselage: fuselage (FuselageParams).
+    rule of geometry/hulls/mesh_file.py); fuselage: fuselage (FuselageParams),
+    chordal_tolerance (m or None: the mesh's facets depart from the surface by at most
+    this much, as a CAD system's STL export bounds its chord height).
     """
 
     kind: str
@@ -55,6 +57,7 @@ class Hull:
     scale: float = 1.0
     contact_resolution: Optional[float] = None
     fuselage: Optional[object] = None  # eqsolve.geometry.FuselageParams
+    chordal_tolerance: Optional[float] = None
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eqsolve.geometry.kinds import HullKind, ParameterError
-from eqsolve.geometry.marching import contour
+from eqsolve.geometry.marching import contour, refine_chordal
 from eqsolve.geometry.mesh import TriMesh
 from eqsolve.geometry.primitives import positive
 from eqsolve.geometry.sdf import NUMPY, smax, smax_all, smin_all, smooth_abs
@@ -354,21 +354,34 @@ def fuselage_phi_numpy(points, P: FuselageParams) -> np.ndarray:
     return np.asarray(fuselage_phi((pts[:, 0], pts[:, 1], pts[:, 2]), P, NUMPY), float)
 
 
-def fuselage_mesh(P: FuselageParams, h: float) -> TriMesh:
-    """Closed outward mesh of the fuselage's zero set, edge ~ h (m).
+def fuselage_mesh(P: FuselageParams, h: float, chordal_tolerance=None) -> TriMesh:
+    """Closed outward mesh of the fuselage's zero set, edge ~ h (m); with a
+    chordal_tolerance (m), edges bisected until no facet departs from the surface by
+    more (marching.refine_chordal): the blends then get the short edges their
+    curvature needs and the flat sides keep h.
 
     Meshing is deterministic, so the last few results are cached (by the
-    frozen parameters and h); each call returns fresh copies of the arrays.
+    frozen parameters, h and the tolerance); each call returns fresh copies of the arrays.
     """
-    m = _fuselage_mesh_cached(P, float(h))
+    tol = None if chordal_tolerance is None else float(chordal_tolerance)
+    m = _fuselage_mesh_cached(P, float(h), tol)
     return TriMesh(m.vertices.copy(), m.faces.copy())
 
 
+# Bisection stops at edges this fraction of h: at a crease sharper than the blends
+# resolve, no split removes the sagitta, and the work must stay bounded.
+CHORDAL_MIN_EDGE_FRACTION = 1.0 / 32.0
+
+
 @functools.lru_cache(maxsize=4)
-def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
+def _fuselage_mesh_cached(P: FuselageParams, h: float, tol) -> TriMesh:
     lo, hi = P.bounds()
+    fn = lambda q: fuselage_phi_numpy(q, P)  # noqa: E731
     try:
-        return contour(lambda q: fuselage_phi_numpy(q, P), lo, hi, h)
+        m = contour(fn, lo, hi, h)
+        if tol is not None:
+            m = refine_chordal(fn, m, tol, CHORDAL_MIN_EDGE_FRACTION * h, passes=8)
+        return m
     except RuntimeError as err:
         # Parameters that pass their own checks can still describe parts that touch
         # in a knife edge the grid cannot resolve: bad input, not a defect.
@@ -383,13 +396,23 @@ def _fuselage_mesh_cached(P: FuselageParams, h: float) -> TriMesh:
 # Triangles per (m^2 of the meshing box's surface / h^2): measured 1.7-1.8 on the
 # bundled fuselage from h = 0.05 to 0.01 m; 2 keeps the estimate on the safe side.
 TRIANGLES_PER_BOX_AREA = 2.0
+# The chordal refinement multiplies them by about 1 + CHORDAL_GROWTH s, s = h^2 / (8 r
+# tol) the sagitta of an h-long chord on the smallest blend (width r) over the
+# tolerance: (ratio - 1) / s measured 0.05-0.205 on the bundled fuselage for h from
+# 0.025 to 0.05 m and s from 2 to 62 (3.65x at h = 0.025, tol = 0.25 mm); 0.25 stays
+# above every one.
+CHORDAL_GROWTH = 0.25
 
 
-def fuselage_estimate(P: FuselageParams, h: float):
-    """(triangles, grid cells) of fuselage_mesh(P, h), estimated without meshing."""
+def fuselage_estimate(P: FuselageParams, h: float, chordal_tolerance=None):
+    """(triangles, grid cells) of fuselage_mesh(P, h, chordal_tolerance), estimated
+    without meshing."""
     lo, hi = P.bounds()
     a, b, c = (y - x for x, y in zip(lo, hi))
     triangles = TRIANGLES_PER_BOX_AREA * 2.0 * (a * b + b * c + a * c) / (h * h)
+    if chordal_tolerance is not None:
+        r = min(getattr(P, f.name) for f in dataclasses.fields(P) if f.name.endswith("_blend"))
+        triangles *= 1.0 + CHORDAL_GROWTH * max(h * h / (8.0 * r * chordal_tolerance), 0.0)
     nx, ny, nz = P.grid_shape(h)
     return triangles, (nx - 1.0) * (ny - 1.0) * (nz - 1.0)
 
@@ -417,7 +440,12 @@ def read(t) -> dict:
         raise ParameterError(min(named)[1] if named else None, f"invalid fuselage parameters: {text}")
     feature, what = params.smallest_feature()
     t.mesh_not_coarser(mesh_size, feature, f"{what} of the fuselage")
-    return dict(mesh_size=mesh_size, fuselage=params)
+    tol = t.length("chordal_tolerance", default=None)
+    if tol is not None and tol >= mesh_size:
+        raise t.error("chordal_tolerance", f"{tol:g} m is not below mesh_size "
+                      f"{mesh_size:g} m: it bounds the facets' departure from the surface, "
+                      "a fraction of their size (0.25e-3 for mesh_size 0.025)")
+    return dict(mesh_size=mesh_size, fuselage=params, chordal_tolerance=tol)
 
 
 def validate(hull) -> None:
@@ -425,11 +453,11 @@ def validate(hull) -> None:
 
 
 def mesh(hull):
-    return fuselage_mesh(_params(hull), hull.mesh_size)
+    return fuselage_mesh(_params(hull), hull.mesh_size, hull.chordal_tolerance)
 
 
 def estimate(hull):
-    return fuselage_estimate(_params(hull), hull.mesh_size)
+    return fuselage_estimate(_params(hull), hull.mesh_size, hull.chordal_tolerance)
 
 
 def phi(hull, p, B):
@@ -444,6 +472,6 @@ def depth(hull, hmesh):
 
 KIND = HullKind(
     name="fuselage",
-    keys=("kind", "mesh_size") + tuple(f.name for f in dataclasses.fields(FuselageParams)),
+    keys=("kind", "mesh_size", "chordal_tolerance") + tuple(f.name for f in dataclasses.fields(FuselageParams)),
     read=read, validate=validate, mesh=mesh, phi=phi, depth=depth, estimate=estimate,
 )  # fmt: skip
