@@ -3,10 +3,12 @@ sampled contact implicit against the parametric fuselage's closed-form one.
 
     python benchmarks/mesh_hull_contact.py [--heel 0:10:60] [--out benchmarks/mesh_hull_contact.json]
 
-1. The fuselage is meshed at mesh_size 0.025 m (45,210 triangles) and written as a
-   binary STL; the same problem with the STL as a `mesh` hull and the parametric
-   fuselage, both at hull mesh_size 0.025, so that the hydrostatics see the same
-   triangles and only the contact implicit differs.
+1. The fuselage is meshed at mesh_size 0.025 m with a chord height of 0.25 mm, as a
+   CAD system exports an STL (108,838 triangles; 45,210 at uniform edges, whose facets
+   sag up to 10 mm on the blends), and written as a binary STL; the same problem with
+   the STL as a `mesh` hull (contact_resolution 5 mm) and the parametric fuselage, both
+   at that mesh, so that the hydrostatics see the same triangles and only the contact
+   implicit differs.
 2. The implicit's build time (cold cache) and its accuracy: |phi| and | |grad phi| - 1 |
    at points of the parametric surface (the vertices of its mesh at 0.0125) near the
    bags, at the STL's own vertices and face centres near the bags, and at the nodes
@@ -46,11 +48,14 @@ from eqsolve.physics.system import build_system
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
 NEAR_BAGS = 0.08  # m: a hull point this close to a bag's design surface "can be touched"
+CHORDAL_TOLERANCE = 0.25e-3  # m: the STL export's chord height
+CONTACT_RESOLUTION = 0.005  # m: the default rule (half the median edge) would give 3.5 mm
 
 
 def stl_problem(problem, stl):
     hull = dataclasses.replace(problem.body.hull, kind="mesh", file=Path(stl), scale=1.0,
-                               fuselage=None, contact_resolution=None)
+                               fuselage=None, contact_resolution=CONTACT_RESOLUTION,
+                               chordal_tolerance=None)
     return dataclasses.replace(problem, body=dataclasses.replace(problem.body, hull=hull))
 
 
@@ -83,7 +88,9 @@ def accuracy(problem, stl_mesh, implicit):
 
 def curve(problem, heels):
     t = time.perf_counter()
-    c = eqsolve.solve(problem, heels=heels, method="nlp", criteria=None)
+    # the chordal mesh's estimate (geometry/hulls/fuselage.py) is above the default cap
+    c = eqsolve.solve(problem, heels=heels, method="nlp", criteria=None,
+                      max_elements=400_000)
     return c, time.perf_counter() - t
 
 
@@ -145,8 +152,9 @@ def build_only(path):
     out = json.loads(Path(path).read_text()) if path else {}
     out["implicit_100k"] = build_100k()
     base = load_problem(BUNDLED)
-    hm = hull_mesh(dataclasses.replace(base.body.hull, mesh_size=0.025))
-    h = 0.5 * float(np.median(trimesh.Trimesh(hm.vertices, hm.faces).edges_unique_length))
+    hm = hull_mesh(dataclasses.replace(base.body.hull, mesh_size=0.025,
+                                       chordal_tolerance=CHORDAL_TOLERANCE))
+    h = CONTACT_RESOLUTION
     t, c = time.perf_counter(), time.process_time()
     g = build_grid_implicit(hm.vertices, hm.faces, h)
     out.setdefault("implicit", {}).update(
@@ -171,7 +179,8 @@ def main(argv=None):
     out = {"command": "python benchmarks/mesh_hull_contact.py --heel " + args.heel}
     base = load_problem(BUNDLED)
     base = dataclasses.replace(base, body=dataclasses.replace(
-        base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
+        base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025,
+                                            chordal_tolerance=CHORDAL_TOLERANCE)))
     out["implicit_100k"] = build_100k()
     print(json.dumps(out, indent=1), flush=True)
     with tempfile.TemporaryDirectory() as tmp:
@@ -212,6 +221,8 @@ def main(argv=None):
             "max_abs_stl_distance_m": float(np.abs(d_c).max()),
             "max_abs_phi_minus_stl_distance_m": float(np.abs(phi_c - d_c).max()),
             "max_grad_norm_error": float(np.abs(np.linalg.norm(grad_c, axis=1) - 1).max()),
+            "share_grad_norm_error_below_2pct": float(np.mean(
+                np.abs(np.linalg.norm(grad_c, axis=1) - 1) < 0.02)),
             "grad_norm_error_p90": float(np.percentile(
                 np.abs(np.linalg.norm(grad_c, axis=1) - 1), 90)),
         }

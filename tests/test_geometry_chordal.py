@@ -71,6 +71,29 @@ def test_triangle_count_grows_like_one_over_tolerance(coarse):
     assert 2.0 <= n4 / n1 <= 8.0
 
 
+def test_a_split_that_would_fold_is_not_made():
+    """Two spheres in a smooth union meet in a tight concave ring (blend width 1 cm
+    against 6 cm edges): a midpoint projected there can land beyond its neighbours and
+    fold a face over, which a mesh read back as a hull would refuse as a surface passing
+    through itself. The refined mesh stays closed and free of that at every tolerance."""
+    from eqsolve.geometry.surface_checks import self_intersection
+
+    def two(p):
+        p = np.asarray(p, float)
+        a = np.linalg.norm(p - [0.2, 0, 0], axis=1) - 0.25
+        b = np.linalg.norm(p + [0.2, 0, 0], axis=1) - 0.25
+        k = 0.01
+        h = np.clip(0.5 + 0.5 * (b - a) / k, 0.0, 1.0)
+        return b + (a - b) * h - k * h * (1.0 - h)
+
+    m0 = contour(two, [-0.5, -0.3, -0.3], [0.5, 0.3, 0.3], 0.06)
+    for tol in (1e-3, 3e-4):
+        m = refine_chordal(two, m0, tol, min_edge=1e-3, passes=10)
+        assert is_closed_manifold(m.faces)
+        assert self_intersection(m.vertices, m.faces) is None
+        assert len(m.faces) > 2 * len(m0.faces)
+
+
 def test_min_edge_bounds_the_work_at_a_crease():
     # a cube's edges are creases no bisection flattens: the refinement stops at min_edge
     cube = lambda p: np.max(np.abs(np.asarray(p, float)), axis=1) - 0.2  # noqa: E731
@@ -98,9 +121,11 @@ def test_fuselage_key_meshes_within_tolerance_and_estimate_covers_it():
     fn = lambda q: fuselage_phi_numpy(q, hull.fuselage)  # noqa: E731
     assert departures(uniform, fn).max() > 2e-3
     d = departures(m, fn)
-    # the fuselage's phi is a signed distance only near its surface and its parts meet
-    # in blends, not creases: every facet within the tolerance
-    assert d.max() <= 1e-3
+    # within the tolerance but where a split would fold its faces over (tight concave
+    # corners between parts, which a finer mesh_size resolves): there the uniform
+    # mesh's departure stays, no worse
+    assert np.mean(d > 1e-3) < 1e-2
+    assert d.max() <= departures(uniform, fn).max()
     assert is_closed_manifold(m.faces)
     # the cap check's estimate must not fall below what the mesher makes
     assert fuselage_estimate(hull.fuselage, 0.05, 1e-3)[0] >= len(m.faces)

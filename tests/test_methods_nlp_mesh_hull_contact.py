@@ -38,7 +38,8 @@ def as_mesh_hull(problem, folder, mesh_size=None, resolution=None):
     stl = Path(folder) / "hull.stl"
     trimesh.Trimesh(m.vertices, m.faces, process=False).export(stl)
     mesh_hull = dataclasses.replace(hull, kind="mesh", file=stl, scale=1.0, center=None,
-                                    size=None, fuselage=None, contact_resolution=resolution)
+                                    size=None, fuselage=None, contact_resolution=resolution,
+                                    chordal_tolerance=None)
     return dataclasses.replace(problem, body=dataclasses.replace(problem.body, hull=mesh_hull))
 
 
@@ -124,30 +125,55 @@ def test_the_implicit_is_cached_on_disk_per_content_and_spacing(tmp_path, monkey
     mesh_file._implicit.cache_clear()
 
 
+def _contact_nodes(curve, problem):
+    """Body-frame positions of the bag nodes the hull pushes on, over every state."""
+    from eqsolve.physics.pose import world_to_body
+
+    G = np.asarray(problem.body.center_of_gravity, float)
+    pts = []
+    for st in curve.outcome.states:
+        r = st.record
+        for name, f in (st.contact_forces or {}).items():
+            on = np.linalg.norm(f, axis=1) > 1e-6 * problem.weight
+            pts.append(world_to_body(st.meshes[name].vertices[on], np.radians(r["heel_deg"]),
+                                     np.radians(r["trim_deg"]), r["cg_height_m"], G))
+    return np.vstack(pts)
+
+
 @pytest.mark.slow
 def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path):
     """The bundled model at hull mesh_size 0.025 on its parametric fuselage and on that
-    fuselage written out as an STL (45,210 triangles) and read back as a mesh hull: the
-    flexible curve 0:10:60 within 2 % of max |M|, every state converged, the same bags
-    in contact (benchmarks/mesh_hull_contact.py measures it and the implicit)."""
+    fuselage written out as an STL and read back as a mesh hull, both meshed as a CAD
+    export is, to a chord height of 0.25 mm (108,838 triangles: at uniform 25 mm edges
+    the facets sag up to 10 mm on the 2-3 cm blends, more than any contact accuracy):
+    the flexible curve 0:10:60 within 2 % of max |M|, every state converged, the same
+    bags in contact; at every bag node the parametric fuselage pushes on, the STL's
+    implicit phi within 0.5 mm of 0 (those nodes lie on the parametric surface to the
+    IPOPT tolerance) and |grad phi| within 2 % of 1 (benchmarks/mesh_hull_contact.py
+    measures it and the implicit's cost)."""
     import eqsolve
 
     base = bundled_problem()
     base = dataclasses.replace(base, body=dataclasses.replace(
-        base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025)))
-    stl = as_mesh_hull(base, tmp_path)
-    assert len(trimesh.load(stl.body.hull.file).faces) == 45210
-    a = eqsolve.solve(base, heels="0:10:60", criteria=None).states
-    b = eqsolve.solve(stl, heels="0:10:60", criteria=None).states
-    assert all(s["converged"] for s in a + b)
-    Ma = np.array([s["righting_moment_Nm"] for s in a])
-    Mb = np.array([s["righting_moment_Nm"] for s in b])
+        base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025,
+                                            chordal_tolerance=0.25e-3)))
+    stl = as_mesh_hull(base, tmp_path, resolution=0.005)
+    assert len(trimesh.load(stl.body.hull.file).faces) == 108838
+    a = eqsolve.solve(base, heels="0:10:60", criteria=None, max_elements=400_000)
+    b = eqsolve.solve(stl, heels="0:10:60", criteria=None, max_elements=400_000)
+    assert all(s["converged"] for s in a.states + b.states)
+    Ma = np.array([s["righting_moment_Nm"] for s in a.states])
+    Mb = np.array([s["righting_moment_Nm"] for s in b.states])
     assert np.abs(Mb - Ma).max() < 0.02 * np.abs(Ma).max()
 
     def touching(s):
         return sorted(x["name"] for x in s["bags"] if (x.get("contact_force_N") or 0) > 1.0)
 
-    assert [touching(s) for s in a] == [touching(s) for s in b]
+    assert [touching(s) for s in a.states] == [touching(s) for s in b.states]
+
+    phi, grad = hull_grid_implicit(stl.body.hull).evaluate(_contact_nodes(a, base), order=1)
+    assert np.abs(phi).max() < 5e-4
+    assert np.abs(np.linalg.norm(grad, axis=1) - 1.0).max() < 0.02
 
 
 def test_relax_contact_uses_the_same_sampled_implicit(plate_pair):

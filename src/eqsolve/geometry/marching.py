@@ -203,11 +203,13 @@ def _unique_edges(faces):
 
 
 def _split(faces, face_edge, marked, mid_id):
-    """The faces with their marked edges bisected: one marked edge gives two triangles
-    (the midpoint joined to the opposite corner), three give four; the caller marks the
-    third edge of any face with two, so no other case occurs. Winding is kept."""
+    """The faces with their marked edges bisected, and each new face's parent. One
+    marked edge: the midpoint joined to the opposite corner (two triangles); two: the
+    two midpoints joined and the quad left beside them cut from the corner between the
+    whole edge and the first split one (three); three: four triangles. Winding is kept."""
     k = marked[face_edge].sum(axis=1)
-    out = [faces[k == 0]]
+    keep = np.flatnonzero(k == 0)
+    out, parent = [faces[keep]], [keep]
     one = np.flatnonzero(k == 1)
     if len(one):
         j = np.argmax(marked[face_edge[one]], axis=1)  # which edge: 01, 12 or 20
@@ -217,13 +219,33 @@ def _split(faces, face_edge, marked, mid_id):
         c = f[np.arange(len(one)), (j + 2) % 3]
         m = mid_id[face_edge[one, j]]
         out += [np.stack([a, m, c], 1), np.stack([m, b, c], 1)]
+        parent += [one, one]
+    two = np.flatnonzero(k == 2)
+    if len(two):
+        r = np.arange(len(two))
+        u = np.argmin(marked[face_edge[two]], axis=1)  # the whole edge: f[u] f[u+1]
+        f = faces[two]
+        # relabelled so that the whole edge is g2 g0 and the split ones g0 g1, g1 g2
+        g0, g1, g2 = f[r, (u + 1) % 3], f[r, (u + 2) % 3], f[r, u]
+        m01 = mid_id[face_edge[two, (u + 1) % 3]]
+        m12 = mid_id[face_edge[two, (u + 2) % 3]]
+        out += [np.stack([m01, g1, m12], 1), np.stack([g0, m01, m12], 1),
+                np.stack([g0, m12, g2], 1)]
+        parent += [two, two, two]
     three = np.flatnonzero(k == 3)
     if len(three):
         f = faces[three]
         m01, m12, m20 = (mid_id[face_edge[three, i]] for i in range(3))
         out += [np.stack([f[:, 0], m01, m20], 1), np.stack([m01, f[:, 1], m12], 1),
                 np.stack([m20, m12, f[:, 2]], 1), np.stack([m01, m12, m20], 1)]
-    return np.concatenate(out)
+        parent += [three] * 4
+    return np.concatenate(out), np.concatenate(parent)
+
+
+def _normals(v, f):
+    t = v[f]
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    return n, t.mean(axis=1)
 
 
 def refine_chordal(fn, mesh: TriMesh, tolerance: float, min_edge: float,
@@ -238,9 +260,9 @@ def refine_chordal(fn, mesh: TriMesh, tolerance: float, min_edge: float,
     when |phi| at its midpoint or at the centroid of a face it bounds exceeds the
     tolerance (phi is close to a signed distance near the surface, so |phi| is the
     facet's departure), while it is longer than `min_edge`, which bounds the work at a
-    sharp crease whose sagitta no bisection removes. The split is conforming: a face
-    with two marked edges gets its third marked (red), a face with one is halved
-    (green), so the surface stays closed and consistently wound.
+    sharp crease whose sagitta no bisection removes. An edge is split for both its
+    faces, so the surface stays closed and consistently wound; a split whose projected
+    midpoint would fold a new face over (against the face it came from) is not made.
     """
     v, f = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)
     for _ in range(passes):
@@ -253,16 +275,24 @@ def refine_chordal(fn, mesh: TriMesh, tolerance: float, min_edge: float,
         longest = face_edge[np.arange(len(f)), np.argmax(length[face_edge], axis=1)]
         marked[longest[sag]] = True
         marked &= length > min_edge
-        while True:
-            two = marked[face_edge].sum(axis=1) == 2
-            if not two.any():
+        mid = project(fn, 0.5 * (pa + pb))
+        n0, _ = _normals(v, f)
+        while marked.any():
+            mid_id = np.full(len(edges), -1, np.int64)
+            mid_id[marked] = len(v) + np.arange(np.count_nonzero(marked))
+            v_new = np.vstack([v, mid[marked]])
+            f_new, parent = _split(f, face_edge, marked, mid_id)
+            # where the surface turns faster than an edge resolves (a tight concave
+            # corner), a projected midpoint can fold a new face over (it faces against
+            # the face it came from): that edge is not split, its faces keep their
+            # departure
+            n, _ = _normals(v_new, f_new)
+            bad = f_new[np.einsum("ij,ij->i", n, n0[parent]) <= 0.0]
+            bad = bad[bad >= len(v)] - len(v)
+            if not len(bad):
                 break
-            marked[face_edge[two].ravel()] = True
+            marked[np.flatnonzero(marked)[np.unique(bad)]] = False
         if not marked.any():
             break
-        mid_id = np.full(len(edges), -1, np.int64)
-        mid_id[marked] = len(v) + np.arange(np.count_nonzero(marked))
-        new = project(fn, 0.5 * (pa[marked] + pb[marked]))
-        v = np.vstack([v, new])
-        f = _split(f, face_edge, marked, mid_id)
+        v, f = v_new, f_new
     return TriMesh(v, f)

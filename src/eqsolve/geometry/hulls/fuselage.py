@@ -398,10 +398,10 @@ def _fuselage_mesh_cached(P: FuselageParams, h: float, tol) -> TriMesh:
 TRIANGLES_PER_BOX_AREA = 2.0
 # The chordal refinement multiplies them by about 1 + CHORDAL_GROWTH s, s = h^2 / (8 r
 # tol) the sagitta of an h-long chord on the smallest blend (width r) over the
-# tolerance: (ratio - 1) / s measured 0.05-0.205 on the bundled fuselage for h from
-# 0.025 to 0.05 m and s from 2 to 62 (3.65x at h = 0.025, tol = 0.25 mm); 0.25 stays
+# tolerance: (ratio - 1) / s measured 0.03-0.10 on the bundled fuselage for h from
+# 0.025 to 0.05 m and s from 2 to 62 (2.41x at h = 0.025, tol = 0.25 mm); 0.12 stays
 # above every one.
-CHORDAL_GROWTH = 0.25
+CHORDAL_GROWTH = 0.12
 
 
 def fuselage_estimate(P: FuselageParams, h: float, chordal_tolerance=None):
