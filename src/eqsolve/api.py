@@ -4,7 +4,7 @@
     problem = eqsolve.load_problem("file.toml")      # or eqsolve.bundled_problem()
     curve = eqsolve.solve(problem, heels="0:5:90", method="nlp")
     curve.states, curve.summary, curve.to_dict(), curve.to_dataframe(), curve.plot(),
-    curve.write("DIR")
+    curve.write("DIR"), curve.report("report.pdf")
 
 The command line runs through the same `solve`, so a curve from Python and one from
 `eqsolve ... --json` are the same document. Bad arguments raise eqsolve.InputError with
@@ -29,7 +29,7 @@ import numpy as np
 
 from eqsolve import interrupts
 from eqsolve.errors import InputError
-from eqsolve.heels import FREE, parse_heels
+from eqsolve.heels import FREE, as_heel_list, parse_heels
 from eqsolve.methods import registry
 from eqsolve.methods.records import CurveOutcome
 from eqsolve.model import loader
@@ -43,7 +43,9 @@ from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, check_against_pro
                                      evaluate, load_criteria)
 from eqsolve.report.document import build_document
 from eqsolve.report.figures import curve_figure
+from eqsolve.report.pdf import report_pdf
 from eqsolve.results import CurveResult, Summary, curve_from_document
+from eqsolve.studies.comparison import rigid_comparison, rigid_free_comparison
 
 BUNDLED_PROBLEM = "ac313_1to5.toml"  # package data, eqsolve/problems/
 API = "argument"
@@ -338,6 +340,27 @@ class Curve:
             raise InputError(API, "out_dir", f"cannot write the results below {out_dir}: "
                              f"{getattr(err, 'strerror', None) or err}") from None
 
+    def report(self, path, *, title=None, author=None, revision=None,
+               command_line=None) -> Path:
+        """Write the PDF report (what --report writes as DIR/report.pdf) to `path`, a
+        file, atomically; returns its path. title, author, revision: the report's
+        optional fields (strings), left out when None; command_line: the command it
+        records (default: none, a report made from Python)."""
+        if not isinstance(path, (str, PurePath)) or not str(path).strip():
+            raise _bad("path", "a file's path", path)
+        meta = {"title": title, "author": author, "revision": revision}
+        for name, value in meta.items():
+            if value is not None and not isinstance(value, str):
+                raise _bad(name, "None or a string", value)
+        pdf = report_pdf(self.document, command_line=command_line,
+                         comparison=self.document.get("comparison"), problem=self.problem,
+                         **{k: v for k, v in meta.items() if v is not None})
+        try:
+            return files.atomic_write(Path(path), pdf)
+        except OSError as err:
+            raise InputError(API, "path", f"cannot write the report to {path}: "
+                             f"{err.strerror or err}") from None
+
 
 def solve(
     problem: Problem,
@@ -358,6 +381,7 @@ def solve(
     fields: Optional[Mapping[str, str]] = None,
     heel_spec: Optional[str] = None,
     wave=None,
+    compare: Optional[str] = None,
 ) -> Curve:
     """Solve the stability curve of `problem` and return it as a Curve.
 
@@ -379,6 +403,9 @@ def solve(
                      or a regular wave overriding it: a Wave, a mapping with any of
                      height, length (m), heading_deg, crest_m (m), profile, or a
                      (height, length) pair (docs/waves.md)
+    compare        : None, or "rigid": the same load case with every bag rigid, solved
+                     by drainage at the same heels (or the same free heel), in the
+                     document as "comparison" (what --compare rigid adds)
     source, fields : how errors name the input (the command line passes its options)
     """
     fields = {"heels": "heels", "method": "method", "heeling_moment": "heeling_moment",
@@ -389,10 +416,24 @@ def solve(
         heels, rigid, pressure, failed, sensitivity, progress, settings, criteria = _arguments(
             heels, method, rigid, pressure, failed, heeling_moment, sensitivity, progress,
             settings, criteria, max_elements)
+    if compare is not None and compare not in COMPARISONS:
+        raise InputError(source, fields.get("compare", "compare"), f"must be None or "
+                         f"{', '.join(map(repr, COMPARISONS))}, got {compare!r}")
     with _api_names(source):
-        return _solve(problem, heels, method, rigid, pressure, failed, heeling_moment,
-                      sensitivity, progress, settings, criteria, max_elements, source, fields,
-                      heel_spec, items, wave)
+        curve = _solve(problem, heels, method, rigid, pressure, failed, heeling_moment,
+                       sensitivity, progress, settings, criteria, max_elements, source,
+                       fields, heel_spec, items, wave)
+        if compare == "rigid":
+            # drainage at the same heels (or the same free heel and moment): seconds
+            asked = parse_heels(heels, source, fields["heels"], allow_free=True)
+            curve.document["comparison"] = (
+                rigid_free_comparison(curve.problem, heeling_moment) if asked == FREE
+                else rigid_comparison(curve.problem, asked))
+        return curve
+
+
+#: what solve(..., compare=) accepts (the command line's --compare choices)
+COMPARISONS = ("rigid",)
 
 
 def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sensitivity,
@@ -468,11 +509,11 @@ def _arguments(heels, method, rigid, pressure, failed, heeling_moment, sensitivi
     what it accepts. Strings are never read as booleans (rigid="false") nor as lists of
     names (failed="port"). Returns the ones normalised (numpy arrays as lists, numpy
     booleans as bool, a mapping of settings as a dict)."""
-    if isinstance(heels, np.ndarray):
-        heels = heels.tolist()
+    if isinstance(heels, (range, np.ndarray)):
+        heels = as_heel_list(heels, API, "heels")
     if not isinstance(heels, (str, list, tuple)):
-        raise _bad("heels", 'a SPEC string ("0:5:90", "0,10,35"), a list of degrees or '
-                   '"free"', heels)
+        raise _bad("heels", 'a SPEC string ("0:5:90", "0,10,35"), a list, range or '
+                   'one-dimensional numpy array of degrees, or "free"', heels)
     if not isinstance(method, str):
         raise _bad("method", f"a method name ({', '.join(registry.METHODS)})", method)
     if not _is_bool(rigid):

@@ -3,7 +3,8 @@
     START:STEP:STOP   STEP > 0, START <= STOP: START, START + STEP, ... up to STOP
                       inclusive (STOP counts as reached within 1e-9 STEP)
     a,b,c             a comma list (one value is a list too), sorted, duplicates removed
-    [a, b, c]         the same as a list of numbers (API, study files)
+    [a, b, c]         the same as a list of numbers (API, study files); a range or a
+                      one-dimensional numpy array of numbers is such a list too
     "free"            one state with heel an unknown (the floating attitude)
 
 Every heel lies in [-180, 180] deg and a specification gives at most MAX_STATES states:
@@ -43,8 +44,22 @@ def _check_range(heels, text, source, field):
     return heels
 
 
+def as_heel_list(spec, source, field):
+    """A range or a numpy array as the list of its numbers; anything else as it is. An
+    array of more than one dimension would read as a list of rows: refused by name."""
+    if isinstance(spec, range):
+        return list(spec)
+    if hasattr(spec, "ndim") and hasattr(spec, "tolist"):  # numpy, without importing it
+        if spec.ndim != 1:
+            raise InputError(source, field, f"an array of heels must be one-dimensional, "
+                             f"got shape {tuple(spec.shape)}")  # fmt: skip
+        return spec.tolist()
+    return spec
+
+
 def parse_heels(spec, source="command line", field="--heel", allow_free=False):
     """Heels in degrees, ascending (list of float), or FREE when allowed and asked for."""
+    spec = as_heel_list(spec, source, field)
     if isinstance(spec, (list, tuple)):
         if not spec:
             raise InputError(source, field, "empty list of heels")

@@ -318,6 +318,7 @@ class Summary(Record):
     openings: Optional[tuple] = None
     reserve_buoyancy: Optional[float] = None
     reserve_buoyancy_reference: Optional[Mapping] = None
+    floating_attitude: Optional[Mapping] = None
     criteria: Optional[Mapping] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)

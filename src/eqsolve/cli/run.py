@@ -41,9 +41,9 @@ from eqsolve.methods import registry
 from eqsolve.report.criteria import DEFAULT_SET, load_criteria
 from eqsolve.report.pdf import report_pdf
 from eqsolve.report.stability import ship_limits
-from eqsolve.report.table import format_load_case_summary
+from eqsolve.report.table import (format_comparison, format_floating_attitude,
+                                  format_load_case_summary, format_reserve_buoyancy)
 from eqsolve.results import as_result, as_summary
-from eqsolve.studies.comparison import rigid_comparison, rigid_free_comparison
 from eqsolve.report.document import describe_bags, dumps
 
 SUMMARY = "the stability curve of one problem (the default command)"
@@ -388,14 +388,10 @@ def execute(args) -> int:
                           items=req.items, max_elements=req.max_elements,
                           settings=req.method_settings,
                           progress=progress, source=CMDLINE, fields=FIELDS,
-                          heel_spec=req.heel_spec)  # fmt: skip
+                          heel_spec=req.heel_spec, compare=req.compare)  # fmt: skip
     finally:
         progress.close()
     document = curve.document
-    if req.compare == "rigid" and req.heels == FREE:
-        document["comparison"] = rigid_free_comparison(curve.problem, req.heeling_moment)
-    elif req.compare == "rigid":
-        document["comparison"] = rigid_comparison(curve.problem, req.heels)
     extra = {}
     if req.report:
         extra["report.pdf"] = report_pdf(document, command_line=" ".join(["eqsolve", *argv_of(args)]),
@@ -475,8 +471,9 @@ def closing_line(document, total_s) -> str:
 
 
 def format_table(document, bags_text) -> str:
-    """The default stdout: header, one row per state, the stability summary.
-    document: a CurveResult or a results document."""
+    """The default stdout: header, one row per state, the stability summary (of a
+    free-heel run its floating attitude), reserve buoyancy, the criteria and the rigid
+    comparison when asked. document: a CurveResult or a results document."""
     result = as_result(document)
     prob = result.problem
     lines = [
@@ -487,17 +484,29 @@ def format_table(document, bags_text) -> str:
     # pitch beside trim: near 90 deg a large trim is a small pitch (docs/reference.md)
     lines.append(f"{'heel_deg':>9} {'righting_moment_Nm':>19} {'gz_m':>10} {'trim_deg':>9} "
                  f"{'pitch_deg':>9} {'cg_height_m':>12} {'converged':>9}")  # fmt: skip
+    added = []
     for s in result.states:
+        mark = " *" if s.get("added") else ""
+        if mark:
+            added.append(s)
         lines.append(
             f"{_f(s.heel_deg, '9.2f'):>9} {_f(s.righting_moment_Nm, '19.6g'):>19} "
             f"{_f(s.gz_m, '10.5f'):>10} {_f(s.trim_deg, '9.3f'):>9} "
             f"{_f(s.pitch_deg, '9.3f'):>9} {_f(s.cg_height_m, '12.5f'):>12} "
-            f"{'yes' if s.converged else 'no':>9}"
+            f"{'yes' if s.converged else 'no':>9}{mark}"
         )
-    lines += format_summary(result.summary)
-    if _has_load_case(result):
-        lines += format_load_case_summary(result.summary)
-    lines += format_criteria(result.summary)
+    for s in added:
+        lines.append(f"  * heel {s.heel_deg:.3f} deg not asked: added, {s.get('added')}")
+    free = any(st.heel_free for st in result.states)
+    if free:
+        lines += format_floating_attitude(result.summary)
+    else:
+        lines += format_summary(result.summary)
+        lines.append(format_reserve_buoyancy(result.summary))
+        if _has_load_case(result):
+            lines += format_load_case_summary(result.summary, reserve=False)
+    lines += format_criteria(result.summary, free)
+    lines += format_comparison(result)
     return "\n".join(lines) + "\n"
 
 
@@ -516,21 +525,30 @@ def format_items(document) -> list:
 def _has_load_case(document) -> bool:
     """The two-sided lines (equilibrium heel, both sides, openings) matter when the curve
     may be asymmetric, the heels reach both sides, or they go past 90 deg (the capsized
-    equilibrium is a two-sided value); from 0 they would read n/a."""
+    equilibrium is a two-sided value), or the problem has openings and the curve found
+    its equilibrium heel (their immersion heels are measured from it); from 0 on a
+    symmetric curve without openings they would read n/a."""
     result = as_result(document)
     s = result.settings
     heels = [st.heel_deg for st in result.states]
-    return bool(s.get("failed_bags") or isinstance(s.get("pressure_override_Pa"), Mapping)
+    summary = result.summary
+    return bool(s.get("failed_bags")
+                or (summary.openings and summary.equilibrium_heel_deg is not None) or isinstance(s.get("pressure_override_Pa"), Mapping)
                 or s.get("heeling_moment_Nm")
                 or any(st.heel_free for st in result.states)
                 or any(h is not None and (h < 0 or h > 90.0) for h in heels))  # fmt: skip
 
 
-def format_criteria(summary) -> list:
-    """The criteria of summary.criteria: value, limit, verdict (n/a when not computable)."""
+def format_criteria(summary, free=False) -> list:
+    """The criteria of summary.criteria: value, limit, verdict (n/a when not computable).
+    free: of a free-heel run, whose one state is no curve: when no criterion could be
+    judged, one line saying what they need instead of a column of n/a."""
     c = as_summary(summary).criteria
     if not c:
         return []
+    if free and all(r.get("pass") is None for r in c["results"]):
+        return [f"criteria {c['set']}: not judged: they need the righting-moment curve "
+                "of this load case (an imposed-heel run, e.g. --heel 0:5:90)"]
     title = f"criteria {c['set']}"
     if c["set"] == DEFAULT_SET:
         title += (" (IMO 2008 IS Code, MSC.267(85) Part A 2.2, for reference only: rotorcraft "

@@ -244,6 +244,8 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
                          "immersion_heel_negative_deg": neg})  # fmt: skip
     summ["openings"] = openings
+    if records and all(r.get("heel_free") for r in records):
+        summ["floating_attitude"] = floating_attitude(records[0], merged)
     summ["reserve_buoyancy"] = reserve_buoyancy(problem)
     summ["reserve_buoyancy_reference"] = {
         "single_float": CS_751A_RESERVE_SINGLE_FLOAT,
@@ -274,6 +276,36 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
             "summary": summ,
         }
     )
+
+
+#: what a free-heel run lacks to give its margin to the maximum righting moment
+MARGIN_NEEDS = ("the righting-moment curve of the same load case (an imposed-heel run, "
+                "e.g. --heel 0:5:90): the margin is its maximum righting moment minus "
+                "the heeling moment")
+
+
+def floating_attitude(record, settings) -> dict:
+    """The summary of a free-heel run (`floating_attitude`): its one state's attitude.
+
+    heel_deg, trim_deg, pitch_deg (null when no attitude was found: a capsize, whose
+    reason is `failure`), heeling_moment_Nm (0 without one), every opening's freeboard
+    (m), and the margin to the maximum righting moment: a single state does not know
+    the curve's maximum, so max_righting_moment_Nm and margin_Nm are null and
+    margin_needs says what gives them."""
+    moment = settings.get("heeling_moment_Nm")
+    return {
+        "heel_deg": record.get("heel_deg"),
+        "trim_deg": record.get("trim_deg"),
+        "pitch_deg": record.get("pitch_deg"),
+        "heeling_moment_Nm": 0.0 if moment is None else float(moment),
+        "converged": bool(record.get("converged")),
+        "failure": record.get("failure"),
+        "openings": [{"name": o.get("name"), "freeboard_m": o.get("freeboard_m")}
+                     for o in record.get("openings") or []],
+        "max_righting_moment_Nm": None,
+        "margin_Nm": None,
+        "margin_needs": MARGIN_NEEDS,
+    }
 
 
 _STATE_NUMBERS = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m")
