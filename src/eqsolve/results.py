@@ -258,6 +258,7 @@ class State(Record):
     timing_s: Optional[Mapping] = None
     openings: tuple = ()
     failure: Optional[str] = None
+    added: Optional[str] = None  # why a state not asked was solved (methods.skeleton)
     wave_horizontal_force_N: Optional[tuple] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)

@@ -476,9 +476,12 @@ def format_table(document, bags_text) -> str:
     comparison when asked. document: a CurveResult or a results document."""
     result = as_result(document)
     prob = result.problem
+    n_added = sum(1 for s in result.states if s.added)
+    count = f"{len(result.states)} states" + (
+        f" ({len(result.states) - n_added} asked, {n_added} added)" if n_added else "")
     lines = [
         f"eqsolve {result.eqsolve_version}: {prob['name']} ({prob['file']}): "
-        f"method {result.method}, {bags_text}, {len(result.states)} states"
+        f"method {result.method}, {bags_text}, {count}"
     ]
     lines += format_items(result)
     # pitch beside trim: near 90 deg a large trim is a small pitch (docs/reference.md)
@@ -486,7 +489,7 @@ def format_table(document, bags_text) -> str:
                  f"{'pitch_deg':>9} {'cg_height_m':>12} {'converged':>9}")  # fmt: skip
     added = []
     for s in result.states:
-        mark = " *" if s.get("added") else ""
+        mark = " *" if s.added else ""
         if mark:
             added.append(s)
         lines.append(
@@ -496,7 +499,7 @@ def format_table(document, bags_text) -> str:
             f"{'yes' if s.converged else 'no':>9}{mark}"
         )
     for s in added:
-        lines.append(f"  * heel {s.heel_deg:.3f} deg not asked: added, {s.get('added')}")
+        lines.append(f"  * heel {s.heel_deg:.3f} deg not asked: added, {s.added}")
     free = any(st.heel_free for st in result.states)
     if free:
         lines += format_floating_attitude(result.summary)

@@ -52,6 +52,18 @@ without the check; when it ends on another, both are kept in the state's `branch
 the refined one, continued from the upright through the finer steps, is the curve's.
 Every nlp state says what happened in `refinement` (docs/reference.md).
 
+The upright equilibrium (added states). A problem a little off symmetry (the bundled
+CG is 2.1 mm off the centre line) floats upright at a small heel that a list of heels
+from 0 outwards does not reach, so that nothing measured from the equilibrium could be
+given. When the 0 deg state has |GZ| above UPRIGHT_GZ_TOL_M and no heel was asked on
+the side where its equilibrium lies (toward -sign M(0), the upright being stable), one
+state is added there: at twice the heel that the slope at 0 (the secant to the nearest
+state on the other side, else the method's slope) predicts, so that M changes sign
+between it and 0 deg even where the curve bends; where it does not, the heel is doubled,
+up to ADDED_TRIES solves within ADDED_MAX_HEEL_DEG. The added state carries
+`"added": UPRIGHT_ADDED` (asked states have no such key); none is kept that does not
+bracket the equilibrium.
+
 The floating attitude (heel an unknown too, under a constant heeling moment M_h that
 heels toward +heel) is one state: its righting moment is M_h, its residuals add
 heel_moment_Nm (the righting moment of its final geometry minus M_h), and where no
@@ -95,6 +107,15 @@ CONTACT_FRACTION = 1e-2  # (1e-3 flickered with bags resting at a few N on the h
 #: repeatability, 1e-10 W m on Pi / W) or their bags in contact differ
 BRANCH_M_FRACTION = 1e-4
 BRANCH_FLOOR_GZ_M = 1e-6
+
+
+#: |GZ| at 0 deg above which the upright equilibrium is bracketed by an added state
+#: (module doc): well above the solvers' repeatability on a symmetric model, far below
+#: the 2 mm of the bundled one
+UPRIGHT_GZ_TOL_M = 1e-6
+UPRIGHT_ADDED = "brackets the upright equilibrium"
+ADDED_TRIES = 3
+ADDED_MAX_HEEL_DEG = 30.0
 
 
 def no_refinement() -> dict:
@@ -448,6 +469,7 @@ class ContinuationMethod:
         upright = self.upright()
         starts = {}
         gm0 = None
+        zero = None  # (index, attempt, next start) of the converged 0 deg state
         hist = {}
         if self.adaptive and upright is not None:
             m0 = self.measure(Attempt(True, upright), 0.0)
@@ -490,7 +512,56 @@ class ContinuationMethod:
             nxt = self.next_start(attempt)
             if nxt is not None:
                 starts[side] = nxt
+            if heel_deg == 0.0 and attempt.converged:
+                zero = (i, attempt, nxt)
             interrupts.check()  # a signal held back during the state's CasADi calls
             if progress:
                 progress(done + 1, len(heels_deg), heels_deg[i])
+        if zero is not None:
+            outcomes = self._bracket_upright(heels_deg, outcomes, *zero)
         return CurveOutcome(outcomes, self.curve_settings(), gm0)
+
+    def _bracket_upright(self, heels_deg, outcomes, i0, attempt0, start0) -> list:
+        """The outcomes with the added state of the upright equilibrium where one is
+        needed (module doc), at its place in ascending heel."""
+        rec0 = as_state(outcomes[i0].record)
+        m0, gz0 = rec0.righting_moment_Nm, rec0.gz_m
+        if m0 is None or gz0 is None or not abs(gz0) > UPRIGHT_GZ_TOL_M:
+            return outcomes
+        toward = -1.0 if m0 > 0 else 1.0  # where a stable upright's equilibrium lies
+        if any(float(h) * toward > 0 for h in heels_deg):
+            return outcomes  # the heels asked reach that side: theirs to bracket it
+        slope = None  # dM/dheel at 0, N m per deg
+        others = [as_state(o.record) for o in outcomes]
+        others = [r for r in others if r.converged and r.heel_deg != 0.0]
+        if others:
+            near = min(others, key=lambda r: abs(r.heel_deg))
+            slope = (near.righting_moment_Nm - m0) / near.heel_deg
+        elif start0 is not None:
+            slope = self.slope(attempt0, 0.0)
+        if slope is None or not slope > 0:
+            return outcomes  # no stable upright to bracket
+        target = float(f"{-2.0 * m0 / slope:.3g}")  # a heel a reader can copy
+        start = start0 if start0 is not None else self.upright()
+        for _ in range(ADDED_TRIES):
+            if abs(target) > ADDED_MAX_HEEL_DEG:
+                break
+            t0 = time.perf_counter()
+            self.check_s = 0.0
+            attempt = self.solve_state(np.radians(target), start)
+            if not attempt.converged:
+                break
+            outcome, _ = self.converged_outcome(attempt, target, time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            rec = as_state(outcome.record)
+            if rec.righting_moment_Nm is not None and rec.righting_moment_Nm * m0 < 0:
+                extra = {"refinement": no_refinement(), "branches": []} if self.adaptive \
+                    else {}
+                outcome.record = rec.with_fields(**extra, added=UPRIGHT_ADDED, timing_s={
+                    "solve": wall - self.check_s, "refine": 0.0, "check": float(self.check_s)})
+                at = 0 if toward < 0 else len(outcomes)
+                return outcomes[:at] + [outcome] + outcomes[at:]
+            nxt = self.next_start(attempt)
+            start = nxt if nxt is not None else start
+            target = float(f"{2.0 * target:.3g}")
+        return outcomes

@@ -244,6 +244,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
                          "immersion_heel_negative_deg": neg})  # fmt: skip
     summ["openings"] = openings
+    unasked_sides(summ, records)
     if records and all(r.get("heel_free") for r in records):
         summ["floating_attitude"] = floating_attitude(records[0], merged)
     summ["reserve_buoyancy"] = reserve_buoyancy(problem)
@@ -276,6 +277,25 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
             "summary": summ,
         }
     )
+
+
+def unasked_sides(summ, records) -> None:
+    """A side of the two-sided summary (and the openings' immersion heels toward it)
+    whose only states beyond the equilibrium heel were added to bracket it (a state's
+    "added") is a side without heels asked: null, as docs/reference.md has it, rather
+    than a maximum read off the one state put there for the equilibrium."""
+    e = summ.get("equilibrium_heel_deg")
+    if e is None or not any(r.get("added") for r in records):
+        return
+    for side, sign, key in (("positive", 1.0, "immersion_heel_positive_deg"),
+                            ("negative", -1.0, "immersion_heel_negative_deg")):
+        asked = [r for r in records if r.get("converged") and not r.get("added")
+                 and r.get("heel_deg") is not None and sign * (r["heel_deg"] - e) > 0]
+        if not asked:
+            if isinstance(summ.get("sides"), dict):
+                summ["sides"][side] = None
+            for o in summ.get("openings") or []:
+                o[key] = None
 
 
 #: what a free-heel run lacks to give its margin to the maximum righting moment
