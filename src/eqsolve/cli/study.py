@@ -369,7 +369,7 @@ def execute_failures(args) -> int:
                                          pairs=args.pairs, jobs=jobs,
                                          scheduler=args.scheduler,
                                          progress=CaseProgress(enabled=not args.quiet))
-    out(grid.format_outcome(outcome, id_column="case"))
+    out(failures.format_failures(outcome))
     return _study_exit(outcome)
 
 

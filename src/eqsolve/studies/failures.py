@@ -241,3 +241,53 @@ def verdict(results) -> dict:
         "unsolved": [{"case": r.case_id, "status": r.status} for r in results
                      if r.summary is None],
     }  # fmt: skip
+
+
+OPEN = "open"  # a range of positive stability the heels asked do not close
+
+
+def format_failures(outcome) -> str:
+    """The standard output of the failure study: per case the equilibrium heel and both
+    sides (maximum restoring GZ, range of positive stability), measured from that heel,
+    the side the verdict judges weaker, states converged and status; the counts and the
+    worst case with its weaker side. outcome: grid.StudyOutcome of run_failure_study."""
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    ranking = {e["case"]: e for e in (outcome.summary.get("verdict") or {}).get("ranking", [])}
+    width = max([4] + [len(r.case_id) for r in outcome.results])
+    lines = [f"{'':<{width}} {'':>9} {'positive side':^19} {'negative side':^19}",
+             f"{'case':<{width}} {'equil_deg':>9} {'max_GZ_m':>9} {'range_deg':>9} "
+             f"{'max_GZ_m':>9} {'range_deg':>9} {'weaker':>8} {'converged':>9}  status"]
+    for r in outcome.results:
+        s = as_summary(r.summary) if r.summary is not None else None
+        sides = dict((s.sides if s is not None else None) or {})
+        if s is not None and "sides" not in (r.summary or {}):
+            sides = sides_from_curve(r.curve)["sides"] or {}
+        cells = []
+        for name in ("positive", "negative"):
+            side = sides.get(name)
+            if not side:  # no heels asked on that side
+                cells += ["-", "-"]
+                continue
+            rng = side.get("range_of_positive_stability_deg")
+            cells += [f(side.get("max_gz_m"), "9.5f"), OPEN if rng is None else f"{rng:9.2f}"]
+        weaker = (ranking.get(r.case_id) or {}).get("weaker_side") or "-"
+        lines.append(f"{r.case_id:<{width}} "
+                     f"{f(None if s is None else s.equilibrium_heel_deg, '9.3f'):>9} "
+                     + " ".join(f"{c:>9}" for c in cells)
+                     + f" {weaker:>8} {r.n_converged:>4}/{r.n_states:<4}  {r.status}")
+    lines.append(f"{len(outcome.results)} cases: {outcome.n_done} done, {outcome.n_skipped} "
+                 f"skipped, {outcome.n_failed} failed; {outcome.out_dir}")
+    verdict = outcome.summary.get("verdict") or {}
+    worst = verdict.get("worst_case")
+    if worst is not None:
+        e = ranking.get(worst) or {}
+        rng, gz = e.get("range_of_positive_stability_deg"), e.get("max_gz_m")
+        lines.append(f"worst case: {worst}, its {e.get('weaker_side')} side (range of "
+                     f"positive stability {f(rng, '.2f')} deg"
+                     f"{'' if rng is not None else ' (not closed within the heels asked)'}"
+                     f", max GZ {f(gz, '.5f')} m)")
+    lines.append(f"range {OPEN!r}: GZ still positive at the last heel asked (counts longer "
+                 "than any closed range); '-': no heels asked on that side")
+    return "\n".join(lines) + "\n"
