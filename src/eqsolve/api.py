@@ -422,7 +422,7 @@ def solve(
     with _api_names(source):
         curve = _solve(problem, heels, method, rigid, pressure, failed, heeling_moment,
                        sensitivity, progress, settings, criteria, max_elements, source,
-                       fields, heel_spec, items, wave)
+                       fields, heel_spec, items, wave, compare)
         if compare == "rigid":
             # drainage at the same heels (or the same free heel and moment): seconds
             asked = parse_heels(heels, source, fields["heels"], allow_free=True)
@@ -438,7 +438,7 @@ COMPARISONS = ("rigid",)
 
 def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sensitivity,
            progress, settings, criteria, max_elements, source, fields, heel_spec,
-           items=None, wave=None) -> Curve:
+           items=None, wave=None, compare=None) -> Curve:
     problem = validate_problem(problem, max_elements)
     if method not in registry.METHODS:
         raise InputError(source, fields["method"], f"unknown method {method!r} "
@@ -463,11 +463,11 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
                         (0.0,) if heel_list == FREE else tuple(heel_list))
     registry.check_capabilities(solved, m, free_heel=heel_list == FREE,
                                 sensitivity=bool(sensitivity), source=source, fields=fields)
-    if pressure is not None and (m.rigid_only or rigid):
-        # Asked for, yet nothing it changes is solved: say so rather than ignore it.
-        why = f"method {method} solves every bag rigid" if m.rigid_only else "the bags are rigid"
-        note(f"{fields.get('pressure', 'pressure')} has no effect here: {why}, at its "
-             "design shape whatever its pressure")
+    no_effect_notes(solved, m, rigid=rigid, pressure=pressure,
+                    sensitivity=bool(sensitivity or given.get("sensitivity")),
+                    settings=given, free=heel_list == FREE,
+                    criteria_given=criteria is not None, compare=compare, source=source,
+                    fields=fields)
     check_against_problem(criteria_set, solved)  # before the solve, not after it
     resolved = m.resolve(given, source)
     if heel_list == FREE:
@@ -486,6 +486,59 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
     document["summary"]["criteria"] = evaluate(criteria_set, document)
     interrupts.check()  # a signal held back during the last CasADi call
     return Curve(document, outcome, solved)
+
+
+#: relax settings that act on the flexible bags' nodes only
+FLEXIBLE_ONLY_SETTINGS = ("mass_scaling", "time_step_s", "contact_stiffness_N_per_m")
+
+
+def no_effect_notes(solved, m, *, rigid=False, pressure=None, sensitivity=False,
+                    settings=None, free=False, criteria_given=False, compare=None,
+                    source=API, fields=None) -> None:
+    """One note per option asked for that changes nothing in the method asked (the
+    option named as its entry point names it): it is said, never silently ignored.
+
+    solved: the problem after its load case; m: the registry's Method; settings: the
+    method settings given (a setting at its registry default counts as not given)."""
+    fields = fields or {}
+    cli = source != API
+    flexible = [b.name for b in solved.bags if not (b.rigid or m.rigid_only)]
+    all_rigid = not flexible
+    if m.rigid_only:
+        why = f"method {m.name} solves every bag rigid at its design shape"
+    elif rigid:
+        why = f"{'--rigid' if cli else 'rigid=True'} makes every bag rigid at its design shape"
+    else:
+        why = "every bag of the problem is rigid at its design shape"
+    if rigid and m.rigid_only:
+        note(f"{'--rigid' if cli else 'rigid=True'} has no effect here: method {m.name} "
+             "solves every bag rigid already")
+    if pressure is not None:
+        name = fields.get("pressure", "pressure")
+        named = set(pressure) if isinstance(pressure, Mapping) else None
+        if all_rigid:
+            note(f"{name} has no effect here: {why}, whatever its pressure")
+        elif named is not None and not named & set(flexible):
+            bags = ", ".join(sorted(named))
+            note(f"{name} has no effect here: {bags} {'is' if len(named) == 1 else 'are'} "
+                 "rigid at the design shape (the problem file), whatever the pressure")
+    if sensitivity and all_rigid:
+        note(f"{fields.get('sensitivity', 'sensitivity')} has no effect here: {why}, so M "
+             "and GZ do not depend on any bag's pressure (every derivative is 0)")
+    defaults = m.defaults()
+    for key in FLEXIBLE_ONLY_SETTINGS:
+        s = m.setting(key)
+        given = (settings or {}).get(key, defaults.get(key))
+        if s is not None and all_rigid and given != defaults.get(key):
+            flag = s.flag if cli and s.flag else key
+            note(f"{flag} has no effect here: {why}; it acts on the flexible bags' nodes")
+    if criteria_given and free:
+        note(f"{'--criteria' if cli else 'criteria'} has no effect here: a free heel is one "
+             "state, and the criteria are judged on a righting-moment curve")
+    if compare == "rigid" and all_rigid:
+        name = "--compare rigid" if cli else 'compare="rigid"'
+        note(f"{name} repeats the curve: {why}, so the rigid-bag comparison is the same "
+             "curve")
 
 
 #: A bound on |heeling_moment| (N m): the heaviest body (1e9 kg) at the strongest
