@@ -215,16 +215,43 @@ def add_output_options(p) -> None:
     g = p.add_argument_group("output")
     g.add_argument("--out", metavar="DIR", help="write the results files below DIR")
     g.add_argument("--export-meshes", action="store_true",
-                   help="with --out: equilibrium meshes of every state as PLY")
+                   help="with --out: the equilibrium geometry of every state below "
+                   "DIR/meshes/: PLY surfaces (hull, each bag) and the ParaView files "
+                   "(curve.pvd over heel; per state hull, bag, straps and waterplane .vtu "
+                   "with their fields)")
     g.add_argument("--compare", choices=("rigid",),
                    help="rigid: overlay the rigid-bag drainage curve on curve.png and add it "
                    "to the results document as `comparison`")
     g.add_argument("--report", action="store_true",
                    help="with --out: also DIR/report.pdf (inputs, figures, states, summary, "
                    "criteria)")
+    for flag, what in (("--title", "the report's title (default: from the problem's name)"),
+                       ("--author", "the report's author"),
+                       ("--revision", "the report's revision (e.g. 'B', '2026-12-25')")):
+        g.add_argument(flag, metavar="TEXT", help=f"with --report: {what}")
     g.add_argument("--json", action="store_true",
                    help="print the results document instead of the table")
     add_quiet_option(g)
+
+
+def read_report_fields(args) -> dict:
+    """{title, author, revision: text} of the ones given (each needs --report)."""
+    out = {}
+    for key in REPORT_FIELDS:
+        value = getattr(args, key, None)
+        if value is None:
+            continue
+        if not args.report:
+            raise InputError(CMDLINE, f"--{key}", "applies to the report: give --report "
+                             "(and --out DIR) too")
+        if not value.strip() or len(value) > 200 or any(ord(c) < 32 for c in value):
+            raise InputError(CMDLINE, f"--{key}", f"must be one line of 1 to 200 "
+                             f"characters, got {value[:40]!r}")
+        out[key] = value.strip()
+    return out
+
+
+REPORT_FIELDS = ("title", "author", "revision")
 
 
 def read_out_dir(args):
@@ -332,6 +359,7 @@ class RunRequest:
     json: bool
     quiet: bool
     items: object = None  # None or {weight item name: kg}
+    report_fields: object = None  # {title, author, revision: text} given for the report
 
 
 def read_request(args) -> RunRequest:
@@ -348,7 +376,8 @@ def read_request(args) -> RunRequest:
                       bool(args.rigid), pressure, failed, wave, heeling_moment, criteria,
                       max_elements, out_dir, bool(args.export_meshes), args.compare,
                       bool(args.report), bool(args.json), bool(args.quiet),
-                      items=read_items(args))  # fmt: skip
+                      items=read_items(args),
+                      report_fields=read_report_fields(args))  # fmt: skip
 
 
 def read_max_elements(args):
@@ -396,7 +425,8 @@ def execute(args) -> int:
     if req.report:
         extra["report.pdf"] = report_pdf(document, command_line=" ".join(["eqsolve", *argv_of(args)]),
                                          comparison=document.get("comparison"),
-                                         problem=curve.problem)  # fmt: skip
+                                         problem=curve.problem,
+                                         **(req.report_fields or {}))  # fmt: skip
 
     if req.out_dir is not None:
         try:
