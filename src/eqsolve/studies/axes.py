@@ -11,6 +11,7 @@ InputError(study file, field, message) in the wording of the shared table reader
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -210,7 +211,32 @@ def _rigid_value(src, fld, v):
 
 
 def _criteria_value(src, fld, v):
-    return string(src, fld, v)
+    text = string(src, fld, v)
+    study_criteria(src, fld, text)  # read now: a misspelt set is an error before any solve
+    return text
+
+
+def study_criteria(src, fld, text):
+    """The CriteriaSet that `text` names in the study file `src` (field `fld`): a bundled
+    set's name, or a criteria file relative to the study file. Any error in it is one
+    InputError naming the study file and the field (and what is wrong inside)."""
+    from pathlib import Path
+
+    from eqsolve.report.criteria import load_criteria
+
+    is_file = text.endswith(".toml") or "/" in text or "\\" in text
+    target = text
+    if is_file:
+        base = Path(src).parent if src not in ("", "command line") else Path.cwd()
+        target = str(base / text)
+    try:
+        cset = load_criteria(target)
+    except InputError as err:
+        where = "" if err.file in (text, target) else f" ({err.file}: {err.field})"
+        if err.file == target and err.field not in ("criteria", "file", "<toml>"):
+            where = f" (its field {err.field})"
+        raise InputError(src, fld, f"criteria {text!r}: {err.message}{where}") from None
+    return dataclasses.replace(cset, set_id=text)  # named as the study file names it
 
 
 def _failed_value(src, fld, v, bags):

@@ -11,7 +11,10 @@ the problem (apply_parameters) are:
     cg_z              m          only its z
     rigid             bool       every bag rigid at its design shape (Problem.with_rigid_bags)
     failed            bag names  those bags failed (Problem.with_failed), after the above
-    criteria          str        a criteria-set name, carried into the results' settings
+    criteria          str        a criteria set (a bundled set's name, or a criteria file
+                                 relative to the study file) judged on the case's curve:
+                                 it changes no solve, so cases that differ only in it
+                                 share one (Study.solve_key)
     case              str        the name of a [[case]] entry (a label, changes nothing)
 
 Case ids are built from the parameters alone (case_id), so a study that gains an axis
@@ -23,7 +26,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 from eqsolve import __version__
@@ -74,6 +77,10 @@ class Study:
     overlay_quantity : "gz_m" or "righting_moment_Nm"
     kind          : "grid", "failures" or "pressure" (the summary's layout)
     cases_dir     : the directory of the case directories, relative to DIR ("" for DIR)
+    criteria      : the study's criteria set for cases without a `criteria` parameter
+                    (None: the default set a single run gets)
+    criteria_sets : {criteria text as written: its CriteriaSet}, read when the study
+                    file was, for the workers (which share no file system)
     """
 
     source: str
@@ -92,6 +99,21 @@ class Study:
     kind: str = "grid"
     description: str = ""
     cases_dir: str = "cases"
+    criteria: Optional[str] = None
+    criteria_sets: dict = field(default_factory=dict)
+
+    def case_criteria(self, case: Case) -> Optional[str]:
+        """The criteria set a case is judged by, as written (None: the default set)."""
+        return case.parameters.get("criteria", self.criteria)
+
+    def solve_key(self, case: Case) -> str:
+        """What the case's curve depends on (inputs_record without the criteria, which
+        are judged on the curve): cases with one key are solved once."""
+        record = self.inputs_record(case)
+        record["parameters"] = {k: v for k, v in case.parameters.items() if k != "criteria"}
+        record.pop("criteria", None)
+        text = json.dumps(record, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
 
     def case_method(self, case: Case) -> tuple:
         """(method, settings) of a case: its own, else the study's."""
@@ -121,6 +143,8 @@ class Study:
             "settings": self.case_method(case)[1],
             "heels_deg": list(self.heels_deg),
             "eqsolve_version": __version__,
+            # a study-wide set changes the judged results (a per-case one is a parameter)
+            **({"criteria": self.criteria} if self.criteria is not None else {}),
         }  # fmt: skip
 
 

@@ -61,6 +61,8 @@ from eqsolve.report.document import (
     is_number_or_null,
     states_shape_problem,
 )
+from eqsolve.report.criteria import (DEFAULT_SET, check_against_problem, evaluate,
+                                     load_criteria)
 from eqsolve.report.files import write_results
 from eqsolve.studies.cluster import machine_workers, open_client, quiet_dask
 from eqsolve.results import Summary, state_from_document
@@ -180,43 +182,59 @@ def _worker_problem(task):
 
 
 def solve_case(task: dict) -> dict:
-    """One case, on a worker: {"ok": True, "files": {name: bytes}, "wall_s"} or
+    """One case, on a worker: {"ok": True, "files": {name: bytes}, "wall_s", "shared"} or
     {"ok": False, "error": why}.
 
     task: problem_key, problem_name, problem_file, problem_bytes, extra_files, case_id,
     parameters, method, settings, heels_deg, heel_spec, study, eqsolve_version (the
-    driver's: a worker with another version refuses the case). The files are those
-    eqsolve.report.files.write_results writes, made in a temporary directory here and
-    returned as bytes, so the driver can write them where no worker can reach.
+    driver's: a worker with another version refuses the case), criteria (the case's
+    CriteriaSet, or None for the default set) and shared: the cases that differ from it
+    only in their criteria ([{"case_id", "parameters", "criteria"}]), whose files come
+    from the same curve, judged by their own set, in "shared" {case_id: files}. The
+    files are those eqsolve.report.files.write_results writes, made in a temporary
+    directory here and returned as bytes, so the driver can write them where no worker
+    can reach.
     """
     t0, c0 = time.perf_counter(), time.process_time()
     if task["eqsolve_version"] != __version__:  # the version is part of the inputs hash
         return {"ok": False, "error": f"worker runs eqsolve {__version__}, the driver "
                 f"{task['eqsolve_version']}: install the same version on every worker"}
+    judged = [(task["case_id"], task["parameters"], task.get("criteria"))]
+    judged += [(c["case_id"], c["parameters"], c.get("criteria"))
+               for c in task.get("shared") or ()]
     try:
         base = _worker_problem(task)
         problem, settings = apply_parameters(base, task["parameters"])
         check_physics(problem)
         check_wave_fits(problem, "study case", "wave", task["heels_deg"])
+        sets = [(cid, params, cset if cset is not None else load_criteria(DEFAULT_SET))
+                for cid, params, cset in judged]
+        for _, _, cset in sets:  # the openings a set names are the problem's
+            check_against_problem(cset, problem)
     except (InputError, ValueError) as err:
         return {"ok": False, "error": f"bad parameters: {err}"}
     try:
         curve = solve_curve(problem, task["heels_deg"], task["method"], dict(task["settings"]))
-        settings.update(heel_spec=task["heel_spec"], study=task["study"],
-                        study_case=task["case_id"])  # fmt: skip
-        settings.update(task["settings"])
-        doc = build_document(problem, task["method"], curve, settings)
-        with tempfile.TemporaryDirectory(prefix="eqsolve-case-") as tmp:
-            write_results(tmp, doc, curve, problem=problem)
-            files = {str(p.relative_to(tmp)): p.read_bytes()
-                     for p in sorted(Path(tmp).rglob("*")) if p.is_file()}  # fmt: skip
+        made = {}
+        for cid, params, cset in sets:
+            own = {**settings, "criteria": cset.set_id}
+            own.update(heel_spec=task["heel_spec"], study=task["study"], study_case=cid)
+            own.update(task["settings"])
+            doc = build_document(problem, task["method"], curve, own)
+            # judged as a single run judges its curve (eqsolve.api)
+            doc["summary"]["criteria"] = evaluate(cset, doc)
+            with tempfile.TemporaryDirectory(prefix="eqsolve-case-") as tmp:
+                write_results(tmp, doc, curve, problem=problem)
+                made[cid] = {str(p.relative_to(tmp)): p.read_bytes()
+                             for p in sorted(Path(tmp).rglob("*")) if p.is_file()}
     except Exception as err:  # noqa: BLE001 - any failure of one case is that case's row
         return {"ok": False, "error": f"solver error: {type(err).__name__}: {err}"}
-    return {"ok": True, "files": files, "wall_s": time.perf_counter() - t0,
-            "cpu_s": time.process_time() - c0}
+    return {"ok": True, "files": made.pop(task["case_id"]), "shared": made,
+            "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
 
 
-def _task(study: Study, case) -> dict:
+def _task(study: Study, case, shared=()) -> dict:
+    """The worker's task of `case`; `shared`: the cases solved with it (solve_key)."""
     method, settings = study.case_method(case)
     problem_file = None if study.problem.file is None else str(study.problem.file)
     key = hashlib.sha256(study.problem_bytes + json.dumps(
@@ -236,7 +254,22 @@ def _task(study: Study, case) -> dict:
         "heel_spec": study.heel_spec,
         "study": study.name,
         "eqsolve_version": __version__,
+        "criteria": _case_criteria(study, case),
+        "shared": [{"case_id": c.case_id, "parameters": c.parameters,
+                    "criteria": _case_criteria(study, c)} for c in shared],
     }
+
+
+def _case_criteria(study: Study, case):
+    """The CriteriaSet a case is judged by (None: the default set, read on the worker)."""
+    text = study.case_criteria(case)
+    if text is None:
+        return None
+    if text not in study.criteria_sets:  # a study built in code, not from a file
+        from eqsolve.studies.axes import study_criteria
+
+        study.criteria_sets[text] = study_criteria(study.source, "criteria", text)
+    return study.criteria_sets[text]
 
 
 # --------------------------------------------------------------------------- the driver
@@ -303,18 +336,27 @@ def run_cases(study: Study, out_dir, jobs=1, scheduler=None, progress=None) -> l
         if client is not None:
             slots = max(1, sum(client.nthreads().values()))
             tracker.start(len(todo), slots)
-            futures = {client.submit(solve_case, _task(study, c), pure=False,
-                                     key=f"eqsolve-case-{h[:16]}-{c.case_id[:40]}"): (c, h)
-                       for c, h in todo}  # fmt: skip
+            # cases that differ only in their criteria: one solve, judged per case
+            groups: dict = {}
+            for c, h in todo:
+                groups.setdefault(study.solve_key(c), []).append((c, h))
+            futures = {client.submit(solve_case, _task(study, g[0][0], [c for c, _ in g[1:]]),
+                                     pure=False,
+                                     key=f"eqsolve-case-{g[0][1][:16]}-{g[0][0].case_id[:40]}"): g
+                       for g in groups.values()}  # fmt: skip
             for fut in as_completed(list(futures)):
-                case, h = futures[fut]
+                group = futures[fut]
                 try:
                     res = fut.result()
                 except Exception as err:  # noqa: BLE001 - KilledWorker, a lost connection
                     res = {"ok": False, "error": _task_error(err)}
                 fut.release()
-                results[case.case_id] = _finish_case(study, cases_dir, case, h, res)
-                tracker.finished(results[case.case_id].failed)
+                for k, (case, h) in enumerate(group):
+                    own = res
+                    if k and res.get("ok"):
+                        own = {**res, "files": res["shared"][case.case_id]}
+                    results[case.case_id] = _finish_case(study, cases_dir, case, h, own)
+                    tracker.finished(results[case.case_id].failed)
     return [results[c.case_id] for c in study.cases]
 
 

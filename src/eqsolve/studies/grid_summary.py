@@ -45,6 +45,9 @@ def flat_summary(summ, prefix="") -> dict:
         name = f"{prefix}{k}"
         if k == "note":
             continue
+        if k == "criteria" and not prefix:
+            out.update(criteria_columns(v))
+            continue
         if k == "sides" and not prefix:
             v = {side: (v or {}).get(side) or dict.fromkeys(SIDE_FIELDS)
                  for side in ("positive", "negative")}  # fmt: skip
@@ -57,6 +60,23 @@ def flat_summary(summ, prefix="") -> dict:
                     out.update(flat_summary(rest, f"{name}_{item['name']}_"))
         else:
             out[name] = v
+    return out
+
+
+def criteria_columns(criteria) -> dict:
+    """summary.criteria as summary.csv columns: criteria_set, then per criterion
+    criteria_<set>_<criterion>_pass (true, false, or empty when not computable) and
+    criteria_<set>_<criterion>_value; <set> is the set as the study names it (a file by
+    its stem). Cases judged by other sets have other columns (empty in this row)."""
+    if not isinstance(criteria, dict):
+        return {}
+    text = str(criteria.get("set") or "")
+    label = text[:-5].rsplit("/", 1)[-1] if text.endswith(".toml") else text
+    out = {"criteria_set": text}
+    for r in criteria.get("results") or []:
+        if isinstance(r, dict) and r.get("name") is not None:
+            out[f"criteria_{label}_{r['name']}_pass"] = r.get("pass")
+            out[f"criteria_{label}_{r['name']}_value"] = r.get("value")
     return out
 
 

@@ -38,8 +38,8 @@ DEFAULT_METHOD = "nlp"
 DEFAULT_HEELS = "0:5:90"
 DEFAULT_PROBLEM = "ac313_1to5.toml"  # in the package data, eqsolve/problems/
 
-TOP_KEYS = ("name", "description", "problem", "method", "heel", "settings", "axes", "case",
-            "overlay")  # fmt: skip
+TOP_KEYS = ("name", "description", "problem", "method", "heel", "settings", "criteria",
+            "axes", "case", "overlay")  # fmt: skip
 MAX_STUDY_BYTES = 1 << 20  # 1 MiB, as a problem file
 CMDLINE = "command line"
 
@@ -108,11 +108,21 @@ def study_from_dict(data: dict, source: Path, max_cases=None) -> Study:
     cases = make_cases(src, combos)
     axes = ordered_axes({k for c in combos for k in c})
     overlay, quantity = study_axes.overlay(src, data.get("overlay"), cases)
+    criteria = None
+    sets = {}
+    if "criteria" in data:
+        criteria = string(src, "criteria", data["criteria"])
+        sets[criteria] = study_axes.study_criteria(src, "criteria", criteria)
+    for params in combos:  # each read (and checked) once already, by its axis value
+        text = params.get("criteria")
+        if text is not None and text not in sets:
+            sets[text] = study_axes.study_criteria(src, "criteria", text)
     return Study(
         source=src, name=name, description=description, problem=problem,
         problem_bytes=problem_bytes, extra_files=extra, method=method, settings=settings,
         heels_deg=tuple(heels), heel_spec=heel_spec, axes=tuple(axes), cases=tuple(cases),
         overlay=tuple(overlay), overlay_quantity=quantity, kind="grid",
+        criteria=criteria, criteria_sets=sets,
     )  # fmt: skip
 
 
