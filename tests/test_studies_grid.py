@@ -263,9 +263,11 @@ def test_case_id_forms():
 
 
 def reference_case(problem, case, out):
-    """One case made by hand in this process (Problem methods, the registry, the report),
-    its files written to `out`: the serial run the engine must reproduce."""
+    """One case made by hand in this process (Problem methods, the registry, the report,
+    judged by the default criteria as a single run is), its files written to `out`: the
+    serial run the engine must reproduce."""
     from eqsolve.methods.registry import solve_curve
+    from eqsolve.report.criteria import DEFAULT_SET, evaluate, load_criteria
     from eqsolve.report.document import build_document
     from eqsolve.report.files import write_results
     from eqsolve.studies.study_file import parse_heel_value
@@ -279,9 +281,10 @@ def reference_case(problem, case, out):
     _, heels = parse_heel_value("test", "heel", HEELS)
     curve = solve_curve(p, heels, "drainage")
     settings = {"rigid": False, "pressure_override_Pa": params["pressure"],
-                "failed_bags": params["failed"], "heel_spec": HEELS, "study": "barge grid",
-                "study_case": case.case_id}  # fmt: skip
+                "failed_bags": params["failed"], "criteria": DEFAULT_SET, "heel_spec": HEELS,
+                "study": "barge grid", "study_case": case.case_id}  # fmt: skip
     doc = build_document(p, "drainage", curve, settings)
+    doc["summary"]["criteria"] = evaluate(load_criteria(DEFAULT_SET), doc)
     write_results(out, doc, curve)
     return doc
 
