@@ -58,6 +58,9 @@ def test_study_files_and_envelope_from_the_case_files(study_dir):
     assert [r["name"] for r in crit["envelope"]["results"]] == \
         [r["name"] for r in crit["calm"]["results"]]
     assert "envelope" in r.stdout
+    # the bags' reserve buoyancy, which no wave changes, is in the envelope's summary too
+    rb = calm["summary"]["reserve_buoyancy"]
+    assert rb is not None and doc["envelope_summary"]["reserve_buoyancy"] == rb
 
 
 def test_study_rerun_skips(study_dir):

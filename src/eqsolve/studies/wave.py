@@ -34,6 +34,7 @@ from eqsolve.errors import InputError
 from eqsolve.model.checks import check_wave_fits
 from eqsolve.model.problem import make_wave
 from eqsolve.report.criteria import DEFAULT_SET, evaluate, load_criteria
+from eqsolve.results import thaw
 from eqsolve.report.files import atomic_write
 from eqsolve.report.stability import summary as stability_summary
 from eqsolve.studies import grid
@@ -138,11 +139,15 @@ def run_wave_study(problem_path, wave, heading_deg, crests, heels, method, out_d
     env = envelope(study.heels_deg, results)
     doc["envelope"] = env
     calm = next(r for r in results if r.case_id == CALM)
-    env_doc = curve_document(env, envelope_openings(study.heels_deg, results))
+    # the reserve buoyancy is the bags' (no wave changes it): the calm case's, in both
+    calm_summary = calm.summary or {}
+    reserve = {k: calm_summary.get(k) for k in ("reserve_buoyancy",
+                                                "reserve_buoyancy_reference")}
+    env_doc = curve_document(env, envelope_openings(study.heels_deg, results), reserve)
     calm_doc = curve_document([{"heel_deg": s["heel_deg"], "gz_m": s["gz_m"]}
                                for s in calm.curve if s["converged"]],
                               {s["heel_deg"]: s.get("openings") for s in calm.curve
-                               if s["converged"]})
+                               if s["converged"]}, reserve)
     doc["envelope_summary"] = env_doc["summary"]
     doc["criteria"] = {"envelope": evaluate(criteria_set, env_doc),
                        "calm": evaluate(criteria_set, calm_doc)}
@@ -203,9 +208,10 @@ def envelope_openings(heels, results) -> dict:
     return out
 
 
-def curve_document(points, openings) -> dict:
+def curve_document(points, openings, extra_summary=None) -> dict:
     """A results document of a sampled curve (heel_deg, gz_m), enough for the stability
-    summary and the criteria."""
+    summary and the criteria; extra_summary: summary fields the curve does not give
+    (the reserve buoyancy)."""
     states = []
     for p in points:
         if p.get("gz_m") is None:
@@ -218,6 +224,7 @@ def curve_document(points, openings) -> dict:
         states.append(st)
     summ = stability_summary([s["heel_deg"] for s in states], [s["gz_m"] for s in states],
                              [True] * len(states))
+    summ.update(thaw(dict(extra_summary or {})))
     return {"states": states, "summary": summ}
 
 
