@@ -147,3 +147,10 @@ def test_a_bad_set_is_one_error_naming_the_study_file_and_field(tmp_path, text, 
     line = one_error_line(r.stderr)
     assert f"{path}: {field}:" in line
     assert not (tmp_path / "out").exists()
+
+
+def test_the_console_counts_the_criteria_passed():
+    results = [{"pass": True}, {"pass": False}, {"pass": None}, {"pass": True}]
+    assert grid.criteria_count({"set": "x", "results": results}) == "2/4 pass, 1 n/a"
+    assert grid.criteria_count({"set": "x", "results": results[:2]}) == "1/2 pass"
+    assert grid.criteria_count(None) == "-"

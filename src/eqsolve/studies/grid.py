@@ -478,20 +478,32 @@ def _duration(s) -> str:
     return f"{s // 3600} h {s % 3600 // 60:02d} min"
 
 
+def criteria_count(criteria) -> str:
+    """'4/6 pass' of a case's summary.criteria ('-' without), with ', 1 n/a' for the
+    criteria that could not be judged (counted in the 6, not in the 4)."""
+    results = (criteria or {}).get("results") if isinstance(criteria, dict) else None
+    if not results:
+        return "-"
+    passed = sum(1 for r in results if r.get("pass") is True)
+    na = sum(1 for r in results if r.get("pass") is None)
+    return f"{passed}/{len(results)} pass" + (f", {na} n/a" if na else "")
+
+
 def format_outcome(outcome: StudyOutcome, id_column="case_id") -> str:
     """The standard output of a study: one line per case (max GZ, its angle, the angle of
-    vanishing stability, states converged, status) and the counts."""
+    vanishing stability, the criteria passed, states converged, status) and the counts."""
     def f(v, fmt):
         return "-" if v is None else format(v, fmt)
 
     width = max([len(id_column)] + [len(r.case_id) for r in outcome.results])
     lines = [f"{id_column:<{width}} {'max_GZ_m':>9} {'at_deg':>7} {'vanish_deg':>10} "
-             f"{'converged':>9}  status"]  # fmt: skip
+             f"{'criteria':>15} {'converged':>9}  status"]  # fmt: skip
     for r in outcome.results:
         s = r.summary or {}
         lines.append(f"{r.case_id:<{width}} {f(s.get('max_gz_m'), '9.5f'):>9} "
                      f"{f(s.get('angle_of_max_gz_deg'), '7.1f'):>7} "
                      f"{f(s.get('angle_of_vanishing_stability_deg'), '10.2f'):>10} "
+                     f"{criteria_count(s.get('criteria')):>15} "
                      f"{r.n_converged:>4}/{r.n_states:<4}  {r.status}")  # fmt: skip
     lines.append(f"{len(outcome.results)} cases: {outcome.n_done} done, {outcome.n_skipped} "
                  f"skipped, {outcome.n_failed} failed; {outcome.out_dir}")  # fmt: skip
