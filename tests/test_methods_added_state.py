@@ -87,3 +87,22 @@ def test_the_console_and_csv_mark_the_added_state(tmp_path):
     assert [s.get("added") for s in doc["states"]] == [UPRIGHT_ADDED, None, None]
     header = (tmp_path / "curve.csv").read_text().splitlines()[0].split(",")
     assert "added" in header
+
+
+@pytest.mark.slow
+def test_the_flexible_bundled_curve_brackets_its_equilibrium(bundled):
+    """nlp on the bundled model at the default heels: the added state is an nlp state
+    like the others (its refinement record, its second-order check), M changes sign
+    between it and 0 deg, and the answers measured from the equilibrium exist: the
+    positive side and the door immersion heels toward +heel."""
+    curve = eqsolve.solve(bundled, heels="0:5:90", method="nlp")
+    (added,) = [s for s in curve.states if s.added]
+    zero = next(s for s in curve.states if s.heel_deg == 0.0)
+    assert added.converged and added.stable is True
+    assert added.refinement["reason"] is None and added.branches == ()
+    assert zero.righting_moment_Nm * added.righting_moment_Nm < 0
+    e = curve.summary.equilibrium_heel_deg
+    assert min(added.heel_deg, 0.0) < e < max(added.heel_deg, 0.0)
+    assert curve.summary.sides["positive"]["range_of_positive_stability_deg"] is not None
+    assert any(o["immersion_heel_positive_deg"] is not None for o in curve.summary.openings)
+    assert len(curve.states) == 20
