@@ -73,7 +73,8 @@ def test_rigid_nlp_equals_drainage_asymmetric_free_trim():
     prob, system = asymmetric_hull_problem()
     d, n = both_methods(prob, system, [0.0, 15.0, 30.0, 50.0])
     assert_same_curve(d, n)
-    assert abs(d.states[2].record["trim_deg"]) > 0.1
+    at_30 = next(s for s in d.states if s.record["heel_deg"] == 30.0)
+    assert abs(at_30.record["trim_deg"]) > 0.1
 
 
 def test_at_90_deg_trim_is_a_yaw_and_both_methods_hold_it_at_zero():

@@ -134,7 +134,8 @@ def test_rear_bags_are_held_down_at_zero_heel(problem):
     up beside the tips (what the first strap layout did: rear contact 0 N, tensions
     < 1 N; docs/model.md)."""
     c = nlp.solve_curve(problem, [0.0], {})
-    r = c.states[0].record
+    # the upright state (a state may be added beside it for the equilibrium heel)
+    r = next(s.record for s in c.states if s.record["heel_deg"] == 0.0)
     assert r["converged"]
     by = {b["name"]: b for b in r["bags"]}
     env = problem.environment

@@ -46,7 +46,9 @@ def remeshed(problem, hull=None, bags=None):
 
 
 def moments(curve):
-    return np.array([s.record["righting_moment_Nm"] for s in curve.states], float)
+    """M of the heels asked (a state added to bracket the upright equilibrium left out)."""
+    return np.array([s.record["righting_moment_Nm"] for s in curve.states
+                     if not s.record.get("added")], float)
 
 
 @pytest.fixture(scope="module")

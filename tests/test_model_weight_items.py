@@ -167,7 +167,10 @@ def test_api_items_change_the_mass_and_are_in_the_document(items):
 
     assert keel(dry) > keel(full) + 0.02
     # and the lower CG (the fuel sat high) steepens GZ at 10 deg
-    assert dry.states[1]["gz_m"] > full.states[1]["gz_m"]
+    def gz_at_10(curve):
+        return next(s["gz_m"] for s in curve.states if s["heel_deg"] == 10.0)
+
+    assert gz_at_10(dry) > gz_at_10(full)
     # the same curve for the same loading, whichever way it is given
     assert "items" not in api.solve(load_problem(BARGE), "0", "drainage").document
 

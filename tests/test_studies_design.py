@@ -65,10 +65,15 @@ def test_study_writes_curves_overlay_and_summary(tmp_path, capsys, soft_box):
     labels = [c["label"] for c in summary["curves"]]
     assert labels == ["20000 Pa", "40000 Pa", "rigid"]  # ascending pressure, rigid last
     lo, hi, rigid = summary["curves"]
-    assert lo["n_converged"] == hi["n_converged"] == 3 and rigid["method"] == "drainage"
+    # the three heels asked (and a state added at a small negative heel to bracket the
+    # upright equilibrium of the soft box's off-centre CG, where there is one)
+    asked = lambda c: [s for s in c["curve"] if s["heel_deg"] >= 0.0]  # noqa: E731
+    assert [s["heel_deg"] for s in asked(lo)] == [s["heel_deg"] for s in asked(hi)] == [
+        0.0, 10.0, 20.0]
+    assert lo["n_converged"] == len(lo["curve"]) and rigid["method"] == "drainage"
     # Soft bags grow with pressure: more moment at every heel > 0, and the summary's
     # sensitivity says so with the right size (secant over 20 kPa within a factor 2).
-    for a, b in zip(lo["curve"][1:], hi["curve"][1:], strict=True):
+    for a, b in zip(asked(lo)[1:], asked(hi)[1:], strict=True):
         assert b["righting_moment_Nm"] > a["righting_moment_Nm"]
     s20, s40 = lo["sensitivity"]["10"], hi["sensitivity"]["10"]
     secant = (s40["righting_moment_Nm"] - s20["righting_moment_Nm"]) / 20e3
