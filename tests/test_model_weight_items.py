@@ -312,9 +312,7 @@ def test_report_inputs_page_lists_the_items(items):
     from eqsolve.report.pdf import report_pages
 
     curve = api.solve(items, "0,10", "drainage", items={"fuel": 10.0})
-    page = report_pages(curve.document, problem=curve.problem)[0]
-    text = [t.get_text() for ax in page.axes for t in ax.texts] + [t.get_text()
-                                                                  for t in page.texts]
+    text = report_pages(curve.document, problem=curve.problem)[0].splitlines()
     assert "weight items" in text
     assert "2, summed into the rigid body (set for this run: fuel)" in text
     assert "10.000 kg at x 1.5000, y -0.0250, z 0.1750 m" in text

@@ -1,4 +1,5 @@
-"""The engineering GZ figure, the rigid-bag comparison and report.pdf (docs/report.md).
+"""The engineering GZ figure and the rigid-bag comparison (docs/report.md; report.pdf:
+tests/test_report_pdf.py).
 
 What the figure draws is checked against the summary it illustrates: the GM0 tangent's
 slope is the summary's gm0_m, the shaded areas (the shoelace integral of their polygon
@@ -12,7 +13,6 @@ from __future__ import annotations
 import copy
 import io
 import math
-import re
 import warnings
 
 import numpy as np
@@ -31,9 +31,7 @@ from eqsolve.report.figures import (
     tangent_points,
 )
 from eqsolve.report.files import curve_png
-from eqsolve.report.pdf import STATE_ROWS, page_count, report_pdf
 from eqsolve.studies.comparison import rigid_comparison, rigid_document
-from generic import BARGE
 
 HEELS = [-30.0, -20.0, -10.0, 0.0, 5.0, 10.0, 20.0, 30.0, 35.0, 40.0, 50.0, 60.0]
 
@@ -234,25 +232,3 @@ def test_rigid_document_keeps_the_failed_bags(barge):
     assert doc["settings"]["failed_bags"] == ["port"] and doc["settings"]["rigid"] is True
     assert [b["failed"] for b in doc["states"][0]["bags"]] == [True, False]
 
-
-# --------------------------------------------------------------------------- report.pdf
-
-
-def pdf_pages(data: bytes) -> int:
-    return len(re.findall(rb"/Type\s*/Page[^s]", data))
-
-
-def test_report_pdf_pages(intact, failed):
-    for doc in (intact, failed):
-        data = report_pdf(doc, command_line=["eqsolve", str(BARGE), "--report"])
-        assert data.startswith(b"%PDF")
-        assert pdf_pages(data) == page_count(doc) == 4  # inputs, figure, states, summary
-
-
-def test_report_pdf_paginates_a_long_table_and_is_reproducible(intact):
-    doc = copy.deepcopy(intact)
-    state = doc["states"][0]
-    doc["states"] = [{**state, "heel_deg": -90.0 + 0.5 * k} for k in range(2 * STATE_ROWS + 1)]
-    data = report_pdf(doc)
-    assert pdf_pages(data) == 3 + 3
-    assert report_pdf(doc) == data  # no creation date: same document, same bytes
