@@ -27,12 +27,14 @@ from __future__ import annotations
 import io
 
 import matplotlib
-from reportlab.platypus import SimpleDocTemplate
+from reportlab.platypus import BaseDocTemplate, Frame, PageTemplate
 
 from eqsolve.errors import InputError
 from eqsolve.report.document import checked_result
 from eqsolve.report.pdf import sections
-from eqsolve.report.pdf.layout import MARGIN_BOTTOM, MARGIN_TOP, MARGIN_X, PAGE, Running, numbered_canvas
+from eqsolve.report.pdf.layout import (
+    FRAME_H, FRAME_W, MARGIN_BOTTOM, MARGIN_TOP, MARGIN_X, PAGE, Running, numbered_canvas,
+)  # fmt: skip
 from eqsolve.report.pdf.text import page_runs, page_texts
 
 FIELD = "report"  # what an error in report_pdf's own arguments names as its source
@@ -97,12 +99,16 @@ def report_pdf(document, command_line=None, comparison=None, problem=None, *, ti
         comparison = result.comparison
     name = str((result.problem or {}).get("name"))
     buf = io.BytesIO()
-    doc = SimpleDocTemplate(buf, pagesize=PAGE, leftMargin=MARGIN_X, rightMargin=MARGIN_X,
-                            topMargin=MARGIN_TOP, bottomMargin=MARGIN_BOTTOM,
-                            title=title or f"eqsolve report: {name}", author=author or "",
-                            subject=f"lateral static stability of {name}",
-                            creator=f"eqsolve {result.eqsolve_version}",
-                            invariant=1, pageCompression=1)  # fmt: skip
+    doc = BaseDocTemplate(buf, pagesize=PAGE, leftMargin=MARGIN_X, rightMargin=MARGIN_X,
+                          topMargin=MARGIN_TOP, bottomMargin=MARGIN_BOTTOM,
+                          title=title or f"eqsolve report: {name}", author=author or "",
+                          subject=f"lateral static stability of {name}",
+                          creator=f"eqsolve {result.eqsolve_version}",
+                          invariant=1, pageCompression=1)  # fmt: skip
+    # no padding inside the frame: its width is the text's, FRAME_W, margin to margin
+    frame = Frame(MARGIN_X, MARGIN_BOTTOM, FRAME_W, FRAME_H, id="body", leftPadding=0,
+                  rightPadding=0, topPadding=0, bottomPadding=0)  # fmt: skip
+    doc.addPageTemplates([PageTemplate(id="page", frames=[frame])])
     doc.build(_story(result, command_line, comparison, title, author, revision, criteria),
               canvasmaker=numbered_canvas(_running(result, title, revision)))
     return buf.getvalue()

@@ -15,23 +15,24 @@ from eqsolve.report.criteria import DEFAULT_SET, KINDS, load_criteria
 from eqsolve.report.figures import SHIP_ROWS, criteria_rows
 from eqsolve.report.pdf.layout import FAIL, GREY, PASS, Cell, fmt
 
-#: the unit a kind's value is printed in, where the registry's unit alone would mislead
+#: what a kind's limit says its unit is, where the registry's unit alone would leave the
+#: reader asking "m of what" (its value and margin print the registry's unit)
 KIND_UNITS = {"opening_freeboard": "m of freeboard"}
 RATIO = "(ratio)"  # a kind whose registry unit is "" (a ratio of two quantities)
 SPECS = {"m rad": ".4f", "m": ".3f", "m of freeboard": ".3f", "deg": ".2f", RATIO: ".3f"}
 UNKNOWN_UNIT = "(unit not recorded)"
 #: the columns' widths (pt); the criterion's own column takes the rest of the line
-WIDTHS = {"value": 72.0, "limit": 84.0, "margin": 72.0, "verdict": 40.0, "measured from": 58.0}
+WIDTHS = {"value": 70.0, "limit": 92.0, "margin": 70.0, "verdict": 40.0, "measured from": 66.0}
 RIGHT = ("value", "limit", "margin", "measured from")
 
 
-def kind_unit(kind) -> str | None:
-    """The printed unit of a criterion kind's value and limit; None for a kind eqsolve
-    does not know."""
+def kind_unit(kind, limit=True) -> str | None:
+    """The printed unit of a criterion kind's limit (limit=False: of its value and
+    margin); None for a kind eqsolve does not know."""
     row = KINDS.get(kind)
     if row is None:
         return None
-    return KIND_UNITS.get(kind) or row.unit or RATIO
+    return (KIND_UNITS.get(kind) if limit else None) or row.unit or RATIO
 
 
 def _set_of(set_id, given):
@@ -87,18 +88,19 @@ def _evaluated(c, cset):
         kind = r.get("kind") or (d.kind if d is not None else None)
         unit = r.get("unit")
         if unit is not None:
-            unit = unit or RATIO
+            unit = value_unit = unit or RATIO
         else:
-            unit = kind_unit(kind)
+            unit, value_unit = kind_unit(kind), kind_unit(kind, limit=False)
         comparison = r.get("comparison") or (d.comparison if d is not None else None)
         spec = SPECS.get(unit, ".4g")
         value, limit = r.get("value"), r.get("limit")
         name = str(r.get("name"))
         description = d.description if d is not None and d.description else ""
         label = Cell(name + (f": {description}" if description else ""))
-        row = [label, fmt(value, spec, unit or "", "n/a"),
+        row = [label, fmt(value, spec, value_unit or "", "n/a"),
                _limit_text(limit, comparison, unit, spec),
-               _margin(value, limit, comparison, unit or "", spec), verdict_cell(r.get("pass"))]
+               _margin(value, limit, comparison, value_unit or "", spec),
+               verdict_cell(r.get("pass"))]
         if measured:
             row.append(fmt(r.get("reference_deg"), ".2f", "deg"))
         rows.append(row)

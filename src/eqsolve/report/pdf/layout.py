@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import math
+import textwrap
 from xml.sax.saxutils import escape
 
 from reportlab.lib import colors
@@ -55,6 +56,7 @@ CELL_HEAD_R = ParagraphStyle("cell_head_r", parent=CELL_HEAD, alignment=TA_RIGHT
 MONO = ParagraphStyle("mono", parent=CELL, fontName="Courier", fontSize=7.5, leading=9.5)
 
 HEADER_FONT = ("Helvetica", 7.5)
+CELL_PAD = 3.0  # pt, left and right of a table cell's text
 
 
 def text(s) -> str:
@@ -84,13 +86,22 @@ class Cell:
         self.value, self.color, self.bold, self.mono = value, color, bold, mono
 
 
-def _cell(value, right, head):
+def mono_lines(s, width) -> list:
+    """s broken into lines of Courier at MONO's size that fit `width` pt: at spaces, and
+    inside a token longer than a line (a path), since Courier's every glyph is 0.6 em."""
+    per_line = max(8, int(width / (0.6 * MONO.fontSize)))
+    return textwrap.wrap(str(s), per_line, break_long_words=True, break_on_hyphens=False,
+                         drop_whitespace=True) or [""]
+
+
+def _cell(value, right, head, width):
     if isinstance(value, Flowable):
         return value
     cell = value if isinstance(value, Cell) else Cell(value)
     if cell.mono:
-        style = MONO
-    elif head:
+        lines = mono_lines("" if cell.value is None else cell.value, width - 2 * CELL_PAD)
+        return Paragraph("<br/>".join(text(x) for x in lines), MONO)
+    if head:
         style = CELL_HEAD_R if right else CELL_HEAD
     else:
         style = CELL_R if right else CELL
@@ -109,12 +120,13 @@ def table(header, rows, widths, right=(), shade=None) -> Table:
     assert sum(widths) <= FRAME_W + 0.5, (sum(widths), FRAME_W)
     data = []
     if header is not None:
-        data.append([_cell(h, j in right, True) for j, h in enumerate(header)])
-    data += [[_cell(c, j in right, False) for j, c in enumerate(row)] for row in rows]
+        data.append([_cell(h, j in right, True, widths[j]) for j, h in enumerate(header)])
+    data += [[_cell(c, j in right, False, widths[j]) for j, c in enumerate(row)]
+             for row in rows]
     style = [
         ("VALIGN", (0, 0), (-1, -1), "TOP"),
-        ("LEFTPADDING", (0, 0), (-1, -1), 3),
-        ("RIGHTPADDING", (0, 0), (-1, -1), 3),
+        ("LEFTPADDING", (0, 0), (-1, -1), CELL_PAD),
+        ("RIGHTPADDING", (0, 0), (-1, -1), CELL_PAD),
         ("TOPPADDING", (0, 0), (-1, -1), 1.6),
         ("BOTTOMPADDING", (0, 0), (-1, -1), 1.6),
         ("LINEBELOW", (0, -1), (-1, -1), 0.5, RULE),

@@ -8,7 +8,7 @@ What report.pdf says is checked by reading what it draws rather than by trusting
 layout: a text run outside the page box is a clipped line. The reader is small because it
 reads only what reportlab writes: classic cross-reference objects, content streams plain
 or Flate/ASCII85 coded, Type 1 standard fonts (their encodings through reportlab's own
-codecs), text placed by Tm/Td/T* under translations and scalings of cm. It is not a
+codecs), text placed by Tm/Td/T* (with Tw/Tc spacing) under translations and scalings of cm. It is not a
 general PDF parser.
 """
 
@@ -156,12 +156,15 @@ def _runs(content: bytes, fonts: dict) -> list:
     ctm, stack, runs, operands = ident, [], [], []
     tm = tlm = ident
     font, size, leading = "Helvetica", 12.0, 0.0
+    word_spacing = char_spacing = 0.0  # Tw, Tc: what a space, every glyph, adds (text units)
 
     def show(raw: bytes):
         nonlocal tm
         base = fonts.get(font, font)
         text = raw.decode(_ENCODINGS.get(base, "winansi"), errors="replace")
         width = pdfmetrics.stringWidth(text, base, size) if base in _KNOWN else 0.5 * size * len(text)
+        # reportlab fits a line to its width by the spacing of its words (Tw)
+        width += word_spacing * raw.count(b" ") + char_spacing * len(raw)
         m = _mul(tm, ctm)
         x0, y0 = m[4], m[5]
         x1 = x0 + width * m[0]
@@ -210,6 +213,10 @@ def _runs(content: bytes, fonts: dict) -> list:
             next_line(*nums)
         elif op == "TL" and nums:
             leading = nums[0]
+        elif op == "Tw" and nums:
+            word_spacing = nums[0]
+        elif op == "Tc" and nums:
+            char_spacing = nums[0]
         elif op == "T*":
             next_line(0.0, -leading)
         elif op == "Tf" and args:
