@@ -4,7 +4,7 @@ stability.py  the stability summary of a GZ curve (pure numpy)
 document.py   the results document (curve.json, --json)
 files.py      the files below --out DIR (atomic writes), the table CSV and curve.png
 figures.py    the engineering GZ figure (curve.png, Curve.plot, the report's figure page)
-pdf.py        report.pdf (--report)
+pdf/          report.pdf (--report), laid out by reportlab
 table.py      text lines of the two-sided summary for the terminal table
 
 levers.py   heeling levers drawn on a GZ curve: their intercepts and the areas between

@@ -44,7 +44,7 @@ TITLE = ParagraphStyle("title", parent=BODY, fontName="Helvetica-Bold", fontSize
 SUBTITLE = ParagraphStyle("subtitle", parent=BODY, fontSize=10.5, leading=13, textColor=GREY,
                           spaceAfter=10)  # fmt: skip
 H1 = ParagraphStyle("h1", parent=BODY, fontName="Helvetica-Bold", fontSize=13, leading=16,
-                    spaceBefore=6, spaceAfter=5, keepWithNext=1)  # fmt: skip
+                    spaceBefore=14, spaceAfter=5, keepWithNext=1)  # fmt: skip
 H2 = ParagraphStyle("h2", parent=BODY, fontName="Helvetica-Bold", fontSize=10.5, leading=13,
                     spaceBefore=9, spaceAfter=4, keepWithNext=1)  # fmt: skip
 NOTE = ParagraphStyle("note", parent=BODY, fontSize=7.5, leading=9.5, textColor=GREY,

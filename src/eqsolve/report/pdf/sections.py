@@ -157,7 +157,10 @@ def _bags(result) -> list:
     problem = result.solved
     settings = result.settings or {}
     states = result.states
-    bags = states[0].bags if states else ()
+    # the design values are on every state's bag records but a failed state's, which
+    # lists the bags' names only (a free heel that capsized has no other state)
+    carrying = [s for s in states if s.bags and s.bags[0].design_volume_m3 is not None]
+    bags = (carrying or states)[0].bags if states else ()
     if not bags:
         return []
     masses, kinds = {}, {}
@@ -179,8 +182,13 @@ def _bags(result) -> list:
            table(["bag", "design volume (L)", "design pressure (kPa gauge)", "mass (kg)",
                   "model"], rows, [FRAME_W - 350.0, 85.0, 105.0, 65.0, 95.0],
                  right=(1, 2, 3))]  # fmt: skip
+    notes = []
+    if not carrying:
+        notes.append("n/a: the design values are recorded with the states, and no state was reached.")
     if result.method == "drainage":
-        out.append(para("drainage treats every bag as rigid at its design shape.", NOTE))
+        notes.append("drainage treats every bag as rigid at its design shape.")
+    if notes:
+        out.append(para(" ".join(notes), NOTE))
     return out
 
 
@@ -313,8 +321,10 @@ def summary_section(result, comparison) -> list:
     csum = None if comp is None else comp.summary
     e = summ.equilibrium_heel_deg
     refined = summ.max_gz_sampled_m is not None
-    rows = [("equilibrium heel", lambda s: fmt(s.equilibrium_heel_deg, ".3f", "deg",
-                                               "n/a: the heels asked bracket none"))]
+    free = next((s for s in result.states if s.heel_free and s.converged), None)
+    none_e = ("n/a: the heels asked bracket none" if free is None else
+              f"n/a in the summary; the free-heel state floats at {free.heel_deg:.3f} deg")
+    rows = [("equilibrium heel", lambda s: fmt(s.equilibrium_heel_deg, ".3f", "deg", none_e))]
     rows += _gm_rows(summ)
     rows += [("max GZ (refined between states)" if refined else "max GZ (sampled)", _max_gz),
              ("angle of max GZ", lambda s: fmt(s.angle_of_max_gz_deg, ".2f", "deg")),
@@ -415,8 +425,8 @@ def criteria_section(result, criteria_set) -> list:
     widths[0] = FRAME_W - sum(widths)
     out.append(table(header, rows, widths,
                      right=tuple(j for j, h in enumerate(header) if h in crit.RIGHT)))
-    out.append(para("Margin: value - limit for a lower limit (>=), limit - value for an upper "
-                    "one (<=); positive passes. n/a: not computable from the heels asked "
+    out.append(para("Margin: value - limit for a lower limit (≥), limit - value for an upper "
+                    "one (≤); positive passes. n/a: not computable from the heels asked "
                     "(nothing is extrapolated).", NOTE))
     return out
 
