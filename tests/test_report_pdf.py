@@ -20,6 +20,8 @@ import shutil
 import subprocess
 
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from reportlab.lib.pagesizes import A4
 from reportlab.pdfbase.pdfmetrics import stringWidth
 from reportlab.pdfgen import canvas
@@ -28,7 +30,7 @@ from eqsolve.errors import InputError
 from eqsolve.methods.registry import solve_curve
 from eqsolve.report.criteria import DEFAULT_SET, evaluate, load_criteria
 from eqsolve.report.document import build_document
-from eqsolve.report.pdf import page_count, report_pages, report_pdf
+from eqsolve.report.pdf import page_count, report_pages, report_pdf, sections
 from eqsolve.report.pdf.criteria import kind_unit
 from eqsolve.report.pdf.layout import MARGIN_X
 from eqsolve.report.pdf.text import page_runs
@@ -36,6 +38,25 @@ from eqsolve.studies.comparison import rigid_document
 
 HEELS = [-30.0, -20.0, -10.0, 0.0, 5.0, 10.0, 20.0, 30.0, 35.0, 40.0, 50.0, 60.0]
 FAILURE = "IPOPT: Maximum_Iterations_Exceeded"
+
+
+#: the tests that draw the real GZ figure; the others place a small stand-in (drawing
+#: and encoding the figure is most of a report's time, and they read only the text)
+REAL_FIGURE = {"test_the_pages_of_a_full_report", "test_the_reader_agrees_with_pdftotext",
+               "test_every_run_of_text_is_inside_the_margins"}
+
+
+@pytest.fixture(autouse=True)
+def small_figure(request, monkeypatch):
+    if request.function.__name__ in REAL_FIGURE:
+        return
+
+    def stand_in(result, comparison=None, problem=None):
+        fig = Figure(figsize=(2.0, 1.5), dpi=40)
+        FigureCanvasAgg(fig)
+        return fig
+
+    monkeypatch.setattr(sections, "curve_figure", stand_in)
 
 
 @pytest.fixture(scope="module")
@@ -115,6 +136,11 @@ def test_the_reader_gives_what_a_page_drew_and_where():
     c.restoreState()
     c.setFont("Helvetica-Bold", 12)
     c.drawRightString(500, 400, "≥ 0.055 m rad")
+    t = c.beginText(100, 300)
+    t.setFont("Helvetica", 10)
+    t.setWordSpace(2.0)  # as reportlab fits a line: each of the 3 spaces 2 pt wider
+    t.textLine("a b c d")
+    c.drawText(t)
     c.showPage()
     c.drawString(72, 72, "second page")
     c.save()
@@ -129,6 +155,8 @@ def test_the_reader_gives_what_a_page_drew_and_where():
     assert (r.x0, r.y0, r.font) == (pytest.approx(60), pytest.approx(50), "Courier")
     assert "≥ 0.055 m rad" in pages[0].lines()  # a Symbol glyph joined with its line
     assert max(r.x1 for r in pages[0].runs if r.y0 == pytest.approx(400)) == pytest.approx(500)
+    r = first["a b c d"]
+    assert r.x1 - r.x0 == pytest.approx(stringWidth("a b c d", "Helvetica", 10) + 3 * 2.0)
     assert pages[1].lines() == ["second page"]
 
 

@@ -13,7 +13,8 @@ and the strap loads; the states without an answer, when there are any. Every pag
 running header (title, problem name, revision) and "page i of n".
 
 pdf/layout.py    the page, styles, tables, figures as images, the header and footer
-pdf/sections.py  the sections' flowables, read from the typed results
+pdf/inputs.py    the first section: the run, the load condition, the bags, the openings
+pdf/sections.py  the other sections' flowables, read from the typed results
 pdf/criteria.py  the criteria table: units, comparisons and margins of each criterion
 pdf/text.py      the text of a PDF written here read back (report_pages, the tests)
 
@@ -31,7 +32,7 @@ from reportlab.platypus import BaseDocTemplate, Frame, PageTemplate
 
 from eqsolve.errors import InputError
 from eqsolve.report.document import checked_result
-from eqsolve.report.pdf import sections
+from eqsolve.report.pdf import inputs, sections
 from eqsolve.report.pdf.layout import (
     FRAME_H, FRAME_W, MARGIN_BOTTOM, MARGIN_TOP, MARGIN_X, PAGE, Running, numbered_canvas,
 )  # fmt: skip
@@ -53,7 +54,7 @@ def _optional_text(value, name):
 
 
 def _story(result, command_line, comparison, title, author, revision, criteria) -> list:
-    story = sections.run_section(result, command_line, title, author, revision)
+    story = inputs.run_section(result, command_line, title, author, revision)
     with matplotlib.rc_context():
         story += sections.figure_section(result, comparison)
     story += sections.states_section(result, comparison)
@@ -69,7 +70,7 @@ def _running(result, title, revision) -> Running:
     name = str((result.problem or {}).get("name"))
     left = f"{title}: {name}" if title else f"eqsolve report: {name}"
     right = "  ".join(x for x in (f"revision {revision}" if revision else None,
-                                  sections.run_date(result)) if x)  # fmt: skip
+                                  inputs.run_date(result)) if x)  # fmt: skip
     sha = (result.problem or {}).get("sha256")
     foot = f"eqsolve {result.eqsolve_version}, {result.method}" + (
         f", problem sha256 {str(sha)[:12]}" if sha else "")

@@ -8,8 +8,8 @@ What report.pdf says is checked by reading what it draws rather than by trusting
 layout: a text run outside the page box is a clipped line. The reader is small because it
 reads only what reportlab writes: classic cross-reference objects, content streams plain
 or Flate/ASCII85 coded, Type 1 standard fonts (their encodings through reportlab's own
-codecs), text placed by Tm/Td/T* (with Tw/Tc spacing) under translations and scalings of cm. It is not a
-general PDF parser.
+codecs), text placed by Tm/Td/T* (with Tw/Tc spacing) under translations and scalings of
+cm. It is not a general PDF parser.
 """
 
 from __future__ import annotations
@@ -162,7 +162,10 @@ def _runs(content: bytes, fonts: dict) -> list:
         nonlocal tm
         base = fonts.get(font, font)
         text = raw.decode(_ENCODINGS.get(base, "winansi"), errors="replace")
-        width = pdfmetrics.stringWidth(text, base, size) if base in _KNOWN else 0.5 * size * len(text)
+        if base in _KNOWN:
+            width = pdfmetrics.stringWidth(text, base, size)
+        else:  # not a font reportlab writes for the report: a rough width
+            width = 0.5 * size * len(text)
         # reportlab fits a line to its width by the spacing of its words (Tw)
         width += word_spacing * raw.count(b" ") + char_spacing * len(raw)
         m = _mul(tm, ctm)
