@@ -202,8 +202,12 @@ def test_the_pages_of_a_full_report(plain):
 
 def test_every_run_of_text_is_inside_the_margins(plain):
     """A long solver-settings line and a long command line (one token longer than the
-    page is wide) wrap: no text beyond the margins, on any page, and none of it lost."""
+    page is wide) wrap: no text beyond the margins, on any page, and none of it lost.
+    The table of states has all its columns (nlp's verdicts, the rigid curve's)."""
     doc = rich(with_failed_state(plain))
+    for st in doc["states"]:
+        st["stable"], st["min_curvature"] = st["converged"] or None, -1.234567e-5
+    doc["comparison"] = {"states": copy.deepcopy(doc["states"]), "summary": doc["summary"]}
     long_value = " ".join(f"option_{k}=value_{k}" for k in range(60))
     doc["settings"]["extra_options"] = long_value
     token = "results/" + "x" * 240
@@ -220,6 +224,7 @@ def test_every_run_of_text_is_inside_the_margins(plain):
     assert re.sub(r"\s+", "", line) in flat
     settings_lines = [ln for ln in pages[0].lines() if "option_" in ln]
     assert len(settings_lines) >= 5  # wrapped, not one line running off the page
+    assert {"stable", "curvature", "rigid GZ (m)"} <= set(all_text(data).splitlines())
 
 
 def test_title_author_revision_when_given(plain):
