@@ -244,6 +244,9 @@ def test_title_author_revision_when_given(plain):
     with pytest.raises(InputError) as e:
         report_pdf(plain, title=3)
     assert e.value.field == "title"
+    # text is text, never markup: what a user types prints as typed
+    first = page_runs(report_pdf(plain, title="GZ <b>A</b> & <i>", author="x"))[0].lines()
+    assert "GZ <b>A</b> & <i>" in first
 
 
 def test_a_date_is_printed_only_when_the_document_has_one(plain):

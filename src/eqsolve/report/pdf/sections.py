@@ -116,9 +116,9 @@ def states_section(result, comparison) -> list:
     if not states:
         return out + [para("The run has no states.")]
     out.append(table(header, rows, widths, right=tuple(range(len(header))), shade=shade))
-    notes = ["M: the righting moment about the world x axis (positive restores toward 0); "
-             "GZ = M / W; trim about the body's y axis; pitch: the body's x axis against "
-             "the water plane, nose up positive."]
+    notes = ["M: the righting moment, dPi*/d(heel), positive where it resists an increase "
+             "of heel; GZ = M / W; trim: the rotation about the body's y axis, pitch: the "
+             "angle of the body's x axis to the water plane, both nose up positive."]
     if checked:
         notes.append("stable: a strict local minimum of the potential at its imposed heel; "
                      "min curvature: the smallest eigenvalue of the reduced Hessian, in the "
