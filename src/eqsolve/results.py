@@ -4,8 +4,7 @@ A run's results are frozen records (docs/reference.md names every field):
 
     BagState       one bag in one state (its design state, volume, pressure, contact,
                    strap tensions)
-    StrapState     one strap's tension in one state (read from its bag's
-                   strap_tension_N list: the document keeps strap tensions per bag)
+    StrapState     one strap in one state: its number, bag, tension and anchor force
     ConvergedState a state the method reached; FailedState one it did not
     Summary        the curve's stability summary
     CurveResult    the whole document, and the Problem it was solved for
@@ -175,13 +174,18 @@ def _records(cls):
 
 
 @dataclass(frozen=True, eq=False)
-class StrapState:
-    """One strap in one state: its bag, its place in the bag's list, its tension (N;
-    None where a rigid bag's straps carry nothing defined)."""
+class StrapState(Record):
+    """One strap in one state (docs/reference.md, "straps"): its number in the problem
+    file, its bag, its tension (N) and its anchor's force on the body (N, body frame);
+    tension and force None where they are not defined (a rigid bag's straps, a state
+    not reached)."""
 
-    bag: str
-    index: int
-    tension_N: Optional[float]
+    index: Optional[int] = None
+    bag: Optional[str] = None
+    tension_N: Optional[float] = None
+    anchor_force_N: Optional[tuple] = None
+    layout: tuple = ()
+    extra: Mapping = field(default_factory=lambda: _EMPTY)
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,12 +208,13 @@ class BagState(Record):
 
     @property
     def straps(self) -> tuple:
-        """The bag's straps as StrapStates, in the bag's order (none for a failed
-        state's bag record, which lists only its name)."""
+        """The bag's strap tensions as StrapStates (bag and tension_N), in the bag's
+        order (none for a failed state's bag record, which lists only its name); the
+        state's `straps` also number them and give their anchor forces."""
         tensions = self.strap_tension_N
         if tensions is None:
             return ()
-        return tuple(StrapState(self.name, i, t) for i, t in enumerate(tensions))
+        return tuple(StrapState.of(bag=self.name, tension_N=t) for t in tensions)
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,7 +235,8 @@ class State(Record):
     """
 
     NESTED = MappingProxyType({"bags": _records(BagState),
-                               "openings": _records(OpeningState)})
+                               "openings": _records(OpeningState),
+                               "straps": _records(StrapState)})
 
     heel_deg: Optional[float] = None
     heel_free: Optional[bool] = None
@@ -257,6 +263,9 @@ class State(Record):
     branches: Optional[tuple] = None
     timing_s: Optional[Mapping] = None
     openings: tuple = ()
+    #: every strap of the problem file by number (StrapState): the results document's
+    #: states list each one; a method's own record lists those it solved
+    straps: tuple = ()
     failure: Optional[str] = None
     wave_horizontal_force_N: Optional[tuple] = None
     layout: tuple = ()
@@ -266,10 +275,9 @@ class State(Record):
         """This state's record of the bag named `name`, or None."""
         return next((b for b in self.bags if b.name == name), None)
 
-    @property
-    def straps(self) -> tuple:
-        """Every strap of every bag, bag by bag (BagState.straps)."""
-        return tuple(s for b in self.bags for s in b.straps)
+    def strap(self, index) -> Optional[StrapState]:
+        """This state's record of the strap numbered `index`, or None."""
+        return next((s for s in self.straps if s.index == index), None)
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,9 +1,16 @@
-"""What a solver hands back for one heel state, before it is written anywhere."""
+"""What a solver hands back for one heel state, before it is written anywhere.
+
+StateOutcome and CurveOutcome, and strap_records: the `straps` of a state's record
+(each strap a method solved, by its number in the problem file; the results document
+lists every strap of the file, eqsolve.report.straps).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Optional
+
+import numpy as np
 
 
 @dataclass
@@ -47,3 +54,25 @@ class CurveOutcome:
     settings: dict = field(default_factory=dict)
     gm0_waterplane_m: Optional[float] = None
     timing_s: Optional[dict] = None
+
+
+def strap_records(numbers, bags, anchors, ends, tensions) -> list:
+    """The `straps` entries of a state's record (eqsolve.results.StrapState fields).
+
+    numbers  : (k,) the straps' numbers in the problem file (Problem.strap_number_list)
+    bags     : (k,) their bags' names
+    anchors  : (k, 3) m, each strap's anchor on the body, body frame
+    ends     : (k, 3) m, its other end (the attach node) at the state, body frame
+    tensions : (k,) N, >= 0
+    anchor_force_N is the strap's pull on the body at its anchor: the tension along the
+    unit vector from the anchor toward the other end (a strap of zero length, slack by
+    its law, pulls nothing).
+    """
+    d = np.asarray(ends, float).reshape(-1, 3) - np.asarray(anchors, float).reshape(-1, 3)
+    L = np.linalg.norm(d, axis=1)
+    T = np.asarray(tensions, float).reshape(-1)
+    unit = np.divide(d, L[:, None], out=np.zeros_like(d), where=L[:, None] > 0)
+    force = T[:, None] * unit
+    return [{"index": int(n), "bag": str(b), "tension_N": float(t),
+             "anchor_force_N": [float(v) + 0.0 for v in f]}  # no -0.0
+            for n, b, t, f in zip(numbers, bags, T, force)]  # fmt: skip

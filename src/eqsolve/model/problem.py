@@ -199,6 +199,8 @@ class FailedBag:
 
     bag: Bag
     straps: tuple[Strap, ...]
+    #: the problem file's number of each of `straps` (Problem.strap_numbers)
+    strap_numbers: tuple[int, ...] = ()
 
     @property
     def name(self) -> str:
@@ -222,6 +224,10 @@ class Problem:
     openings: tuple[Opening, ...] = ()
     failed: tuple[FailedBag, ...] = ()  # in file order; their masses are in body.mass
     wave: Optional[Wave] = None  # None: calm water
+    #: the number of each of `straps` in the problem file (its place in the [[strap]]
+    #: list, from 0), so that a strap keeps its number when a failed bag's straps are
+    #: left out; empty: 0, 1, 2, ... (none left out)
+    strap_numbers: tuple[int, ...] = ()
 
     @property
     def total_mass(self) -> float:
@@ -313,9 +319,11 @@ class Problem:
         failed = list(self.failed)
         mass = self.body.mass
         moment = [mass * c for c in self.body.center_of_gravity]
+        numbers = self.strap_number_list()
         for b in self.bags:
             if b.name in chosen:
-                fb = FailedBag(b, self.straps_of(b.name))
+                fb = FailedBag(b, self.straps_of(b.name),
+                               tuple(n for n, s in zip(numbers, self.straps) if s.bag == b.name))
                 failed.append(fb)
                 mass += fb.point_mass
                 moment = [m + fb.point_mass * c for m, c in zip(moment, b.center)]
@@ -327,6 +335,7 @@ class Problem:
             self, body=body,
             bags=tuple(b for b in self.bags if b.name not in chosen),
             straps=tuple(s for s in self.straps if s.bag not in chosen),
+            strap_numbers=tuple(n for n, s in zip(numbers, self.straps) if s.bag not in chosen),
             failed=tuple(failed),
         )  # fmt: skip
 
@@ -373,6 +382,25 @@ class Problem:
 
     def straps_of(self, bag_name: str) -> tuple[Strap, ...]:
         return tuple(s for s in self.straps if s.bag == bag_name)
+
+    def strap_number_list(self) -> list[int]:
+        """The problem file's number of each of `straps` (strap_numbers)."""
+        return list(self.strap_numbers) if self.strap_numbers else list(range(len(self.straps)))
+
+    def numbered_straps(self) -> list:
+        """[(number, Strap, failed)] of every strap of the file, the intact bags' and the
+        failed bags', by number."""
+        out = [(n, s, False) for n, s in zip(self.strap_number_list(), self.straps)]
+        for fb in self.failed:
+            numbers = fb.strap_numbers or [None] * len(fb.straps)
+            out += [(n, s, True) for n, s in zip(numbers, fb.straps)]
+        # a failed bag made without numbers (in Python) takes the numbers after the rest
+        top = max((n for n, _, _ in out if n is not None), default=-1)
+        for k, (n, s, f) in enumerate(out):
+            if n is None:
+                top += 1
+                out[k] = (top, s, f)
+        return sorted(out, key=lambda t: t[0])
 
 
 def _gauge_pressure(value, source, field, what) -> float:

@@ -12,6 +12,8 @@ What this module adds to the solvers' state records:
   wave's elevation there in a wave (its height above the local surface); null in a
   state that did not converge. The summary lists each opening's immersion heels
   (eqsolve.report.stability, "immersion_heels").
+- straps: every state lists every strap of the problem file, and the summary each
+  strap's largest tension (eqsolve.report.straps).
 - summary: the single- and two-sided stability summary (eqsolve.report.stability),
   openings, reserve_buoyancy and its regulatory reference figures.
 - problem.file: the problem file as text that names no machine (problem_file_text).
@@ -41,6 +43,7 @@ from eqsolve.model.buoyancy import (
 )
 from eqsolve.results import BagState, CurveResult, Record, as_result, as_state
 from eqsolve.report.stability import RESERVE_BUOYANCY_NOTE, immersion_heels, summary
+from eqsolve.report.straps import state_straps, strap_summary
 
 BUNDLED = "<bundled>"  # stands for the package's own problems/ directory
 
@@ -233,6 +236,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         rec = jsonable(state.record)
         rec["bags"] = state_bags(rec.get("bags"), order, failed)
         rec["openings"] = opening_freeboards(problem, rec)
+        rec["straps"] = state_straps(problem, rec.pop("straps", None))
         records.append(rec)
     heels = [r["heel_deg"] for r in records]
     converged = [bool(r.get("converged")) for r in records]
@@ -244,6 +248,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
                          "immersion_heel_negative_deg": neg})  # fmt: skip
     summ["openings"] = openings
+    summ["straps"] = strap_summary(records)
     summ["reserve_buoyancy"] = reserve_buoyancy(problem)
     summ["reserve_buoyancy_reference"] = {
         "single_float": CS_751A_RESERVE_SINGLE_FLOAT,

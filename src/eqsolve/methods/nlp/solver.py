@@ -22,7 +22,7 @@ from eqsolve.methods.nlp.ipopt import IPOPT_TOL, NLPSolver, Solution, solve_with
 from eqsolve.methods.nlp.model import DISPLACEMENT_SCALE, EquilibriumNLP
 from eqsolve.methods.nlp.sensitivity import state_sensitivities
 from eqsolve.methods.nlp.stability import state_stability, unchecked
-from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.methods.records import CurveOutcome, StateOutcome, strap_records
 from eqsolve.methods.skeleton import (CAPSIZES, CONTACT_FRACTION, HEEL_LIMIT_FREE_DEG, Attempt,
                                       ContinuationMethod, Measure, StateRecord,
                                       adaptive_settings, bag_record_head, failed_record,
@@ -63,7 +63,8 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
                         heel, trim, h, heeling_moment)
     per_surface = fg.per_surface
     R = rotation(heel, trim)
-    bags, contact = [], {}
+    bags, contact, straps = [], {}, []
+    numbers = prob.strap_number_list()
     flex = {lay.bag: lay for lay in model.layout}
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
         if i not in flex:
@@ -87,11 +88,15 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
             rec["contact_force_vector_N"] = [float(v) for v in f_world]
         else:
             rec["contact_force_N"] = None
-        straps = [prob.straps[j] for j in bs.strap_index]
-        rec["strap_tension_N"] = [
-            float(strap_tension(np.asarray(s.anchor), bag_body[i][n],
-                                axial_stiffness(s.youngs_modulus, s.width, s.thickness), L0))
-            for s, n, L0 in zip(straps, bs.strap_nodes, bs.strap_rest)]
+        own = [prob.straps[j] for j in bs.strap_index]
+        anchors = np.array([s.anchor for s in own], float).reshape(-1, 3)
+        ends = bag_body[i][bs.strap_nodes]
+        tensions = [float(strap_tension(a, e, axial_stiffness(s.youngs_modulus, s.width,
+                                                              s.thickness), L0))
+                    for s, a, e, L0 in zip(own, anchors, ends, bs.strap_rest)]  # fmt: skip
+        rec["strap_tension_N"] = tensions
+        straps += strap_records([numbers[j] for j in bs.strap_index], [bag.name] * len(own),
+                                anchors, ends, tensions)
         rec["gas_pressure_multiplier_Pa"] = float(sol.lam_g[lay.vol_row] * W / bs.design_volume)
         bags.append(BagState.of(**rec))
     record = StateRecord(
@@ -108,7 +113,8 @@ def state_outcome(solver: NLPSolver, sol: Solution, wall_s: float, heel_deg=None
         bags=bags,
         heel_free=heeling_moment is not None,
         solver_status=sol.status,
-        extra=wave_fields(prob, fg, meshes["hull"].vertices, (h, trim, heel)),
+        extra={"straps": sorted(straps, key=lambda r: r["index"]),
+               **wave_fields(prob, fg, meshes["hull"].vertices, (h, trim, heel))},
     )
     return StateOutcome(record.as_record(), meshes, contact_forces=contact), fg.gm_waterplane
 

@@ -35,14 +35,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from eqsolve.methods.records import CurveOutcome, StateOutcome
+from eqsolve.methods.records import CurveOutcome, StateOutcome, strap_records
 from eqsolve.methods.relax.dynamics import (REST_MOMENT_RTOL, REST_MOMENT_RULE, REST_PERIODS,
                                             STALL_FALL_TOL, STALL_MOMENT_RTOL, STALL_RISE_TOL,
                                             StepSettings, relax_state)
 from eqsolve.methods.relax.model import RelaxModel
 from eqsolve.methods.skeleton import (Attempt, ContinuationMethod, StateRecord, bag_record_head,
                                       failed_record, rigid_bag_record, world_meshes)
-from eqsolve.physics.pose import trim_is_yaw
+from eqsolve.physics.pose import rotation, trim_is_yaw
 from eqsolve.physics.residuals import final_geometry
 from eqsolve.physics.rigid import RigidFloat
 from eqsolve.physics.system import build_system
@@ -389,6 +389,16 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
     potential = (model.rho_g * sub.potential_per_rho_g
                  + model.potential(heel, run.q, run.X, fr.detail.get("volume")))
     bags = []
+    straps = []
+    if len(model.s_node):
+        # the strap's pull on the body: along the strap, from the world geometry the
+        # kernel's forces were taken from, turned into the body frame
+        R = rotation(heel, trim)
+        ends = (run.X[model.s_node] - np.array([0.0, 0.0, h])) @ R + system.G
+        numbers = prob.strap_number_list()
+        straps = strap_records([numbers[k] for k in model.s_index],
+                               [prob.bags[model.flex[j]].name for j in model.s_bag],
+                               model.s_anchor, ends, fr.detail["strap_tension"])
     for i, (bag, bs) in enumerate(zip(prob.bags, system.bags)):
         if bag.rigid:
             bags.append(rigid_bag_record(bag, bs, per_surface[i + 1]))
@@ -420,7 +430,7 @@ def state_outcome(model: RelaxModel, heel, run, wall_s, heel_deg=None):
         # -(x-moment) of all external forces on the whole system (uniform water pressure
         # and gravity): equal to the holding torque at rest, the difference says how near.
         whole_system_moment_Nm=fr.detail["whole_system_moment"],
-        extra={"stop": stop_record(run)},
+        extra={"straps": sorted(straps, key=lambda r: r["index"]), "stop": stop_record(run)},
     )
     fc = np.zeros((len(run.X), 3))  # the penalty force on each node, world frame
     if model.n_nodes:
