@@ -426,7 +426,7 @@ def test_write_results_without_meshes(tmp_path, problem):
     doc = build_document(problem, "nlp", curve, {})
     output.write_results(tmp_path / "o", doc, curve, export_meshes=False)
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
-        "curve.csv", "curve.json", "curve.png"]  # fmt: skip
+        "curve.csv", "curve.json", "curve.png", "straps.csv"]  # fmt: skip
 
 
 def test_heel_label():

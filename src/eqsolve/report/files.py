@@ -3,6 +3,7 @@
 DIR/curve.json                       the results document (eqsolve.report.document)
 DIR/curve.csv                        one row per state, the scalar fields (csv_columns)
 DIR/curve.png                        the engineering GZ figure (report/figures.py)
+DIR/straps.csv                       one row per state and strap (report/straps.py)
 DIR/meshes/heel_+030.0/hull.ply      --export-meshes: world-frame equilibrium geometry,
 DIR/meshes/heel_+030.0/<bag>.ply     one directory per state (heel_label)
 DIR/meshes/curve.pvd, heel_*/*.vtu   --export-meshes: the fields for ParaView (report/vtk.py)
@@ -49,6 +50,7 @@ import numpy as np
 from eqsolve import interrupts
 from eqsolve.report.document import dumps, jsonable, sorted_states
 from eqsolve.report.figures import curve_figure  # noqa: F401  (also eqsolve.api's plot)
+from eqsolve.report.straps import straps_csv
 from eqsolve.report.vtk import vtk_entries
 from eqsolve.results import as_state
 
@@ -59,7 +61,7 @@ STAGING_PREFIX = ".eqsolve-staging-"
 # that ext4, APFS, NTFS and most others allow.
 NAME_BYTES = 200
 NAME_MAX = 255  # bytes of one file name (ext4, APFS, NTFS, ...)
-CURVE_FILES = ("curve.csv", "curve.png", "curve.json")  # every run's, curve.json last
+CURVE_FILES = ("curve.csv", "curve.png", "straps.csv", "curve.json")  # every run's, curve.json last
 MESHES = "meshes"  # --export-meshes: the folder of the meshes
 
 
@@ -497,6 +499,10 @@ def _curve_png_files(run):
     return [("curve.png", lambda: curve_png(run.document, problem=run.problem))]
 
 
+def _straps_csv_files(run):
+    return [("straps.csv", lambda: straps_csv(run.document["states"]))]
+
+
 def _history_files(run):
     out = []
     for state, label in zip(run.states, run.labels):
@@ -537,6 +543,7 @@ def _curve_json_files(run):
 FORMATS = {
     "curve.csv": _curve_csv_files,
     "curve.png": _curve_png_files,
+    "straps.csv": _straps_csv_files,
     "history.csv": _history_files,
     "meshes.ply": _ply_files,
     "meshes.vtu": _vtk_files,

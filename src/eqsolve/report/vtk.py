@@ -4,7 +4,9 @@ DIR/meshes/curve.pvd                     a ParaView collection over heel, the he
                                          as its time value, every part of every state
 DIR/meshes/heel_+030.0/hull.vtu          the hull: water_pressure_Pa, wet_fraction
 DIR/meshes/heel_+030.0/<bag>.vtu         every bag: the membrane, water and contact fields
-DIR/meshes/heel_+030.0/straps.vtu        every strap as a line cell: tension_N
+DIR/meshes/heel_+030.0/straps.vtu        every strap as a line cell: strap_index (its
+                                         number in the problem file, as in curve.json's
+                                         straps), tension_N
 DIR/meshes/heel_+030.0/waterplane.vtu    the still water z = 0 as a quad around the body
 
 The fields are computed by eqsolve.physics.fields; this module only turns them into
@@ -84,9 +86,15 @@ def vtk_entries(document, states, labels, problem, safe) -> list:
     names = part_names([b.name for b in problem.bags], safe)
     shown = [HULL] + [b.name for b in problem.bags] + [STRAPS, WATERPLANE]  # block names
 
+    numbers = np.asarray(problem.strap_number_list(), np.int64)
+
     @functools.lru_cache(maxsize=1)  # files are written state by state
     def parts(i):
-        return state_parts(system(), states[i], rigid=rigid)
+        out = state_parts(system(), states[i], rigid=rigid)
+        for name, part in out:
+            if name == STRAPS:  # its cells are the problem's straps, in order
+                part.cell_data = {"strap_index": numbers, **part.cell_data}
+        return out
 
     entries, datasets = [], []
     for i, (state, label) in enumerate(zip(states, labels)):

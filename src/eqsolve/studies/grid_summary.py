@@ -21,6 +21,7 @@ from eqsolve import __version__
 from eqsolve.report.document import dumps, jsonable, problem_file_text
 from eqsolve.report.files import atomic_write, table_csv
 from eqsolve.report.stability import SIDE_FIELDS
+from eqsolve.report.straps import heaviest_strap
 from eqsolve.results import StudyCase, as_state
 from eqsolve.studies.study_file import OVERLAY_QUANTITIES, value_text
 
@@ -92,6 +93,8 @@ def summary_document(study, results) -> dict:
         "n_done": sum(r.status == STATUS_DONE for r in results),
         "n_skipped": sum(r.status == STATUS_SKIPPED for r in results),
         "n_failed": sum(r.failed for r in results),
+        # the attachment load that sizes the straps' fittings over the whole study
+        "heaviest_strap": heaviest_strap([(r.case_id, r.summary) for r in results]),
         "cases": [study_case(r) for r in results],
     })  # fmt: skip
 
