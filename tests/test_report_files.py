@@ -159,7 +159,7 @@ def test_results_files_get_the_users_umask(tmp_path, umask, mode):
     finally:
         os.umask(old)
     files = [p for p in tmp_path.rglob("*") if p.is_file()]
-    assert len(files) == 3 + 2 * 3 + 1
+    assert len(files) == 4 + 2 * 3 + 1  # curve.csv/.png/.json, straps.csv; meshes; single
     assert {p.stat().st_mode & 0o777 for p in files} == {mode}
 
 

@@ -83,7 +83,13 @@ def test_every_part_reads_back_with_the_documented_fields(nlp):
             assert set(np.unique(_cell(m, "wrinkled"))) <= {0, 1}
         straps = _read(out, heel, "straps")
         assert straps.cells[0].type == "line" and len(straps.cells[0].data) == 8
-        assert set(straps.cell_data) == {"tension_N"}
+        assert set(straps.cell_data) == {"strap_index", "tension_N"}
+        # the cells are the document's straps, by their numbers, with the same tensions
+        np.testing.assert_array_equal(_cell(straps, "strap_index"),
+                                      [s["index"] for s in state["straps"]])
+        np.testing.assert_allclose(_cell(straps, "tension_N"),
+                                   [s["tension_N"] for s in state["straps"]], rtol=1e-9,
+                                   atol=1e-9)
         water = _read(out, heel, "waterplane")
         assert water.cells[0].type == "quad"
         np.testing.assert_array_equal(water.points[:, 2], 0.0)

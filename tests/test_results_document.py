@@ -76,13 +76,14 @@ def layout(obj):
 
 def assert_same_answers(got, want):
     """The recorded document's layout exactly and its answers (the heels, which
-    converged, M at every heel to 1e-4 of max |M|). Per-strap tensions and soft modes are left
+    converged, M at every heel to 1e-4 of max |M|). Per-strap loads (the bags' tensions,
+    the states' and the summary's straps, recorded later) and soft modes are left
     to the physics tests: on this barge's mirror-symmetric bags a strap pair can trade
     its loads between equally good equilibria as the last digits of the BLAS kernel
     change, and whether a state is re-solved through intermediate heels (the
     refinement's entries) follows from those digits too."""
     drop = ("refinement", "soft_mode", "bags", "stable", "min_curvature", "residuals",
-            "iterations", "cg_world_m", "trim_deg", "pitch_deg")
+            "iterations", "cg_world_m", "trim_deg", "pitch_deg", "straps")
     def keep(obj):
         if isinstance(obj, dict):
             return {k: keep(v) for k, v in obj.items() if k not in drop}
