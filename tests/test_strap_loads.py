@@ -192,7 +192,10 @@ def test_summary_names_each_straps_maximum(solved):
     first = summ[0]
     assert first["at_heel_deg"] == 20.0
     assert first["max_tension_N"] == solved.doc["states"][1]["straps"][0]["tension_N"]
+    # its own anchor: the attachment's load is the strap's pull, of magnitude T
     assert first["max_anchor_force_N"] == pytest.approx(first["max_tension_N"], rel=1e-12)
+    assert first["anchor_force_at_max_N"] == solved.doc["states"][1]["straps"][0][
+        "anchor_force_N"]
     # a strap slack at both heels: 0, at the lowest heel
     assert summ[2]["max_tension_N"] == 0.0 and summ[2]["at_heel_deg"] == 0.0
     # the typed records read them
@@ -212,17 +215,25 @@ def _state(heel, tensions, converged=True):
 def test_strap_summary_by_hand():
     """Strap 0 peaks at 20 deg (30 N; the 99 N of a state not reached does not count);
     strap 1 reaches its 5 N at -10 and 20 deg (the lowest heel is named); strap 2 has no
-    tension anywhere (null, as under drainage). The anchor force is (0, 3T, 4T): 5T."""
+    tension anywhere (null, as under drainage). Every anchor force is (0, 3T, 4T), of
+    magnitude 5T. With straps 0 and 1 on one anchor point, that attachment carries
+    5 (T0 + T1): 75 N at -10 deg, 175 N at 20 deg."""
     states = [_state(-10.0, [10.0, 5.0, None]), _state(0.0, [99.0, 1.0, None], False),
               _state(20.0, [30.0, 5.0, None])]
-    got = strap_summary(states)
-    assert got == [
+    alone = [
         {"index": 0, "bag": "b", "max_tension_N": 30.0, "at_heel_deg": 20.0,
-         "max_anchor_force_N": 150.0},
+         "anchor_force_at_max_N": [0.0, 90.0, 120.0], "max_anchor_force_N": 150.0},
         {"index": 1, "bag": "b", "max_tension_N": 5.0, "at_heel_deg": -10.0,
-         "max_anchor_force_N": 25.0},
+         "anchor_force_at_max_N": [0.0, 15.0, 20.0], "max_anchor_force_N": 25.0},
         {"index": 2, "bag": "b", "max_tension_N": None, "at_heel_deg": None,
-         "max_anchor_force_N": None}]  # fmt: skip
+         "anchor_force_at_max_N": None, "max_anchor_force_N": None}]  # fmt: skip
+    assert strap_summary(states) == alone
+    anchors = [(0.0, 0.0, 0.0), (0.0, 0.0005, 0.0), (1.0, 0.0, 0.0)]
+    problem = SimpleNamespace(numbered_straps=lambda: [
+        (i, SimpleNamespace(anchor=a, bag="b"), False) for i, a in enumerate(anchors)])
+    shared = strap_summary(states, problem)
+    assert [r["max_anchor_force_N"] for r in shared] == [175.0, 175.0, None]
+    assert [r["max_tension_N"] for r in shared] == [30.0, 5.0, None]
 
 
 def test_failed_bag_keeps_the_numbers_and_carries_nothing(tmp_path, barge):

@@ -248,7 +248,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         openings.append({"name": o.name, "immersion_heel_positive_deg": pos,
                          "immersion_heel_negative_deg": neg})  # fmt: skip
     summ["openings"] = openings
-    summ["straps"] = strap_summary(records)
+    summ["straps"] = strap_summary(records, problem)
     summ["reserve_buoyancy"] = reserve_buoyancy(problem)
     summ["reserve_buoyancy_reference"] = {
         "single_float": CS_751A_RESERVE_SINGLE_FLOAT,

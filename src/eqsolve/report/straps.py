@@ -1,7 +1,7 @@
 """Strap loads in the results document and DIR/straps.csv (docs/reference.md, "straps").
 
     state_straps(problem, solved) -> list      one state's `straps`: every strap of the file
-    strap_summary(states) -> list              the summary's `straps`: each one's maximum
+    strap_summary(states, problem) -> list     the summary's `straps`: each one's maximum
     heaviest_strap(cases) -> dict | None       the study's most loaded strap
     straps_csv(states) -> str                  DIR/straps.csv
 
@@ -55,33 +55,61 @@ def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def strap_summary(states) -> list:
-    """The summary's `straps`: per strap (in the states' order), the largest tension over
-    the converged states and the heel of the state where it occurs (the lowest heel
-    when several share it: a strap slack throughout is 0 at the lowest heel), and the
-    largest magnitude of its anchor force; null when no converged state gives the
-    strap a tension (drainage, rigid bags)."""
-    out, order = {}, []
+#: anchors closer than this (m, body frame) are one attachment point
+SAME_ANCHOR_M = 1e-3
+
+
+def attachment_groups(problem) -> dict:
+    """{strap number: the numbers of every strap anchored at the same body point (within
+    SAME_ANCHOR_M), itself included}: the straps whose pulls one attachment carries."""
+    straps = [(n, s.anchor) for n, s, _ in problem.numbered_straps()]
+    return {n: tuple(m for m, b in straps
+                     if math.dist(a, b) <= SAME_ANCHOR_M) for n, a in straps}  # fmt: skip
+
+
+def strap_summary(states, problem=None) -> list:
+    """The summary's `straps`: per strap (by number), over the converged states,
+
+    max_tension_N, at_heel_deg   its largest tension and the heel of the state where it
+                                 occurs (the lowest heel when several share it: a strap
+                                 slack throughout is 0 at the lowest heel)
+    anchor_force_at_max_N        its anchor force (body frame) in that state: the
+                                 direction of the design load of its fitting
+    max_anchor_force_N           the largest magnitude of the force on the body at its
+                                 anchor point: the sum of the anchor forces of every
+                                 strap anchored there (attachment_groups; without
+                                 `problem`, or for a strap with an anchor of its own,
+                                 its own pull, whose magnitude is its tension)
+
+    all null when no converged state gives the strap a tension (drainage, rigid bags).
+    """
+    out = {}
+    groups = attachment_groups(problem) if problem is not None else {}
     for state in map(as_state, states):
+        forces = {s.index: s.anchor_force_N for s in state.straps}
         for s in state.straps:
             if s.index not in out:
-                order.append(s.index)
                 out[s.index] = {"index": s.index, "bag": s.bag, "max_tension_N": None,
-                                "at_heel_deg": None, "max_anchor_force_N": None}
+                                "at_heel_deg": None, "anchor_force_at_max_N": None,
+                                "max_anchor_force_N": None}
             if not state.converged or not _finite(s.tension_N) or not _finite(state.heel_deg):
                 continue
             row = out[s.index]
             best = row["max_tension_N"]
             heel = float(state.heel_deg)
+            force = s.anchor_force_N
             if best is None or s.tension_N > best or (s.tension_N == best
                                                       and heel < row["at_heel_deg"]):
                 row["max_tension_N"], row["at_heel_deg"] = float(s.tension_N), heel
-            force = s.anchor_force_N
-            if force is not None and all(_finite(v) for v in force):
-                size = math.sqrt(sum(float(v) ** 2 for v in force))
-                if row["max_anchor_force_N"] is None or size > row["max_anchor_force_N"]:
-                    row["max_anchor_force_N"] = size
-    return [out[i] for i in sorted(order)]
+                row["anchor_force_at_max_N"] = None if force is None else [
+                    float(v) for v in force]
+            shared = [forces.get(k) for k in groups.get(s.index, (s.index,))]
+            if any(f is None or not all(_finite(v) for v in f) for f in shared):
+                continue
+            size = math.sqrt(sum(sum(float(f[a]) for f in shared) ** 2 for a in range(3)))
+            if row["max_anchor_force_N"] is None or size > row["max_anchor_force_N"]:
+                row["max_anchor_force_N"] = size
+    return [out[i] for i in sorted(out)]
 
 
 def heaviest_strap(cases) -> dict | None:
