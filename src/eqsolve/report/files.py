@@ -61,7 +61,8 @@ STAGING_PREFIX = ".eqsolve-staging-"
 # that ext4, APFS, NTFS and most others allow.
 NAME_BYTES = 200
 NAME_MAX = 255  # bytes of one file name (ext4, APFS, NTFS, ...)
-CURVE_FILES = ("curve.csv", "curve.png", "straps.csv", "curve.json")  # every run's, curve.json last
+# every run's files, curve.json last
+CURVE_FILES = ("curve.csv", "curve.png", "straps.csv", "curve.json")
 MESHES = "meshes"  # --export-meshes: the folder of the meshes
 
 
