@@ -9,6 +9,8 @@ table.py      text lines of the two-sided summary for the terminal table
 
 levers.py   heeling levers drawn on a GZ curve: their intercepts and the areas between
 maximum.py  the maximum of a GZ curve between its states, and the angle where it occurs
+straps.py   strap loads: every strap of the file per state, each one's maximum, the
+            study's heaviest, straps.csv
 vtk.py      the VTK files of --export-meshes: the fields of every state for ParaView
             (docs/cli.md)
 criteria/   stability criteria as data (docs/criteria.md): a criteria file, and its
