@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from eqsolve.methods import registry
+from eqsolve.methods.nlp.solver import state_outcome
 from eqsolve.physics.hydrostatics import submerged_properties
 from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.system import build_system
@@ -26,6 +27,7 @@ from eqsolve.report.files import heel_label, write_results
 from eqsolve.report.straps import STRAPS_CSV_COLUMNS, heaviest_strap, strap_summary
 from eqsolve.results import StrapState, curve_from_document
 from eqsolve.studies.grid_summary import summary_document
+from generic import barge_nlp_states
 
 HEELS = [0.0, 20.0]
 #: every strap of the barge: E = 1e9 Pa, w = 0.05 m, t = 0.002 m, so EA = 1e5 N
@@ -83,6 +85,28 @@ def test_tension_is_ea_times_elongation_over_rest_length(barge, solved):
     # both branches of the law are exercised: slack upright, four straps taut at 20 deg
     assert taut >= 4 and slack >= 8
     assert solved.doc["states"][1]["straps"][0]["tension_N"] > 100.0
+
+
+def test_tension_is_the_force_the_equilibrium_carries():
+    """The reported tension, from the final geometry, is the force of the strap in the
+    solved equilibrium: the NLP carries each strap's elongation as an unknown e with the
+    row L - L0 - e <= 0 and the energy EA e^2 / (2 L0) in Pi / W, so stationarity in e
+    makes the row's multiplier lambda = EA e / (L0 W), i.e. T = lambda W. Equal to
+    IPOPT's tolerance on the row (measured: 0.012 N of 137 N and 0.007 N of 3.5 N,
+    elongations 6e-9 and 3e-9 m apart); a slack strap's multiplier is the barrier's few
+    uN."""
+    m, (_, sol) = barge_nlp_states([20.0])
+    model = m.solver.model
+    record = state_outcome(m.solver, sol, 0.0)[0].record
+    system = model.system
+    for lay in model.layout:
+        lam_W = sol.lam_g[lay.strap_row0 : lay.strap_row0 + lay.n_straps] * model.W
+        numbers = system.bags[lay.bag].strap_index
+        tensions = np.array([record.strap(int(n)).tension_N for n in numbers])
+        # an elongation within 1e-8 m: EA / L0 x 1e-8 m, 0.02 N on these 5 cm straps
+        atol = BARGE_EA_N / system.bags[lay.bag].strap_rest * 1e-8
+        assert np.all(np.abs(lam_W - tensions) <= atol)
+        assert tensions.max() > 3.0
 
 
 def test_forces_and_moments_on_the_body_balance(barge, solved):
