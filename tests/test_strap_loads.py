@@ -24,7 +24,8 @@ from eqsolve.physics.pose import body_to_world, rotation
 from eqsolve.physics.system import build_system
 from eqsolve.report.document import build_document
 from eqsolve.report.files import heel_label, write_results
-from eqsolve.report.straps import STRAPS_CSV_COLUMNS, heaviest_strap, strap_summary
+from eqsolve.report.straps import (STRAPS_CSV_COLUMNS, heaviest_strap, strap_summary,
+                                  straps_csv)
 from eqsolve.results import StrapState, curve_from_document
 from eqsolve.studies.grid_summary import summary_document
 from generic import barge_nlp_states
@@ -309,3 +310,13 @@ def test_a_study_names_its_heaviest_strap():
                                failed=False, n_states=1, n_converged=1, wall_s=1.0,
                                inputs_sha256="0") for c, s in cases[:3]]  # fmt: skip
     assert summary_document(study, results)["heaviest_strap"] == want
+
+
+def test_straps_csv_of_a_capsize_is_empty_cells_marked_free():
+    """A free-heel run that found no attitude: its state has no heel and no tension
+    (null: empty cells, never a number), and heel_free true as in curve.csv."""
+    state = {"heel_deg": None, "heel_free": True, "converged": False,
+             "straps": [{"index": 0, "bag": "port", "tension_N": None,
+                         "anchor_force_N": None}]}  # fmt: skip
+    assert straps_csv([state]).splitlines() == [",".join(STRAPS_CSV_COLUMNS),
+                                                ",0,port,,,,,true"]
