@@ -190,9 +190,9 @@ def test_cli_results_files_get_the_users_umask(earlier):
     fixed 0644)."""
     paths = [earlier, *earlier.rglob("*")]
     files = [p for p in paths if p.is_file() and p.name != "notes.txt"]
-    # curve.csv/.png/.json, meshes/curve.pvd; per heel the PLY of the hull and two bags
-    # and the VTU of those three, the straps and the waterplane
-    assert len(files) == 3 + 1 + 2 * (3 + 5)
+    # curve.csv/.png/.json, straps.csv, meshes/curve.pvd; per heel the PLY of the hull
+    # and two bags and the VTU of those three, the straps and the waterplane
+    assert len(files) == 4 + 1 + 2 * (3 + 5)
     assert {p.stat().st_mode & 0o777 for p in files} == {0o640}
     assert {p.stat().st_mode & 0o777 for p in paths if p.is_dir()} == {0o750}
 
