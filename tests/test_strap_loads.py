@@ -320,3 +320,19 @@ def test_straps_csv_of_a_capsize_is_empty_cells_marked_free():
                          "anchor_force_N": None}]}  # fmt: skip
     assert straps_csv([state]).splitlines() == [",".join(STRAPS_CSV_COLUMNS),
                                                 ",0,port,,,,,true"]
+
+
+def test_nlp_numbers_a_failed_bags_neighbours_as_the_file_does(barge):
+    """nlp on the barge with its port bag failed: the starboard straps it solves are
+    numbers 4-7 of the file (not 0-3 of the problem as solved), and the document's
+    straps 4-7 carry the starboard bag's strap_tension_N, 0-3 zero."""
+    failed = barge.with_failed(["port"])
+    curve = registry.solve_curve(failed, [10.0], "nlp")
+    record = curve.states[0].record
+    assert record.converged and [s.index for s in record.straps] == [4, 5, 6, 7]
+    state = build_document(failed, "nlp", curve, {})["states"][0]
+    bags = {b["name"]: b for b in state["bags"]}
+    assert [s["tension_N"] for s in state["straps"][4:]] == \
+        bags["starboard"]["strap_tension_N"]
+    assert [s["tension_N"] for s in state["straps"][:4]] == [0.0] * 4
+    assert max(bags["starboard"]["strap_tension_N"]) > 0.0
