@@ -2,8 +2,10 @@
 the body, per state, in curve.json, DIR/straps.csv, the summary and the ParaView files.
 
 The physics is checked on the barge (generic.BARGE) solved by nlp at 0 and 20 deg: the
-tensions against the straps' elongations, the forces and moments on the rigid body
-summing to zero, and relax's tensions against nlp's on the same state.
+tensions against the straps' elongations and against the force the NLP's strap rows
+carry, the forces and moments on the rigid body summing to zero, and relax's tensions
+against nlp's on the same state. Then the files, the numbering with a failed bag, and
+the summary's and a study's maxima on hand-made states.
 """
 
 from __future__ import annotations
