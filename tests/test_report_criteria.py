@@ -165,7 +165,10 @@ def test_every_kind_against_hand_computation(door_curve):
     res = {r.criterion.name: r for r in evaluate_detailed(crit, doc)}
     out = evaluate(crit, doc)
     assert out["set"] == "every_kind.toml"
-    assert [set(r) for r in out["results"]] == [{"name", "value", "limit", "pass"}] * 13
+    assert [set(r) for r in out["results"]] == [{"name", "value", "limit", "pass",
+                                                 "reference_deg"}] * 13
+    # angles in deg from 0 (the old form of a file: plain angles) say so
+    assert {r["name"]: r["reference_deg"] for r in out["results"]}["area_0_30"] == 0.0
 
     # area 0-30 on the 5 deg grid: six trapezoids
     a030 = sum(0.5 * (gz[h] + gz[h + 5.0]) * STEP for h in (0.0, 5.0, 10.0, 15.0, 20.0, 25.0))
@@ -210,13 +213,18 @@ def test_every_kind_against_hand_computation(door_curve):
     assert res["area_0_door"].details["to_deg"] == pytest.approx(door, abs=1e-12)
     assert res["area_0_door"].value == pytest.approx(_trapezoid(xs, ys), rel=1e-12)
 
+    # the largest GZ beyond 32.5 deg and the heel of the largest GZ: the refined
+    # maximum (report.maximum), at least the sampled one and within a step of it
     beyond = max(gz[h] for h in gz if h >= 32.5)
-    assert res["gz_beyond_32.5"].value == beyond
-    assert res["gz_beyond_32.5"].passed is (beyond >= 0.15)
+    sampled_at = max((h for h in gz if h >= 32.5), key=lambda h: gz[h])
+    got = res["gz_beyond_32.5"]
+    assert beyond <= got.value <= beyond + 0.01 and got.details["heel_deg"] >= 32.5
+    assert abs(got.details["heel_deg"] - sampled_at) < 5.0
+    assert got.passed is (got.value >= 0.15)
 
     angle = max((h for h in gz if h >= 0.0), key=lambda h: gz[h])
-    assert res["angle_of_max_gz"].value == angle
-    assert res["angle_of_max_gz"].passed is (angle <= 25.0)
+    assert abs(res["angle_of_max_gz"].value - angle) < 5.0
+    assert res["angle_of_max_gz"].passed is (res["angle_of_max_gz"].value <= 25.0)
 
     # GM0: the central difference through -5 and 5 deg (even spacing)
     gm0 = (gz[5.0] - gz[-5.0]) / (2.0 * STEP)
@@ -249,6 +257,15 @@ def test_every_kind_against_hand_computation(door_curve):
     assert res["reserve_buoyancy"].passed is False
 
 
+def _summary_now(doc):
+    from eqsolve.report import stability
+
+    states = doc["states"]
+    return stability.summary([s["heel_deg"] for s in states], [s["gz_m"] for s in states],
+                             [s["converged"] for s in states],
+                             heel_free=[s.get("heel_free", False) for s in states])
+
+
 def _stored_curves():
     return sorted(glob.glob(str(REPO / "results" / "**" / "curve.json"), recursive=True))
 
@@ -271,15 +288,25 @@ def test_imo_set_on_stored_curves():
     imo = load_criteria("imo-2008-is-2.2")
     for f in files:
         doc = json.loads(Path(f).read_text())
+        # the summary as this version makes it from the stored states
+        doc["summary"].update(_summary_now(doc))
         verdicts = {r["name"]: r["pass"] for r in evaluate(imo, doc)["results"]}
         ship = {k: v for k, v in doc["summary"]["ship_criteria"].items() if k != "note"}
         assert verdicts == ship, f
     # and the values are the summary's own numbers
     doc = json.loads(Path(files[-1]).read_text())
+    doc["summary"].update(_summary_now(doc))
     values = {r["name"]: r["value"] for r in evaluate(imo, doc)["results"]}
     for key in ("area_0_30", "area_0_40", "area_30_40"):
         assert values[key] == pytest.approx(doc["summary"][f"{key}_m_rad"], rel=1e-12)
-    assert values["gm0"] == doc["summary"]["gm0_m"]
+    # GM: the slope at the reference heel (the equilibrium, or the upright 0 when the
+    # heels bracket none, as in this stored curve starting at 0 with GZ(0) > 0)
+    from eqsolve.report import stability
+
+    h = [s["heel_deg"] for s in doc["states"]]
+    g = [s["gz_m"] for s in doc["states"]]
+    ref, _ = stability.reference_heel(h, g, doc["summary"]["equilibrium_heel_deg"])
+    assert values["gm0"] == stability.slope_at(h, g, ref)
 
 
 def test_bundled_sets():
@@ -326,7 +353,8 @@ limit = 0.0
     res = {r["name"]: r for r in evaluate(parse_criteria(EVERY_KIND, "t.toml"), doc)["results"]}
     for name in ("equilibrium_heel", "door_freeboard", "gm0", "area_0_30", "range_positive"):
         assert res[name]["value"] is None and res[name]["pass"] is None, name
-    assert res["angle_of_max_gz"]["value"] is not None  # the sampled max is there
+    # measured from 0 (a plain angle), the maximum is there
+    assert res["angle_of_max_gz"]["value"] is not None
 
 
 def test_angle_of_max_gz_at_the_end_of_the_heels():

@@ -115,9 +115,11 @@ def test_without_the_row_the_kind_is_unknown():
 def test_every_row_has_a_label_a_unit_and_its_keys():
     units = {name: k.unit for name, k in KINDS.items()}
     assert units == {"area": "m rad", "gz_at_or_beyond": "m", "angle_of_max_gz": "deg",
-                     "gm0": "m", "range_of_positive_stability": "deg",
+                     "gm0": "m", "gm": "m", "range_of_positive_stability": "deg",
                      "equilibrium_heel": "deg", "opening_freeboard": "m",
-                     "reserve_buoyancy": ""}
+                     "reserve_buoyancy": "", "intercept_angle": "deg",
+                     "residual_area": "m rad", "area_ratio": "",
+                     "gz_margin_at_intercept": "m"}
     assert all(k.label and k.name == name for name, k in KINDS.items())
 
 

@@ -43,6 +43,13 @@ ASYM_HEELS = [-40.0, -30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0, 40.0]
 ASYM_GZ = [0.05, -0.10, -0.20, -0.15, -0.05, 0.05, 0.15, 0.10, -0.05]
 
 
+def refined_near(rec, sampled, heel, step):
+    """The maximum of rec (a side or the summary) is the sampled one at `heel` refined
+    between its neighbours (report.maximum): at least the sample, within a step of it."""
+    value, angle = rec["max_gz_m"], rec["angle_of_max_gz_deg"]
+    return value >= sampled - 1e-15 and abs(angle - heel) < step
+
+
 def test_asymmetric_curve_by_hand():
     s = run(ASYM_HEELS, ASYM_GZ)
     # -0.05 at 0, +0.05 at 10: e = 0 + 0.05 * 10 / 0.10 = 5 deg. (-40 -> -30 goes from
@@ -53,20 +60,23 @@ def test_asymmetric_curve_by_hand():
     # positive side: (5, 0) (10, .05) (20, .15) (30, .10) (40, -.05)
     # vanishing 30 + 0.10 * 10 / 0.15 = 36.667; area in deg m:
     # 0.5*.05*5 + 0.5*.20*10 + 0.5*.25*10 + 0.5*.10*(20/3) = 0.125 + 1 + 1.25 + 1/3
-    assert pos["max_gz_m"] == pytest.approx(0.15) and pos["angle_of_max_gz_deg"] == 20.0
+    assert refined_near(pos, 0.15, 20.0, 10.0)
     assert pos["angle_of_vanishing_stability_deg"] == pytest.approx(30 + 20 / 3, abs=1e-12)
     assert pos["range_of_positive_stability_deg"] == pytest.approx(25 + 20 / 3, abs=1e-12)
     assert pos["area_m_rad"] == pytest.approx((0.125 + 1 + 1.25 + 1 / 3) * DEG, rel=1e-12)
     # negative side, lever -GZ: (5, 0) (0, .05) (-10, .15) (-20, .20) (-30, .10) (-40, -.05)
     # vanishing -30 - 0.10 * 10 / 0.15 = -36.667, range 41.667; area in deg m:
     # 0.125 + 0.5*.20*10 + 0.5*.35*10 + 0.5*.30*10 + 1/3 = 0.125 + 1 + 1.75 + 1.5 + 1/3
-    assert neg["max_gz_m"] == pytest.approx(0.20) and neg["angle_of_max_gz_deg"] == -20.0
+    assert refined_near(neg, 0.20, -20.0, 10.0)
     assert neg["angle_of_vanishing_stability_deg"] == pytest.approx(-30 - 20 / 3, abs=1e-12)
     assert neg["range_of_positive_stability_deg"] == pytest.approx(35 + 20 / 3, abs=1e-12)
     assert neg["area_m_rad"] == pytest.approx((0.125 + 1 + 1.75 + 1.5 + 1 / 3) * DEG,
                                               rel=1e-12)  # fmt: skip
-    # the single-sided summary is measured from 0 on heel >= 0 as before
-    assert s["max_gz_m"] == 0.15 and s["angle_of_max_gz_deg"] == 20.0
+    # the single-sided summary is measured from the equilibrium, on heel >= 5: the
+    # positive side's maximum, the same spline through the same states
+    assert s["max_gz_sampled_m"] == 0.15
+    assert (s["max_gz_m"], s["angle_of_max_gz_deg"]) == (pos["max_gz_m"],
+                                                         pos["angle_of_max_gz_deg"])
     assert s["angle_of_vanishing_stability_deg"] == pytest.approx(30 + 20 / 3)
 
 
@@ -151,7 +161,7 @@ def test_no_equilibrium_means_null_sides(heels, g):
 def test_side_that_does_not_vanish_has_no_range_or_area():
     s = run([0.0, 10.0, 20.0, 30.0], [0.0, 0.1, 0.2, 0.15])
     pos = s["sides"]["positive"]
-    assert pos["max_gz_m"] == 0.2 and pos["angle_of_max_gz_deg"] == 20.0
+    assert refined_near(pos, 0.2, 20.0, 10.0)
     assert pos["angle_of_vanishing_stability_deg"] is None
     assert pos["range_of_positive_stability_deg"] is None and pos["area_m_rad"] is None
 
@@ -164,7 +174,8 @@ def test_two_sided_stops_at_the_first_dip():
     s = run(heels, [0.0, 0.1, 0.1, -0.1, 0.5, -0.2])
     pos = s["sides"]["positive"]
     assert pos["angle_of_vanishing_stability_deg"] == pytest.approx(25.0)
-    assert pos["max_gz_m"] == 0.1 and pos["angle_of_max_gz_deg"] == 10.0
+    # the first of the equal samples (10 deg), refined toward 20, before the dip
+    assert refined_near(pos, 0.1, 10.0, 10.0) and pos["angle_of_max_gz_deg"] < 25.0
     assert pos["area_m_rad"] == pytest.approx((0.5 + 1.0 + 0.25) * DEG, rel=1e-12)
 
 
@@ -430,7 +441,8 @@ def test_table_lines():
                       "immersion_heel_negative_deg": None}]  # fmt: skip
     lines = format_load_case_summary(s)
     text = "\n".join(lines)
-    assert "5.000 deg" in text and "-36.67 deg" in text and "0.20000 m" in text
+    neg_max = f"{s['sides']['negative']['max_gz_m']:.5f} m"
+    assert "5.000 deg" in text and "-36.67 deg" in text and neg_max in text
     assert "25.0 %" in text and "50 % single float" in text
     door = next(ln for ln in lines if ln.strip().startswith("door"))
     assert "12.50 deg" in door and "not reached" in door

@@ -120,16 +120,18 @@ def test_gm0_waterplane_passed_through():
 
 
 @pytest.mark.parametrize("step", [5.0, 1.0])
-def test_max_gz_is_the_sampled_maximum(step):
+def test_max_gz_refined_and_sampled_beside_it(step):
     heels, g, ok = curve(-90, step, 90)
     s = run(heels, g, ok)
     phi_max, gz_max = exact_max()
     i = int(np.argmax(g))
-    assert s["max_gz_m"] == g[i]
-    assert s["angle_of_max_gz_deg"] == heels[i]
-    assert abs(s["angle_of_max_gz_deg"] - phi_max) <= step / 2
-    # the sampled max is below the true max by at most |GZ''| (h/2)^2 / 2
-    assert 0 <= gz_max - s["max_gz_m"] <= F2 * (math.radians(step) / 2) ** 2 / 2
+    assert s["max_gz_sampled_m"] == g[i]
+    # the sampled max is below the true max by at most |GZ''| (h/2)^2 / 2 ...
+    assert 0 <= gz_max - s["max_gz_sampled_m"] <= F2 * (math.radians(step) / 2) ** 2 / 2
+    # ... the spline's maximum (fourth order in the step) much closer: a hundredth of
+    # the sampled error at 5 deg, and its angle within 0.1 deg of the exact 41.41 deg
+    assert abs(s["max_gz_m"] - gz_max) <= max(0.01 * (gz_max - g[i]), 1e-7)
+    assert s["angle_of_max_gz_deg"] == pytest.approx(phi_max, abs=0.1)
     assert s["max_gz_at_end_of_range"] is False
 
 
@@ -138,7 +140,9 @@ def test_max_gz_ignores_negative_heels():
     heels = np.array([-30.0, -10.0, 0.0, 10.0, 20.0, 30.0])
     g = np.array([5.0, 1.0, 0.0, 0.1, 0.3, 0.2])
     s = run(heels, g, [True] * 6)
-    assert s["max_gz_m"] == 0.3 and s["angle_of_max_gz_deg"] == 20.0
+    assert s["max_gz_sampled_m"] == 0.3
+    # refined between the neighbours 10 and 30 deg, never below the sampled value
+    assert 10.0 < s["angle_of_max_gz_deg"] < 30.0 and s["max_gz_m"] >= 0.3
 
 
 @pytest.mark.parametrize("step", [5.0, 2.5, 1.0])
@@ -170,9 +174,10 @@ def test_nulls_when_range_not_covered():
     assert c["angle_of_max_gz"] is None  # still rising at 20 deg: undecided, not false
     assert c["gm0"] is True
 
-    s = run(*curve(5, 5, 90))  # 0 deg not in the curve
+    s = run(*curve(5, 5, 90))  # 0 deg not in the curve, no equilibrium bracketed:
+    # nothing to measure the areas, the maximum and GM from
     assert s["gm0_m"] is None and s["area_0_30_m_rad"] is None
-    assert s["area_30_40_m_rad"] is not None
+    assert s["area_30_40_m_rad"] is None and s["max_gz_m"] is None
     assert s["ship_criteria"]["gm0"] is None
 
     s = run(*curve(0, 5, 35))  # 40 not reached
@@ -242,12 +247,12 @@ def test_summary_is_json_ready():
 
 def test_single_sided_fields_kept_two_sided_added():
     s = run(*curve(-90, 5, 90))
-    assert list(s)[:10] == [
-        "gm0_m", "gm0_waterplane_m", "max_gz_m", "angle_of_max_gz_deg",
+    assert list(s)[:11] == [
+        "gm0_m", "gm0_waterplane_m", "max_gz_m", "max_gz_sampled_m", "angle_of_max_gz_deg",
         "max_gz_at_end_of_range", "angle_of_vanishing_stability_deg", "area_0_30_m_rad",
         "area_0_40_m_rad", "area_30_40_m_rad", "ship_criteria",
     ]  # fmt: skip
-    assert set(s) - set(list(s)[:10]) == {"equilibrium_heel_deg", "sides"}
+    assert set(s) - set(list(s)[:11]) == {"equilibrium_heel_deg", "gm_equilibrium_m", "sides"}
     # this odd curve: upright equilibrium, the positive side is the single-sided summary
     # and the negative side its mirror image
     assert s["equilibrium_heel_deg"] == 0.0

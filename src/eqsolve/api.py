@@ -39,8 +39,8 @@ from eqsolve.model.problem import (MAX_GAUGE_PRESSURE, Bag, Body, Environment, F
                                    Opening, Problem, Strap)
 from eqsolve.physics.wave import Wave
 from eqsolve.report import files
-from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, check_against_problem,
-                                     evaluate, load_criteria)
+from eqsolve.report.criteria import (DEFAULT_SET, CriteriaSet, apply_criteria,
+                                     check_against_problem, load_criteria)
 from eqsolve.report.document import build_document
 from eqsolve.report.figures import curve_figure
 from eqsolve.results import CurveResult, Summary, curve_from_document
@@ -87,7 +87,9 @@ def validate_problem(problem, max_elements=None) -> Problem:
     data = _file_tables(problem)
     read = loader.problem_from_data(data, Path(PROBLEM), sha256=problem.sha256, check=False,
                                     max_elements=max_elements)  # fmt: skip
-    return dataclasses.replace(read, file=problem.file, failed=tuple(problem.failed))
+    # the heeling levers are the criteria's data, read once with the file: kept as given
+    return dataclasses.replace(read, file=problem.file, failed=tuple(problem.failed),
+                               heeling_levers=tuple(problem.heeling_levers))
 
 
 def _file_tables(problem: Problem) -> dict:
@@ -442,7 +444,7 @@ def _solve(problem, heels, method, rigid, pressure, failed, heeling_moment, sens
         **resolved,
     }
     document = build_document(solved, method, outcome, stamped)
-    document["summary"]["criteria"] = evaluate(criteria_set, document)
+    apply_criteria(document, criteria_set, solved)  # summary.criteria, .heeling_levers
     interrupts.check()  # a signal held back during the last CasADi call
     return Curve(document, outcome, solved)
 

@@ -319,6 +319,7 @@ class Summary(Record):
     reserve_buoyancy: Optional[float] = None
     reserve_buoyancy_reference: Optional[Mapping] = None
     criteria: Optional[Mapping] = None
+    heeling_levers: Optional[tuple] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)
 

@@ -75,6 +75,7 @@ def problem_from_data(data, file, *, sha256=None, check: bool = True,
     straps = tuple(schema.strap(t, bags) for t in top.tables("strap"))
     openings = tuple(schema.opening(t) for t in top.tables("opening"))
     schema.check_opening_names(path, openings)
+    levers = schema.heeling_levers(top)
 
     problem = Problem(
         name=name,
@@ -86,6 +87,7 @@ def problem_from_data(data, file, *, sha256=None, check: bool = True,
         file=path,
         sha256=sha256,
         openings=openings,
+        heeling_levers=levers,
     )
     wave_table = top.table("wave", required=False)
     if wave_table is not None:

@@ -222,6 +222,7 @@ class Problem:
     openings: tuple[Opening, ...] = ()
     failed: tuple[FailedBag, ...] = ()  # in file order; their masses are in body.mass
     wave: Optional[Wave] = None  # None: calm water
+    heeling_levers: tuple = ()  # eqsolve.model.levers.LeverSpec, the [[heeling_lever]] rows
 
     @property
     def total_mass(self) -> float:

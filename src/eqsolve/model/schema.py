@@ -7,6 +7,7 @@ page change together), each taking the ProblemTable of its section
     environment(t) -> Environment     body(t) -> Body (one mass or [[body.item]] rows)
     bag(t) -> Bag                     strap(t, bags) -> Strap
     opening(t) -> Opening             wave(t, problem) -> Problem with its wave
+    heeling_levers(top) -> (LeverSpec, ...)   the [[heeling_lever]] rows (model.levers)
     printable_name(t, key)            check_bag_names, check_opening_names
 
 The keys and reading of each hull and bag kind come from the kind registries
@@ -23,6 +24,7 @@ import numpy as np
 from eqsolve.errors import InputError
 from eqsolve.geometry import BAG_KINDS, HULL_KINDS, ParameterError
 from eqsolve.model import bounds as B
+from eqsolve.model.levers import read_levers
 from eqsolve.model.problem import Bag, Body, Environment, Hull, Opening, Strap, WeightItem, sum_items
 from eqsolve.model.values import ProblemTable
 from eqsolve.tables import MISSING, as_number, describe, suggest
@@ -30,7 +32,8 @@ from eqsolve.tables import MISSING, as_number, describe, suggest
 GAS_LAWS = ("isothermal", "adiabatic")
 MEMBRANES = ("svk", "tension-field")  # model.problem.Bag.membrane
 
-TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening", "wave")
+TOP_KEYS = ("name", "description", "environment", "body", "bag", "strap", "opening", "wave",
+            "heeling_lever")
 WAVE_KEYS = ("height", "length", "heading_deg", "crest_m", "profile")
 ENVIRONMENT_KEYS = ("water_density", "gravity", "atmospheric_pressure")
 BODY_KEYS = ("mass", "center_of_gravity", "inertia", "hull", "item")
@@ -306,6 +309,12 @@ def strap(t: ProblemTable, bags) -> Strap:
 def opening(t: ProblemTable) -> Opening:
     t.check_keys(OPENING_KEYS)
     return Opening(name=printable_name(t, "name"), position=t.vector("position"))
+
+
+def heeling_levers(top: ProblemTable) -> tuple:
+    """The [[heeling_lever]] rows of a problem file, read as a criteria file's are
+    (eqsolve.model.levers: the kinds, their keys and ranges)."""
+    return read_levers(top)
 
 
 def printable_name(t: ProblemTable, key) -> str:

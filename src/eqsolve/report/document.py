@@ -236,7 +236,8 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         records.append(rec)
     heels = [r["heel_deg"] for r in records]
     converged = [bool(r.get("converged")) for r in records]
-    summ = summary(heels, [r.get("gz_m") for r in records], converged, curve.gm0_waterplane_m)
+    summ = summary(heels, [r.get("gz_m") for r in records], converged, curve.gm0_waterplane_m,
+                   heel_free=[bool(r.get("heel_free")) for r in records])
     openings = []
     for j, o in enumerate(problem.openings):
         free = [r["openings"][j]["freeboard_m"] for r in records]
@@ -250,7 +251,7 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
         "multiple_floats": CS_751A_RESERVE_MULTIPLE_FLOATS,
         "note": RESERVE_BUOYANCY_NOTE,
     }
-    return jsonable(
+    document = jsonable(
         {
             "eqsolve_version": __version__,
             "problem": {
@@ -274,6 +275,21 @@ def build_document(problem, method, curve, settings, problem_file_given=None) ->
             "summary": summ,
         }
     )
+    document["summary"]["heeling_levers"] = problem_levers(problem, document)
+    return document
+
+
+def problem_levers(problem, document) -> list:
+    """The summary's heeling_levers of the problem's own [[heeling_lever]] rows on this
+    curve (a criteria set's levers join them in eqsolve.report.criteria.apply_criteria)."""
+    if not getattr(problem, "heeling_levers", ()):
+        return []
+    from eqsolve.report.criteria.curve import curve_from_document
+    from eqsolve.report.criteria.levers import lever_summary, run_levers
+
+    curve = curve_from_document(document)
+    curve.levers = run_levers(problem.heeling_levers, document, problem)
+    return jsonable(lever_summary(curve.levers, curve))
 
 
 _STATE_NUMBERS = ("heel_deg", "righting_moment_Nm", "gz_m", "trim_deg", "cg_height_m")

@@ -33,48 +33,17 @@ answer: no intercept within the heels solved, an end beyond them).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Optional
 
 import numpy as np
 from scipy.optimize import brentq
 
+# the lever kinds themselves are data of the criteria and problem files
+from eqsolve.model.levers import (  # noqa: F401
+    HeelingLever, constant_lever, cos_lever, table_lever, wind_lever,
+)  # fmt: skip
+
 FINE_STEP_DEG = 0.05  # the integration grid between states
-
-
-@dataclass(frozen=True)
-class HeelingLever:
-    """A named heeling lever l(heel_deg) in m."""
-
-    name: str
-    kind: str
-    lever_m: Callable[[np.ndarray], np.ndarray]
-
-    def __call__(self, heel_deg):
-        return self.lever_m(np.asarray(heel_deg, float))
-
-
-def wind_lever(name, pressure_Pa, area_m2, lever_arm_m, weight_N, cos_power=0.0):
-    """The wind's heeling lever P A Z / W cos^n(phi) (IS Code 2.3 with n = 0; n = 2
-    for the lever's fall with heel that GHS and Maxsurf offer)."""
-    l0 = pressure_Pa * area_m2 * lever_arm_m / weight_N
-    n = float(cos_power)
-    return HeelingLever(name, "wind",
-                        lambda h: l0 * np.abs(np.cos(np.radians(h))) ** n)
-
-
-def table_lever(name, heel_deg, lever_m):
-    """A user's table of (heel, lever), linear between rows, held at the end rows."""
-    h = np.asarray(heel_deg, float)
-    v = np.asarray(lever_m, float)
-    order = np.argsort(h)
-    h, v = h[order], v[order]
-    return HeelingLever(name, "table", lambda x: np.interp(x, h, v))
-
-
-def constant_lever(name, lever_m):
-    """A lever that does not change with heel."""
-    l0 = float(lever_m)
-    return HeelingLever(name, "constant", lambda x: np.full(np.shape(x), l0))
 
 
 def _gz(heels_deg, gz_m):

@@ -124,6 +124,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from eqsolve.report.maximum import maximum_from, refine_at
+
 HEEL_TOL_DEG = 1e-9  # two heels closer than this are the same heel
 FULL_TURN_DEG = 360.0  # heel is periodic: the pose at h + 360 is the pose at h
 # |GZ| at or below this fraction of the curve's max |GZ| is a state at GZ = 0
@@ -146,10 +148,11 @@ def ship_criteria_note() -> str:
     L = ship_limits()
     return (
         "IMO 2008 Intact Stability Code (resolution MSC.267(85), Part A, 2.2) general "
-        f"criteria for ships: area 0-30 deg >= {L['area_0_30']:.3f} m rad, area 0-40 deg >= "
+        "criteria for ships, every angle measured from the equilibrium heel (upright, 0, "
+        f"when the heels asked bracket none): area 0-30 deg >= {L['area_0_30']:.3f} m rad, area 0-40 deg >= "
         f"{L['area_0_40']:.3f} m rad, area 30-40 deg >= {L['area_30_40']:.3f} m rad, GZ >= "
         f"{L['gz_at_30_or_more']:.2f} m at a heel >= 30 deg, angle of max GZ >= "
-        f"{L['angle_of_max_gz']:g} deg, GM0 >= {L['gm0']:.2f} m. Shown for reference only: "
+        f"{L['angle_of_max_gz']:g} deg, GM >= {L['gm0']:.2f} m at the equilibrium. Shown for reference only: "
         "rotorcraft flotation rules set no such criteria. null: not computable from the "
         "heels asked."
     )
@@ -202,6 +205,48 @@ def slope_at_zero(heels_deg, gz_m):
         return float((gz_m[k] - f0) / (h[k] - h[j]))
     k = int(np.searchsorted(h, 0.0))  # h[k-1] < 0 < h[k]
     return float((gz_m[k] - gz_m[k - 1]) / (h[k] - h[k - 1]))
+
+
+def slope_at(heels_deg, gz_m, at_deg):
+    """dGZ/dphi at heel at_deg (m per rad) from sorted converged samples, or None.
+
+    The derivative at at_deg of the parabola through the three samples nearest it (the
+    three-point difference of gm0_m when at_deg is a sample between two others: second
+    order in the heel step), the secant of the two samples when there are two; None
+    when at_deg lies outside the samples."""
+    h = np.asarray(heels_deg, float)
+    g = np.asarray(gz_m, float)
+    if at_deg is None or len(h) < 2 or not h[0] - HEEL_TOL_DEG <= at_deg <= h[-1] + HEEL_TOL_DEG:
+        return None
+    if len(h) == 2:
+        return float((g[1] - g[0]) / np.radians(h[1] - h[0]))
+    near = np.sort(np.argsort(np.abs(h - at_deg), kind="stable")[:3])
+    x = np.radians(h[near] - at_deg)
+    y = g[near]
+    # derivative at 0 of the Lagrange parabola through (x_i, y_i)
+    x0, x1, x2 = x
+    return float(-y[0] * (x1 + x2) / ((x0 - x1) * (x0 - x2))
+                 - y[1] * (x0 + x2) / ((x1 - x0) * (x1 - x2))
+                 - y[2] * (x0 + x1) / ((x2 - x0) * (x2 - x1)))
+
+
+UPRIGHT = "upright (the heels asked bracket no equilibrium)"
+
+
+def reference_heel(heels_deg, gz_m, equilibrium_deg=None):
+    """(reference heel deg, why) the criteria measure from (module doc, "reference").
+
+    equilibrium_deg: the equilibrium heel when already known (a free-heel state);
+    otherwise the one equilibrium_heel finds; without one, 0 deg (upright) when the
+    converged heels cover it; (None, None) otherwise."""
+    h = np.asarray(heels_deg, float)
+    e = equilibrium_deg if equilibrium_deg is not None else equilibrium_heel(
+        h, np.asarray(gz_m, float))
+    if e is not None:
+        return float(e), "equilibrium"
+    if len(h) and h[0] - HEEL_TOL_DEG <= 0.0 <= h[-1] + HEEL_TOL_DEG:
+        return 0.0, UPRIGHT
+    return None, None
 
 
 def area(heels_deg, gz_m, lo_deg, hi_deg):
@@ -324,6 +369,22 @@ def _capsized(x, lever, k, vanishing, side_sign, tol):
     return heel, float(side_sign * np.sum(0.5 * (ya[1:] + ya[:-1]) * np.diff(xa)))
 
 
+def _refined_side_max(heels_deg, gz_m, heel, value, sign, e):
+    """The side's largest lever refined between the states as the single-sided maximum
+    is (report.maximum, the spline through the whole curve, sign * GZ), so that an
+    upright equilibrium's positive side gives the very same number; the sampled one
+    when that state is an end of the curve or a continued heel of a whole turn, or
+    when the refined peak falls on the other side of e."""
+    h, g = np.asarray(heels_deg, float), np.asarray(gz_m, float)
+    k = np.flatnonzero(np.abs(h - heel) <= HEEL_TOL_DEG)
+    if not len(k) or not 0 < k[0] < len(h) - 1 or len(h) < 4:
+        return value, heel
+    v, a = refine_at(h, sign * g, int(k[0]))
+    if not sign * (a - e) > 0.0:
+        return value, heel
+    return v, a
+
+
 def side_summary(heels_deg, gz_m, e, sign, periodic=None):
     """The summary of one side of a sorted curve from its equilibrium heel e (module doc).
 
@@ -352,9 +413,11 @@ def side_summary(heels_deg, gz_m, e, sign, periodic=None):
         xa = np.radians(np.concatenate([x[: k + 1], [vanishing]]))
         ya = np.concatenate([lever[: k + 1], [0.0]])
         area_m_rad = float(sign * np.sum(0.5 * (ya[1:] + ya[:-1]) * np.diff(xa)))
+    max_gz, angle_max = _refined_side_max(heels_deg, gz_m, float(x[i]), float(lever[i]),
+                                          sign, e)
     return {
-        "max_gz_m": float(lever[i]),
-        "angle_of_max_gz_deg": float(x[i]),
+        "max_gz_m": max_gz,
+        "angle_of_max_gz_deg": angle_max,
         "angle_of_vanishing_stability_deg": vanishing,
         "range_of_positive_stability_deg": span,
         "area_m_rad": area_m_rad,
@@ -411,75 +474,101 @@ def immersion_heels(heels_deg, freeboard_m, converged, equilibrium_heel_deg):
     return tuple(out)
 
 
-def _at_least(value, limit):
-    return None if value is None else bool(value >= limit)
+def gz_at_or_beyond(heels_deg, gz_m, angle_deg):
+    """(the largest GZ at heels >= angle_deg m, its heel deg) of sorted converged samples,
+    or (None, None) when none lies there: the refined maximum (report.maximum) when it
+    lies at or beyond the angle, else the largest of GZ at the angle (linear between the
+    states around it) and the states beyond it."""
+    h, g = np.asarray(heels_deg, float), np.asarray(gz_m, float)
+    if not len(h) or h[-1] < angle_deg - HEEL_TOL_DEG:
+        return None, None
+    value, heel, _, _ = maximum_from(h, g, angle_deg, HEEL_TOL_DEG)
+    if h[0] <= angle_deg:
+        at = float(np.interp(angle_deg, h, g))
+        if value is None or at > value:
+            return at, float(angle_deg)
+    return value, heel
 
 
-def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None) -> dict:
+def summary(heels_deg, gz_m, converged, gm0_waterplane_m=None, heel_free=None) -> dict:
     """The stability summary of one curve.
 
     heels_deg        : (n,) float, deg, any order
     gz_m             : (n,) float or None, m (None / non-finite for a failed state)
     converged        : (n,) bool; non-converged states are left out of everything
     gm0_waterplane_m : float or None, m, passed through (the solver's waterplane GM0)
+    heel_free        : (n,) bool or None: the states whose heel was an unknown (the
+                       floating attitude of --heel free); such a state is the
+                       equilibrium heel and no point of the curve
 
     Returns the JSON-ready dict of the "summary" of the results document, docs/reference.md (module doc).
     """
-    h, g = _converged_curve(heels_deg, gz_m, converged)
-    limits = ship_limits()
+    free = [bool(f) for f in heel_free] if heel_free is not None else [False] * len(converged)
+    free_heel = None
+    for hf, c, hd, gv in zip(free, converged, heels_deg, gz_m):
+        if hf and c and hd is not None and gv is not None and free_heel is None:
+            free_heel = float(hd)
+    imposed = [bool(c) and not f for c, f in zip(converged, free)]
+    h, g = _converged_curve(heels_deg, gz_m, imposed)
 
     gm0 = slope_at_zero(h, g)
+    equilibrium, sides = two_sided(h, g, full_turn(heels_deg))
+    if free_heel is not None:
+        equilibrium = free_heel
+    ref, _ = reference_heel(h, g, equilibrium)
+    gm_eq = slope_at(h, g, ref) if equilibrium is not None else None
 
-    pos = np.flatnonzero(h >= -HEEL_TOL_DEG)
-    max_gz = angle_max = vanishing = None
-    max_at_end = None
-    if len(pos):
-        i = int(pos[np.argmax(g[pos])])
-        max_gz, angle_max = float(g[i]), float(h[i])
-        max_at_end = bool(i == len(h) - 1)
-        vanishing = vanishing_angle(h, g, i)
+    max_gz = angle_max = vanishing = max_sampled = max_at_end = None
+    if ref is not None and len(h):
+        max_gz, angle_max, max_sampled, max_at_end = maximum_from(h, g, ref, HEEL_TOL_DEG)
+        if max_gz is not None:
+            i = int(np.flatnonzero(np.abs(h - _sampled_heel(h, g, ref)) <= HEEL_TOL_DEG)[0])
+            vanishing = vanishing_angle(h, g, i)
 
-    a030 = area(h, g, 0.0, 30.0)
-    a040 = area(h, g, 0.0, 40.0)
-    a3040 = area(h, g, 30.0, 40.0)
+    def area_from(lo, hi):
+        return None if ref is None else area(h, g, ref + lo, ref + hi)
 
-    beyond_30 = h >= 30.0 - HEEL_TOL_DEG
-    gz_30 = bool(g[beyond_30].max() >= limits["gz_at_30_or_more"]) if beyond_30.any() else None
-
-    if angle_max is None:
-        angle_ok = None
-    elif angle_max >= limits["angle_of_max_gz"]:
-        angle_ok = True
-    elif max_at_end:
-        angle_ok = None  # GZ still rising at the last heel asked: the max may lie beyond
-    else:
-        angle_ok = False
+    a030, a040, a3040 = area_from(0.0, 30.0), area_from(0.0, 40.0), area_from(30.0, 40.0)
 
     gm0_wp = None
     if gm0_waterplane_m is not None and np.isfinite(gm0_waterplane_m):
         gm0_wp = float(gm0_waterplane_m)
 
-    equilibrium, sides = two_sided(h, g, full_turn(heels_deg))
-
-    return {
+    out = {
         "gm0_m": gm0,
         "gm0_waterplane_m": gm0_wp,
         "max_gz_m": max_gz,
+        "max_gz_sampled_m": max_sampled,
         "angle_of_max_gz_deg": angle_max,
         "max_gz_at_end_of_range": max_at_end,
         "angle_of_vanishing_stability_deg": vanishing,
         "area_0_30_m_rad": a030,
         "area_0_40_m_rad": a040,
         "area_30_40_m_rad": a3040,
-        "ship_criteria": {
-            "area_0_30": _at_least(a030, limits["area_0_30"]),
-            "area_0_40": _at_least(a040, limits["area_0_40"]),
-            "area_30_40": _at_least(a3040, limits["area_30_40"]),
-            "gz_at_30_or_more": gz_30,
-            "angle_of_max_gz": angle_ok,
-            "gm0": _at_least(gm0, limits["gm0"]),
-            "note": ship_criteria_note(),
-        },
+        "ship_criteria": None,
         "equilibrium_heel_deg": equilibrium,
+        "gm_equilibrium_m": gm_eq,
         "sides": sides,
     }
+    out["ship_criteria"] = _ship_criteria(h, g, out)
+    return out
+
+
+def _sampled_heel(h, g, ref):
+    idx = np.flatnonzero(h >= ref - HEEL_TOL_DEG)
+    return h[idx[np.argmax(g[idx])]]
+
+
+def _ship_criteria(h, g, summ) -> dict:
+    """The verdicts of the default criteria set (SHIP_SET) on this curve, by the criteria
+    package itself, on the summary's own values: the two cannot disagree."""
+    from eqsolve.report.criteria import Curve, CurveInput, evaluate_curve, load_criteria
+
+    known = {k: summ[k] for k in ("equilibrium_heel_deg", "angle_of_vanishing_stability_deg",
+                                  "gm0_m")}  # fmt: skip
+    known["max_gz"] = (summ["max_gz_m"], summ["angle_of_max_gz_deg"],
+                       summ["max_gz_at_end_of_range"])  # fmt: skip
+    results = evaluate_curve(load_criteria(SHIP_SET), Curve(CurveInput(h, g, known=known)))
+    out = {r.criterion.name: r.passed for r in results}
+    out["note"] = ship_criteria_note()
+    return out

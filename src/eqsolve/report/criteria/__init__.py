@@ -48,7 +48,7 @@ heels asked already cover (its value stays None).
 
 from eqsolve.report.criteria.curve import Curve, CurveInput, curve_from_document
 from eqsolve.report.criteria.evaluation import (
-    check_against_problem, evaluate, evaluate_curve, evaluate_detailed,
+    apply_criteria, check_against_problem, evaluate, evaluate_curve, evaluate_detailed,
 )  # fmt: skip
 from eqsolve.report.criteria.model import COMPARISONS, CriteriaSet, Criterion, CriterionResult
 from eqsolve.report.criteria.reading import (
@@ -60,7 +60,7 @@ from eqsolve.report.criteria.registry import KINDS, CriterionKind
 __all__ = [
     "COMPARISONS", "DEFAULT_SET", "KINDS", "MAX_CRITERIA", "MAX_CRITERIA_BYTES", "MAX_LIMIT",
     "CriteriaSet", "Criterion", "CriterionKind", "CriterionResult", "Curve", "CurveInput",
-    "bundled_limits", "bundled_sets", "check_against_problem", "criteria_from_data",
+    "apply_criteria", "bundled_limits", "bundled_sets", "check_against_problem", "criteria_from_data",
     "curve_from_document", "evaluate", "evaluate_curve", "evaluate_detailed",
     "load_criteria", "parse_criteria",
 ]

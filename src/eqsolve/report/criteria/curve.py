@@ -10,6 +10,7 @@ document; the criterion kinds read a Curve.
     equilibrium_heel_deg                deg or None
     angle_of_vanishing_stability_deg    deg or None
     gm0_m                               m or None
+    gm_equilibrium_m                    m or None (the slope at the reference heel)
     max_gz                              (max GZ m, its heel deg, at the last heel) or Nones
     range_of_positive_stability_deg     {"positive" | "negative": deg or None}
     immersion_heel_positive_deg         {opening name: deg or None}
@@ -25,6 +26,7 @@ from typing import Mapping, Optional
 import numpy as np
 
 from eqsolve.report import stability
+from eqsolve.report.maximum import maximum_from
 from eqsolve.report.stability import HEEL_TOL_DEG
 
 
@@ -35,6 +37,15 @@ class UnknownOpening(Exception):
     def __init__(self, where: str, message: str):
         super().__init__(message)
         self.where = where
+        self.message = message
+
+
+class UnknownLever(Exception):
+    """A criterion names a heeling lever neither its file nor the problem defines."""
+
+    def __init__(self, message: str):
+        super().__init__(message)
+        self.where = "lever"
         self.message = message
 
 
@@ -50,6 +61,8 @@ class CurveInput:
     water_density, total_mass_kg, intact_volume_m3 : the reserve buoyancy's inputs
                        (kg/m^3, kg, m^3: the intact bags' design volume), or None
     known            : the values the results already hold (module doc)
+    levers           : {name: eqsolve.report.criteria.levers.RunLever}, the run's
+                       heeling levers
     """
 
     heels_deg: np.ndarray
@@ -60,6 +73,7 @@ class CurveInput:
     total_mass_kg: Optional[float] = None
     intact_volume_m3: Optional[float] = None
     known: Mapping = field(default_factory=dict)
+    levers: Mapping = field(default_factory=dict)
 
 
 class Curve:
@@ -72,6 +86,12 @@ class Curve:
         self.gz = np.asarray(data.gz_m, float)
         self.known = data.known
         self.opening_names = data.opening_names
+        self.levers = dict(data.levers)
+
+    def unknown_lever(self, name) -> UnknownLever:
+        listed = ", ".join(self.levers) or "none"
+        return UnknownLever(f"no heeling lever named {name!r} in the criteria file or the "
+                            f"problem (levers: {listed})")
 
     @property
     def last_heel(self):
@@ -87,18 +107,35 @@ class Curve:
             raise UnknownOpening(where, f"the problem has no opening named {name!r} "
                                  f"(openings: {listed})")  # fmt: skip
 
+    def reference(self):
+        """(reference heel deg, why): the equilibrium heel, or upright 0 when the heels
+        asked bracket none (stability.reference_heel); (None, None) without either."""
+        return stability.reference_heel(self.heels, self.gz, self.equilibrium())
+
     def _max_index(self):
-        pos = np.flatnonzero(self.heels >= -HEEL_TOL_DEG)
+        ref = self.reference()[0]
+        if ref is None or not len(self.heels):
+            return None
+        pos = np.flatnonzero(self.heels >= ref - HEEL_TOL_DEG)
         return int(pos[np.argmax(self.gz[pos])]) if len(pos) else None
 
-    def max_gz(self):
-        """(max GZ, its heel, at the end of the heels asked) over heels >= 0, or Nones."""
-        if "max_gz" in self.known:
-            return self.known["max_gz"]
-        i = self._max_index()
-        if i is None:
+    def max_gz(self, start_deg="reference"):
+        """(max GZ, its heel, at the end of the heels asked) over the heels from
+        start_deg (default the reference heel), refined between the states
+        (report.maximum), or Nones."""
+        ref = self.reference()[0]
+        if start_deg == "reference":
+            start_deg = ref
+            if "max_gz" in self.known:
+                return self.known["max_gz"]
+        if start_deg is None or not len(self.heels):
             return None, None, None
-        return float(self.gz[i]), float(self.heels[i]), bool(i == len(self.heels) - 1)
+        value, heel, _, at_end = maximum_from(self.heels, self.gz, start_deg, HEEL_TOL_DEG)
+        return value, heel, at_end
+
+    def slope(self, at_deg):
+        """dGZ/dphi (m per rad) at a heel (stability.slope_at), or None."""
+        return stability.slope_at(self.heels, self.gz, at_deg)
 
     def vanishing(self):
         def compute():
@@ -199,6 +236,18 @@ def curve_from_document(document: dict) -> Curve:
 
 
 def _selected_states(document):
+    """The imposed-heel states the curve is made of; a free-heel run's converged state
+    alone when it has no other (its heel is the equilibrium, its freeboards those)."""
+    kept = _curve_states(document)
+    if kept:
+        return kept
+    free = [s for s in document.get("states") or [] if s.get("heel_free")
+            and s.get("converged") and s.get("heel_deg") is not None
+            and s.get("gz_m") is not None]  # fmt: skip
+    return free[:1]
+
+
+def _curve_states(document):
     kept = []
     for s in document.get("states") or []:
         h, g = s.get("heel_deg"), s.get("gz_m")
@@ -257,7 +306,8 @@ def _intact_volume(states):
 
 def _known(summ) -> dict:
     out = {k: summ[k] for k in ("equilibrium_heel_deg", "angle_of_vanishing_stability_deg",
-                                "gm0_m", "reserve_buoyancy") if k in summ}  # fmt: skip
+                                "gm0_m", "gm_equilibrium_m", "reserve_buoyancy")
+           if k in summ}  # fmt: skip
     if "angle_of_max_gz_deg" in summ and "max_gz_m" in summ:
         out["max_gz"] = (summ["max_gz_m"], summ["angle_of_max_gz_deg"],
                          summ.get("max_gz_at_end_of_range"))  # fmt: skip

@@ -40,6 +40,7 @@ class CriteriaSet:
     title    : the file's `name`
     source   : the file's `source` (the rule it transcribes), "" when not given
     file     : the file read (a Path), for errors found when evaluating
+    levers   : its [[heeling_lever]] rows (eqsolve.model.levers.LeverSpec)
     """
 
     set_id: str
@@ -48,6 +49,7 @@ class CriteriaSet:
     description: str = ""
     source: str = ""
     file: str = ""
+    levers: tuple = ()
 
     def limits(self) -> dict:
         """{criterion name: limit}."""
@@ -66,6 +68,7 @@ class CriterionResult:
     value: float | None
     passed: bool | None
     details: dict = field(default_factory=dict)
+    reference_deg: float | None = None  # the heel the value is measured from
 
     @property
     def margin(self) -> float | None:
@@ -81,4 +84,5 @@ class CriterionResult:
             "value": self.value,
             "limit": self.criterion.limit,
             "pass": self.passed,
+            "reference_deg": self.reference_deg,
         }

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from eqsolve import readers
 from eqsolve.errors import InputError
+from eqsolve.model.levers import read_levers
 from eqsolve.report.criteria.model import COMPARISONS, CriteriaSet, Criterion
 from eqsolve.report.criteria.registry import KINDS
 from eqsolve.tables import Table, as_number, suggest
@@ -29,7 +30,7 @@ MAX_CRITERIA = 1000  # criteria in one set
 MAX_NAME_CHARS = 256  # a name, source or opening, as a problem file's names
 MAX_DESCRIPTION_CHARS = 10_000
 MAX_LIMIT = 1.0e6  # |limit| in its kind's unit (m rad, m, deg, -): far beyond any rule
-TOP_KEYS = ("name", "description", "source", "criterion")
+TOP_KEYS = ("name", "description", "source", "criterion", "heeling_lever")
 COMMON_KEYS = ("name", "kind", "limit", "comparison", "description")
 
 
@@ -83,6 +84,7 @@ def criteria_from_data(data: dict, file: str, set_id: str | None = None) -> Crit
     title = top.string("name", max_chars=MAX_NAME_CHARS, printable=True)
     description = _optional(top, "description", printable=False)
     source = _optional(top, "source", printable=True)
+    levers = read_levers(top)
     criteria, seen = [], set()
     for entry in _entries(top):
         c = _criterion(entry)
@@ -90,7 +92,8 @@ def criteria_from_data(data: dict, file: str, set_id: str | None = None) -> Crit
             raise entry.error("name", f"duplicate criterion name {c.name!r}")
         seen.add(c.name)
         criteria.append(c)
-    return CriteriaSet(set_id or file, title, tuple(criteria), description, source, file)
+    return CriteriaSet(set_id or file, title, tuple(criteria), description, source, file,
+                       levers)
 
 
 def _optional(t, key, printable) -> str:

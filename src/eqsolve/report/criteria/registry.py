@@ -29,6 +29,8 @@ class CriterionKind:
     evaluate : (Criterion, Curve) -> Verdict (eqsolve.report.criteria.verdicts)
     openings : Criterion -> [(key, opening name)], the openings it names (checked
                against the problem before anything is solved)
+    levers   : Criterion -> [(key, lever name)], the heeling levers it names (checked
+               against the criteria's and the problem's levers likewise)
     """
 
     name: str
@@ -38,6 +40,7 @@ class CriterionKind:
     read: Callable
     evaluate: Callable
     openings: Callable = _no_openings
+    levers: Callable = _no_openings
 
 
 KINDS: dict[str, CriterionKind] = {
@@ -47,9 +50,11 @@ KINDS: dict[str, CriterionKind] = {
                       K.read_area, K.area, K.area_openings),
         CriterionKind("gz_at_or_beyond", "the largest GZ at heels >= angle", "m", ("angle",),
                       K.read_gz_at_or_beyond, K.gz_at_or_beyond),
-        CriterionKind("angle_of_max_gz", "the heel of the largest GZ", "deg", (),
-                      K.read_nothing, K.angle_of_max_gz),
+        CriterionKind("angle_of_max_gz", "the heel of the largest GZ, from `from`", "deg",
+                      ("from",), K.read_angle_of_max_gz, K.angle_of_max_gz),
         CriterionKind("gm0", "dGZ/dphi at 0", "m", (), K.read_nothing, K.gm0),
+        CriterionKind("gm", "dGZ/dphi at `at` (default the equilibrium heel)", "m", ("at",),
+                      K.read_gm, K.gm),
         CriterionKind("range_of_positive_stability",
                       "from the equilibrium heel to the vanishing angle on one side", "deg",
                       ("side",), K.read_side, K.range_of_positive_stability),
@@ -60,5 +65,17 @@ KINDS: dict[str, CriterionKind] = {
                       K.opening_openings),
         CriterionKind("reserve_buoyancy", "rho V_bags / m_total - 1 (intact bags)", "", (),
                       K.read_nothing, K.reserve_buoyancy),
+        CriterionKind("intercept_angle", "heel of the first intercept of GZ and a heeling "
+                      "lever, from `from`", "deg", ("lever", "from"), K.read_intercept_angle,
+                      K.intercept_angle, K.area_openings_none, K.lever_names),
+        CriterionKind("residual_area", "area between GZ and a heeling lever from the first "
+                      "intercept to `to`", "m rad", ("lever", "to"), K.read_residual_area,
+                      K.residual_area, K.area_openings, K.lever_names),
+        CriterionKind("area_ratio", "the weather criterion's area ratio b / a", "",
+                      ("lever", "roll_back_deg", "gust_factor", "to"), K.read_area_ratio,
+                      K.area_ratio, K.area_openings, K.lever_names),
+        CriterionKind("gz_margin_at_intercept", "the largest GZ minus the heeling lever "
+                      "beyond the first intercept", "m", ("lever",), K.read_lever,
+                      K.gz_margin_at_intercept, K.area_openings_none, K.lever_names),
     )
 }  # fmt: skip

@@ -11,11 +11,14 @@ COMPARE = "compare"
 @dataclass(frozen=True)
 class Verdict:
     """value (in the kind's unit, None: not computable), details (the resolved inputs,
-    angles in deg) and passed: True, False, None (not decided) or COMPARE."""
+    angles in deg), passed: True, False, None (not decided) or COMPARE, and
+    reference_deg: the heel the value is measured from (None: no angle enters it, or
+    the curve has no reference heel)."""
 
     value: float | None
     details: dict = field(default_factory=dict)
     passed: object = COMPARE
+    reference_deg: float | None = None
 
 
 def compare(value, limit, comparison):
