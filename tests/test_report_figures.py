@@ -150,17 +150,21 @@ def test_curve_png_is_the_figure_as_png(intact):
 
 
 @pytest.mark.parametrize("which", ["intact", "failed"])
-def test_the_tangent_has_slope_gm0_and_reaches_one_radian(which, request):
+def test_the_tangent_has_slope_gm_and_reaches_one_radian(which, request):
+    """The tangent starts on the curve at the equilibrium heel e and has the slope GM
+    there (gm_equilibrium_m), reaching GZ(e) + GM one radian further on."""
     doc = request.getfixturevalue(which)
-    gm0 = doc["summary"]["gm0_m"]
-    assert gm0 is not None
+    summ = doc["summary"]
+    e, gm = summ["equilibrium_heel_deg"], summ["gm_equilibrium_m"]
+    assert e is not None and gm is not None
     (line,) = artists(curve_figure(doc), "gm0_tangent", Line2D)
     x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
-    assert x[0] == 0.0 and x[-1] == pytest.approx(ONE_RAD_DEG, abs=1e-12)
-    assert (y[-1] - y[0]) / math.radians(x[-1] - x[0]) == pytest.approx(gm0, rel=1e-12)
-    gz0 = next(s["gz_m"] for s in doc["states"] if s["heel_deg"] == 0.0)
-    assert y[0] == pytest.approx(gz0, abs=1e-15)  # it touches the curve at 0
-    assert tangent_points(doc)[1][1] == pytest.approx(gz0 + gm0, abs=1e-15)
+    assert x[0] == e and x[-1] == pytest.approx(e + ONE_RAD_DEG, abs=1e-12)
+    assert (y[-1] - y[0]) / math.radians(x[-1] - x[0]) == pytest.approx(gm, rel=1e-12)
+    h = [s["heel_deg"] for s in doc["states"]]
+    gz_e = float(np.interp(e, h, [s["gz_m"] for s in doc["states"]]))
+    assert y[0] == pytest.approx(gz_e, abs=1e-15)  # it touches the curve at e
+    assert tangent_points(doc)[1][1] == pytest.approx(gz_e + gm, abs=1e-15)
 
 
 @pytest.mark.parametrize("which", ["intact", "failed"])

@@ -32,7 +32,7 @@ from matplotlib.patches import Patch
 from eqsolve.report import stability
 from eqsolve.report.document import checked_result
 from eqsolve.report.stability import HEEL_TOL_DEG
-from eqsolve.results import Comparison, Record, as_result
+from eqsolve.results import Comparison, Record, as_result, thaw
 
 ONE_RAD_DEG = math.degrees(1.0)  # 57.2958: the GM0 tangent reaches GM0 there
 FONT = {"font.size": 9.0, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
@@ -44,6 +44,7 @@ TANGENT_COLOR = "#6a3d9a"
 WIDTH_IN = 10.0
 IMO_SET = stability.SHIP_SET  # the bundled criteria set the summary's ship_criteria equal
 LINE_IN = 0.16  # one line of the verdict box, 8.5 pt text
+NAME_CHARS = 20  # a criterion's name in the verdict box, before its value column
 
 # The IMO 2008 IS Code Part A 2.2 set as the summary's ship_criteria holds it (its
 # limits: stability.ship_limits()): (key, label, summary value key or None, unit, format)
@@ -104,16 +105,28 @@ def gz_at_zero(heels_deg, gz_m):
     return float(np.interp(0.0, heels_deg, gz_m))
 
 
-def tangent_points(document):
-    """((0, GZ(0)), (57.3, GZ(0) + GM0)) in (deg, m): the GM0 tangent to 1 rad, or None.
-    document: a CurveResult or a results document."""
+def reference_heel(document):
+    """The heel the summary's areas, maximum and GM are measured from: the equilibrium
+    heel, or 0 (upright) when the heels asked bracket none; None without either."""
     result = as_result(document)
-    gm0 = result.summary.gm0_m
-    h, g = converged_curve(result.states)
-    g0 = gz_at_zero(h, g)
-    if gm0 is None or g0 is None:
+    h, g = converged_curve([s for s in result.states if not s.heel_free])
+    return stability.reference_heel(h, g, result.summary.equilibrium_heel_deg)[0]
+
+
+def tangent_points(document):
+    """((e, GZ(e)), (e + 57.3, GZ(e) + GM)) in (deg, m): the GM tangent to 1 rad from the
+    reference heel e (the equilibrium's gm_equilibrium_m; gm0_m at 0 when the heels
+    bracket no equilibrium), or None. document: a CurveResult or a results document."""
+    result = as_result(document)
+    summ = result.summary
+    h, g = converged_curve([s for s in result.states if not s.heel_free])
+    e, gm = summ.equilibrium_heel_deg, summ.gm_equilibrium_m
+    if e is None or gm is None:
+        e, gm = 0.0, summ.gm0_m
+    if gm is None or not len(h) or not h[0] - HEEL_TOL_DEG <= e <= h[-1] + HEEL_TOL_DEG:
         return None
-    return (0.0, g0), (ONE_RAD_DEG, g0 + float(gm0))
+    g0 = float(np.interp(e, h, g))
+    return (float(e), g0), (float(e) + ONE_RAD_DEG, g0 + float(gm))
 
 
 def imo_limits(document) -> bool:
@@ -218,6 +231,32 @@ def load_condition(document, problem=None) -> list:
     return parts
 
 
+LEGEND_CHARS = 44  # a legend line of the side column, 8 pt: wider ones are wrapped
+
+
+def _legend_label(text):
+    """A legend entry wrapped to the side column (continuation lines indented)."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, LEGEND_CHARS, subsequent_indent="  ",
+                                    break_on_hyphens=False)) or text
+
+
+def _fitted_text(fig, x, y, parts, width_in, fontsize=9):
+    """The parts wrapped into lines that fit `width_in` inches at this font, measured on
+    the figure's renderer (a character count alone lets a line of wide glyphs run off
+    the figure)."""
+    renderer = fig.canvas.get_renderer()
+    for chars in range(150, 40, -5):
+        t = fig.text(x, y, "\n".join(_wrap(parts, chars)), fontsize=fontsize, va="top",
+                     ha="left", linespacing=1.35)  # fmt: skip
+        if t.get_window_extent(renderer).width / fig.dpi <= width_in:
+            return t
+        t.remove()
+    return fig.text(x, y, "\n".join(_wrap(parts, 40)), fontsize=fontsize, va="top",
+                    ha="left", linespacing=1.35)  # fmt: skip
+
+
 def _wrap(parts, width=110):
     lines, cur = [], ""
     for p in parts:
@@ -258,9 +297,12 @@ def _gz_panel(ax, result, comparison, handles):
     ax.axhline(0.0, color="0.35", lw=0.8, zorder=1)
     ax.axvline(0.0, color="0.75", lw=0.6, zorder=1)
 
+    ref = reference_heel(result)
     for key, lo, hi, label in (("area_0_30", 0.0, 30.0, "area 0-30°"),
                                ("area_30_40", 30.0, 40.0, "area 30-40°")):  # fmt: skip
-        poly = area_polygon(h, g, lo, hi)
+        poly = None if ref is None else area_polygon(h, g, ref + lo, ref + hi)
+        if ref is not None and abs(ref) > 0.005:
+            label = f"{label} from {ref:+.2f}°"
         if poly is not None:
             (patch,) = ax.fill(poly[:, 0], poly[:, 1], color=AREA_COLORS[key], alpha=0.35,
                                lw=0, zorder=2, gid=key)  # fmt: skip
@@ -285,20 +327,22 @@ def _gz_panel(ax, result, comparison, handles):
         (tl,) = ax.plot([x0, x1], [y0, y1], ":", color=TANGENT_COLOR, lw=1.5, zorder=3,
                         gid="gm0_tangent")  # fmt: skip
         ax.plot([x1], [y1], "_", color=TANGENT_COLOR, ms=10, mew=1.5, zorder=3)
-        handles.append((tl, f"GM0 tangent to 1 rad (57.3°): {summ.gm0_m:.3f} m"))
+        at = "GM0" if summ.gm_equilibrium_m is None else f"GM at {x0:+.2f}°"
+        handles.append((tl, f"{at} tangent to 1 rad (57.3°): {y1 - y0:.3f} m"))
 
     hi = float(h[-1]) if len(h) else None
-    hi_for_limits = hi if imo_limits(result) else None  # another set: no IMO lines
+    hi_for_limits = hi if imo_limits(result) and ref is not None else None
     gz_min, angle_min = (stability.ship_limits()[k] for k in ("gz_at_30_or_more",
                                                                "angle_of_max_gz"))
-    if hi_for_limits is not None and hi >= 30.0 - HEEL_TOL_DEG:
-        (gl,) = ax.plot([30.0, hi], [gz_min] * 2, color=FAIL_COLOR, lw=1.0,
+    beyond = "" if ref is None or abs(ref) <= 0.005 else f" from {ref:+.2f}°"
+    if hi_for_limits is not None and hi >= ref + 30.0 - HEEL_TOL_DEG:
+        (gl,) = ax.plot([ref + 30.0, hi], [gz_min] * 2, color=FAIL_COLOR, lw=1.0,
                         ls=(0, (5, 3)), zorder=3)  # fmt: skip
-        handles.append((gl, f"limit GZ ≥ {gz_min:.2f} m at ≥ 30°"))
-    if hi_for_limits is not None and h[0] <= angle_min <= h[-1]:
-        al = ax.axvline(angle_min, color=FAIL_COLOR, lw=0.9,
+        handles.append((gl, f"limit GZ ≥ {gz_min:.2f} m at ≥ 30°{beyond}"))
+    if hi_for_limits is not None and h[0] <= ref + angle_min <= h[-1]:
+        al = ax.axvline(ref + angle_min, color=FAIL_COLOR, lw=0.9,
                         ls=(0, (1, 2)), zorder=3)  # fmt: skip
-        handles.append((al, f"limit angle of max GZ ≥ {angle_min:.0f}°"))
+        handles.append((al, f"limit angle of max GZ ≥ {angle_min:.0f}°{beyond}"))
 
     if summ.max_gz_m is not None:
         (mk,) = ax.plot([summ.angle_of_max_gz_deg], [summ.max_gz_m], "^", ms=8,
@@ -307,7 +351,8 @@ def _gz_panel(ax, result, comparison, handles):
                             f"{summ.angle_of_max_gz_deg:.1f}°"))  # fmt: skip
 
     e = summ.equilibrium_heel_deg
-    if e is not None:
+    free = [s for s in states if s.heel_free and s.converged and s.gz_m is not None]
+    if e is not None and not free:  # a free-heel state marks its own equilibrium
         (em,) = ax.plot([e], [0.0], "o", ms=8, mfc="white", mec="k", mew=1.4, zorder=7)
         handles.append((em, f"equilibrium heel {e:+.2f}°"))
     sides = summ.sides or {}
@@ -332,26 +377,86 @@ def _gz_panel(ax, result, comparison, handles):
         handles.append((ol, f"{o.get('name')} immersed at "
                             + ", ".join(f"{a:+.1f}°" for a in angles)))  # fmt: skip
 
+    lever_y = _levers(ax, result, h, g, handles)
+
     mh, weight = settings.get("heeling_moment_Nm"), result.weight_N
     if mh and weight:
         lever = float(mh) / float(weight)
         hl = ax.axhline(lever, color="C1", lw=1.3, ls="--", zorder=3)
         handles.append((hl, f"heeling lever M_h / W = {lever:.4f} m"))
 
-    free = [s for s in states if s.heel_free and s.converged and s.gz_m is not None]
     if free:
         (fm,) = ax.plot([s.heel_deg for s in free], [s.gz_m for s in free], "*", ms=13,
                         color="C1", mec="k", mew=0.6, zorder=7)  # fmt: skip
-        handles.append((fm, "free-heel state "
+        handles.append((fm, "free-heel state (the equilibrium) "
                             + ", ".join(f"{s.heel_deg:+.2f}°" for s in free)))  # fmt: skip
     if bad:
         (bx,) = ax.plot([s.heel_deg for s in bad], [0.0] * len(bad), "x", color="red",
                         ms=9, mew=2.2, zorder=8, gid="not_converged")  # fmt: skip
         handles.append((bx, f"not converged ({len(bad)} states, no value)"))
 
-    _gz_limits(ax, h, g, summ, tan, hi_for_limits)
+    # the levers are seen whole: a lever above the curve (a capsize) is the answer
+    _gz_limits(ax, h, np.concatenate([g, lever_y]) if lever_y else g, summ, tan,
+               hi_for_limits)
     ax.set_ylabel("GZ, righting lever (m)")
     ax.grid(True, alpha=0.3)
+
+
+LEVER_COLORS = ["#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d"]
+
+
+def _lever_text(entry):
+    d = entry.get("definition") or {}
+    if entry.get("kind") == "wind":
+        n = d.get("cos_power", 0.0)
+        fall = "" if not n else f" cos^{n:g}"
+        return (f"{d['lever_upright_m']:.4f} m{fall} ({d['pressure_Pa']:g} Pa, "
+                f"{d['area_m2']:.3f} m², {d['lever_arm_m']:.3f} m)")
+    if entry.get("kind") == "constant":
+        return f"{d['lever_m']:.4f} m"
+    return "table"
+
+
+def _levers(ax, result, h, g, handles):
+    """Each heeling lever of the summary: its curve over the heels solved, its first and
+    second intercepts marked, the residual area between them shaded."""
+    entries = [e for e in (result.summary.heeling_levers or ()) if e.get("definition")]
+    ys = []
+    if not entries or not len(h):
+        return ys
+    from eqsolve.model.levers import lever_from_definition
+
+    x = np.linspace(float(h[0]), float(h[-1]), 361)
+    for j, entry in enumerate(entries):
+        color = LEVER_COLORS[j % len(LEVER_COLORS)]
+        lever = lever_from_definition(entry["name"], entry["kind"], thaw(entry["definition"]))
+        ys.extend(lever(x))
+        (ll,) = ax.plot(x, lever(x), "-", color=color, lw=1.3, zorder=4, gid="heeling_lever")
+        handles.append((ll, f"heeling lever {entry['name']}: {_lever_text(entry)}"))
+        a, b = entry.get("first_intercept_deg"), entry.get("residual_area_to_deg")
+        if a is not None and b is not None and b > a:
+            xs = np.linspace(a, b, 200)
+            ax.fill_between(xs, lever(xs), np.interp(xs, h, g), facecolor="none",
+                            edgecolor=color, hatch="////", alpha=0.45, lw=0, zorder=2,
+                            gid="residual_area")  # fmt: skip
+        marks = [(v, w) for v, w in ((a, "1st"), (entry.get("second_intercept_deg"), "2nd"))
+                 if v is not None]
+        if marks:
+            (im,) = ax.plot([v for v, _ in marks], [float(lever(v)) for v, _ in marks], "v",
+                            ms=7, color=color, mec="k", mew=0.6, zorder=7,
+                            gid="lever_intercept")  # fmt: skip
+            for v, w in marks:
+                ax.annotate(f"{v:.1f}°", xy=(v, float(lever(v))), xytext=(0, 7),
+                            textcoords="offset points", ha="center", va="bottom",
+                            fontsize=7.5, color=color)  # fmt: skip
+            area = entry.get("residual_area_m_rad")
+            text = ", ".join(f"{w} {v:+.1f}°" for v, w in marks)
+            if area is not None:
+                text += f"; residual area {area:.4f} m rad to {b:.1f}°"
+            handles.append((im, f"  intercepts {text}"))
+        else:
+            handles.append((Patch(visible=False), f"  no intercept: {entry.get('reason')}"))
+    return ys
 
 
 def _gz_limits(ax, h, g, summ, tan, hi):
@@ -364,7 +469,8 @@ def _gz_limits(ax, h, g, summ, tan, hi):
     lo_y, hi_y = float(min(g.min(), 0.0)), float(max(g.max(), 0.0))
     if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
         hi_y = max(hi_y, stability.ship_limits()["gz_at_30_or_more"])
-    span = max(hi_y - lo_y, 1e-9)
+    # a lone free-heel state at GZ ~ 1e-11 m: a readable range, not round-off's scale
+    span = max(hi_y - lo_y, 0.02)
     top, bottom = hi_y + 0.12 * span, lo_y - 0.06 * span
     if tan is not None:
         (x0, y0), (x1, y1) = tan
@@ -419,7 +525,8 @@ def _criteria_box(ax, document):
         ax.text(0.0, y, verdict_text(r["pass"]), transform=ax.transAxes, va="top",
                 ha="left", fontsize=8.5, weight="bold", color=color, family="monospace",
                 gid="verdict")  # fmt: skip
-        ax.text(0.15, y, r["name"], transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
+        name = r["name"] if len(r["name"]) <= NAME_CHARS else r["name"][:NAME_CHARS - 1] + "…"
+        ax.text(0.15, y, name, transform=ax.transAxes, va="top", ha="left", fontsize=8.5)
         ax.text(0.75, y, r["value"], transform=ax.transAxes, va="top", ha="right",
                 fontsize=8.5)  # fmt: skip
         ax.text(0.78, y, r["limit"], transform=ax.transAxes, va="top", ha="left",
@@ -511,7 +618,7 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         _gz_panel(ax_gz, result, comparison, handles)
         ax_leg = fig.add_axes([0.0, 0.0, 1.0, 1.0])
         ax_leg.set_axis_off()
-        legend = ax_leg.legend([a for a, _ in handles], [t for _, t in handles],
+        legend = ax_leg.legend([a for a, _ in handles], [_legend_label(t) for _, t in handles],
                                loc="upper left", frameon=False, borderaxespad=0.0,
                                handlelength=2.2)  # fmt: skip
         # the side column holds the legend, then the verdicts: the GZ panel is at least
@@ -573,7 +680,6 @@ def curve_figure(document, comparison=None, problem=None) -> Figure:
         prob = result.problem or {}
         fig.text(left / WIDTH_IN, 1.0 - 0.18 / height, str(prob.get("name")), fontsize=12,
                  weight="bold", va="top", ha="left")  # fmt: skip
-        fig.text(left / WIDTH_IN, 1.0 - 0.48 / height,
-                 "\n".join(_wrap(load_condition(result), 150)), fontsize=9,
-                 va="top", ha="left", linespacing=1.35)  # fmt: skip
+        _fitted_text(fig, left / WIDTH_IN, 1.0 - 0.48 / height, load_condition(result),
+                     WIDTH_IN - left - 0.15)
     return fig

@@ -89,6 +89,9 @@ BISECT_TOL_M = 1e-5  # bisection on the linear model
 FIRST_STEP_M = 0.01  # first step of the search for a change of verdict on the model
 SEARCH_SPAN_M = 5.0  # no limit searched further than this from the start
 MAX_NEWTON = 4
+# the states solved beside the refined angle of max GZ (_Search._peak_states), deg
+PEAK_DELTA_DEG = 1.0
+PEAK_KINDS = ("angle_of_max_gz", "gz_at_or_beyond")  # the kinds that read the maximum
 MAX_BRACKET_SOLVES = 30
 COLUMNS = ["total_mass_kg", "limiting_cg_z_m", "bracket_low_m", "bracket_high_m",
            "binding_criterion"]  # fmt: skip
@@ -191,7 +194,7 @@ class _LinearModel:
         curve = CurveOutcome(states, dict(self.s.curve.settings or {}), gm0_wp)
         problem = problem_at(self.s.problem, cg_z_m=self.s.z + dz)
         doc = build_document(problem, self.method, curve, self.settings)
-        return evaluate_detailed(self.criteria, doc)
+        return evaluate_detailed(self.criteria, doc, problem)
 
     def limit(self):
         """(dz of the model's limit or None, the criteria failing just above it or the
@@ -454,14 +457,45 @@ class _Search:
 
     def _solved(self, z, case_dir) -> _Solved:
         """The stored results at z (curve.json, read back: a rerun that skips the solve
-        sees exactly what the first run saw)."""
+        sees exactly what the first run saw), with the peak's states (_peak_states)."""
         doc = json.loads((Path(case_dir) / "curve.json").read_text())
         problem, _ = apply_parameters(self.study.problem, self.parameters(z))
         result = curve_from_document(doc, problem)
         states = [StateOutcome(record=s) for s in result.states]
         curve = CurveOutcome(states, {}, result.summary.gm0_waterplane_m)
-        res = evaluate_detailed(self.criteria, doc)  # the criteria read the document
+        peak = self._peak_states(problem, doc)
+        if peak:
+            curve = CurveOutcome(states + peak, dict(curve.settings),
+                                 curve.gm0_waterplane_m)  # fmt: skip
+            doc = build_document(problem, self.study.method, curve, _plain_settings(doc))
+        # the criteria read the document (and the problem: its heeling levers, the hull)
+        res = evaluate_detailed(self.criteria, doc, problem)
         return _Solved(z, problem, curve, doc, res, _all_pass(res))
+
+    def _peak_states(self, problem, doc) -> list:
+        """The converged states solved at the refined angle of max GZ and PEAK_DELTA_DEG
+        either side of it, when a criterion reads the maximum of GZ and the heels asked
+        bracket it; [] otherwise.
+
+        The maximum between coarse states is an interpolation, and where the curve has
+        a kink near its top (a deck edge or a bag leaving the water) no interpolant
+        gets its angle right from steps of 10 deg: the limit of an angle-of-max-GZ
+        criterion then moves with the step. Three states at the peak make the
+        refinement local (report.maximum), so that 5 and 10 deg steps give one limit."""
+        if not any(c.kind in PEAK_KINDS for c in self.criteria.criteria):
+            return []
+        summ = doc.get("summary") or {}
+        a = summ.get("angle_of_max_gz_deg")
+        if a is None or summ.get("max_gz_at_end_of_range"):
+            return []
+        have = [float(s["heel_deg"]) for s in doc.get("states") or []
+                if s.get("heel_deg") is not None]  # fmt: skip
+        heels = [round(a + d, 6) for d in (-PEAK_DELTA_DEG, 0.0, PEAK_DELTA_DEG)]
+        heels = [h for h in heels if all(abs(h - x) > 1e-6 for x in have)]
+        if not heels:
+            return []
+        extra = registry.solve_curve(problem, heels, self.study.method, self.study.settings)
+        return [st for st in extra.states if as_state(st.record).converged]
 
     def _get(self, *zs):
         """Yield the heights not solved yet; the _Solved of each (generator helper)."""
@@ -661,6 +695,11 @@ def write_limiting_cg(out_dir, rows, problem=None, criteria=None, method=None, h
         atomic_write(out / "summary.json", dumps(meta)),
         atomic_write(out / "limiting_cg.png", png),
     ]
+
+
+def _plain_settings(doc) -> dict:
+    """The run's settings as the solve stamped them (the document's)."""
+    return dict(doc.get("settings") or {})
 
 
 def _plain(params):
