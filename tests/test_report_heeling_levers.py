@@ -89,10 +89,10 @@ def results(text, levers=CONSTANT, heels=HEELS):
 
 
 def test_the_curve_is_the_wall_sided_formula_and_F_its_integral():
-    h = 1e-6
+    h = 1e-3  # deg: the central difference errs by ~h^2 |F'''| / 6, far below 1e-6
     for phi in (5.0, 20.0, 40.0):
         assert (F(phi + h) - F(phi - h)) / math.radians(2 * h) == pytest.approx(
-            float(gz(phi)), rel=1e-7)
+            float(gz(phi)), rel=1e-6)
     s = document(HEELS)["summary"]
     assert s["equilibrium_heel_deg"] == 0.0  # odd: GZ(0) = 0, negative below
     assert s["gm_equilibrium_m"] == pytest.approx(GM, rel=1e-4)
