@@ -369,3 +369,40 @@ def _criteria_file(tmp_path):
     p = tmp_path / "gm0.toml"
     p.write_text(GM0_ONLY_TEXT)
     return p
+
+
+MAX_GZ = parse_criteria("""
+name = "max GZ"
+[[criterion]]
+name = "max_gz"
+kind = "gz_at_or_beyond"
+angle = "equilibrium"
+comparison = ">="
+limit = 0.12
+""", "max_gz.toml")  # fmt: skip
+
+
+def test_the_limit_of_max_gz_does_not_move_with_the_heel_step(engine):
+    """The barge's GZ has a kink at its deck edge (15 deg) and its top near 27 deg: the
+    sampled maximum differs by 12.8 mm of limiting CG between 5 and 10 deg steps (0.1368
+    against 0.1240 m), a spline through the states alone by 2.8 mm. With the three
+    states the search solves at the refined peak (PEAK_DELTA_DEG apart) the two limits
+    agree within 1 mm."""
+    rows = [limiting_cg(BARGE, MAX_GZ, heels=[float(h) for h in range(-10, 91, step)],
+                        method="drainage", scheduler=engine)[0] for step in (5, 10)]
+    assert all(r["binding_criterion"] == "max_gz" for r in rows)
+    z5, z10 = (r["limiting_cg_z_m"] for r in rows)
+    assert abs(z5 - z10) < 1e-3
+
+
+@pytest.mark.slow
+def test_bundled_flexible_limit_does_not_move_with_the_heel_step():
+    """The bundled aircraft, flexible bags (nlp), its default criteria at its own mass:
+    5 and 10 deg steps give one limiting CG within 1 mm (the sampled maximum gave
+    0.1374 against 0.1286 m)."""
+    from eqsolve.report.criteria import load_criteria
+
+    crit = load_criteria("imo-2008-is-2.2")
+    z = [limiting_cg(None, crit, heels=f"0:{step}:90", method="nlp")[0]["limiting_cg_z_m"]
+         for step in (5, 10)]
+    assert abs(z[0] - z[1]) < 1e-3
