@@ -328,7 +328,7 @@ def _gz_panel(ax, result, comparison, handles):
                         gid="gm0_tangent")  # fmt: skip
         ax.plot([x1], [y1], "_", color=TANGENT_COLOR, ms=10, mew=1.5, zorder=3)
         at = "GM0" if summ.gm_equilibrium_m is None else f"GM at {x0:+.2f}°"
-        handles.append((tl, f"{at} tangent to 1 rad (57.3°): {y1 - y0:.3f} m"))
+        handles.append((tl, f"{at} tangent to 1 rad: {y1 - y0:.3f} m"))
 
     hi = float(h[-1]) if len(h) else None
     hi_for_limits = hi if imo_limits(result) and ref is not None else None
