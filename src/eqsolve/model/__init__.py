@@ -10,6 +10,8 @@ bounds.py   the documented bounds of every value and the work caps
 checks.py   the physical checks that need geometry (bags clear of the hull, straps
             reachable, the system floats, with failed bags too)
 buoyancy.py the reserve buoyancy of the bags (CS 27/29.751 (a)), from the model alone
+levers.py   heeling levers as data: the [[heeling_lever]] tables of a criteria or problem
+            file (LEVER_KINDS: wind, table, constant) and their lever functions
 """
 
 from eqsolve.model.problem import Bag, Body, Environment, FailedBag, Hull, Opening, Problem, Strap

@@ -6,29 +6,41 @@ the heels asked for do not reach it: no guess, no extrapolation beyond the sampl
 Definitions (angles in degrees on the outside, radians inside the integrals):
 
 gm0_m
-    dGZ/dphi at phi = 0, per radian (m). From the converged states nearest 0:
+    dGZ/dphi at phi = 0, per radian (m), whatever the equilibrium heel. From the converged states nearest 0:
     with 0 sampled and a neighbour on each side, the second-order three-point
     difference (the central difference for even spacing); with 0 sampled and
     neighbours on one side only, the one-sided difference from 0 to the next;
     with 0 not sampled (or not converged) but bracketed, the central difference
     through the two bracketing states; None when 0 lies outside the converged heels.
-max_gz_m, angle_of_max_gz_deg
-    The largest sampled GZ over the converged states with heel >= 0 and its heel.
-    Deliberately the sampled maximum, not a parabola vertex: it is a value the
-    solver computed, and it equals max(gz_m) of the states in the document.
-    max_gz_at_end_of_range tells when that maximum sits at the largest heel asked
-    (GZ may still rise beyond).
+reference heel
+    What the areas, the maximum and GM are measured from (reference_heel): the
+    equilibrium heel (below; the free-heel state's heel for a --heel free run), or 0
+    (upright) when the heels asked bracket no equilibrium and 0 lies within them; None
+    otherwise, and every value measured from it is None.
+gm_equilibrium_m
+    dGZ/dphi per radian at the equilibrium heel (slope_at: the slope there of the
+    parabola through the three converged states nearest it); None without an
+    equilibrium or with fewer than two imposed-heel states.
+max_gz_m, angle_of_max_gz_deg, max_gz_sampled_m
+    The maximum of GZ over the converged states with heel >= the reference heel,
+    refined between the states (report.maximum: the cubic spline through them, kept
+    when it does not overshoot), its heel, and the largest sampled GZ it refines.
+    max_gz_at_end_of_range tells when the sampled maximum sits at the largest heel
+    asked (GZ may still rise beyond; nothing is refined there).
 angle_of_vanishing_stability_deg
-    The first heel after the maximum where GZ changes sign from + to -, by linear
-    interpolation between the two states around the change; None if not reached.
+    The first heel after the sampled maximum where GZ changes sign from + to -, by
+    linear interpolation between the two states around the change; None if not reached.
 area_0_30_m_rad, area_0_40_m_rad, area_30_40_m_rad
-    Integral of GZ d(phi) over the range, phi in rad, by the trapezoid rule over the
-    converged states inside the range; an end that is not a sample but is bracketed
-    is interpolated linearly. None when the converged heels do not cover the range.
+    Integral of GZ d(phi) from the reference heel e: e to e + 30, e to e + 40, e + 30 to
+    e + 40 deg, phi in rad, by the trapezoid rule over the converged states inside the
+    range; an end that is not a sample but is bracketed is interpolated linearly. None
+    when the converged heels do not cover the range.
 ship_criteria
     The general intact stability criteria for ships of the IMO 2008 IS Code,
     resolution MSC.267(85), Part A, 2.2 (2.2.1 areas, 2.2.2 GZ at >= 30 deg,
-    2.2.3 angle of max GZ, 2.2.4 GM0), each True/False, None when not computable.
+    2.2.3 angle of max GZ, 2.2.4 GM), each True/False, None when not computable: the
+    verdicts of the bundled default criteria set (SHIP_SET) on this curve, every angle
+    from the reference heel, so that the two never disagree.
     For reference only: rotorcraft flotation rules set no such criteria.
 
 The two-sided summary (a curve that need not be symmetric, e.g. with a failed bag):
@@ -54,7 +66,8 @@ sides
       range_of_positive_stability_deg  |vanishing - e| (deg, >= 0); None with it.
       max_gz_m, angle_of_max_gz_deg  the largest sampled L within the range of
           positive stability (over the whole side when L does not vanish) and its
-          heel; the first of equal maxima, the one nearest e.
+          heel, the first of equal maxima, the one nearest e; refined between the
+          states with the spline through the whole curve, as max_gz_m is.
       area_m_rad  integral of L d(phi), phi in rad, from e to the vanishing angle
           (the whole area under the restoring lever), trapezoid rule through the
           states between them, both ends at L = 0; None when L does not vanish
