@@ -549,7 +549,9 @@ def format_summary(s) -> list:
     na = "n/a (not covered by the heels asked)"
     mx = "n/a"
     if s.max_gz_m is not None:
-        mx = f"{s.max_gz_m:.5f} m at {s.angle_of_max_gz_deg:.2f} deg (sampled maximum)"
+        mx = f"{s.max_gz_m:.5f} m at {s.angle_of_max_gz_deg:.2f} deg (refined between states"
+        mx += "" if s.max_gz_sampled_m is None else f"; sampled {s.max_gz_sampled_m:.5f} m"
+        mx += ")"
         if s.max_gz_at_end_of_range:
             mx += ", at the last heel: GZ may rise further"
     vanish = s.angle_of_vanishing_stability_deg

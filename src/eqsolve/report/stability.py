@@ -225,14 +225,21 @@ def slope_at(heels_deg, gz_m, at_deg):
 
     The derivative at at_deg of the parabola through the three samples nearest it (the
     three-point difference of gm0_m when at_deg is a sample between two others: second
-    order in the heel step), the secant of the two samples when there are two; None
-    when at_deg lies outside the samples."""
+    order in the heel step), the secant of the two samples when there are two, and the
+    one-sided difference to the next sample at an end of them (gm0_m's rule); None when
+    at_deg lies outside the samples."""
     h = np.asarray(heels_deg, float)
     g = np.asarray(gz_m, float)
     if at_deg is None or len(h) < 2 or not h[0] - HEEL_TOL_DEG <= at_deg <= h[-1] + HEEL_TOL_DEG:
         return None
     if len(h) == 2:
         return float((g[1] - g[0]) / np.radians(h[1] - h[0]))
+    # at an end of the samples, the one-sided difference to the next (as gm0_m): a
+    # parabola extrapolated to its end weighs a kink of the curve (a bag reaching the
+    # water) at twice the step
+    for j, k in ((0, 1), (len(h) - 1, len(h) - 2)):
+        if abs(h[j] - at_deg) <= HEEL_TOL_DEG:
+            return float((g[k] - g[j]) / np.radians(h[k] - h[j]))
     near = np.sort(np.argsort(np.abs(h - at_deg), kind="stable")[:3])
     x = np.radians(h[near] - at_deg)
     y = g[near]
