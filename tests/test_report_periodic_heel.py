@@ -137,7 +137,9 @@ def test_a_curve_that_stops_at_180_does_not_reach_it(box):
     assert pos["capsized_equilibrium_heel_deg"] is None
     assert pos["area_vanishing_to_capsized_m_rad"] is None
     for key in ("angle_of_vanishing_stability_deg", "area_m_rad", "max_gz_m"):
-        assert pos[key] == pytest.approx(full[key], rel=1e-12)
+        # the maximum is refined by the spline through the whole curve, whose ends
+        # differ between the two: the same to 1e-6, not to round-off
+        assert pos[key] == pytest.approx(full[key], rel=1e-6 if key == "max_gz_m" else 1e-12)
     assert not stability.full_turn(np.arange(-10.0, 180.0 + 1e-9, 5.0))
     assert stability.full_turn(_turn(5.0))
 
@@ -183,7 +185,9 @@ def test_the_centred_box_floats_inverted_at_180_on_both_sides(tmp_path):
     assert neg["capsized_equilibrium_heel_deg"] == -180.0
     half = _summary(_curve(box0, np.arange(0.0, 180.0 + 1e-9, 5.0)))["sides"]["positive"]
     for key, value in pos.items():
-        assert half[key] == pytest.approx(value, rel=1e-12, abs=1e-15), key
+        refined = key in ("max_gz_m", "angle_of_max_gz_deg")  # the spline's ends differ
+        assert half[key] == pytest.approx(value, rel=1e-6 if refined else 1e-12,
+                                          abs=1e-15), key
     assert neg["area_vanishing_to_capsized_m_rad"] == pytest.approx(
         pos["area_vanishing_to_capsized_m_rad"], rel=1e-9)
     assert neg["angle_of_vanishing_stability_deg"] == pytest.approx(
