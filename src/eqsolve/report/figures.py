@@ -469,8 +469,11 @@ def _gz_limits(ax, h, g, summ, tan, hi):
     lo_y, hi_y = float(min(g.min(), 0.0)), float(max(g.max(), 0.0))
     if hi is not None and hi >= 30.0 - HEEL_TOL_DEG:
         hi_y = max(hi_y, stability.ship_limits()["gz_at_30_or_more"])
-    # a lone free-heel state at GZ ~ 1e-11 m: a readable range, not round-off's scale
-    span = max(hi_y - lo_y, 0.02)
+    # a lone free-heel state at GZ ~ 1e-11 m: a readable range (two-decimal ticks that
+    # leave the axis label room), not round-off's scale
+    if hi_y - lo_y < 0.01:
+        lo_y, hi_y = lo_y - 0.05, hi_y + 0.05
+    span = hi_y - lo_y
     top, bottom = hi_y + 0.12 * span, lo_y - 0.06 * span
     if tan is not None:
         (x0, y0), (x1, y1) = tan
