@@ -231,6 +231,7 @@ class Problem:
     #: list, from 0), so that a strap keeps its number when a failed bag's straps are
     #: left out; empty: 0, 1, 2, ... (none left out)
     strap_numbers: tuple[int, ...] = ()
+    heeling_levers: tuple = ()  # eqsolve.model.levers.LeverSpec, the [[heeling_lever]] rows
 
     @property
     def total_mass(self) -> float:
