@@ -375,9 +375,24 @@ def test_summary_gm_from_the_equilibrium_and_the_refined_maximum(plain):
     assert summary_value(lines, "area 0-30 deg") == f"{s['area_0_30_m_rad']:.5f} m rad"
 
 
+def older(doc):
+    """`doc` as an older eqsolve wrote it: no equilibrium GM, no refined maximum, no
+    levers, no straps, no reference angles."""
+    doc = copy.deepcopy(doc)
+    s = doc["summary"]
+    for key in ("gm_equilibrium_m", "max_gz_sampled_m", "heeling_levers", "straps"):
+        s.pop(key, None)
+    for r in s["criteria"]["results"]:
+        r.pop("reference_deg", None)
+    for st in doc["states"]:
+        st.pop("straps", None)
+    return doc
+
+
 def test_summary_of_a_document_without_the_new_fields(plain):
-    """No equilibrium GM, no refined maximum, no levers, no straps, no reference
-    angles: the report says what the document holds and leaves the rest out."""
+    """A document of an older eqsolve: the report says what the document holds and
+    leaves the rest out."""
+    plain = older(plain)
     pages = page_runs(report_pdf(plain))
     text = all_text(report_pdf(plain))
     lines = pages[page_of(pages, "Stability summary")].lines()
