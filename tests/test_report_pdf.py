@@ -518,3 +518,14 @@ def test_report_pages_are_the_pages_text(plain):
     texts = report_pages(plain, command_line="eqsolve --report")
     assert len(texts) == page_count(plain, command_line="eqsolve --report")
     assert "eqsolve --report" in texts[0].splitlines()
+
+
+def test_rigid_bags_strap_loads_say_why_instead_of_a_table_of_na(plain):
+    """Drainage's rigid bags carry no defined strap tension: one sentence, no n/a rows."""
+    doc = copy.deepcopy(plain)
+    doc["summary"]["straps"] = [{"index": i, "bag": "port", "max_tension_N": None,
+                                 "at_heel_deg": None} for i in range(4)]
+    text = [ln for p in page_runs(report_pdf(doc)) for ln in p.lines()]
+    i = text.index("Strap loads")
+    assert "max tension" not in text[i:]
+    assert any("carry no computed tension" in ln for ln in text[i:i + 3])

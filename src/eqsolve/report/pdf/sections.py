@@ -22,7 +22,7 @@ from reportlab.platypus import PageBreak
 from eqsolve.report.figures import curve_figure
 from eqsolve.report.pdf import criteria as crit
 from eqsolve.report.pdf.layout import (
-    FAIL, FRAME_W, H1, H2, NOTE, Cell, figure_image, fmt, para, table,
+    BODY, FAIL, FRAME_W, H1, H2, NOTE, Cell, figure_image, fmt, para, table,
 )  # fmt: skip
 from eqsolve.report.table import NO_HEELS, NOT_REACHED, SIDE_ROWS
 from eqsolve.results import Comparison, Record
@@ -311,6 +311,14 @@ def straps_section(result) -> list:
     straps = result.summary.get("straps")
     if not straps:
         return []
+    if all(s.get("max_tension_N") is None for s in straps):
+        # rigid bags (drainage, --rigid) carry no defined strap tension: a table of
+        # n/a would look like a missing answer
+        return [para("Strap loads", H2),
+                para(f"The {len(straps)} straps carry no computed tension in this run: "
+                     "rigid bags (or no converged state of a flexible one) leave the strap "
+                     "loads undefined. A flexible run (method nlp or relax) gives each "
+                     "strap's largest tension and the heel where it occurs.", BODY)]
     order = sorted(range(len(straps)), key=lambda k: (
         straps[k].get("max_tension_N") is None, -(straps[k].get("max_tension_N") or 0.0), k))
     top = order[0] if straps[order[0]].get("max_tension_N") is not None else None
