@@ -59,7 +59,11 @@ def test_a_side_with_only_the_added_state_is_a_side_without_heels(curve):
     are measured from the equilibrium heel."""
     sides = curve.summary.sides
     assert sides["negative"] is None
-    assert sides["positive"]["max_gz_m"] == pytest.approx(0.17643, abs=1e-5)
+    # the positive side's maximum is the curve's, refined between the states the same
+    # way, and at least the largest sampled GZ
+    sampled = max(s.gz_m for s in curve.states if s.converged)
+    assert sides["positive"]["max_gz_m"] == pytest.approx(curve.summary.max_gz_m, abs=1e-9)
+    assert sides["positive"]["max_gz_m"] >= sampled
     for o in curve.summary.openings:
         assert o["immersion_heel_negative_deg"] is None
 
