@@ -330,6 +330,7 @@ class Summary(Record):
     floating_attitude: Optional[Mapping] = None
     criteria: Optional[Mapping] = None
     heeling_levers: Optional[tuple] = None
+    straps: Optional[tuple] = None
     layout: tuple = ()
     extra: Mapping = field(default_factory=lambda: _EMPTY)
 

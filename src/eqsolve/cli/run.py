@@ -606,15 +606,29 @@ def format_summary(s) -> list:
         if s.max_gz_at_end_of_range:
             mx += ", at the last heel: GZ may rise further"
     vanish = s.angle_of_vanishing_stability_deg
+    e = s.equilibrium_heel_deg
+    # the areas and the maximum are measured from the equilibrium heel when the curve
+    # brackets one (report.stability.reference_heel), else from the upright
+
+    def span(lo, hi):
+        if e is None:
+            return f"area under GZ, {lo}-{hi} deg"
+        return f"area under GZ, {e + lo:.2f} to {e + hi:.2f}"
+
     rows = [
         ("GM0, slope of GZ at 0 deg", _val(s.gm0_m, ".5f", "m", na)),
         ("GM0, upright waterplane", _val(s.gm0_waterplane_m, ".5f", "m", "n/a")),
+    ]
+    if e is not None:
+        rows.append((f"GM, slope of GZ at {e:.3f} deg",
+                     _val(s.gm_equilibrium_m, ".5f", "m", na)))
+    rows += [
         ("max GZ", mx),
         ("angle of vanishing stability",
          _val(vanish, ".2f", "deg", "not reached within the heels asked")),
-        ("area under GZ, 0-30 deg", _val(s.area_0_30_m_rad, ".5f", "m rad", na)),
-        ("area under GZ, 0-40 deg", _val(s.area_0_40_m_rad, ".5f", "m rad", na)),
-        ("area under GZ, 30-40 deg", _val(s.area_30_40_m_rad, ".5f", "m rad", na)),
+        (span(0, 30), _val(s.area_0_30_m_rad, ".5f", "m rad", na)),
+        (span(0, 40), _val(s.area_0_40_m_rad, ".5f", "m rad", na)),
+        (span(30, 40), _val(s.area_30_40_m_rad, ".5f", "m rad", na)),
     ]  # fmt: skip
     lines = ["stability summary (converged states only):"]
     lines += [f"  {k:<30} {v}" for k, v in rows]
