@@ -3,8 +3,8 @@ sampled contact implicit against the parametric fuselage's closed-form one.
 
     python benchmarks/mesh_hull_contact.py [--heel 0:10:60] [--out benchmarks/mesh_hull_contact.json]
 
-1. The fuselage is meshed at mesh_size 0.025 m with a chord height of 0.25 mm, as a
-   CAD system exports an STL (108,838 triangles; 45,210 at uniform edges, whose facets
+1. The fuselage is meshed at mesh_size 0.025 m with a chord height of 0.15 mm, as a
+   CAD system exports an STL (158,576 triangles; 45,210 at uniform edges, whose facets
    sag up to 10 mm on the blends), and written as a binary STL; the same problem with
    the STL as a `mesh` hull (contact_resolution 5 mm) and the parametric fuselage, both
    at that mesh, so that the hydrostatics see the same triangles and only the contact
@@ -48,7 +48,7 @@ from eqsolve.physics.system import build_system
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "problems" / "ac313_1to5.toml"
 NEAR_BAGS = 0.08  # m: a hull point this close to a bag's design surface "can be touched"
-CHORDAL_TOLERANCE = 0.25e-3  # m: the STL export's chord height
+CHORDAL_TOLERANCE = 0.15e-3  # m: the STL export's chord height
 CONTACT_RESOLUTION = 0.005  # m: the default rule (half the median edge) would give 3.5 mm
 
 

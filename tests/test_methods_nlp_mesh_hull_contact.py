@@ -144,22 +144,21 @@ def _contact_nodes(curve, problem):
 def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path):
     """The bundled model at hull mesh_size 0.025 on its parametric fuselage and on that
     fuselage written out as an STL and read back as a mesh hull, both meshed as a CAD
-    export is, to a chord height of 0.25 mm (108,838 triangles: at uniform 25 mm edges
+    export is, to a chord height of 0.15 mm (158,576 triangles: at uniform 25 mm edges
     the facets sag up to 10 mm on the 2-3 cm blends, more than any contact accuracy):
     the flexible curve 0:10:60 within 2 % of max |M|, every state converged, the same
     bags in contact; at every bag node the parametric fuselage pushes on, the STL's
     implicit phi within 0.5 mm of 0 (those nodes lie on the parametric surface to the
-    IPOPT tolerance) and |grad phi| within 2 % of 1 at 97 % of them, within 3.5 % at all
-    (the spline rounds the facets' edges over about one spacing; measured 97.8 % and
-    3.1 % at 5 mm: benchmarks/mesh_hull_contact.py, with the implicit's cost)."""
+    IPOPT tolerance) and |grad phi| within 2 % of 1 (measured 0.21 mm and 1.7 %:
+    benchmarks/mesh_hull_contact.py, with the implicit's cost)."""
     import eqsolve
 
     base = bundled_problem()
     base = dataclasses.replace(base, body=dataclasses.replace(
         base.body, hull=dataclasses.replace(base.body.hull, mesh_size=0.025,
-                                            chordal_tolerance=0.25e-3)))
+                                            chordal_tolerance=0.15e-3)))
     stl = as_mesh_hull(base, tmp_path, resolution=0.005)
-    assert len(trimesh.load(stl.body.hull.file).faces) == 108838
+    assert len(trimesh.load(stl.body.hull.file).faces) == 158576
     a = eqsolve.solve(base, heels="0:10:60", criteria=None, max_elements=400_000)
     b = eqsolve.solve(stl, heels="0:10:60", criteria=None, max_elements=400_000)
     assert all(s["converged"] for s in a.states + b.states)
@@ -174,8 +173,7 @@ def test_bundled_fuselage_from_its_stl_gives_the_parametric_curve(tmp_path):
 
     phi, grad = hull_grid_implicit(stl.body.hull).evaluate(_contact_nodes(a, base), order=1)
     assert np.abs(phi).max() < 5e-4
-    err = np.abs(np.linalg.norm(grad, axis=1) - 1.0)
-    assert np.mean(err < 0.02) >= 0.97 and err.max() < 0.035
+    assert np.abs(np.linalg.norm(grad, axis=1) - 1.0).max() < 0.02
 
 
 def test_relax_contact_uses_the_same_sampled_implicit(plate_pair):
