@@ -29,6 +29,7 @@ from eqsolve.report.criteria import (
     load_criteria,
     parse_criteria,
 )
+from eqsolve.report.criteria.registry import KINDS
 from eqsolve.report.document import build_document
 from generic import REPO, barge_problem
 
@@ -165,8 +166,13 @@ def test_every_kind_against_hand_computation(door_curve):
     res = {r.criterion.name: r for r in evaluate_detailed(crit, doc)}
     out = evaluate(crit, doc)
     assert out["set"] == "every_kind.toml"
-    assert [set(r) for r in out["results"]] == [{"name", "value", "limit", "pass",
+    assert [set(r) for r in out["results"]] == [{"name", "value", "limit", "unit", "pass",
                                                  "reference_deg"}] * 13
+    # each result's unit is its kind's (the registry row): the limit is in it
+    kinds = {c.name: c.kind for c in crit.criteria}
+    assert {r["name"]: r["unit"] for r in out["results"]} == {
+        n: KINDS[k].unit for n, k in kinds.items()}
+    assert {r["name"]: r["unit"] for r in out["results"]}["area_0_30"] == "m rad"
     # angles in deg from 0 (the old form of a file: plain angles) say so
     assert {r["name"]: r["reference_deg"] for r in out["results"]}["area_0_30"] == 0.0
 

@@ -590,7 +590,11 @@ def format_criteria(summary, free=False) -> list:
     for r in c["results"]:
         verdict = "n/a" if r["pass"] is None else "pass" if r["pass"] else "fail"
         value = "-" if r["value"] is None else f"{r['value']:.5g}"
-        lines.append(f"  {r['name']:<34} {value:>12} (limit {r['limit']:g})  {verdict}")
+        unit = f" {r['unit']}" if r.get("unit") else ""
+        ref = r.get("reference_deg")
+        frm = "" if ref is None else f", from {ref:.2f} deg"
+        lines.append(f"  {r['name']:<34} {value:>12} (limit {r['limit']:g}{unit}{frm})"
+                     f"  {verdict}")
     return lines
 
 

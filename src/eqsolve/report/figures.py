@@ -164,7 +164,7 @@ def criteria_rows(document) -> tuple[str, list]:
             rows.append({
                 "name": str(r.get("name")),
                 "value": "n/a" if value is None else f"{value:.4g}",
-                "limit": "n/a" if limit is None else f"{limit:.4g}",
+                "limit": "n/a" if limit is None else f"{limit:.4g} {r.get('unit') or ''}".strip(),
                 "pass": r.get("pass"),
             })  # fmt: skip
         return f"criteria: {crit.get('set')}", rows

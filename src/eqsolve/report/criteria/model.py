@@ -78,11 +78,20 @@ class CriterionResult:
         c = self.criterion
         return self.value - c.limit if c.comparison == ">=" else c.limit - self.value
 
+    @property
+    def unit(self) -> str | None:
+        """The unit of the value and the limit (the kind's row; "" for a ratio)."""
+        from eqsolve.report.criteria.registry import KINDS  # the registry imports kinds
+
+        row = KINDS.get(self.criterion.kind)
+        return None if row is None else row.unit
+
     def as_dict(self) -> dict:
         return {
             "name": self.criterion.name,
             "value": self.value,
             "limit": self.criterion.limit,
+            "unit": self.unit,
             "pass": self.passed,
             "reference_deg": self.reference_deg,
         }
