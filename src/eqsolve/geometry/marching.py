@@ -275,7 +275,9 @@ def refine_chordal(fn, mesh: TriMesh, tolerance: float, min_edge: float,
         longest = face_edge[np.arange(len(f)), np.argmax(length[face_edge], axis=1)]
         marked[longest[sag]] = True
         marked &= length > min_edge
-        mid = project(fn, 0.5 * (pa + pb))
+        # only the edges to split are projected (Newton steps on phi are the cost)
+        mid = np.zeros_like(pa)
+        mid[marked] = project(fn, 0.5 * (pa[marked] + pb[marked]))
         n0, _ = _normals(v, f)
         while marked.any():
             mid_id = np.full(len(edges), -1, np.int64)
