@@ -18,6 +18,7 @@ grid_summary.py  the study engine's summary files and overlay figure
                  (eqsolve.studies.grid writes them)
 limiting_cg.py   the limiting CG (the max-VCG curve): the highest CG at which every
                  criterion passes
+limiting_cg_files.py  its files: summary.csv, summary.json, limiting_cg.png, solves.csv
 quiet_worker.py  preloaded into each worker process of the study engine's LocalCluster
                  (dask's `preload`): dask.distributed's log lines and every Python
                  warning off in that process
