@@ -193,7 +193,8 @@ def test_straps_csv_and_vtu_read_back(solved):
     exact), and each state's straps.vtu its strap_index and tension_N."""
     with open(solved.out / "straps.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert tuple(rows[0]) == STRAPS_CSV_COLUMNS
+    assert tuple(rows[0]) == STRAPS_CSV_COLUMNS == ("heel_deg", "strap", "bag", "tension_N",
+                                                 "anchor_fx_N", "anchor_fy_N", "anchor_fz_N")
     states = solved.doc["states"]
     assert len(rows) == sum(len(s["straps"]) for s in states) == 16
     it = iter(rows)
@@ -205,7 +206,7 @@ def test_straps_csv_and_vtu_read_back(solved):
             assert float(row["tension_N"]) == s["tension_N"]
             got = [float(row[f"anchor_f{a}_N"]) for a in "xyz"]
             assert got == s["anchor_force_N"]
-            assert row["heel_free"] == "false"
+            assert set(row) == set(STRAPS_CSV_COLUMNS)
         m = meshio.read(solved.out / "meshes" / heel_label(state["heel_deg"]) / "straps.vtu")
         np.testing.assert_array_equal(m.cell_data["strap_index"][0], np.arange(8))
         np.testing.assert_allclose(m.cell_data["tension_N"][0],
@@ -314,14 +315,14 @@ def test_a_study_names_its_heaviest_strap():
     assert summary_document(study, results)["heaviest_strap"] == want
 
 
-def test_straps_csv_of_a_capsize_is_empty_cells_marked_free():
+def test_straps_csv_of_a_capsize_is_empty_cells():
     """A free-heel run that found no attitude: its state has no heel and no tension
-    (null: empty cells, never a number), and heel_free true as in curve.csv."""
+    (null: empty cells, never a number)."""
     state = {"heel_deg": None, "heel_free": True, "converged": False,
              "straps": [{"index": 0, "bag": "port", "tension_N": None,
                          "anchor_force_N": None}]}  # fmt: skip
     assert straps_csv([state]).splitlines() == [",".join(STRAPS_CSV_COLUMNS),
-                                                ",0,port,,,,,true"]
+                                                ",0,port,,,,"]
 
 
 def test_nlp_numbers_a_failed_bags_neighbours_as_the_file_does(barge):

@@ -29,7 +29,7 @@ from eqsolve.results import as_state
 
 #: DIR/straps.csv's columns
 STRAPS_CSV_COLUMNS = ("heel_deg", "strap", "bag", "tension_N", "anchor_fx_N", "anchor_fy_N",
-                      "anchor_fz_N", "heel_free")  # fmt: skip
+                      "anchor_fz_N")  # fmt: skip
 
 
 def state_straps(problem, solved) -> list:
@@ -136,9 +136,9 @@ def _cell(v) -> str:
 
 def straps_csv(states) -> str:
     """DIR/straps.csv text: one row per state (ascending heel, as the document lists them)
-    and strap (by number); an empty cell where the document holds null. heel_free marks
-    the free-heel state (as in curve.csv), whose heel is the attitude found (empty when
-    none was: a capsize)."""
+    and strap (by number); an empty cell where the document holds null. A free-heel
+    state's heel is the attitude found (empty when none was: a capsize); curve.csv's
+    heel_free column tells which state that is."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(STRAPS_CSV_COLUMNS)
@@ -146,5 +146,5 @@ def straps_csv(states) -> str:
         for s in state.straps:
             force = list(s.anchor_force_N) if s.anchor_force_N is not None else [None] * 3
             w.writerow([_cell(v) for v in (state.heel_deg, s.index, s.bag, s.tension_N,
-                                           *force, bool(state.heel_free))])
+                                           *force)])
     return buf.getvalue()
